@@ -1,0 +1,81 @@
+"""The public interface of the node graph: topics, message types, frames, units and QoS.
+
+This table is the contract a replacement node (a user's controller, a replay tool) is written
+against; README.md documents it. QoS is described here without rclpy (node_support turns it into
+rclpy QoSProfiles).
+"""
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Qos:
+    reliable: bool = True
+    transient_local: bool = False
+    depth: int = 5000
+
+
+STREAM = Qos(reliable=True, transient_local=False, depth=5000)   # per-tick data
+LATCHED = Qos(reliable=True, transient_local=True, depth=1)      # provenance, programs
+LATCHED_MANY = Qos(reliable=True, transient_local=True, depth=50)
+
+
+@dataclass(frozen=True)
+class Topic:
+    name: str
+    type: str          # ROS type string pkg/msg/Name
+    frame: str
+    units: str
+    qos: Qos
+    publisher: str     # node name that publishes it in the standard graph
+    description: str
+
+
+TOPICS = [
+    Topic("/clock", "rosgraph_msgs/msg/Clock", "-", "sim time", STREAM, "dynamics",
+          "sim time, once per control tick"),
+    Topic("/truth/odom", "nav_msgs/msg/Odometry", "eci -> body", "m, m/s, rad/s", STREAM, "dynamics",
+          "true state at each tick: position ECI, orientation body->ECI, twist in body axes "
+          "(angular = omega_BN_B, linear = orbital velocity in body axes)"),
+    Topic("/environment/magnetic_field", "sensor_msgs/msg/MagneticField", "body", "T", STREAM,
+          "environment", "true geomagnetic field in body axes at the tick"),
+    Topic("/environment/magnetic_field_eci", "geometry_msgs/msg/Vector3Stamped", "eci", "T", STREAM,
+          "environment", "true geomagnetic field in ECI at the tick"),
+    Topic("/environment/torque/gravity_gradient", "geometry_msgs/msg/WrenchStamped", "body", "N m",
+          STREAM, "environment", "gravity-gradient torque [A, eq. (2)] at the tick"),
+    Topic("/environment/torque/body_magnetism", "geometry_msgs/msg/WrenchStamped", "body", "N m",
+          STREAM, "environment", "residual + induced body magnetism (m + K B) x B [A, eq. (4)]"),
+    Topic("/environment/torque/aerodynamic", "geometry_msgs/msg/WrenchStamped", "body", "N m",
+          STREAM, "environment", "aerodynamic torque [A, eq. (5)]"),
+    Topic("/environment/torque/solar_pressure", "geometry_msgs/msg/WrenchStamped", "body", "N m",
+          STREAM, "environment", "solar radiation pressure torque [A, eq. (6)]"),
+    Topic("/environment/torque/held", "geometry_msgs/msg/WrenchStamped", "body", "N m", STREAM,
+          "environment", "sum of the torques the integrator holds over the tick "
+          "(body magnetism + aerodynamic + solar); lockstep input of dynamics"),
+    Topic("/environment/torque/total", "geometry_msgs/msg/WrenchStamped", "body", "N m", STREAM,
+          "environment", "sum of all environment torques [A, eq. (1)] at the tick"),
+    Topic("/sensors/magnetometer", "sensor_msgs/msg/MagneticField", "body", "T", STREAM, "sensors",
+          "measured field: (1 + scale error) B + noise"),
+    Topic("/sensors/gyro", "sensor_msgs/msg/Imu", "body", "rad/s", STREAM, "sensors",
+          "measured omega_BN_B (angular_velocity only; orientation_covariance[0] = -1)"),
+    Topic("/sensors/attitude", "geometry_msgs/msg/QuaternionStamped", "orbital", "-", STREAM,
+          "sensors", "attitude determination: rotation body -> orbital frame, with error"),
+    Topic("/sensors/orbit", "nav_msgs/msg/Odometry", "eci", "m, m/s", STREAM, "sensors",
+          "orbit knowledge: estimated ECI position (pose.position) and ECI velocity (twist.linear)"),
+    Topic("/actuators/dipole_cmd", "geometry_msgs/msg/Vector3Stamped", "body", "A m^2", STREAM,
+          "controller", "magnetorquer dipole command, stamped with the tick it answers"),
+    Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "-", "-", LATCHED_MANY, "dynamics",
+          "lockstep timeouts and rejected commands"),
+    Topic("/satsim/provenance", "std_msgs/msg/String", "-", "JSON", LATCHED, "recorder",
+          "scenario, seed, interpretations, versions, git commit"),
+    Topic("/satsim/node_parameters", "std_msgs/msg/String", "-", "JSON", LATCHED, "every node",
+          "resolved parameters of each node (one latched message per node)"),
+    Topic("/satsim/node_stats", "std_msgs/msg/String", "-", "JSON", LATCHED, "every node",
+          "per-topic publish counts and fault counters, sent by each node at exit"),
+    Topic("/satsim/recorder_progress", "std_msgs/msg/String", "-", "JSON", STREAM, "recorder",
+          "last tick fully received by the recorder (back-pressure for lockstep)"),
+]
+
+TOPIC_BY_NAME = {t.name: t for t in TOPICS}
+
+# Topics that are bookkeeping, excluded from "simulation data" counts.
+META_TOPICS = ("/satsim/node_stats", "/satsim/recorder_progress")

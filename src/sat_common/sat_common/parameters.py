@@ -1,0 +1,221 @@
+"""Parameter schemas, scenario files and their validation (no rclpy).
+
+Every node declares its parameters from one `ParameterSchema` (the single source of truth for
+names, types, defaults, units and checks). The launcher validates a scenario against the same
+schemas before it starts any process, so a bad value stops the run at start-up with one line
+naming the parameter. Scenario files use the ROS 2 `ros__parameters` layout:
+
+    /**:                 # shared by every node (seed, orbit, epoch, ...)
+      ros__parameters: {...}
+    dynamics:            # one section per node name
+      ros__parameters: {...}
+"""
+from dataclasses import dataclass, field
+import math
+
+import yaml
+
+
+class ParameterError(ValueError):
+    """A parameter or scenario is invalid; str() is a one-line message naming it."""
+
+
+_TYPES = {bool: "bool", int: "int", float: "double", str: "string"}
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter: name (dotted), default (its type is the parameter's type), unit, description
+    and an optional check(value) -> error text or None."""
+
+    name: str
+    default: object
+    description: str = ""
+    unit: str = ""
+    check: object = None
+    choices: tuple = ()
+
+    @property
+    def type_name(self):
+        d = self.default
+        if isinstance(d, (list, tuple)):
+            inner = type(d[0]) if d else float
+            return _TYPES[inner] + "[]"
+        return _TYPES[type(d)]
+
+    def coerce(self, value):
+        """Return `value` converted to this parameter's type, or raise ParameterError."""
+        t = self.type_name
+        try:
+            if t == "bool":
+                if not isinstance(value, bool):
+                    raise TypeError
+                out = value
+            elif t == "int":
+                if isinstance(value, bool) or not isinstance(value, int):
+                    raise TypeError
+                out = int(value)
+            elif t == "double":
+                if isinstance(value, bool) or not isinstance(value, (int, float)):
+                    raise TypeError
+                out = float(value)
+            elif t == "string":
+                if not isinstance(value, str):
+                    raise TypeError
+                out = value
+            elif t == "double[]":
+                if not isinstance(value, (list, tuple)) or any(
+                        isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
+                    raise TypeError
+                out = [float(v) for v in value]
+            elif t == "string[]":
+                if not isinstance(value, (list, tuple)) or any(not isinstance(v, str) for v in value):
+                    raise TypeError
+                out = list(value)
+            else:  # pragma: no cover - schema error
+                raise TypeError
+        except TypeError:
+            raise ParameterError(f"parameter '{self.name}': expected {t}, got {value!r}") from None
+        if t in ("double", "double[]"):
+            vals = out if isinstance(out, list) else [out]
+            if any(not math.isfinite(v) for v in vals):
+                raise ParameterError(f"parameter '{self.name}': must be finite, got {value!r}")
+        if self.choices and out not in self.choices:
+            raise ParameterError(
+                f"parameter '{self.name}': {out!r} is not one of {', '.join(map(str, self.choices))}")
+        if self.check is not None:
+            msg = self.check(out)
+            if msg:
+                raise ParameterError(f"parameter '{self.name}': {msg} (got {value!r})")
+        return out
+
+
+# --- reusable checks -----------------------------------------------------------------------
+def positive(v):
+    return None if v > 0 else "must be > 0"
+
+
+def non_negative(v):
+    return None if v >= 0 else "must be >= 0"
+
+
+def length(n):
+    def check(v):
+        return None if len(v) == n else f"must have {n} elements"
+    return check
+
+
+def all_of(*checks):
+    def check(v):
+        for c in checks:
+            msg = c(v)
+            if msg:
+                return msg
+        return None
+    return check
+
+
+def each_positive(v):
+    return None if all(x > 0 for x in v) else "every element must be > 0"
+
+
+@dataclass
+class ParameterSchema:
+    """The parameters of one node (or of a shared group), by name."""
+
+    node: str
+    params: list = field(default_factory=list)
+
+    def __post_init__(self):
+        self._by_name = {p.name: p for p in self.params}
+        if len(self._by_name) != len(self.params):
+            raise ValueError(f"duplicate parameter in schema {self.node}")
+
+    def __contains__(self, name):
+        return name in self._by_name
+
+    def __getitem__(self, name):
+        return self._by_name[name]
+
+    def names(self):
+        return list(self._by_name)
+
+    def defaults(self):
+        return {p.name: p.default for p in self.params}
+
+    def resolve(self, overrides, strict=True):
+        """Defaults updated with `overrides` (validated). Unknown names raise when strict."""
+        out = self.defaults()
+        for name, value in overrides.items():
+            if name not in self._by_name:
+                if strict:
+                    raise ParameterError(f"unknown parameter '{name}' for node '{self.node}'")
+                continue
+            out[name] = self._by_name[name].coerce(value)
+        return out
+
+    def merged(self, *others):
+        params = list(self.params)
+        seen = set(self._by_name)
+        for o in others:
+            for p in o.params:
+                if p.name not in seen:
+                    params.append(p)
+                    seen.add(p.name)
+        return ParameterSchema(self.node, params)
+
+
+def flatten(tree, prefix=""):
+    """Flatten nested dicts into dotted names, as ROS 2 does for ros__parameters."""
+    out = {}
+    for k, v in tree.items():
+        name = f"{prefix}.{k}" if prefix else str(k)
+        if isinstance(v, dict):
+            out.update(flatten(v, name))
+        else:
+            out[name] = v
+    return out
+
+
+def load_parameter_file(path):
+    """Read a ros__parameters YAML file -> {section: {dotted name: value}}."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = yaml.safe_load(f)
+    except OSError as e:
+        raise ParameterError(f"cannot read parameter file {path}: {e.strerror}") from None
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        raise ParameterError(f"malformed YAML in {path}{where}: {getattr(e, 'problem', e)}") from None
+    if doc is None:
+        return {}
+    if not isinstance(doc, dict):
+        raise ParameterError(f"{path}: top level must be a mapping of node names")
+    out = {}
+    for section, body in doc.items():
+        if not isinstance(body, dict) or set(body) != {"ros__parameters"} or not isinstance(
+                body["ros__parameters"], dict):
+            raise ParameterError(f"{path}: section '{section}' must contain only a 'ros__parameters' mapping")
+        out[str(section)] = flatten(body["ros__parameters"])
+    return out
+
+
+def parse_set_option(text):
+    """Parse a --set option 'name=value' (value in YAML syntax) -> (name, value)."""
+    if "=" not in text:
+        raise ParameterError(f"--set expects name=value, got {text!r}")
+    name, raw = text.split("=", 1)
+    name = name.strip()
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError:
+        raise ParameterError(f"--set {name}: cannot parse value {raw!r}") from None
+    return name, value
+
+
+def dump_parameter_file(sections, path):
+    """Write {node: {dotted name: value}} as a ros__parameters YAML file with explicit types."""
+    doc = {node: {"ros__parameters": dict(sorted(params.items()))} for node, params in sections.items()}
+    with open(path, "w", encoding="utf-8") as f:
+        yaml.safe_dump(doc, f, sort_keys=False, default_flow_style=None)

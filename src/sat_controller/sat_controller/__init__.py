@@ -1,0 +1,1 @@
+"""Magnetorquer control laws (B-dot detumbling) and the controller node."""

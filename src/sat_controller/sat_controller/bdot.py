@@ -1,0 +1,51 @@
+"""B-dot detumbling law and magnetorquer saturation, with a leading run axis."""
+import numpy as np
+
+
+def bdot_dipole(B_now_T, B_prev_T, dt_s, gain_Am2_s_per_T):
+    """m = -k (B_k - B_{k-1}) / dt [A m^2]: opposes the change of the body-frame field, which
+    dissipates rotational energy (the reference's law)."""
+    return -gain_Am2_s_per_T * (np.asarray(B_now_T) - np.asarray(B_prev_T)) / dt_s
+
+
+def saturate_dipole(m_Am2, limit_Am2, mode="clip"):
+    """Limit each axis to +-limit: 'clip' per axis (the reference), or 'scale' the whole vector
+    uniformly so the largest axis meets the limit (keeps the torque direction)."""
+    m = np.asarray(m_Am2, dtype=float)
+    if mode == "clip":
+        return np.clip(m, -limit_Am2, limit_Am2)
+    if mode == "scale":
+        peak = np.max(np.abs(m), axis=-1, keepdims=True)
+        return m * np.minimum(1.0, limit_Am2 / np.where(peak > 0, peak, 1.0))
+    raise ValueError(f"unknown saturation mode {mode!r}")
+
+
+class BdotController:
+    """Stateful B-dot over N runs: zero dipole at the first sample (no previous field), then
+    m_k = sat(-k (B_k - B_{k-1}) / T) held over [t_k, t_k + T)."""
+
+    def __init__(self, n_runs, period_s, gain, limit, saturation="clip"):
+        self.period_s = period_s
+        self.gain = gain
+        self.limit = limit
+        self.saturation = saturation
+        self._prev = None
+        self.n_runs = n_runs
+
+    def reset(self):
+        self._prev = None
+
+    def step(self, B_meas_T):
+        B = np.array(B_meas_T, dtype=float).reshape(self.n_runs, 3)
+        if self._prev is None:
+            m = np.zeros_like(B)
+        else:
+            m = saturate_dipole(bdot_dipole(B, self._prev, self.period_s, self.gain), self.limit,
+                                self.saturation)
+        self._prev = B
+        return m
+
+    @classmethod
+    def from_parameters(cls, p, n_runs):
+        return cls(n_runs, p["time.control_period_s"], p["bdot.gain_Am2_s_per_T"],
+                   p["dipole_limit_Am2"], p["saturation"])

@@ -1,0 +1,154 @@
+"""Attitude kinematics helpers with a leading run axis: quaternion rotations (the numba kernels),
+the orbital frame of paper A and the pitch-roll-yaw angles relative to it.
+
+Quaternions are scalar-last (x, y, z, w), as in ROS and scipy.spatial.transform.Rotation.
+"""
+import math
+
+import numpy as np
+from numba import njit
+from scipy.spatial.transform import Rotation
+
+from . import kernels as K
+from .kernels import JIT
+
+
+@njit(**JIT)
+def _rotate(q, v, inverse, out):
+    for i in range(q.shape[0]):
+        qx, qy, qz, qw = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        if inverse:
+            qx, qy, qz = -qx, -qy, -qz
+        out[i, 0], out[i, 1], out[i, 2] = K.rotate_body_to_eci(qx, qy, qz, qw, v[i, 0], v[i, 1], v[i, 2])
+
+
+def _as2d(a, width):
+    a = np.asarray(a, dtype=np.float64)
+    return np.ascontiguousarray(a.reshape(-1, width)), a.ndim == 1
+
+
+def quat_rotate(q_xyzw, v):
+    """Rotate body vectors into the frame q maps to: v' = q v q*. Shapes (N,4),(N,3) or (4,),(3,)."""
+    q, single = _as2d(q_xyzw, 4)
+    v2, _ = _as2d(v, 3)
+    out = np.empty((max(len(q), len(v2)), 3))
+    _rotate(np.ascontiguousarray(np.broadcast_to(q, (len(out), 4))),
+            np.ascontiguousarray(np.broadcast_to(v2, (len(out), 3))), False, out)
+    return out[0] if single and out.shape[0] == 1 else out
+
+
+def quat_rotate_inverse(q_xyzw, v):
+    """Inverse rotation: v_body = q* v q."""
+    q, single = _as2d(q_xyzw, 4)
+    v2, _ = _as2d(v, 3)
+    out = np.empty((max(len(q), len(v2)), 3))
+    _rotate(np.ascontiguousarray(np.broadcast_to(q, (len(out), 4))),
+            np.ascontiguousarray(np.broadcast_to(v2, (len(out), 3))), True, out)
+    return out[0] if single and out.shape[0] == 1 else out
+
+
+@njit(**JIT)
+def _cross_batch(a, b, out):
+    for i in range(out.shape[0]):
+        ia = i if a.shape[0] > 1 else 0
+        ib = i if b.shape[0] > 1 else 0
+        out[i, 0], out[i, 1], out[i, 2] = K.cross(a[ia, 0], a[ia, 1], a[ia, 2], b[ib, 0], b[ib, 1], b[ib, 2])
+
+
+def cross(a, b):
+    """Row-wise cross product of (N, 3) arrays (broadcasting N = 1); fast for small N."""
+    a2 = np.ascontiguousarray(np.atleast_2d(a), dtype=np.float64)
+    b2 = np.ascontiguousarray(np.atleast_2d(b), dtype=np.float64)
+    out = np.empty((max(a2.shape[0], b2.shape[0]), 3))
+    _cross_batch(a2, b2, out)
+    return out
+
+
+@njit(**JIT)
+def _qmul_batch(a, b, out):
+    for i in range(out.shape[0]):
+        ia = i if a.shape[0] > 1 else 0
+        ib = i if b.shape[0] > 1 else 0
+        ax, ay, az, aw = a[ia, 0], a[ia, 1], a[ia, 2], a[ia, 3]
+        bx, by, bz, bw = b[ib, 0], b[ib, 1], b[ib, 2], b[ib, 3]
+        out[i, 0] = aw * bx + bw * ax + ay * bz - az * by
+        out[i, 1] = aw * by + bw * ay + az * bx - ax * bz
+        out[i, 2] = aw * bz + bw * az + ax * by - ay * bx
+        out[i, 3] = aw * bw - ax * bx - ay * by - az * bz
+
+
+def quat_multiply(a_xyzw, b_xyzw):
+    """Hamilton product a * b (rotation b first, then a), scalar-last, shape (N, 4)."""
+    a2 = np.ascontiguousarray(np.atleast_2d(a_xyzw), dtype=np.float64)
+    b2 = np.ascontiguousarray(np.atleast_2d(b_xyzw), dtype=np.float64)
+    out = np.empty((max(a2.shape[0], b2.shape[0]), 4))
+    _qmul_batch(a2, b2, out)
+    return out
+
+
+@njit(**JIT)
+def _qfrommat_batch(C, out):
+    for i in range(C.shape[0]):
+        m = C[i]
+        tr = m[0, 0] + m[1, 1] + m[2, 2]
+        if tr > 0.0:
+            s = 2.0 * math.sqrt(tr + 1.0)
+            w, x, y, z = 0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s
+        elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+            s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+            w, x, y, z = (m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s
+        elif m[1, 1] > m[2, 2]:
+            s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+            w, x, y, z = (m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s
+        else:
+            s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+            w, x, y, z = (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = x, y, z, w
+
+
+def quat_from_matrix(C):
+    """Quaternion (x, y, z, w) of rotation matrices (N, 3, 3) (Shepperd's method)."""
+    C2 = np.ascontiguousarray(np.reshape(C, (-1, 3, 3)), dtype=np.float64)
+    out = np.empty((C2.shape[0], 4))
+    _qfrommat_batch(C2, out)
+    return out
+
+
+def quat_from_rotvec(v):
+    """Quaternion of rotation vectors (N, 3) [rad]."""
+    v = np.atleast_2d(np.asarray(v, dtype=np.float64))
+    ang = np.sqrt(np.sum(v * v, axis=-1))
+    small = ang < 1e-8
+    k = np.where(small, 0.5 - ang * ang / 48.0, np.sin(0.5 * ang) / np.where(small, 1.0, ang))
+    return np.concatenate([v * k[:, None], np.cos(0.5 * ang)[:, None]], axis=1)
+
+
+def orbital_frame(r_eci, v_eci):
+    """Rows X0, Y0, Z0 of the orbital frame in ECI, shape (..., 3, 3): Z0 along r (zenith), Y0
+    along r x v (orbit normal), X0 = Y0 x Z0 (along-track) [A, sec. 3, A-2]. The matrix maps ECI
+    components to orbital components."""
+    r = np.atleast_2d(np.asarray(r_eci, dtype=float))
+    z = r / np.sqrt(np.sum(r * r, axis=-1))[:, None]
+    y = cross(r, v_eci)
+    y /= np.sqrt(np.sum(y * y, axis=-1))[:, None]
+    x = cross(y, z)
+    return np.stack([x, y, z], axis=-2)
+
+
+def attitude_to_orbital(q_body_to_eci, r_eci, v_eci):
+    """Quaternion body -> orbital frame (x, y, z, w), shape (N, 4)."""
+    return quat_multiply(quat_from_matrix(orbital_frame(r_eci, v_eci)), q_body_to_eci)
+
+
+def pitch_roll_yaw(q_body_to_orbital):
+    """(pitch, roll, yaw) [rad], shape (N, 3), of the body relative to the orbital frame: pitch
+    about Y0, then roll about the new x, then yaw about the new z (A-3; paper B eqs. (48), (52))."""
+    return Rotation.from_quat(q_body_to_orbital).as_euler("YXZ")
+
+
+def relative_rate_body(omega_bn_b, q_body_to_eci, r_eci, v_eci):
+    """omega of the body relative to the orbital frame, body axes [rad/s] (A-1)."""
+    h = cross(r_eci, v_eci)
+    n = np.linalg.norm(h, axis=-1, keepdims=True) / np.sum(np.asarray(r_eci) ** 2, axis=-1, keepdims=True)
+    y0 = h / np.linalg.norm(h, axis=-1, keepdims=True)
+    return np.asarray(omega_bn_b) - quat_rotate_inverse(q_body_to_eci, n * y0)

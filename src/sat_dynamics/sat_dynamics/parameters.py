@@ -1,0 +1,141 @@
+"""Parameter schemas of the plant: shared orbit/Earth/time/inertia group, dynamics, environment."""
+import numpy as np
+
+from sat_common.parameters import (Param, ParameterError, ParameterSchema, all_of, each_positive,
+                                   length, non_negative, positive)
+from sat_common.simtime import seconds_to_ns
+
+from .constants import KGF_N, MU_EARTH_M3_S2
+
+DISTRIBUTIONS = ("uniform", "gaussian", "max", "none")
+
+# Table 1 of paper A [N m] (kgf m x 9.80665): aerodynamic and solar-pressure torque magnitudes.
+TABLE1_AERO_NM = np.array([2.3e-7, 2.4e-7, 1.9e-8]) * KGF_N
+TABLE1_SOLAR_NM = np.array([5.1e-7, 5.2e-7, 3.5e-8]) * KGF_N
+_AREA_M2, _LENGTH_M, _RHO, _SPEED, _QS = 0.580, 0.767, 2.0e-13, 7518.0, 2.314e-6
+# The paper gives no coefficients: these are calibrated (not checked) so that eq. (5) and (6)
+# with the default density, speed and light pressure give exactly the Table 1 magnitudes.
+AERO_CALIBRATED = tuple(float(x) for x in TABLE1_AERO_NM / (_AREA_M2 * _LENGTH_M * 0.5 * _RHO * _SPEED**2))
+SOLAR_CALIBRATED = tuple(float(x) for x in TABLE1_SOLAR_NM / (_AREA_M2 * _LENGTH_M * _QS))
+
+
+def inertia_check(v):
+    if len(v) != 9:
+        return "must have 9 elements (row-major 3x3 tensor)"
+    J = np.array(v).reshape(3, 3)
+    if not np.allclose(J, J.T, rtol=0, atol=1e-12 * max(1.0, np.abs(J).max())):
+        return "must be symmetric"
+    if np.any(np.linalg.eigvalsh(J) <= 0):
+        return "must be positive definite"
+    return None
+
+
+def unit_quaternion_check(v):
+    if len(v) != 4:
+        return "must have 4 elements (x, y, z, w)"
+    return None if abs(np.linalg.norm(v) - 1.0) < 1e-6 else "must be a unit quaternion"
+
+
+def whole_ns(v):
+    try:
+        seconds_to_ns(v)
+    except ValueError:
+        return "must be a whole number of nanoseconds"
+    return positive(v)
+
+
+SHARED = ParameterSchema("/**", [
+    Param("seed", 1, "run seed; every random draw derives from it", check=non_negative),
+    Param("scenario", "default", "scenario name (provenance only)"),
+    Param("epoch_utc", "2026-03-20T00:00:00Z", "epoch of t = 0 (UTC, ISO 8601)"),
+    Param("earth.mu_m3_s2", MU_EARTH_M3_S2, "gravitational parameter", "m^3/s^2", positive),
+    Param("earth.rotation", False, "rotate the Earth-fixed field with the Earth"),
+    Param("earth.rotation_angle_at_epoch_deg", 0.0, "Earth rotation angle (GMST) at epoch", "deg"),
+    Param("orbit.mean_motion_deg_s", 0.0612, "mean motion of the circular orbit [A, sec. 10.2]",
+          "deg/s", positive),
+    Param("orbit.altitude_m", 0.0, "if > 0, overrides the mean motion: a = R_E + altitude", "m",
+          non_negative),
+    Param("orbit.inclination_deg", 98.0, "inclination (A-10)", "deg"),
+    Param("orbit.raan_deg", 0.0, "right ascension of the ascending node", "deg"),
+    Param("orbit.argument_of_latitude_deg", 0.0, "argument of latitude at t = 0 (A-9)", "deg"),
+    Param("field.model", "igrf2020_dipole", "geomagnetic field model",
+          choices=("paper_dipole", "igrf2020_dipole", "frozen_eci")),
+    Param("field.frozen_eci_T", [0.0, 0.0, 3.0e-5], "field vector for field.model = frozen_eci",
+          "T", length(3)),
+    Param("time.integration_step_s", 0.1, "fixed RK4 step", "s", whole_ns),
+    Param("time.control_period_s", 1.0, "control tick (a whole number of steps)", "s", whole_ns),
+    Param("run.orbits", 3.0, "run length in orbits (used when run.duration_s = 0)", "", positive),
+    Param("run.duration_s", 0.0, "run length; 0 = run.orbits orbital periods", "s", non_negative),
+    Param("plant.inertia_kg_m2", [14.151, 0.0, 0.0, 0.0, 15.200, 0.0, 0.0, 0.0, 12.454],
+          "nominal inertia tensor about the centre of mass, row-major [A, sec. 10.2]", "kg m^2",
+          inertia_check),
+    Param("plant.inertia_spread_bound", [0.1, 0.1, 0.1],
+          "Table 2 #6: relative spread of Ix, Iy, Iz (true plant vs nominal)", "-",
+          all_of(length(3), lambda v: None if all(0 <= x < 1 for x in v) else "must be in [0, 1)")),
+    Param("plant.inertia_spread_distribution", "none", "draw of the inertia spread",
+          choices=DISTRIBUTIONS),
+])
+
+DYNAMICS = ParameterSchema("dynamics", [
+    Param("initial.omega_deg_s", [4.0, 4.0, 2.0], "omega_BN_B at t = 0 (R4/R5)", "deg/s", length(3)),
+    Param("initial.attitude_frame", "eci", "frame the initial quaternion is relative to",
+          choices=("eci", "orbital")),
+    Param("initial.quaternion_xyzw", [0.0, 0.0, 0.0, 1.0], "initial attitude, body -> frame",
+          "-", unit_quaternion_check),
+    Param("gravity_gradient", True, "apply the gravity-gradient torque at every RK4 stage"),
+    Param("lockstep.enabled", True, "wait for every actuator command of a tick before integrating"),
+    Param("lockstep.timeout_s", 5.0, "wall-clock wait for a tick's inputs before holding the last "
+          "valid ones (counted, reported)", "s", positive),
+    Param("lockstep.recorder_max_lag_ticks", 1000, "back-pressure: do not run more than this many "
+          "ticks ahead of the recorder (0 = off)", "", non_negative),
+    Param("lockstep.startup_timeout_s", 60.0, "wall-clock wait for the graph to connect", "s", positive),
+    Param("lockstep.wait_topics", "", "JSON {topic: [min_publishers, min_subscribers]} to wait for "
+          "before the first tick (set by the launcher)"),
+    Param("lockstep.input_topics", ["/actuators/dipole_cmd", "/environment/torque/held"],
+          "topics whose message for tick k must arrive before integrating past tick k"),
+    Param("free_run.real_time_factor", 0.0, "pace of the free-running mode (0 = as fast as possible)",
+          "", non_negative),
+])
+
+ENVIRONMENT = ParameterSchema("environment", [
+    Param("body_magnetism.enabled", True, "residual + induced magnetism torque [A, eq. (4)]"),
+    Param("body_magnetism.residual_dipole_Am2", [0.3, 0.3, 0.3],
+          "residual dipole m (A-5: 300 CGSM = 0.3 A m^2)", "A m^2", length(3)),
+    Param("body_magnetism.induced_Am2_per_T",
+          [7000.0, 700.0, 700.0, 700.0, 7000.0, 700.0, 700.0, 700.0, 7000.0],
+          "induced-magnetism matrix K, row-major (A-5: 700 CGSM/Oe = 7000 A m^2/T)", "A m^2/T",
+          length(9)),
+    Param("aerodynamic.enabled", True, "aerodynamic torque [A, eq. (5)]"),
+    Param("aerodynamic.moment_coefficients", list(AERO_CALIBRATED),
+          "m_a of eq. (5); calibrated so that the torque equals Table 1 at the default q", "-",
+          length(3)),
+    Param("aerodynamic.force_coefficients", [0.0, 0.0, 0.0], "c_a of eq. (5)", "-", length(3)),
+    Param("aerodynamic.cm_offset_m", [0.0, 0.0, 0.0],
+          "centre-of-mass coordinates in the design frame (r = -offset in eq. (5))", "m", length(3)),
+    Param("aerodynamic.density_kg_m3", 2.0e-13, "atmospheric density (constant model)", "kg/m^3",
+          non_negative),
+    Param("aerodynamic.speed_m_s", 7518.0, "speed relative to the atmosphere (constant model)",
+          "m/s", non_negative),
+    Param("aerodynamic.spread_bound", [0.2, 0.2, 0.2], "Table 2 #7: relative spread per component",
+          "-", length(3)),
+    Param("aerodynamic.spread_distribution", "none", "draw of the spread", choices=DISTRIBUTIONS),
+    Param("solar.enabled", True, "solar radiation pressure torque [A, eq. (6)]"),
+    Param("solar.moment_coefficients", list(SOLAR_CALIBRATED),
+          "m_C of eq. (6); calibrated so that the torque equals Table 1", "-", length(3)),
+    Param("solar.force_coefficients", [0.0, 0.0, 0.0], "c_C of eq. (6)", "-", length(3)),
+    Param("solar.pressure_N_m2", 2.314e-6, "light pressure q_S [A, sec. 4.5]", "N/m^2", non_negative),
+    Param("solar.spread_bound", [0.2, 0.2, 0.2], "Table 2 #8: relative spread per component", "-",
+          length(3)),
+    Param("solar.spread_distribution", "none", "draw of the spread", choices=DISTRIBUTIONS),
+    Param("geometry.area_m2", 0.580, "characteristic area A_k [A, sec. 4.4]", "m^2", positive),
+    Param("geometry.length_m", 0.767, "characteristic length l_k [A, sec. 4.4]", "m", positive),
+])
+
+
+def cross_check(p):
+    """Checks that involve several parameters; raises ParameterError."""
+    dt = seconds_to_ns(p["time.integration_step_s"])
+    tick = seconds_to_ns(p["time.control_period_s"])
+    if tick % dt:
+        raise ParameterError("parameter 'time.control_period_s': must be a whole number of "
+                             f"integration steps ({p['time.integration_step_s']} s)")

@@ -1,0 +1,1 @@
+"""Sensor error models (magnetometer, gyro, attitude determination, orbit knowledge) and the sensors node."""

@@ -1,0 +1,89 @@
+"""Sensor error models with a leading run axis (Table 2 of paper A, A-21).
+
+Constant errors (biases, scale factors) are drawn once per run from the "sensors.bias" stream;
+white noise is drawn per sample from the "sensors.noise" stream, always in the same order
+(magnetometer, gyro, attitude), so the DDS node and the drivers produce bit-identical samples.
+
+Where each error acts:
+- magnetometer: B_meas = (1 + eps) * B_true + noise, eps per axis within +-10 % (#5);
+- gyro: omega_meas = omega_true + bias + noise, bias within +-0.001 deg/s (#4);
+- attitude determination: q_meas = q_true * dq(err), a small body-axis rotation by the roll,
+  pitch, yaw errors within +-0.1 deg (#3), relative to the true orbital frame;
+- orbit knowledge: the estimated ECI position has |r| + dr (#1) and is rotated, with the
+  velocity, by di about the true line of nodes (#2); the onboard orbital frame derives from it.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+from sat_common.random_streams import bounded_draw, stream_rng
+from sat_dynamics.attitude import (attitude_to_orbital, cross, quat_from_rotvec, quat_multiply,
+                                   quat_rotate)
+
+DEG = np.pi / 180.0
+
+
+@dataclass
+class SensorSuite:
+    n_runs: int
+    mag_scale: np.ndarray      # (N, 3)
+    gyro_bias: np.ndarray      # (N, 3) rad/s
+    att_error: np.ndarray      # (N, 3) rad (rotation vector in body axes)
+    dr: np.ndarray             # (N,) m
+    di: np.ndarray             # (N,) rad
+    mag_noise: float
+    gyro_noise: float
+    att_noise: float
+    noise_rngs: list
+
+    @classmethod
+    def from_parameters(cls, p, seeds):
+        n = len(seeds)
+        arr = {k: np.zeros((n, 3)) for k in ("mag", "gyro", "att")}
+        dr = np.zeros(n)
+        di = np.zeros(n)
+        for i, s in enumerate(seeds):
+            rng = stream_rng(s, "sensors.bias")
+            arr["mag"][i] = bounded_draw(rng, p["magnetometer.scale_error_bound"], 3,
+                                         p["magnetometer.scale_error_distribution"])
+            arr["gyro"][i] = bounded_draw(rng, np.multiply(p["gyro.bias_bound_deg_s"], DEG), 3,
+                                          p["gyro.bias_distribution"])
+            arr["att"][i] = bounded_draw(rng, np.multiply(p["attitude.error_bound_deg"], DEG), 3,
+                                         p["attitude.error_distribution"])
+            dist = p["orbit_knowledge.error_distribution"]
+            dr[i] = bounded_draw(rng, p["orbit_knowledge.radius_error_bound_m"], 1, dist)[0]
+            di[i] = bounded_draw(rng, p["orbit_knowledge.inclination_error_bound_deg"] * DEG, 1, dist)[0]
+        return cls(n, arr["mag"], arr["gyro"], arr["att"], dr, di,
+                   p["magnetometer.noise_std_T"], p["gyro.noise_std_deg_s"] * DEG,
+                   p["attitude.noise_std_deg"] * DEG,
+                   [stream_rng(s, "sensors.noise") for s in seeds])
+
+    def _noise(self, std):
+        if std == 0.0:
+            return np.zeros((self.n_runs, 3))
+        return np.stack([g.standard_normal(3) for g in self.noise_rngs]) * std
+
+    def measure(self, field_body_T, q_body_to_eci, omega_body, r_eci, v_eci):
+        """All measurements of one tick, from the truth as the messages carry it. Returns a dict:
+        magnetometer (N,3) [T], gyro (N,3) [rad/s], attitude (N,4) body->orbital quaternion,
+        orbit_position (N,3) [m], orbit_velocity (N,3) [m/s]."""
+        mag = (1.0 + self.mag_scale) * field_body_T + self._noise(self.mag_noise)
+        gyro = omega_body + self.gyro_bias + self._noise(self.gyro_noise)
+        err = self.att_error + self._noise(self.att_noise)
+        q_bo = quat_multiply(attitude_to_orbital(q_body_to_eci, r_eci, v_eci), quat_from_rotvec(err))
+        r_est, v_est = orbit_knowledge(r_eci, v_eci, self.dr, self.di)
+        return {"magnetometer": mag, "gyro": gyro, "attitude": q_bo,
+                "orbit_position": r_est, "orbit_velocity": v_est}
+
+
+def orbit_knowledge(r_eci, v_eci, dr_m, di_rad):
+    """Estimated position/velocity: radius error dr along r, inclination error di as a rotation
+    of r and v about the line of nodes (Table 2 #1, #2); speed kept circular for |r| + dr."""
+    r = np.atleast_2d(r_eci)
+    v = np.atleast_2d(v_eci)
+    node = cross([[0.0, 0.0, 1.0]], cross(r, v))
+    nn = np.sqrt(np.sum(node * node, axis=-1))[:, None]
+    node = np.where(nn > 0, node / np.where(nn > 0, nn, 1.0), np.array([1.0, 0.0, 0.0]))
+    rot = quat_from_rotvec(node * np.asarray(di_rad).reshape(-1, 1))
+    rn = np.sqrt(np.sum(r * r, axis=-1))[:, None]
+    scale = (rn + np.asarray(dr_m).reshape(-1, 1)) / rn
+    return quat_rotate(rot, r * scale).reshape(-1, 3), quat_rotate(rot, v / np.sqrt(scale)).reshape(-1, 3)

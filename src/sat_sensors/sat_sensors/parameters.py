@@ -1,0 +1,24 @@
+"""Parameter schema of the sensors node (Table 2 errors #1-#5 of paper A)."""
+from sat_common.parameters import Param, ParameterSchema, length, non_negative
+
+DISTRIBUTIONS = ("uniform", "gaussian", "max", "none")
+
+SENSORS = ParameterSchema("sensors", [
+    Param("magnetometer.scale_error_bound", [0.1, 0.1, 0.1],
+          "Table 2 #5: relative error of each measured component (constant per run)", "-", length(3)),
+    Param("magnetometer.scale_error_distribution", "none", "draw", choices=DISTRIBUTIONS),
+    Param("magnetometer.noise_std_T", 0.0, "white noise per sample and axis", "T", non_negative),
+    Param("gyro.bias_bound_deg_s", [0.001, 0.001, 0.001], "Table 2 #4: rate error (constant bias)",
+          "deg/s", length(3)),
+    Param("gyro.bias_distribution", "none", "draw", choices=DISTRIBUTIONS),
+    Param("gyro.noise_std_deg_s", 0.0, "white noise per sample and axis", "deg/s", non_negative),
+    Param("attitude.error_bound_deg", [0.1, 0.1, 0.1],
+          "Table 2 #3: roll, pitch, yaw determination error (constant)", "deg", length(3)),
+    Param("attitude.error_distribution", "none", "draw", choices=DISTRIBUTIONS),
+    Param("attitude.noise_std_deg", 0.0, "white noise per sample and axis", "deg", non_negative),
+    Param("orbit_knowledge.radius_error_bound_m", 5000.0, "Table 2 #1: error of |r| (constant)", "m",
+          non_negative),
+    Param("orbit_knowledge.inclination_error_bound_deg", 1.0, "Table 2 #2: inclination error", "deg",
+          non_negative),
+    Param("orbit_knowledge.error_distribution", "none", "draw", choices=DISTRIBUTIONS),
+])

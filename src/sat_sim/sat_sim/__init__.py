@@ -1,0 +1,1 @@
+"""Run tooling: scenarios and parameters, lockstep launcher, MCAP recorder, in-process driver."""

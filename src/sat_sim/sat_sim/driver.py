@@ -1,0 +1,93 @@
+"""In-process driver: steps the same core models as the DDS graph, in the same order and with
+the same hold semantics, without DDS. Runs have a leading axis, so this is also the batch driver.
+
+Tick k (t_k = k T):  truth(t_k) -> environment(t_k) -> sensors(t_k) -> controller(t_k)
+-> integrate [t_k, t_k+1) with the tick's dipole and held environment torques.
+Quantities cross between models exactly as the messages carry them (e.g. the sensors get the
+orbital velocity back from body axes, as a subscriber of /truth/odom must).
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from sat_controller.bdot import BdotController
+from sat_dynamics.attitude import orbital_frame, quat_rotate, quat_rotate_inverse
+from sat_dynamics.environment import EnvironmentModel, orbit_state
+from sat_dynamics.plant import build_plant, n_ticks
+from sat_dynamics.rigid_body import propagate
+from sat_sensors.models import SensorSuite
+
+DEG = np.pi / 180.0
+
+
+def initial_state(p, plant):
+    """Initial quaternion (body -> ECI) and body rate for every run."""
+    n = plant.n_runs
+    q0 = Rotation.from_quat(p["initial.quaternion_xyzw"])
+    if p["initial.attitude_frame"] == "orbital":
+        r, v = orbit_state(plant, 0.0)
+        q = (Rotation.from_matrix(orbital_frame(r, v)).inv() * q0).as_quat()
+    else:
+        q = np.tile(q0.as_quat(), (n, 1))
+    w = np.tile(np.multiply(p["initial.omega_deg_s"], DEG), (n, 1))
+    return np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(w, dtype=float)
+
+
+@dataclass
+class TickRecord:
+    """Per-tick samples (lists of (N, ...) arrays), stacked by `arrays()`."""
+    keys: tuple = ("t_s", "q", "omega", "r_eci", "v_body", "field_body", "field_eci",
+                   "gravity_gradient", "held", "magnetometer", "gyro", "attitude", "dipole")
+    data: dict = field(default_factory=dict)
+
+    def add(self, **kw):
+        for k, v in kw.items():
+            self.data.setdefault(k, []).append(np.array(v, copy=True))
+
+    def arrays(self):
+        return {k: np.stack(v, axis=1) if np.ndim(v[0]) else np.array(v) for k, v in self.data.items()}
+
+
+class InProcessDriver:
+    """Builds the plant, environment, sensors and controller for `seeds` from resolved params."""
+
+    def __init__(self, p, seeds):
+        self.p = p
+        self.seeds = list(seeds)
+        self.plant = build_plant(p, self.seeds, gravity_gradient=p["gravity_gradient"])
+        self.env = EnvironmentModel.from_parameters(p, self.plant, self.seeds)
+        self.sensors = SensorSuite.from_parameters(p, self.seeds)
+        self.controller = BdotController.from_parameters(p, len(self.seeds))
+        self.q, self.w = initial_state(p, self.plant)
+        self.n_ticks = n_ticks(p, self.plant)
+
+    def tick_io(self, k):
+        """Evaluate truth -> environment -> sensors -> controller at tick k; returns the values
+        the messages of tick k carry."""
+        plant = self.plant
+        t_s = (k * plant.tick_ns) / 1e9
+        r, v = orbit_state(plant, t_s)
+        v_body = quat_rotate_inverse(self.q, v).reshape(-1, 3)
+        env = self.env.evaluate(t_s, r, self.q)
+        v_eci_seen = quat_rotate(self.q, v_body).reshape(-1, 3)
+        meas = self.sensors.measure(env["field_body"], self.q, self.w, r, v_eci_seen)
+        m = self.controller.step(meas["magnetometer"])
+        return t_s, r, v_body, env, meas, m
+
+    def run(self, record=True, record_every=1):
+        """Run all ticks; returns a dict of stacked per-tick arrays (axis 0 = run, 1 = tick)."""
+        rec = TickRecord()
+        S = self.plant.steps_per_tick
+        for k in range(self.n_ticks + 1):
+            t_s, r, v_body, env, meas, m = self.tick_io(k)
+            if record and k % record_every == 0:
+                rec.add(t_s=t_s, q=self.q, omega=self.w, r_eci=r, v_body=v_body,
+                        field_body=env["field_body"], field_eci=env["field_eci"],
+                        gravity_gradient=env["gravity_gradient"], held=env["held"],
+                        magnetometer=meas["magnetometer"], gyro=meas["gyro"],
+                        attitude=meas["attitude"], dipole=m)
+            if k == self.n_ticks:
+                break
+            propagate(self.q, self.w, k * S, S, self.plant, m, env["held"])
+        return rec.arrays() if record else None

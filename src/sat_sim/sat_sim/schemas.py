@@ -1,0 +1,26 @@
+"""All node schemas of the standard graph, by node name (the launcher validates against these)."""
+from sat_common.parameters import Param, ParameterSchema, positive
+from sat_controller.parameters import CONTROLLER
+from sat_dynamics.parameters import DYNAMICS, ENVIRONMENT, SHARED, cross_check
+from sat_sensors.parameters import SENSORS
+
+RECORDER = ParameterSchema("recorder", [
+    Param("output_dir", "", "bag folder to create (must not exist)"),
+    Param("provenance_file", "", "JSON file with the run's provenance, recorded in the bag"),
+    Param("topics", [""], "topics to record (empty entry = the standard set)"),
+    Param("expect_stats_from", [""], "nodes whose exit stats close the recording"),
+    Param("close_timeout_s", 20.0, "wall time to wait for stragglers after the last stats", "s",
+          positive),
+])
+
+NODE_SCHEMAS = {
+    "dynamics": SHARED.merged(DYNAMICS),
+    "environment": SHARED.merged(ENVIRONMENT),
+    "sensors": SHARED.merged(SENSORS),
+    "controller": SHARED.merged(CONTROLLER),
+    "recorder": SHARED.merged(RECORDER),
+}
+
+ALL = SHARED.merged(DYNAMICS, ENVIRONMENT, SENSORS, CONTROLLER)
+
+__all__ = ["NODE_SCHEMAS", "ALL", "SHARED", "cross_check", "RECORDER"]
