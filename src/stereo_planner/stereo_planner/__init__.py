@@ -1,0 +1,1 @@
+"""Stereo-imaging maneuver planner (paper B) and the planner node."""

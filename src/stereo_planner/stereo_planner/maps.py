@@ -1,0 +1,97 @@
+"""Parameter maps of paper B: Fig. 1 (maximum strip length) and Fig. 2 (roll vs offset).
+
+Fig. 1 criterion (B-16): a strip length is feasible when the full verdict of the planner holds
+(root of (11) with 2x within the table, every line reachable, the retarget criterion of
+``PlannerOptions.retarget_criterion`` -- default "eigen_axis" -- and, by default, the strip on
+the descending half of the pass). The maximum length is the largest feasible L_u on a grid over
+[20, 650] km (paper's range), refined by bisection to ``tol_m`` between the last feasible and the
+next infeasible grid length.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from .planner import (PlannerOptions, StereoTask, _evaluate_ends, orbit_pass, plan_stereo_pair)
+from .retarget import RetargetTable, bang_bang_retarget_table
+
+__all__ = ["max_strip_length", "max_strip_length_map", "roll_vs_offset"]
+
+
+def max_strip_length(task: StereoTask, options: PlannerOptions | None = None,
+                     table: RetargetTable | None = None, min_length_m: float = 20e3,
+                     max_length_m: float = 650e3, grid_step_m: float = 10e3,
+                     tol_m: float = 100.0) -> float:
+    """Largest feasible strip length [m] for ``task`` (its own length is ignored); NaN if none.
+
+    Feasibility is evaluated for all grid lengths at once (lines 1, 2, m-1, m only), then the
+    bracket after the largest feasible grid point is bisected to ``tol_m``.
+    """
+    options = PlannerOptions() if options is None else options
+    table = bang_bang_retarget_table() if table is None else table
+    op = orbit_pass(task, options)
+    grid = np.arange(min_length_m, max_length_m + 0.5 * grid_step_m, grid_step_m)
+    grid = np.minimum(grid, max_length_m)
+    (code, _), _ = _evaluate_ends(task, options, table, op, grid)
+    ok = code == 0
+    if not ok.any():
+        return math.nan
+    k = int(np.nonzero(ok)[0][-1])
+    if k == grid.size - 1:
+        return float(grid[k])
+    lo, hi = float(grid[k]), float(grid[k + 1])
+    # vectorised refinement: evaluate a fine sub-grid of the bracket, twice
+    for _ in range(3):
+        if hi - lo <= tol_m:
+            break
+        sub = np.linspace(lo, hi, 17)
+        (c, _), _ = _evaluate_ends(task, options, table, op, sub)
+        good = np.nonzero(c == 0)[0]
+        j = int(good[-1]) if good.size else 0
+        lo, hi = float(sub[j]), float(sub[min(j + 1, sub.size - 1)])
+    return lo
+
+
+def max_strip_length_map(latitudes_rad, offsets_m, task: StereoTask | None = None,
+                         options: PlannerOptions | None = None,
+                         table: RetargetTable | None = None, **kw) -> np.ndarray:
+    """Fig. 1: maximum strip length [m], shape (len(offsets_m), len(latitudes_rad)).
+
+    ``task`` supplies the orbit (default: the paper's h = 650 km, i = 98 deg, u = 60 deg).
+    Latitudes beyond the orbit's reach give NaN.
+    """
+    base = StereoTask() if task is None else task
+    table = bang_bang_retarget_table() if table is None else table
+    lats = np.atleast_1d(np.asarray(latitudes_rad, dtype=float))
+    offs = np.atleast_1d(np.asarray(offsets_m, dtype=float))
+    reach = math.pi / 2 - abs(math.pi / 2 - base.inclination_rad)
+    out = np.full((offs.size, lats.size), np.nan)
+    for a, p in enumerate(offs):
+        for b, lat in enumerate(lats):
+            if abs(lat) > reach + 1e-12:
+                continue
+            t = dataclasses.replace(base, latitude_rad=float(min(lat, reach)), offset_m=float(p))
+            out[a, b] = max_strip_length(t, options, table, **kw)
+    return out
+
+
+def roll_vs_offset(offsets_m, task: StereoTask | None = None, options: PlannerOptions | None = None,
+                   table: RetargetTable | None = None):
+    """Fig. 2: roll [rad] of image 1 and image 2 (centre line) for each offset p.
+
+    Returns ``(roll_image1, roll_image2)`` arrays (NaN where the plan has no timeline).
+    Default task: L_u = 400 km, latitude 45 deg, the paper's orbit (section 6).
+    """
+    base = StereoTask(length_m=400e3) if task is None else task
+    offs = np.atleast_1d(np.asarray(offsets_m, dtype=float))
+    r1 = np.full(offs.size, np.nan)
+    r2 = np.full(offs.size, np.nan)
+    for k, p in enumerate(offs):
+        plan = plan_stereo_pair(dataclasses.replace(base, offset_m=float(p)), options, table)
+        if plan.images is not None:
+            c = plan.images[0].angles_rad.shape[0] // 2
+            r1[k] = plan.images[0].angles_rad[c, 1]
+            r2[k] = plan.images[1].angles_rad[c, 1]
+    return r1, r2
