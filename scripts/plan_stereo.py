@@ -1,0 +1,181 @@
+#!/usr/bin/env python3
+import os, sys; sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # noqa: E401
+import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the project's 3.12 venv)
+DESCRIPTION = """Plan one stereo pair (paper B) and write its table, JSON and the Fig. 1-5 plots.
+
+Defaults are the paper's conditions: h = 650 km, i = 98 deg, u = 60 deg, 70 deg in 45 s, the
+Fig. 3-5 strip (L_u = 550 km, p = 200 km left, latitude 45 deg). Output into --out DIR:
+plan.json, fig3_5_program_<method>.png, fig1_max_length.png, fig2_roll_vs_offset.png.
+"""
+import argparse  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import time  # noqa: E402
+
+
+def _floats(text):
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(prog="plan_stereo", description=DESCRIPTION,
+                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    o = ap.add_argument_group("orbit and task (paper's defaults)")
+    o.add_argument("--altitude-km", type=float, default=650.0)
+    o.add_argument("--inclination-deg", type=float, default=98.0)
+    o.add_argument("--u0-deg", type=float, default=60.0, help="argument of latitude at t = 0 (B-2)")
+    o.add_argument("--latitude-deg", type=float, default=45.0, help="latitude of the strip centre")
+    o.add_argument("--offset-km", type=float, default=200.0, help="p: + left, - right of the track")
+    o.add_argument("--length-km", type=float, default=550.0, help="strip length L_u")
+    o.add_argument("--no-earth-rotation", action="store_true")
+    r = ap.add_argument_group("retarget capability W")
+    r.add_argument("--retarget-angle-deg", type=float, default=70.0)
+    r.add_argument("--retarget-time-s", type=float, default=45.0)
+    r.add_argument("--table-angles-deg", type=_floats, default=None,
+                   help="user table angles (comma-separated, ascending); with --table-times-s")
+    r.add_argument("--table-times-s", type=_floats, default=None)
+    m = ap.add_argument_group("method and reconstructions (defaults = spec's)")
+    m.add_argument("--method", choices=("exact", "printed"), default="exact")
+    m.add_argument("--timeline", choices=("centred", "as_printed"), default="centred")
+    m.add_argument("--u-mode", choices=("offset", "as_printed"), default="offset")
+    m.add_argument("--ground-rate", choices=("geocentric", "as_printed"), default="geocentric")
+    m.add_argument("--yaw-sign", choices=("positive", "negative"), default="positive")
+    m.add_argument("--yaw-end", choices=("first_line", "as_printed"), default="first_line")
+    m.add_argument("--ground-speed", choices=("method", "printed", "exact"), default="method")
+    m.add_argument("--centre-latitude", choices=("method", "strip_centre", "track_point"), default="method")
+    m.add_argument("--criterion", choices=("eigen_axis", "channels", "pitch"), default="eigen_axis",
+                   help="retarget feasibility criterion (B-16)")
+    m.add_argument("--no-descending", action="store_true", help="drop the descending-half check")
+    m.add_argument("--max-roll-deg", type=float, default=None)
+    out = ap.add_argument_group("output")
+    out.add_argument("--step-s", type=float, default=1.0, help="programme sampling step")
+    out.add_argument("--out", default="out/stereo")
+    out.add_argument("--no-plots", action="store_true")
+    out.add_argument("--no-maps", action="store_true", help="skip the Fig. 1 and Fig. 2 maps")
+    out.add_argument("--map-offsets-km", type=_floats, default=[0.0, 150.0, 300.0, 450.0])
+    out.add_argument("--map-step-deg", type=float, default=1.0)
+    return ap.parse_args(argv)
+
+
+def build(args):
+    from stereo_planner.planner import PlannerOptions, StereoTask
+    from stereo_planner.retarget import RetargetTable, bang_bang_retarget_table
+    from stereo_planner.errors import StereoInputError
+
+    task = StereoTask(altitude_m=args.altitude_km * 1e3,
+                      inclination_rad=math.radians(args.inclination_deg),
+                      start_arg_lat_rad=math.radians(args.u0_deg),
+                      latitude_rad=math.radians(args.latitude_deg),
+                      offset_m=args.offset_km * 1e3, length_m=args.length_km * 1e3,
+                      earth_rotation=not args.no_earth_rotation)
+    opts = PlannerOptions(method=args.method, timeline=args.timeline, u_mode=args.u_mode,
+                          ground_rate=args.ground_rate, yaw_sign=args.yaw_sign, yaw_end=args.yaw_end,
+                          ground_speed=args.ground_speed, centre_latitude=args.centre_latitude,
+                          retarget_criterion=args.criterion, require_descending=not args.no_descending,
+                          max_roll_rad=math.inf if args.max_roll_deg is None else math.radians(args.max_roll_deg))
+    if (args.table_angles_deg is None) != (args.table_times_s is None):
+        raise StereoInputError("retarget table: give both --table-angles-deg and --table-times-s")
+    if args.table_angles_deg is not None:
+        table = RetargetTable(tuple(math.radians(a) for a in args.table_angles_deg),
+                              tuple(args.table_times_s))
+    else:
+        table = bang_bang_retarget_table(math.radians(args.retarget_angle_deg), args.retarget_time_s)
+    if not (math.isfinite(args.step_s) and args.step_s > 0):
+        raise StereoInputError(f"--step-s must be > 0 s (got {args.step_s!r})")
+    if not (math.isfinite(args.map_step_deg) and args.map_step_deg > 0):
+        raise StereoInputError(f"--map-step-deg must be > 0 deg (got {args.map_step_deg!r})")
+    return task, opts, table
+
+
+def json_safe(v):
+    """NaN/inf -> None, numpy scalars -> float, recursively (strict JSON)."""
+    if isinstance(v, dict):
+        return {k: json_safe(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [json_safe(x) for x in v]
+    if isinstance(v, bool) or v is None or isinstance(v, str):
+        return v
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    if isinstance(v, int):
+        return v
+    return f if math.isfinite(f) else None
+
+
+def run(args):
+    import dataclasses
+
+    import numpy as np
+
+    from stereo_planner.maps import max_strip_length_map, roll_vs_offset
+    from stereo_planner.planner import plan_stereo_pair
+    from stereo_planner.report import plan_table
+    from stereo_planner.verification import boresight_miss
+
+    task, opts, table = build(args)
+    plan = plan_stereo_pair(task, opts, table)
+    print(plan_table(plan))
+    summary = plan.summary()
+    if plan.images is not None:
+        summary["verification"] = {}
+        for meth in ("exact", "printed"):
+            p = plan if meth == opts.method else plan_stereo_pair(
+                task, dataclasses.replace(opts, method=meth), table)
+            if p.images is None:
+                continue
+            rep = boresight_miss(p)
+            summary["verification"][meth] = {"max_miss_m": rep.max_m, "mean_miss_m": rep.mean_m}
+            print(f"boresight miss ({meth:7s}): max {rep.max_m:12.3f} m, mean {rep.mean_m:12.3f} m "
+                  f"over {2 * p.timeline.n_lines} lines")
+    os.makedirs(args.out, exist_ok=True)
+    written = []
+    if not args.no_plots and plan.timeline is not None:
+        from stereo_planner.plots import plot_program
+        written.append(plot_program(plan, os.path.join(args.out, f"fig3_5_program_{opts.method}.png")))
+    if not args.no_maps:
+        from stereo_planner.plots import plot_max_length_map, plot_roll_vs_offset
+        reach = 90.0 - abs(90.0 - args.inclination_deg)
+        lats = np.radians(np.arange(0.0, reach + 1e-9, args.map_step_deg))
+        offs = np.asarray(args.map_offsets_km) * 1e3
+        t0 = time.perf_counter()
+        lmax = max_strip_length_map(lats, offs, task, opts, table)
+        t_map = time.perf_counter() - t0
+        crit = f"full plan verdict, retarget '{opts.retarget_criterion}'" + \
+            (", descending half" if opts.require_descending else "")
+        summary["fig1"] = {"criterion": crit, "latitudes_deg": np.degrees(lats).tolist(),
+                           "offsets_km": list(args.map_offsets_km), "compute_s": t_map,
+                           "max_length_km": [[None if math.isnan(v) else v / 1e3 for v in row]
+                                             for row in lmax]}
+        p2 = np.linspace(-440e3, 440e3, 45)
+        r1, r2 = roll_vs_offset(p2, dataclasses.replace(task, length_m=400e3), opts, table)
+        summary["fig2"] = {"offsets_km": (p2 / 1e3).tolist(), "roll1_deg": np.degrees(r1).tolist(),
+                           "roll2_deg": np.degrees(r2).tolist()}
+        if not args.no_plots:
+            written.append(plot_max_length_map(lats, offs, lmax, os.path.join(args.out, "fig1_max_length.png"), crit))
+            written.append(plot_roll_vs_offset(p2, r1, r2, os.path.join(args.out, "fig2_roll_vs_offset.png")))
+    jpath = os.path.join(args.out, "plan.json")
+    with open(jpath, "w") as fh:
+        json.dump(json_safe(summary), fh, indent=1, allow_nan=False)
+    written.append(jpath)
+    for w in written:
+        print(f"wrote {w}")
+    return 0
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    from stereo_planner.errors import StereoInputError
+    try:
+        return run(args)
+    except StereoInputError as exc:
+        print(f"plan_stereo: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

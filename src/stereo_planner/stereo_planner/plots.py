@@ -1,0 +1,83 @@
+"""PNG plots equivalent to paper B's figures (matplotlib imported lazily, Agg backend).
+
+Degrees, km and seconds at this edge only.
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+__all__ = ["plot_program", "plot_max_length_map", "plot_roll_vs_offset"]
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_program(plan, path, step_s=0.5):
+    """Fig. 3-5 (and the roll/yaw channels): angle, rate, acceleration vs time over the pass."""
+    plt = _plt()
+    prog = plan.program(step_s)
+    tl = plan.timeline
+    fig, axes = plt.subplots(3, 3, figsize=(13, 9), sharex=True)
+    names = ("pitch", "roll", "yaw")
+    rows = (("angle [deg]", prog.angles_rad), ("rate [deg/s]", prog.rates_rad_s),
+            ("acceleration [deg/s$^2$]", prog.accels_rad_s2))
+    for i, (label, data) in enumerate(rows):
+        for c in range(3):
+            ax = axes[i, c]
+            ax.plot(prog.t_s, np.degrees(data[:, c]), lw=1.2)
+            for t in (tl.t_k1_s, tl.t_n2_s):
+                ax.axvline(t, color="0.6", lw=0.8, ls="--")
+            ax.grid(alpha=0.3)
+            if i == 0:
+                ax.set_title(f"programmed {names[c]}")
+            if c == 0:
+                ax.set_ylabel(label)
+            if i == 2:
+                ax.set_xlabel("time from t = 0 [s]")
+    fig.suptitle(f"Stereo pair programme ({plan.options.method}); Fig. 3-5 of paper B = pitch column")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_max_length_map(latitudes_rad, offsets_m, lengths_m, path, criterion=""):
+    """Fig. 1: maximum strip length [km] vs latitude [deg], one curve per offset p [km]."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for p, row in zip(offsets_m, lengths_m):
+        ax.plot(np.degrees(latitudes_rad), np.asarray(row) / 1e3, marker=".", ms=3,
+                label=f"p = {p / 1e3:.0f} km")
+    ax.set_xlabel("latitude of the strip centre [deg]")
+    ax.set_ylabel("maximum strip length [km]")
+    ax.set_title(f"Fig. 1: maximum stereo strip length (criterion: {criterion})", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_roll_vs_offset(offsets_m, roll1_rad, roll2_rad, path):
+    """Fig. 2: roll of image 1 and image 2 [deg] vs offset p [km] (- right, + left of track)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 5))
+    ax.plot(np.asarray(offsets_m) / 1e3, np.degrees(roll1_rad), label="image 1 (forward look)")
+    ax.plot(np.asarray(offsets_m) / 1e3, np.degrees(roll2_rad), "--", label="image 2 (backward look)")
+    ax.set_xlabel("offset p of the strip centre [km] (+ left, - right of the ground track)")
+    ax.set_ylabel("programmed roll (centre line) [deg]")
+    ax.set_title("Fig. 2: roll of the first and second image vs offset")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
