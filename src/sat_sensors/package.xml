@@ -7,6 +7,7 @@
   <maintainer email="dev@satsim.invalid">satsim developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>sat_common</exec_depend>
   <exec_depend>sat_dynamics</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

@@ -12,8 +12,24 @@ naming the parameter. Scenario files use the ROS 2 `ros__parameters` layout:
 """
 from dataclasses import dataclass, field
 import math
+import re
 
 import yaml
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that reads floats as YAML 1.2 (and the ROS parameter parser) do: '1e7' and
+    '3.986004418e14' are doubles, not strings."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                |[-+]?\.(?:inf|Inf|INF)
+                |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
 
 
 class ParameterError(ValueError):
@@ -181,7 +197,7 @@ def load_parameter_file(path):
     """Read a ros__parameters YAML file -> {section: {dotted name: value}}."""
     try:
         with open(path, encoding="utf-8") as f:
-            doc = yaml.safe_load(f)
+            doc = yaml.load(f, Loader=_Loader)
     except OSError as e:
         raise ParameterError(f"cannot read parameter file {path}: {e.strerror}") from None
     except yaml.YAMLError as e:
@@ -208,7 +224,7 @@ def parse_set_option(text):
     name, raw = text.split("=", 1)
     name = name.strip()
     try:
-        value = yaml.safe_load(raw)
+        value = yaml.load(raw, Loader=_Loader)
     except yaml.YAMLError:
         raise ParameterError(f"--set {name}: cannot parse value {raw!r}") from None
     return name, value
@@ -218,4 +234,11 @@ def dump_parameter_file(sections, path):
     """Write {node: {dotted name: value}} as a ros__parameters YAML file with explicit types."""
     doc = {node: {"ros__parameters": dict(sorted(params.items()))} for node, params in sections.items()}
     with open(path, "w", encoding="utf-8") as f:
-        yaml.safe_dump(doc, f, sort_keys=False, default_flow_style=None)
+        yaml.dump(doc, f, Dumper=_NoAliasDumper, sort_keys=False, default_flow_style=None)
+
+
+class _NoAliasDumper(yaml.SafeDumper):
+    """The ROS parameter parser does not support YAML aliases."""
+
+    def ignore_aliases(self, data):
+        return True

@@ -15,6 +15,8 @@ from sat_common.simtime import seconds_to_ns
 
 from .constants import (IGRF2020_G10_T, IGRF2020_G11_T, IGRF2020_H11_T, PAPER_DIPOLE_SURFACE_T,
                         R_EARTH_M, R_IGRF_M, EARTH_ROTATION_RAD_S)
+from .attitude import orbital_frame, quat_from_matrix, quat_multiply, quat_rotate_inverse
+from .environment import orbit_state
 from .rigid_body import FIELD_DIPOLE, FIELD_FROZEN_ECI
 
 
@@ -98,3 +100,23 @@ def build_plant(p, seeds, gravity_gradient=True):
                  gravity_gradient=bool(gravity_gradient),
                  dt_ns=seconds_to_ns(p["time.integration_step_s"]),
                  tick_ns=seconds_to_ns(p["time.control_period_s"]))
+
+
+def initial_state(p, plant):
+    """Initial quaternion (body -> ECI) and body rate [rad/s] of every run of `plant`."""
+    n = plant.n_runs
+    q0 = np.array(p["initial.quaternion_xyzw"], dtype=float)
+    if p["initial.attitude_frame"] == "orbital":
+        r, v = orbit_state(plant, 0.0)
+        C_oe = orbital_frame(r, v)
+        q_eo = quat_from_matrix(np.transpose(C_oe, (0, 2, 1)))
+        q = quat_multiply(q_eo, q0)
+    else:
+        q = np.tile(q0, (n, 1))
+    w = np.tile(np.radians(p["initial.omega_deg_s"]), (n, 1))
+    return np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(w, dtype=float)
+
+
+def odometry_fields(q, w, r_eci, v_eci):
+    """What /truth/odom carries: position ECI, q body->ECI, omega body, velocity in body axes."""
+    return r_eci, q, w, quat_rotate_inverse(q, v_eci).reshape(-1, 3)

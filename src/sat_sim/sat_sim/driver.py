@@ -9,29 +9,15 @@ orbital velocity back from body axes, as a subscriber of /truth/odom must).
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from sat_controller.bdot import BdotController
-from sat_dynamics.attitude import orbital_frame, quat_rotate, quat_rotate_inverse
+from sat_dynamics.attitude import quat_rotate
 from sat_dynamics.environment import EnvironmentModel, orbit_state
-from sat_dynamics.plant import build_plant, n_ticks
+from sat_dynamics.plant import build_plant, initial_state, n_ticks, odometry_fields
 from sat_dynamics.rigid_body import propagate
 from sat_sensors.models import SensorSuite
 
 DEG = np.pi / 180.0
-
-
-def initial_state(p, plant):
-    """Initial quaternion (body -> ECI) and body rate for every run."""
-    n = plant.n_runs
-    q0 = Rotation.from_quat(p["initial.quaternion_xyzw"])
-    if p["initial.attitude_frame"] == "orbital":
-        r, v = orbit_state(plant, 0.0)
-        q = (Rotation.from_matrix(orbital_frame(r, v)).inv() * q0).as_quat()
-    else:
-        q = np.tile(q0.as_quat(), (n, 1))
-    w = np.tile(np.multiply(p["initial.omega_deg_s"], DEG), (n, 1))
-    return np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(w, dtype=float)
 
 
 @dataclass
@@ -67,11 +53,9 @@ class InProcessDriver:
         the messages of tick k carry."""
         plant = self.plant
         t_s = (k * plant.tick_ns) / 1e9
-        r, v = orbit_state(plant, t_s)
-        v_body = quat_rotate_inverse(self.q, v).reshape(-1, 3)
-        env = self.env.evaluate(t_s, r, self.q)
-        v_eci_seen = quat_rotate(self.q, v_body).reshape(-1, 3)
-        meas = self.sensors.measure(env["field_body"], self.q, self.w, r, v_eci_seen)
+        r, q, w, v_body = odometry_fields(self.q, self.w, *orbit_state(plant, t_s))
+        env = self.env.evaluate(t_s, r, q)
+        meas = self.sensors.measure(env["field_body"], q, w, r, quat_rotate(q, v_body).reshape(-1, 3))
         m = self.controller.step(meas["magnetometer"])
         return t_s, r, v_body, env, meas, m
 

@@ -1,0 +1,179 @@
+"""rclpy plumbing shared by every satsim node (the only sat_common module importing rclpy).
+
+`SimNode` declares its parameters from a ParameterSchema (dynamically typed, then validated by
+the schema, so a bad value gives one line naming it), creates publishers/subscriptions with the
+contract's QoS, counts what it publishes and rejects, publishes its resolved parameters (latched)
+and, at exit, its counts on /satsim/node_stats. `run_node` is the common main(): no traceback on
+bad parameters or signals, clean shutdown on SIGINT/SIGTERM with the stats delivered.
+"""
+import importlib
+import json
+import math
+import signal
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from .interface import TOPIC_BY_NAME, Qos
+from .parameters import ParameterError
+from .simtime import ns_from_stamp, stamp_from_ns
+
+
+def qos_profile(q: Qos):
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=q.depth,
+        reliability=ReliabilityPolicy.RELIABLE if q.reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if q.transient_local else DurabilityPolicy.VOLATILE)
+
+
+def msg_class(type_name):
+    """Message class from 'pkg/msg/Name' (rosidl_runtime_py is not available here)."""
+    pkg, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+def stamp_ns(msg):
+    return ns_from_stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
+
+
+def set_stamp(header, t_ns, frame_id):
+    header.stamp.sec, header.stamp.nanosec = stamp_from_ns(t_ns)
+    header.frame_id = frame_id
+
+
+def finite(*values):
+    return all(math.isfinite(v) for v in values)
+
+
+class StopRequested(Exception):
+    pass
+
+
+class SimNode(Node):
+    """Base class: schema-declared parameters, counted publishers, exit stats."""
+
+    def __init__(self, name, schema, cross_check=None):
+        super().__init__(name)
+        self.schema = schema
+        values = {}
+        for p in schema.params:
+            desc = ParameterDescriptor(description=f"{p.description} [{p.unit}]".strip(),
+                                       dynamic_typing=True)
+            par = self.declare_parameter(p.name, p.default, desc)
+            values[p.name] = par.value
+        self.params = schema.resolve(values)  # raises ParameterError with a one-line message
+        if cross_check is not None:
+            cross_check(self.params)
+        self.published = {}
+        self.faults = {}
+        self._pubs = {}
+        self._stats_pub = self.create_publisher(msg_class("std_msgs/msg/String"), "/satsim/node_stats",
+                                                qos_profile(TOPIC_BY_NAME["/satsim/node_stats"].qos))
+        self._param_pub = self.create_publisher(msg_class("std_msgs/msg/String"),
+                                                "/satsim/node_parameters",
+                                                qos_profile(TOPIC_BY_NAME["/satsim/node_parameters"].qos))
+        String = msg_class("std_msgs/msg/String")
+        self._param_pub.publish(String(data=json.dumps({"node": name, "parameters": self.params},
+                                                       sort_keys=True)))
+
+    # --- topics -----------------------------------------------------------------------------
+    def make_publisher(self, topic):
+        t = TOPIC_BY_NAME[topic]
+        pub = self.create_publisher(msg_class(t.type), topic, qos_profile(t.qos))
+        self._pubs[topic] = pub
+        self.published[topic] = 0
+        return pub
+
+    def publish(self, topic, msg):
+        self._pubs[topic].publish(msg)
+        self.published[topic] += 1
+
+    def make_subscription(self, topic, callback, type_name=None, qos=None, raw=False):
+        t = TOPIC_BY_NAME.get(topic)
+        type_name = type_name or t.type
+        return self.create_subscription(msg_class(type_name), topic, callback,
+                                        qos_profile(qos or (t.qos if t else Qos())), raw=raw)
+
+    def count_fault(self, kind, n=1):
+        self.faults[kind] = self.faults.get(kind, 0) + n
+
+    # --- exit ---------------------------------------------------------------------------------
+    def stats(self):
+        return {"node": self.get_name(), "published": dict(self.published), "faults": dict(self.faults)}
+
+    def publish_stats(self, timeout_s=5.0):
+        String = msg_class("std_msgs/msg/String")
+        self._stats_pub.publish(String(data=json.dumps(self.stats(), sort_keys=True)))
+        for pub in list(self._pubs.values()) + [self._stats_pub]:
+            try:
+                pub.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout_s))
+            except Exception:  # noqa: BLE001 - best effort at exit
+                pass
+
+    def step(self, executor):
+        """One unit of work; default: process callbacks for up to 0.1 s."""
+        executor.spin_once(timeout_sec=0.1)
+
+    def done(self):
+        return False
+
+    def on_exit(self):
+        """Hook called once before the exit stats are published."""
+
+
+_STOP = {"flag": False}
+
+
+def _request_stop(signum, frame):  # noqa: ARG001
+    _STOP["flag"] = True
+    raise StopRequested()
+
+
+def stop_requested():
+    return _STOP["flag"]
+
+
+def run_node(factory, args=None):
+    """main() of a satsim node: init, build (one-line error, exit 2, on bad parameters), spin
+    until done or SIGINT/SIGTERM, publish exit stats, shut down cleanly."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, _request_stop)
+    signal.signal(signal.SIGTERM, _request_stop)
+    node = None
+    code = 0
+    try:
+        try:
+            node = factory()
+        except ParameterError as e:
+            print(f"{sys.argv[0].rsplit('/', 1)[-1]}: error: {e}", file=sys.stderr, flush=True)
+            return 2
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor()
+        executor.add_node(node)
+        try:
+            while rclpy.ok() and not node.done():
+                node.step(executor)
+        except (StopRequested, KeyboardInterrupt, ExternalShutdownException):
+            pass
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        code = getattr(node, "exit_code", 0)
+        node.on_exit()
+        node.publish_stats()
+        executor.remove_node(node)
+    except StopRequested:
+        code = 0
+    finally:
+        if node is not None:
+            try:
+                node.destroy_node()
+            except Exception:  # noqa: BLE001
+                pass
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,200 @@
+"""Dynamics node: owns sim time, integrates the rigid body, publishes /clock and /truth/odom.
+
+Thin: parameters and messages only; the physics is sat_dynamics.rigid_body / plant (shared with
+the in-process driver). Lockstep: after publishing tick k it integrates past t_k only once it
+holds, for tick k, a message on every topic of `lockstep.input_topics` (dipole command, held
+environment torque). A wall-clock timeout (counted, reported on /diagnostics) holds the last
+valid input instead, so the run never deadlocks. Free-running mode paces ticks at a real-time
+factor and holds the last valid command.
+"""
+import json
+import time
+
+import numpy as np
+
+from sat_common.node_support import (SimNode, finite, msg_class, run_node, set_stamp, stamp_ns)
+from sat_common.simtime import stamp_from_ns, tick_of_ns
+
+from .environment import orbit_state
+from .parameters import DYNAMICS, SHARED, cross_check
+from .plant import build_plant, initial_state, n_ticks, odometry_fields
+from .rigid_body import propagate
+
+Clock = msg_class("rosgraph_msgs/msg/Clock")
+Odometry = msg_class("nav_msgs/msg/Odometry")
+DiagnosticArray = msg_class("diagnostic_msgs/msg/DiagnosticArray")
+DiagnosticStatus = msg_class("diagnostic_msgs/msg/DiagnosticStatus")
+KeyValue = msg_class("diagnostic_msgs/msg/KeyValue")
+
+INPUT_KIND = {"/actuators/dipole_cmd": "vector", "/environment/torque/held": "wrench"}
+
+
+class DynamicsNode(SimNode):
+    def __init__(self):
+        super().__init__("dynamics", SHARED.merged(DYNAMICS), cross_check)
+        p = self.params
+        self.plant = build_plant(p, [p["seed"]], gravity_gradient=p["gravity_gradient"])
+        self.q, self.w = initial_state(p, self.plant)
+        self.n_ticks = n_ticks(p, self.plant)
+        self.k = 0
+        self.inputs = list(p["lockstep.input_topics"])
+        self.pending = {t: {} for t in self.inputs}      # topic -> {tick: (3,) array or None}
+        self.last_valid = {t: np.zeros(3) for t in self.inputs}
+        self.recorder_tick = -1
+        self.timeouts = 0
+        self.make_publisher("/clock")
+        self.make_publisher("/truth/odom")
+        self.make_publisher("/diagnostics")
+        for topic in self.inputs:
+            kind = INPUT_KIND.get(topic, "vector")
+            type_name = ("geometry_msgs/msg/WrenchStamped" if kind == "wrench"
+                         else "geometry_msgs/msg/Vector3Stamped")
+            self.make_subscription(topic, self._input_cb(topic, kind), type_name=type_name)
+        if p["lockstep.recorder_max_lag_ticks"] > 0 and p["lockstep.enabled"]:
+            self.make_subscription("/satsim/recorder_progress", self._on_progress)
+        self.started = False
+        self.t_start = None
+        self.exit_code = 0
+
+    # --- inputs -------------------------------------------------------------------------------
+    def _input_cb(self, topic, kind):
+        def cb(msg):
+            v = msg.wrench.torque if kind == "wrench" else msg.vector
+            tick = tick_of_ns(stamp_ns(msg), self.plant.tick_ns)
+            if msg.header.frame_id != "body":
+                self.count_fault(f"{topic}:rejected_frame")
+                self.diagnose(f"{topic}: rejected message in frame '{msg.header.frame_id}'")
+                return
+            if tick is None or tick < self.k:
+                self.count_fault(f"{topic}:rejected_stale")
+                self.diagnose(f"{topic}: rejected stale or off-tick stamp")
+                return
+            if not finite(v.x, v.y, v.z):
+                self.count_fault(f"{topic}:rejected_nonfinite")
+                self.diagnose(f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
+                self.pending[topic][tick] = None   # answered, but invalid: hold the last valid
+                return
+            self.pending[topic][tick] = np.array([v.x, v.y, v.z])
+        return cb
+
+    def _on_progress(self, msg):
+        try:
+            self.recorder_tick = int(json.loads(msg.data)["tick"])
+        except (ValueError, KeyError, TypeError):
+            self.count_fault("recorder_progress:malformed")
+
+    def diagnose(self, text, level=1):
+        arr = DiagnosticArray()
+        set_stamp(arr.header, self.k * self.plant.tick_ns, "")
+        st = DiagnosticStatus(level=bytes([level]), name="dynamics: lockstep", message=text,
+                              hardware_id="satsim")
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in sorted(self.faults.items())]
+        arr.status = [st]
+        self.publish("/diagnostics", arr)
+
+    # --- ticking ------------------------------------------------------------------------------
+    def wait_for_graph(self, executor):
+        spec = self.params["lockstep.wait_topics"]
+        needs = json.loads(spec) if spec else {}
+        deadline = time.monotonic() + self.params["lockstep.startup_timeout_s"]
+        while True:
+            missing = [t for t, (npub, nsub) in needs.items()
+                       if self.count_publishers(t) < npub or self.count_subscribers(t) < nsub]
+            if not missing:
+                break
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"graph not connected after {self.params['lockstep.startup_timeout_s']} s: "
+                                   f"waiting for {', '.join(missing)}")
+            executor.spin_once(timeout_sec=0.05)
+        # matched endpoints settle slightly after graph discovery
+        settle = time.monotonic() + 0.5
+        while time.monotonic() < settle:
+            executor.spin_once(timeout_sec=0.05)
+
+    def publish_tick(self):
+        t_ns = self.k * self.plant.tick_ns
+        t_s = t_ns / 1e9
+        r, v = orbit_state(self.plant, t_s)
+        r, q, w, vb = odometry_fields(self.q, self.w, r, v)
+        clock = Clock()
+        clock.clock.sec, clock.clock.nanosec = stamp_from_ns(t_ns)
+        self.publish("/clock", clock)
+        odom = Odometry()
+        set_stamp(odom.header, t_ns, "eci")
+        odom.child_frame_id = "body"
+        pp, o, tw = odom.pose.pose.position, odom.pose.pose.orientation, odom.twist.twist
+        pp.x, pp.y, pp.z = (float(x) for x in r[0])
+        o.x, o.y, o.z, o.w = (float(x) for x in q[0])
+        tw.angular.x, tw.angular.y, tw.angular.z = (float(x) for x in w[0])
+        tw.linear.x, tw.linear.y, tw.linear.z = (float(x) for x in vb[0])
+        self.publish("/truth/odom", odom)
+
+    def inputs_ready(self):
+        return all(self.k in self.pending[t] for t in self.inputs)
+
+    def take_inputs(self):
+        vals = {}
+        for t in self.inputs:
+            v = self.pending[t].pop(self.k, None)
+            if v is not None:
+                self.last_valid[t] = v
+            vals[t] = self.last_valid[t]
+            for old in [kk for kk in self.pending[t] if kk < self.k]:
+                del self.pending[t][old]
+        return vals
+
+    def step(self, executor):
+        p = self.params
+        if not self.started:
+            try:
+                self.wait_for_graph(executor)
+            except RuntimeError as e:
+                self.get_logger().error(str(e))
+                print(f"dynamics_node: error: {e}", flush=True)
+                self.exit_code = 3
+                self.k = self.n_ticks + 1
+                return
+            self.started = True
+            self.t_start = time.monotonic()
+        self.publish_tick()
+        if self.k >= self.n_ticks:
+            self.k += 1
+            return
+        if p["lockstep.enabled"]:
+            deadline = time.monotonic() + p["lockstep.timeout_s"]
+            max_lag = p["lockstep.recorder_max_lag_ticks"]
+            while not self.inputs_ready() or (max_lag > 0 and self.k - self.recorder_tick > max_lag):
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    self.timeouts += 1
+                    self.count_fault("lockstep_timeout")
+                    missing = [t for t in self.inputs if self.k not in self.pending[t]]
+                    self.diagnose(f"lockstep timeout at tick {self.k}: missing {', '.join(missing) or 'recorder progress'}; holding last valid", 2)
+                    break
+                executor.spin_once(timeout_sec=min(left, 0.1))
+        else:
+            rtf = p["free_run.real_time_factor"]
+            if rtf > 0:
+                target = self.t_start + self.k * self.plant.tick_ns / 1e9 / rtf
+                while time.monotonic() < target:
+                    executor.spin_once(timeout_sec=max(0.0, min(target - time.monotonic(), 0.05)))
+            executor.spin_once(timeout_sec=0.0)
+        vals = self.take_inputs()
+        dipole = vals.get("/actuators/dipole_cmd", np.zeros(3)).reshape(1, 3)
+        held = vals.get("/environment/torque/held", np.zeros(3)).reshape(1, 3)
+        S = self.plant.steps_per_tick
+        propagate(self.q, self.w, self.k * S, S, self.plant, dipole, held)
+        self.k += 1
+
+    def done(self):
+        return self.k > self.n_ticks
+
+    def stats(self):
+        s = super().stats()
+        s.update(ticks=min(self.k, self.n_ticks + 1) - 0, lockstep_timeouts=self.timeouts,
+                 wall_s=(time.monotonic() - self.t_start) if self.t_start else 0.0)
+        return s
+
+
+def main(args=None):
+    raise SystemExit(run_node(DynamicsNode, args))

@@ -1,0 +1,335 @@
+"""Starts the node graph as separate processes (there is no `ros2 launch` here), records the run
+and prints a summary. Used by scripts/run_sim.sh; also a Python API (`run_graph`)."""
+import argparse
+import datetime
+import importlib.metadata
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import zlib
+
+import numpy as np
+
+from sat_common.interface import TOPIC_BY_NAME
+from sat_common.parameters import ParameterError, dump_parameter_file
+
+from .scenario import SIM_NODES, parse_overrides, resolve_scenario, scenario_path
+
+INTERPRETATIONS = {
+    "A-2": "orbital frame: X0 along-track, Y0 orbit normal, Z0 zenith",
+    "A-3": "attitude angles: pitch about Y0, then roll about x, then yaw about z",
+    "A-4": "gravity-gradient torque from the vector form (2)",
+    "A-5": "1 CGSM = 1e-3 A m^2; 1 CGSM/Oe = 10 A m^2/T",
+    "A-6": "aero/solar torques in SI (N m)",
+    "A-7": "paper dipole: 0.3 Oe equatorial surface field, 79.6 = Oe -> A/m",
+    "A-8": "R_E = 6371 km",
+    "A-9": "u(0) from the scenario (orbit.argument_of_latitude_deg)",
+    "A-10": "inclination from the scenario (default 98 deg)",
+    "A-21": "errors as constant biases/scale factors drawn within their bounds where they act: "
+            "inertia in the plant (dynamics, environment), aero/solar spreads in the environment, "
+            "sensor errors in the sensors, orbit-knowledge errors in the onboard orbit estimate",
+}
+PACKAGES = ("ros-jazzy-rclpy", "numpy", "scipy", "numba", "rosbags", "mcap", "sat_dynamics",
+            "sat_sensors", "sat_controller", "sat_sim", "sat_common")
+
+# Standard graph: who publishes (p) / subscribes (s) what, for the start-up wait of dynamics.
+GRAPH = {
+    "/truth/odom": ("dynamics", ["environment", "sensors", "recorder"]),
+    "/environment/magnetic_field": ("environment", ["sensors", "recorder"]),
+    "/environment/torque/held": ("environment", ["dynamics", "recorder"]),
+    "/sensors/magnetometer": ("sensors", ["controller", "recorder"]),
+    "/actuators/dipole_cmd": ("controller", ["dynamics", "recorder"]),
+    "/clock": ("dynamics", ["recorder"]),
+}
+
+
+def git_commit(root):
+    try:
+        out = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], capture_output=True, text=True,
+                             timeout=5)
+        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=5).stdout.strip()
+        return out.stdout.strip() + ("-dirty" if dirty else "") if out.returncode == 0 else "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def versions():
+    out = {}
+    for p in PACKAGES:
+        try:
+            out[p] = importlib.metadata.version(p)
+        except importlib.metadata.PackageNotFoundError:
+            out[p] = None
+    out["python"] = sys.version.split()[0]
+    return out
+
+
+def pick_domain_id():
+    if os.environ.get("ROS_DOMAIN_ID"):
+        return int(os.environ["ROS_DOMAIN_ID"])
+    return 1 + zlib.crc32(f"{os.getpid()}-{time.time()}".encode()) % 100
+
+
+class Graph:
+    """The processes of one run."""
+
+    def __init__(self, run_dir, env):
+        self.run_dir = run_dir
+        self.env = env
+        self.procs = {}
+        self.logs = {}
+        os.makedirs(os.path.join(run_dir, "logs"), exist_ok=True)
+
+    def start(self, name, cmd):
+        log = open(os.path.join(self.run_dir, "logs", f"{name}.log"), "wb")
+        self.logs[name] = log
+        self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env,
+                                            start_new_session=True)
+
+    def error_line(self, name):
+        path = os.path.join(self.run_dir, "logs", f"{name}.log")
+        try:
+            with open(path, encoding="utf-8", errors="replace") as f:
+                lines = [ln.strip() for ln in f if ln.strip()]
+        except OSError:
+            return ""
+        errs = [ln for ln in lines if "error" in ln.lower()]
+        return (errs or lines or [""])[-1]
+
+    def signal(self, name, sig):
+        p = self.procs.get(name)
+        if p is not None and p.poll() is None:
+            try:
+                os.killpg(p.pid, sig)
+            except ProcessLookupError:
+                pass
+
+    def stop(self, name, timeout=10.0):
+        p = self.procs.get(name)
+        if p is None:
+            return None
+        if p.poll() is None:
+            self.signal(name, signal.SIGINT)
+            try:
+                p.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.signal(name, signal.SIGKILL)
+                p.wait()
+        return p.returncode
+
+    def stop_all(self, order):
+        for n in order:
+            self.stop(n)
+        for log in self.logs.values():
+            log.close()
+
+
+def bin_path(name):
+    return os.path.join(os.path.dirname(sys.executable), name)
+
+
+def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None, quiet=False,
+              extra_nodes=()):
+    """Start recorder, environment, sensors, controller (or `controller_cmd`) and dynamics;
+    wait for the end of the run; return a dict with wall time, exit codes and the bag path."""
+    bag = os.path.join(run_dir, "bag")
+    params_file = os.path.join(run_dir, "params.yaml")
+    prov_file = os.path.join(run_dir, "provenance.json")
+    expect = ["dynamics", "environment", "sensors"] + ([] if controller_cmd else ["controller"])
+    expect += [n for n, _ in extra_nodes]
+    resolved["recorder"].update(output_dir=bag, provenance_file=prov_file, expect_stats_from=expect)
+    sections = {n: dict(v) for n, v in resolved.items()}
+    for n in sections:
+        sections[n]["use_sim_time"] = n != "dynamics"
+    wait = {t: [1, len(subs) - (1 if controller_cmd and "controller" in subs else 0)]
+            for t, (pub, subs) in GRAPH.items()}
+    sections["dynamics"]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
+    for name, params in extra_nodes:
+        sections[name] = dict(params, use_sim_time=True)
+    dump_parameter_file(sections, params_file)
+    provenance = {
+        "scenario": scenario, "seed": resolved["dynamics"]["seed"],
+        "parameters": {n: v for n, v in sections.items()},
+        "interpretations": INTERPRETATIONS, "versions": versions(),
+        "git_commit": git_commit(os.environ.get("SATSIM_ROOT", os.getcwd())),
+        "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(),
+        "controller": controller_cmd or "sat_controller/controller_node",
+    }
+    provenance.update(provenance_extra or {})
+    with open(prov_file, "w", encoding="utf-8") as f:
+        json.dump(provenance, f, indent=1, sort_keys=True)
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["ROS_DOMAIN_ID"] = str(pick_domain_id())
+    env.setdefault("ROS_LOG_DIR", os.path.join(run_dir, "logs", "ros"))
+    env["PYTHONUNBUFFERED"] = "1"
+    ros_args = ["--ros-args", "--params-file", params_file]
+    g = Graph(run_dir, env)
+    order = ["recorder", "environment", "sensors", "controller"] + [n for n, _ in extra_nodes]
+    t0 = time.monotonic()
+    interrupted = False
+    failed = None
+    try:
+        g.start("recorder", [bin_path("recorder_node")] + ros_args)
+        g.start("environment", [bin_path("environment_node")] + ros_args)
+        g.start("sensors", [bin_path("sensors_node")] + ros_args)
+        if controller_cmd:
+            g.start("controller", list(controller_cmd) + ros_args)
+        else:
+            g.start("controller", [bin_path("controller_node")] + ros_args)
+        for name, _ in extra_nodes:
+            g.start(name, [bin_path(f"{name}_node")] + ros_args)
+        g.start("dynamics", [bin_path("dynamics_node")] + ros_args)
+        while True:
+            rc = g.procs["dynamics"].poll()
+            if rc is not None:
+                break
+            for n in order:
+                prc = g.procs[n].poll()
+                if prc is not None:
+                    failed = (n, prc)
+                    break
+            if failed:
+                break
+            time.sleep(0.05)
+    except KeyboardInterrupt:
+        interrupted = True
+    wall = time.monotonic() - t0
+    if failed or interrupted:
+        g.signal("dynamics", signal.SIGINT)
+    g.stop("dynamics", timeout=15)
+    for n in order[1:]:
+        g.stop(n)
+    rec = g.procs["recorder"]
+    try:
+        rec.wait(timeout=resolved["recorder"]["close_timeout_s"] + 10)
+    except subprocess.TimeoutExpired:
+        pass
+    g.stop_all(["recorder"])
+    codes = {n: p.returncode for n, p in g.procs.items()}
+    errors = {n: g.error_line(n) for n, c in codes.items() if c not in (0, None)}
+    return {"wall_s": wall, "exit_codes": codes, "errors": errors, "bag": bag, "failed": failed,
+            "interrupted": interrupted, "domain_id": int(env["ROS_DOMAIN_ID"])}
+
+
+def detumble_summary(t_s, omega_rad_s, threshold_deg_s=0.5):
+    """Time |omega| first falls below the threshold and stays below; final |omega| [deg/s]."""
+    wn = np.degrees(np.linalg.norm(omega_rad_s, axis=1))
+    above = np.nonzero(wn >= threshold_deg_s)[0]
+    if len(above) == 0:
+        t_det = float(t_s[0])
+    elif above[-1] == len(wn) - 1:
+        t_det = None
+    else:
+        t_det = float(t_s[above[-1] + 1])
+    return {"detumble_time_s": t_det, "final_rate_deg_s": np.degrees(omega_rad_s[-1]).tolist(),
+            "final_rate_norm_deg_s": float(wn[-1])}
+
+
+def summarize(result, scenario):
+    from . import bag as B
+    s = {"scenario": scenario, "bag": result["bag"], "wall_s": round(result["wall_s"], 3)}
+    truth = B.truth_arrays(result["bag"])
+    s.update(detumble_summary(truth["t_s"], truth["omega"]))
+    sim_s = float(truth["t_s"][-1])
+    s["sim_time_s"] = sim_s
+    s["real_time_factor"] = round(sim_s / result["wall_s"], 1) if result["wall_s"] > 0 else None
+    counts = B.topic_counts(result["bag"])
+    stats = {x["node"]: x for x in B.strings(result["bag"], "/satsim/node_stats")}
+    published = {}
+    for st in stats.values():
+        for t, n in st["published"].items():
+            published[t] = published.get(t, 0) + n
+    lost = {t: published[t] - counts.get(t, 0) for t in published
+            if t in TOPIC_BY_NAME and t != "/satsim/recorder_progress" and published[t] != counts.get(t, 0)}
+    s["messages_recorded"] = int(sum(counts.values()))
+    s["messages_lost"] = lost
+    dyn = stats.get("dynamics", {})
+    s["lockstep_timeouts"] = dyn.get("lockstep_timeouts")
+    s["faults"] = {n: st.get("faults", {}) for n, st in stats.items() if st.get("faults")}
+    return s
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="run_sim", description="Run a satsim scenario over DDS, "
+                                 "record it to a rosbag2 MCAP bag and print a summary.")
+    ap.add_argument("--scenario", default="default", help="scenario name under ros_ws/scenarios, or a YAML path")
+    ap.add_argument("--scenario-dir", default=os.path.join(os.environ.get("SATSIM_ROOT", "."), "ros_ws", "scenarios"))
+    ap.add_argument("--orbits", type=float, help="run length in orbits")
+    ap.add_argument("--seed", type=int, help="run seed")
+    ap.add_argument("--out", default="runs", help="parent folder of the run folder")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="override any parameter (node:name=value targets one node)")
+    ap.add_argument("--free-run", type=float, metavar="RTF", help="free-running mode at this real-time factor (0 = as fast as possible) instead of lockstep")
+    ap.add_argument("--controller-cmd", help="command that starts a replacement controller node")
+    ap.add_argument("--json", action="store_true", help="print the summary as JSON")
+    a = ap.parse_args(argv)
+    try:
+        path = scenario_path(a.scenario, a.scenario_dir)
+        over = parse_overrides(a.set)
+        if a.orbits is not None:
+            if not a.orbits > 0:
+                raise ParameterError("--orbits must be > 0")
+            over += [("run.orbits", a.orbits), ("run.duration_s", 0.0)]
+        if a.seed is not None:
+            over.append(("seed", a.seed))
+        if a.free_run is not None:
+            over += [("lockstep.enabled", False), ("free_run.real_time_factor", a.free_run)]
+        name = os.path.splitext(os.path.basename(path))[0]
+        over.append(("scenario", name))
+        resolved = resolve_scenario(path, over)
+    except ParameterError as e:
+        print(f"run_sim: error: {e}", file=sys.stderr)
+        return 2
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    run_dir = os.path.abspath(os.path.join(a.out, f"{name}-seed{resolved['dynamics']['seed']}-{stamp}-{os.getpid()}"))
+    try:
+        os.makedirs(run_dir)
+    except OSError as e:
+        print(f"run_sim: error: cannot create run folder {run_dir}: {e.strerror}", file=sys.stderr)
+        return 2
+    ctrl = a.controller_cmd.split() if a.controller_cmd else None
+    if not a.json:
+        print(f"run_sim: scenario {name}, seed {resolved['dynamics']['seed']}, run folder {run_dir}", flush=True)
+    result = run_graph(resolved, run_dir, name, controller_cmd=ctrl)
+    if result["errors"] and not os.path.exists(os.path.join(result["bag"], "metadata.yaml")):
+        n, line = next(iter(result["errors"].items()))
+        print(f"run_sim: error: node {n} failed: {line}", file=sys.stderr)
+        return 1
+    try:
+        summary = summarize(result, name)
+    except Exception as e:  # noqa: BLE001 - report, never a traceback
+        print(f"run_sim: error: cannot analyse the bag: {e}", file=sys.stderr)
+        return 1
+    summary["exit_codes"] = result["exit_codes"]
+    with open(os.path.join(run_dir, "summary.json"), "w", encoding="utf-8") as f:
+        json.dump(summary, f, indent=1)
+    if a.json:
+        print(json.dumps(summary))
+    else:
+        print_summary(summary)
+    if result["failed"] or result["interrupted"]:
+        n = result["failed"][0] if result["failed"] else "run"
+        print(f"run_sim: error: {n} stopped early: {result['errors'].get(n, 'interrupted')}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def print_summary(s):
+    det = s["detumble_time_s"]
+    print(f"  detumbling (|omega| < 0.5 deg/s for good): {'not reached' if det is None else f'{det:.0f} s ({det / 60:.1f} min)'}")
+    fr = s["final_rate_deg_s"]
+    print(f"  final body rate: ({fr[0]:+.4f}, {fr[1]:+.4f}, {fr[2]:+.4f}) deg/s, |omega| = {s['final_rate_norm_deg_s']:.4f} deg/s")
+    print(f"  sim time {s['sim_time_s']:.0f} s in {s['wall_s']:.1f} s wall: {s['real_time_factor']}x real time")
+    print(f"  recorded {s['messages_recorded']} messages, lost {sum(s['messages_lost'].values()) if s['messages_lost'] else 0}; lockstep timeouts: {s['lockstep_timeouts']}")
+    if s["faults"]:
+        print(f"  faults: {json.dumps(s['faults'])}")
+    print(f"  bag: {s['bag']}")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

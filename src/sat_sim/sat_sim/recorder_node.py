@@ -1,0 +1,162 @@
+"""Recorder node: writes every simulation topic into a rosbag2 bag with MCAP storage (a folder
+with metadata.yaml and the .mcap; rosbags' Writer fed with the raw CDR bytes), log time = the
+message's sim-time stamp (header stamp, or /clock time for messages without a header).
+
+It reports progress on /satsim/recorder_progress (the dynamics' back-pressure, so a slow disk
+cannot make the graph lose messages) and closes the bag once every node's exit stats have
+arrived and it holds as many messages per topic as their publishers sent (or after a timeout).
+SIGINT/SIGTERM close the bag cleanly.
+"""
+import json
+import struct
+import time
+
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from sat_common.interface import META_TOPICS, STREAM, TOPIC_BY_NAME, TOPICS
+from sat_common.node_support import SimNode, msg_class, run_node
+from sat_common.parameters import ParameterError
+from sat_common.simtime import ns_from_stamp, tick_of_ns
+from sat_dynamics.parameters import SHARED
+
+from .schemas import RECORDER
+
+String = msg_class("std_msgs/msg/String")
+_UNSTAMPED = {"std_msgs/msg/String"}
+_TIME = struct.Struct("<iI")
+
+
+def default_topics():
+    return [t.name for t in TOPICS if t.name != "/satsim/recorder_progress"]
+
+
+def cdr_stamp_ns(data):
+    """Sim-time stamp of a CDR message whose first field is a builtin_interfaces/Time (every
+    Header-first message and rosgraph_msgs/Clock), or None."""
+    if len(data) < 12 or data[1] not in (0, 1):
+        return None
+    sec, nsec = _TIME.unpack_from(data, 4) if data[1] == 1 else struct.unpack_from(">iI", data, 4)
+    return ns_from_stamp(sec, nsec) if sec >= 0 and nsec < 1_000_000_000 else None
+
+
+class RecorderNode(SimNode):
+    def __init__(self):
+        super().__init__("recorder", SHARED.merged(RECORDER))
+        p = self.params
+        if not p["output_dir"]:
+            raise ParameterError("parameter 'output_dir': must be set")
+        topics = [t for t in p["topics"] if t] or default_topics()
+        unknown = [t for t in topics if t not in TOPIC_BY_NAME]
+        if unknown:
+            raise ParameterError(f"parameter 'topics': unknown topic {unknown[0]}")
+        self.tick_ns = int(round(p["time.control_period_s"] * 1e9))
+        self.writer = Writer(p["output_dir"], version=9, storage_plugin=StoragePlugin.MCAP)
+        try:
+            self.writer.open()
+        except Exception as e:  # noqa: BLE001
+            raise ParameterError(f"parameter 'output_dir': cannot create bag: {e}") from None
+        store = get_typestore(Stores.ROS2_JAZZY)
+        self.conn = {}
+        self.count = {}
+        self.last_tick = {}
+        self.clock_ns = 0
+        for topic in topics:
+            ttype = TOPIC_BY_NAME[topic].type
+            self.conn[topic] = self.writer.add_connection(topic, ttype, typestore=store)
+            self.count[topic] = 0
+            self.make_subscription(topic, self._writer_cb(topic, ttype not in _UNSTAMPED), raw=True)
+        self.stream_topics = {t for t in topics if TOPIC_BY_NAME[t].qos == STREAM}
+        self.make_publisher("/satsim/recorder_progress")
+        self.progress_tick = -1
+        self.expect = {n for n in p["expect_stats_from"] if n}
+        self.stats_seen = {}
+        self.all_stats_at = None
+        if p["provenance_file"]:
+            with open(p["provenance_file"], encoding="utf-8") as f:
+                prov = f.read()
+            self.writer.set_custom_data("satsim.provenance", prov)
+            if "/satsim/provenance" in self.conn:
+                from rclpy.serialization import serialize_message
+                self._write("/satsim/provenance", 0, serialize_message(String(data=prov)))
+        self.closed = False
+
+    def _write(self, topic, t_ns, data):
+        self.writer.write(self.conn[topic], t_ns, data)
+        self.count[topic] += 1
+
+    def _writer_cb(self, topic, stamped):
+        def cb(data):
+            t_ns = cdr_stamp_ns(data) if stamped else None
+            if t_ns is None:
+                t_ns = self.clock_ns
+            elif topic == "/clock":
+                self.clock_ns = t_ns
+            self._write(topic, t_ns, data)
+            if topic in self.stream_topics:
+                k = tick_of_ns(t_ns, self.tick_ns)
+                if k is not None:
+                    self.last_tick[topic] = k
+                    if topic == "/clock" and k % 25 == 0:
+                        self._report_progress()
+            if topic == "/satsim/node_stats":
+                self._on_stats(data)
+        return cb
+
+    def _report_progress(self):
+        k = min(self.last_tick.values())
+        if k > self.progress_tick:
+            self.progress_tick = k
+            self.publish("/satsim/recorder_progress", String(data=json.dumps({"tick": k})))
+
+    def _on_stats(self, data):
+        from rclpy.serialization import deserialize_message
+        try:
+            s = json.loads(deserialize_message(bytes(data), String).data)
+            self.stats_seen[s["node"]] = s
+        except (ValueError, KeyError, TypeError):
+            self.count_fault("node_stats:malformed")
+            return
+        if self.expect and self.expect <= set(self.stats_seen) and self.all_stats_at is None:
+            self.all_stats_at = time.monotonic()
+
+    def expected_counts(self):
+        exp = {}
+        for s in self.stats_seen.values():
+            for topic, n in s.get("published", {}).items():
+                exp[topic] = exp.get(topic, 0) + n
+        return exp
+
+    def step(self, executor):
+        executor.spin_once(timeout_sec=0.05)
+        if self.last_tick and self.stream_topics:
+            self._report_progress()
+
+    def done(self):
+        if self.all_stats_at is None:
+            return False
+        exp = self.expected_counts()
+        complete = all(self.count.get(t, 0) >= n for t, n in exp.items()
+                       if t in self.count and t not in META_TOPICS)
+        return complete or time.monotonic() - self.all_stats_at > self.params["close_timeout_s"]
+
+    def close(self):
+        if not self.closed:
+            self.closed = True
+            self.writer.close()
+
+    def on_exit(self):
+        self.close()
+
+    def stats(self):
+        s = super().stats()
+        s["recorded"] = dict(self.count)
+        return s
+
+    def destroy_node(self):
+        self.close()
+        return super().destroy_node()
+
+
+def main(args=None):
+    raise SystemExit(run_node(RecorderNode, args))

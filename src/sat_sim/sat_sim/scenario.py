@@ -1,0 +1,68 @@
+"""Scenarios: ros__parameters YAML files under ros_ws/scenarios, resolved per node with the
+launcher's overrides and validated against the node schemas before anything starts."""
+import os
+
+from sat_common.parameters import ParameterError, load_parameter_file, parse_set_option
+
+from .schemas import NODE_SCHEMAS, cross_check
+
+SIM_NODES = ("dynamics", "environment", "sensors", "controller")
+
+
+def scenario_path(name_or_path, scenario_dir):
+    if os.path.sep in name_or_path or name_or_path.endswith((".yaml", ".yml")):
+        path = name_or_path
+    else:
+        path = os.path.join(scenario_dir, f"{name_or_path}.yaml")
+    if not os.path.isfile(path):
+        known = sorted(f[:-5] for f in os.listdir(scenario_dir) if f.endswith(".yaml")) \
+            if os.path.isdir(scenario_dir) else []
+        raise ParameterError(f"unknown scenario '{name_or_path}' (known: {', '.join(known)})")
+    return path
+
+
+def resolve_scenario(path, overrides=(), nodes=SIM_NODES + ("recorder",)):
+    """{node: resolved params} for `nodes`, from the scenario file and (name, value) overrides.
+
+    Names in the '/**' section and un-prefixed overrides apply to every node whose schema has
+    them (and must exist in at least one); 'node:name' targets one node."""
+    sections = load_parameter_file(path)
+    per_node = {n: {} for n in nodes}
+    known_nodes = set(NODE_SCHEMAS)
+
+    def apply(target, name, value, origin):
+        if target is None:
+            hit = [n for n in nodes if name in NODE_SCHEMAS[n]]
+            if not hit:
+                raise ParameterError(f"unknown parameter '{name}' ({origin})")
+            for n in hit:
+                per_node[n][name] = value
+        else:
+            if target not in known_nodes:
+                raise ParameterError(f"unknown node '{target}' ({origin})")
+            if name not in NODE_SCHEMAS[target]:
+                raise ParameterError(f"unknown parameter '{name}' for node '{target}' ({origin})")
+            if target in per_node:
+                per_node[target][name] = value
+
+    for section, params in sections.items():
+        target = None if section == "/**" else section.lstrip("/")
+        for name, value in params.items():
+            apply(target, name, value, f"scenario {os.path.basename(path)}")
+    for name, value in overrides:
+        target, _, pname = name.rpartition(":")
+        apply(target or None, pname, value, "--set")
+    resolved = {n: NODE_SCHEMAS[n].resolve(per_node[n]) for n in nodes}
+    for n in nodes:
+        if "time.control_period_s" in resolved[n]:
+            cross_check(resolved[n])
+    shared = [k for k in NODE_SCHEMAS["dynamics"].names() if k in NODE_SCHEMAS["environment"]]
+    for n in nodes:  # shared parameters must agree between nodes
+        for k in shared:
+            if k in resolved[n] and resolved[n][k] != resolved["dynamics"][k]:
+                raise ParameterError(f"parameter '{k}' differs between nodes dynamics and {n}")
+    return resolved
+
+
+def parse_overrides(set_options):
+    return [parse_set_option(s) for s in set_options]
