@@ -11,6 +11,7 @@ import json
 import math
 import signal
 import sys
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -73,6 +74,13 @@ class SimNode(Node):
         self.published = {}
         self.faults = {}
         self._pubs = {}
+        self._armed = set()
+        spec = self.params.get("startup.expected_subscribers", "")
+        try:
+            self._expected_subs = {str(k): int(v) for k, v in json.loads(spec).items()} if spec else {}
+        except (ValueError, AttributeError, TypeError):
+            raise ParameterError("parameter 'startup.expected_subscribers': must be a JSON object "
+                                 "{topic: count}") from None
         self._stats_pub = self.create_publisher(msg_class("std_msgs/msg/String"), "/satsim/node_stats",
                                                 qos_profile(TOPIC_BY_NAME["/satsim/node_stats"].qos))
         self._param_pub = self.create_publisher(msg_class("std_msgs/msg/String"),
@@ -91,8 +99,26 @@ class SimNode(Node):
         return pub
 
     def publish(self, topic, msg):
-        self._pubs[topic].publish(msg)
+        pub = self._pubs[topic]
+        if topic not in self._armed:
+            self._wait_matched(topic, pub)
+        pub.publish(msg)
         self.published[topic] += 1
+
+    def _wait_matched(self, topic, pub):
+        """Before the first message on a topic, wait (bounded) until the subscriptions the graph
+        expects are matched at the DDS level: a reliable volatile writer only delivers to readers
+        it has matched, so this closes the start-up race without a fixed sleep."""
+        self._armed.add(topic)
+        need = self._expected_subs.get(topic, 0)
+        deadline = time.monotonic() + self.params.get("startup.match_timeout_s", 20.0)
+        while pub.get_subscription_count() < need:
+            if time.monotonic() > deadline:
+                self.count_fault(f"{topic}:startup_unmatched")
+                self.get_logger().warning(f"{topic}: only {pub.get_subscription_count()} of {need} "
+                                          "subscriptions matched at the first message")
+                return
+            time.sleep(0.005)
 
     def make_subscription(self, topic, callback, type_name=None, qos=None, raw=False):
         t = TOPIC_BY_NAME.get(topic)

@@ -39,6 +39,7 @@ class DynamicsNode(SimNode):
         self.k = 0
         self.inputs = list(p["lockstep.input_topics"])
         self.pending = {t: {} for t in self.inputs}      # topic -> {tick: (3,) array or None}
+        self._input_subs = {}
         self.last_valid = {t: np.zeros(3) for t in self.inputs}
         self.recorder_tick = -1
         self.timeouts = 0
@@ -49,7 +50,8 @@ class DynamicsNode(SimNode):
             kind = INPUT_KIND.get(topic, "vector")
             type_name = ("geometry_msgs/msg/WrenchStamped" if kind == "wrench"
                          else "geometry_msgs/msg/Vector3Stamped")
-            self.make_subscription(topic, self._input_cb(topic, kind), type_name=type_name)
+            self._input_subs[topic] = self.make_subscription(topic, self._input_cb(topic, kind),
+                                                             type_name=type_name)
         if p["lockstep.recorder_max_lag_ticks"] > 0 and p["lockstep.enabled"]:
             self.make_subscription("/satsim/recorder_progress", self._on_progress)
         self.started = False
@@ -100,6 +102,7 @@ class DynamicsNode(SimNode):
         while True:
             missing = [t for t, (npub, nsub) in needs.items()
                        if self.count_publishers(t) < npub or self.count_subscribers(t) < nsub]
+            missing += [t for t, sub in self._input_subs.items() if sub.get_publisher_count() < 1]
             if not missing:
                 break
             if time.monotonic() > deadline:

@@ -74,6 +74,9 @@ SHARED = ParameterSchema("/**", [
           all_of(length(3), lambda v: None if all(0 <= x < 1 for x in v) else "must be in [0, 1)")),
     Param("plant.inertia_spread_distribution", "none", "draw of the inertia spread",
           choices=DISTRIBUTIONS),
+    Param("startup.expected_subscribers", "", "JSON {topic: n}: before its first message on a "
+          "topic a node waits until n subscriptions are matched (set by the launcher)"),
+    Param("startup.match_timeout_s", 20.0, "wall-clock limit of that wait", "s", positive),
 ])
 
 DYNAMICS = ParameterSchema("dynamics", [

@@ -16,6 +16,7 @@ import numpy as np
 from sat_common.interface import TOPIC_BY_NAME
 from sat_common.parameters import ParameterError, dump_parameter_file
 
+from .recorder_node import default_topics
 from .scenario import SIM_NODES, parse_overrides, resolve_scenario, scenario_path
 
 INTERPRETATIONS = {
@@ -148,6 +149,16 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     wait = {t: [1, len(subs) - (1 if controller_cmd and "controller" in subs else 0)]
             for t, (pub, subs) in GRAPH.items()}
     sections["dynamics"]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
+    recorded = set(t for t in resolved["recorder"]["topics"] if t) or set(default_topics())
+    expected = {}
+    for topic in TOPIC_BY_NAME:
+        subs = [s for s in GRAPH.get(topic, (None, []))[1] if s != "recorder"]
+        if controller_cmd:
+            subs = [s for s in subs if s != "controller"]
+        expected[topic] = len(subs) + (1 if topic in recorded else 0)
+    for n in sections:
+        if "startup.expected_subscribers" in sections[n]:
+            sections[n]["startup.expected_subscribers"] = json.dumps(expected, sort_keys=True)
     for name, params in extra_nodes:
         sections[name] = dict(params, use_sim_time=True)
     dump_parameter_file(sections, params_file)
@@ -213,6 +224,7 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     codes = {n: p.returncode for n, p in g.procs.items()}
     errors = {n: g.error_line(n) for n, c in codes.items() if c not in (0, None)}
     return {"wall_s": wall, "exit_codes": codes, "errors": errors, "bag": bag, "failed": failed,
+            "pids": [p.pid for p in g.procs.values()],
             "interrupted": interrupted, "domain_id": int(env["ROS_DOMAIN_ID"])}
 
 

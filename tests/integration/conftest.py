@@ -1,0 +1,45 @@
+"""Integration helpers: run real node processes over real DDS, one ROS_DOMAIN_ID per graph."""
+import itertools
+import os
+
+import pytest
+
+from conftest import SCENARIOS
+
+_IDS = itertools.count(20 + os.getpid() % 40)
+
+
+def next_domain_id():
+    return 1 + next(_IDS) % 100
+
+
+@pytest.fixture
+def dds_env(tmp_path, monkeypatch):
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(next_domain_id()))
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "roslog"))
+    return tmp_path
+
+
+def run_dds(run_dir, scenario, overrides=(), **kw):
+    """Run a scenario over DDS with the launcher; asserts every process has exited."""
+    from sat_sim.launcher import run_graph
+    from sat_sim.scenario import resolve_scenario
+    resolved = resolve_scenario(os.path.join(SCENARIOS, f"{scenario}.yaml"), list(overrides))
+    os.makedirs(run_dir, exist_ok=True)
+    result = run_graph(resolved, str(run_dir), scenario, **kw)
+    for name, code in result["exit_codes"].items():
+        assert code is not None, f"{name} still running"
+    assert_no_leftover_processes(result["pids"])
+    return resolved, result
+
+
+def assert_no_leftover_processes(pids):
+    for pid in pids:
+        try:
+            os.killpg(pid, 0)
+        except ProcessLookupError:
+            continue
+        except PermissionError:
+            pass
+        raise AssertionError(f"process group {pid} left behind")
