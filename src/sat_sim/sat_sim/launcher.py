@@ -134,7 +134,7 @@ def bin_path(name):
 
 
 def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None, quiet=False,
-              extra_nodes=()):
+              extra_nodes=(), controller_inputs=("/sensors/magnetometer",)):
     """Start recorder, environment, sensors, controller (or `controller_cmd`) and dynamics;
     wait for the end of the run; return a dict with wall time, exit codes and the bag path."""
     bag = os.path.join(run_dir, "bag")
@@ -146,15 +146,14 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     sections = {n: dict(v) for n, v in resolved.items()}
     for n in sections:
         sections[n]["use_sim_time"] = n != "dynamics"
-    wait = {t: [1, len(subs) - (1 if controller_cmd and "controller" in subs else 0)]
-            for t, (pub, subs) in GRAPH.items()}
+    graph = {t: (pub, [x for x in subs if x != "controller" or not controller_cmd
+                       or t in controller_inputs]) for t, (pub, subs) in GRAPH.items()}
+    wait = {t: [1, len(subs)] for t, (pub, subs) in graph.items()}
     sections["dynamics"]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
     recorded = set(t for t in resolved["recorder"]["topics"] if t) or set(default_topics())
     expected = {}
     for topic in TOPIC_BY_NAME:
-        subs = [s for s in GRAPH.get(topic, (None, []))[1] if s != "recorder"]
-        if controller_cmd:
-            subs = [s for s in subs if s != "controller"]
+        subs = [s for s in graph.get(topic, (None, []))[1] if s != "recorder"]
         expected[topic] = len(subs) + (1 if topic in recorded else 0)
     for n in sections:
         if "startup.expected_subscribers" in sections[n]:
@@ -278,6 +277,9 @@ def main(argv=None):
                     help="override any parameter (node:name=value targets one node)")
     ap.add_argument("--free-run", type=float, metavar="RTF", help="free-running mode at this real-time factor (0 = as fast as possible) instead of lockstep")
     ap.add_argument("--controller-cmd", help="command that starts a replacement controller node")
+    ap.add_argument("--controller-inputs", default="/sensors/magnetometer",
+                    help="comma-separated sensor topics the replacement controller subscribes to "
+                         "(the graph waits for them before the first tick)")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
     a = ap.parse_args(argv)
     try:
@@ -307,7 +309,8 @@ def main(argv=None):
     ctrl = a.controller_cmd.split() if a.controller_cmd else None
     if not a.json:
         print(f"run_sim: scenario {name}, seed {resolved['dynamics']['seed']}, run folder {run_dir}", flush=True)
-    result = run_graph(resolved, run_dir, name, controller_cmd=ctrl)
+    result = run_graph(resolved, run_dir, name, controller_cmd=ctrl,
+                       controller_inputs=tuple(t for t in a.controller_inputs.split(",") if t))
     if result["errors"] and not os.path.exists(os.path.join(result["bag"], "metadata.yaml")):
         n, line = next(iter(result["errors"].items()))
         print(f"run_sim: error: node {n} failed: {line}", file=sys.stderr)

@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+import os, sys; sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # noqa: E401
+import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the project's 3.12 venv)
+"""Spine benchmark (issue 2, acceptance 6): reference_bdot (1 Hz control, 0.1 s RK4, 17,650 s)
+over DDS and in-process, beside Basilisk's 2.1-2.6 s; and what holding the environment torques
+over a control tick costs compared with evaluating them at every integration step.
+
+    scripts/bench/bench_spine.py [--repeats N] [--skip-dds]
+"""
+import argparse  # noqa: E402
+import statistics  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCEN = os.path.join(ROOT, "ros_ws", "scenarios")
+BASILISK_S = (2.1, 2.6)
+
+
+def merged(name, overrides=()):
+    from sat_sim.scenario import resolve_scenario
+    res = resolve_scenario(os.path.join(SCEN, f"{name}.yaml"), list(overrides))
+    out = {}
+    for n in ("recorder", "controller", "sensors", "environment", "dynamics"):
+        out.update(res[n])
+    return res, out
+
+
+def bench_in_process(repeats):
+    from sat_sim.driver import InProcessDriver
+    _, p = merged("reference_bdot")
+    InProcessDriver(p, [0]).run(record=False)          # JIT cache warm-up
+    times = []
+    for _ in range(repeats):
+        d = InProcessDriver(p, [0])
+        t0 = time.perf_counter()
+        d.run(record=False)
+        times.append(time.perf_counter() - t0)
+    steps = d.n_ticks * d.plant.steps_per_tick
+    med = statistics.median(times)
+    print(f"in-process driver, reference_bdot: {steps} RK4 steps, median {med:.2f} s over {repeats} "
+          f"({steps / med:,.0f} steps/s); Basilisk {BASILISK_S[0]}-{BASILISK_S[1]} s -> "
+          f"ratio Basilisk/ours {BASILISK_S[0] / med:.2f}-{BASILISK_S[1] / med:.2f}")
+
+
+def bench_dds(repeats):
+    from sat_sim.launcher import run_graph, summarize
+    walls = []
+    for i in range(repeats):
+        res, _ = merged("reference_bdot")
+        with tempfile.TemporaryDirectory() as d:
+            os.environ["ROS_DOMAIN_ID"] = str(90 + i)
+            os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            r = run_graph(res, d, "reference_bdot")
+            s = summarize(r, "reference_bdot")
+        walls.append(r["wall_s"])
+        print(f"  DDS run {i + 1}: {r['wall_s']:.1f} s wall (processes start to bag closed), "
+              f"{s['real_time_factor']}x real time, {17650 / r['wall_s']:,.0f} ticks/s, "
+              f"{s['messages_recorded']} messages, lost {sum(s['messages_lost'].values())}, "
+              f"lockstep timeouts {s['lockstep_timeouts']}")
+    med = statistics.median(walls)
+    print(f"DDS graph, reference_bdot 3 orbits: median {med:.1f} s wall (target <= 60 s, aim <= 30 s; "
+          f"ratio to 60 s target {med / 60:.2f}), {17650 / med:.0f}x real time")
+
+
+def bench_held_torques():
+    """Default scenario, 1 orbit: environment torques held over the 1 s tick (the graph's
+    semantics) vs re-evaluated at every 0.1 s step, same dipole commands."""
+    from sat_dynamics.rigid_body import propagate
+    from sat_sim.driver import InProcessDriver
+    _, p = merged("default", [("run.orbits", 1.0)])
+    held = InProcessDriver(p, [1])
+    fine = InProcessDriver(p, [1])
+    S = held.plant.steps_per_tick
+    dq, dw, dtq = 0.0, 0.0, 0.0
+    for k in range(held.n_ticks):
+        _, _, _, env, _, m = held.tick_io(k)
+        propagate(held.q, held.w, k * S, S, held.plant, m, env["held"])
+        _, _, _, env_f, _, m_f = fine.tick_io(k)
+        for j in range(S):
+            t_s = ((k * S + j) * fine.plant.dt_ns) / 1e9
+            from sat_dynamics.environment import orbit_state
+            r, _ = orbit_state(fine.plant, t_s)
+            tq = fine.env.evaluate(t_s, r, fine.q)["held"] if j else env_f["held"]
+            dtq = max(dtq, float(np.abs(tq - env_f["held"]).max()))
+            propagate(fine.q, fine.w, k * S + j, 1, fine.plant, m_f, tq)
+        dw = max(dw, float(np.abs(held.w - fine.w).max()))
+        dq = max(dq, float(np.degrees(2 * np.arccos(min(1.0, abs(np.sum(held.q * fine.q)))))))
+    print(f"holding body-magnetism + aero + solar torques over the 1 s tick vs every 0.1 s step, "
+          f"default scenario, 1 orbit: torque change within a tick up to {dtq:.2e} N m; "
+          f"max rate difference {np.degrees(dw):.2e} deg/s, max attitude difference {dq:.2e} deg")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--skip-dds", action="store_true")
+    ap.add_argument("--skip-held", action="store_true")
+    a = ap.parse_args()
+    bench_in_process(a.repeats)
+    if not a.skip_dds:
+        bench_dds(a.repeats)
+    if not a.skip_held:
+        bench_held_torques()
+
+
+if __name__ == "__main__":
+    main()
