@@ -63,6 +63,11 @@ TOPICS = [
           "orbit knowledge: estimated ECI position (pose.position) and ECI velocity (twist.linear)"),
     Topic("/actuators/dipole_cmd", "geometry_msgs/msg/Vector3Stamped", "body", "A m^2", STREAM,
           "controller", "magnetorquer dipole command, stamped with the tick it answers"),
+    Topic("/stereo/program", "trajectory_msgs/msg/MultiDOFJointTrajectory", "orbital", "rad, rad/s, rad/s^2",
+          LATCHED, "stereo_planner", "stereo-imaging attitude program relative to the orbital frame "
+          "(paper B); header.stamp = plan t = 0, points by time_from_start"),
+    Topic("/stereo/timeline", "std_msgs/msg/String", "-", "JSON, s", LATCHED, "stereo_planner",
+          "t_n1, t_k1, t_n2, t_k2 (sim s), slew duration, feasibility"),
     Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "-", "-", LATCHED_MANY, "dynamics",
           "lockstep timeouts and rejected commands"),
     Topic("/satsim/provenance", "std_msgs/msg/String", "-", "JSON", LATCHED, "recorder",

@@ -17,7 +17,7 @@ from sat_common.interface import TOPIC_BY_NAME
 from sat_common.parameters import ParameterError, dump_parameter_file
 
 from .recorder_node import default_topics
-from .scenario import SIM_NODES, parse_overrides, resolve_scenario, scenario_path
+from .scenario import SIM_NODES, parse_overrides, planner_section, resolve_scenario, scenario_path
 
 INTERPRETATIONS = {
     "A-2": "orbital frame: X0 along-track, Y0 orbit normal, Z0 zenith",
@@ -45,6 +45,9 @@ GRAPH = {
     "/actuators/dipole_cmd": ("controller", ["dynamics", "recorder"]),
     "/clock": ("dynamics", ["recorder"]),
 }
+
+
+EXTRA_NODE_COMMANDS = {"stereo_planner": "planner_node"}
 
 
 def git_commit(root):
@@ -141,7 +144,6 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     params_file = os.path.join(run_dir, "params.yaml")
     prov_file = os.path.join(run_dir, "provenance.json")
     expect = ["dynamics", "environment", "sensors"] + ([] if controller_cmd else ["controller"])
-    expect += [n for n, _ in extra_nodes]
     resolved["recorder"].update(output_dir=bag, provenance_file=prov_file, expect_stats_from=expect)
     sections = {n: dict(v) for n, v in resolved.items()}
     for n in sections:
@@ -192,7 +194,7 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
         else:
             g.start("controller", [bin_path("controller_node")] + ros_args)
         for name, _ in extra_nodes:
-            g.start(name, [bin_path(f"{name}_node")] + ros_args)
+            g.start(name, [bin_path(EXTRA_NODE_COMMANDS[name])] + ros_args)
         g.start("dynamics", [bin_path("dynamics_node")] + ros_args)
         while True:
             rc = g.procs["dynamics"].poll()
@@ -296,6 +298,7 @@ def main(argv=None):
         name = os.path.splitext(os.path.basename(path))[0]
         over.append(("scenario", name))
         resolved = resolve_scenario(path, over)
+        planner = planner_section(path, over)
     except ParameterError as e:
         print(f"run_sim: error: {e}", file=sys.stderr)
         return 2
@@ -310,7 +313,8 @@ def main(argv=None):
     if not a.json:
         print(f"run_sim: scenario {name}, seed {resolved['dynamics']['seed']}, run folder {run_dir}", flush=True)
     result = run_graph(resolved, run_dir, name, controller_cmd=ctrl,
-                       controller_inputs=tuple(t for t in a.controller_inputs.split(",") if t))
+                       controller_inputs=tuple(t for t in a.controller_inputs.split(",") if t),
+                       extra_nodes=[("stereo_planner", planner)] if planner else ())
     if result["errors"] and not os.path.exists(os.path.join(result["bag"], "metadata.yaml")):
         n, line = next(iter(result["errors"].items()))
         print(f"run_sim: error: node {n} failed: {line}", file=sys.stderr)

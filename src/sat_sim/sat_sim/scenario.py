@@ -47,10 +47,14 @@ def resolve_scenario(path, overrides=(), nodes=SIM_NODES + ("recorder",)):
 
     for section, params in sections.items():
         target = None if section == "/**" else section.lstrip("/")
+        if target == "stereo_planner":
+            continue   # checked by planner_section
         for name, value in params.items():
             apply(target, name, value, f"scenario {os.path.basename(path)}")
     for name, value in overrides:
         target, _, pname = name.rpartition(":")
+        if target == "stereo_planner":
+            continue   # checked by planner_section
         apply(target or None, pname, value, "--set")
     resolved = {n: NODE_SCHEMAS[n].resolve(per_node[n]) for n in nodes}
     for n in nodes:
@@ -62,6 +66,28 @@ def resolve_scenario(path, overrides=(), nodes=SIM_NODES + ("recorder",)):
             if k in resolved[n] and resolved[n][k] != resolved["dynamics"][k]:
                 raise ParameterError(f"parameter '{k}' differs between nodes dynamics and {n}")
     return resolved
+
+
+def planner_section(path, overrides=()):
+    """Parameters of the optional stereo_planner node of a scenario (None if the scenario has no
+    'stereo_planner' section), checked against the planner node's declared parameters."""
+    from stereo_planner.planner_node import PARAMETERS
+    sections = load_parameter_file(path)
+    if "stereo_planner" not in sections:
+        return None
+    params = dict(PARAMETERS)
+    items = list(sections["stereo_planner"].items()) + [
+        (n.split(":", 1)[1], v) for n, v in overrides if n.startswith("stereo_planner:")]
+    for name, value in items:
+        if name not in PARAMETERS:
+            raise ParameterError(f"unknown parameter '{name}' for node 'stereo_planner'")
+        default = PARAMETERS[name]
+        if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if type(value) is not type(default):
+            raise ParameterError(f"parameter '{name}': expected {type(default).__name__}, got {value!r}")
+        params[name] = value
+    return params
 
 
 def parse_overrides(set_options):
