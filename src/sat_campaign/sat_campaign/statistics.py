@@ -1,0 +1,153 @@
+"""Accuracy statistics of paper A's method [A, sec. 9] and of the Monte Carlo comparison.
+
+Definitions (every choice the paper leaves open is a named option):
+
+- Accuracy of one deterministic run over the steady-state window (A-12, A-13), `metric`:
+  ``"max_abs"`` (default) max |x|; ``"3rms"`` 3 sqrt(mean x^2); ``"mean3std"`` |mean x| + 3 std x,
+  with the population (1/n) std of the window's samples (the window is the whole record, not a
+  sample of it).
+- Degradation of factor i (A-11): xi_i = 100 (D_pert,i - D_nom) / D_nom [%], with D_pert,i the
+  worse (larger) of the + and - runs (`combine="worse"`, default) or each sign as its own factor
+  (`combine="both"`).
+- M = (1/n) sum xi_i, equally weighted (A-11).
+- sigma: ``"population"`` (default, A-11: the factors are the complete set) sqrt(sum (xi-M)^2 / n)
+  or ``"sample"`` sqrt(sum (xi-M)^2 / (n-1)); both are always reported.
+- Limit estimate [A, eq. (12)]: D_lim = D_nom + D_nom (M + 3 |sigma|) / 100.
+- Monte Carlo: empirical p-quantile (p = 0.9973, the two-sided 3-sigma mass) as the order
+  statistic x_(k), k = ceil(n p) (inverse of the empirical CDF), with the distribution-free
+  order-statistic (binomial) confidence interval [x_(l), x_(u)].
+"""
+import math
+
+import numpy as np
+from scipy.stats import binom
+
+METRICS = ("max_abs", "3rms", "mean3std")
+SIGMAS = ("population", "sample")
+COMBINES = ("worse", "both")
+P_3SIGMA = 0.9973
+
+
+def window_metric(x, metric="max_abs", axis=-1):
+    """Accuracy statistic of samples `x` along `axis` (A-12): max|x|, 3 RMS, or |mean| + 3 std
+    (population std). NaN for an empty window."""
+    x = np.asarray(x, dtype=float)
+    if x.shape[axis] == 0:
+        return np.full(np.delete(x.shape, axis if axis >= 0 else x.ndim + axis), np.nan)
+    if metric == "max_abs":
+        return np.max(np.abs(x), axis=axis)
+    if metric == "3rms":
+        return 3.0 * np.sqrt(np.mean(x * x, axis=axis))
+    if metric == "mean3std":
+        return np.abs(np.mean(x, axis=axis)) + 3.0 * np.std(x, axis=axis, ddof=0)
+    raise ValueError(f"unknown accuracy metric {metric!r} (choose from {', '.join(METRICS)})")
+
+
+def metric_from_moments(max_abs, s1, s2, n, metric="max_abs"):
+    """The same statistics from running moments (max|x|, sum x, sum x^2, count), which the batch
+    driver accumulates tick by tick instead of storing the record."""
+    max_abs, s1, s2, n = (np.asarray(a, dtype=float) for a in (max_abs, s1, s2, n))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = s1 / n
+        var = np.maximum(s2 / n - mean * mean, 0.0)
+        if metric == "max_abs":
+            out = max_abs
+        elif metric == "3rms":
+            out = 3.0 * np.sqrt(s2 / n)
+        elif metric == "mean3std":
+            out = np.abs(mean) + 3.0 * np.sqrt(var)
+        else:
+            raise ValueError(f"unknown accuracy metric {metric!r} (choose from {', '.join(METRICS)})")
+    return np.where(n > 0, out, np.nan)
+
+
+def degradation(d_pert, d_nom):
+    """xi = 100 (D_pert - D_nom) / D_nom [%] (A-11). NaN where D_nom is 0 or not finite."""
+    d_pert = np.asarray(d_pert, dtype=float)
+    d_nom = np.asarray(d_nom, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where((d_nom != 0) & np.isfinite(d_nom), 100.0 * (d_pert - d_nom) / d_nom, np.nan)
+
+
+def worse_of(d_plus, d_minus):
+    """D_pert,i as the worse (larger) accuracy figure of the + and - runs (A-11)."""
+    return np.maximum(np.asarray(d_plus, dtype=float), np.asarray(d_minus, dtype=float))
+
+
+def mean_xi(xi):
+    """M: equally weighted arithmetic mean of the degradations [%] (A-11)."""
+    xi = np.asarray(xi, dtype=float)
+    return float(np.mean(xi))
+
+
+def sigma_xi(xi, kind="population"):
+    """Standard deviation of the degradations [%]: 'population' (1/n, A-11 default) or 'sample'
+    (1/(n-1)); NaN for a sample sigma of one factor."""
+    xi = np.asarray(xi, dtype=float)
+    if kind == "population":
+        return float(np.std(xi, ddof=0))
+    if kind == "sample":
+        return float(np.std(xi, ddof=1)) if xi.size > 1 else float("nan")
+    raise ValueError(f"unknown sigma {kind!r} (choose from {', '.join(SIGMAS)})")
+
+
+def limit_estimate(d_nom, m_percent, sigma_percent):
+    """[A, eq. (12)]: D_lim = D_nom + D_nom (M + 3 |sigma|) / 100."""
+    return d_nom + d_nom * (m_percent + 3.0 * abs(sigma_percent)) / 100.0
+
+
+def budget_summary(d_nom, d_pert, sigma="population"):
+    """Method steps 3-4 for one channel: xi of every factor, M, both sigmas, D_lim with the chosen
+    sigma. `d_pert`: the factors' D_pert,i (already combined over the signs)."""
+    xi = degradation(d_pert, d_nom)
+    ok = np.isfinite(xi)
+    if not np.any(ok):
+        nan = float("nan")
+        return {"xi": xi.tolist(), "n_factors": int(xi.size), "M": nan, "sigma_population": nan,
+                "sigma_sample": nan, "sigma_used": sigma, "D_nom": float(d_nom), "D_lim": nan}
+    m = mean_xi(xi[ok])
+    s_pop = sigma_xi(xi[ok], "population")
+    s_smp = sigma_xi(xi[ok], "sample")
+    s = s_pop if sigma == "population" else s_smp
+    return {"xi": xi.tolist(), "n_factors": int(ok.sum()), "M": m, "sigma_population": s_pop,
+            "sigma_sample": s_smp, "sigma_used": sigma, "D_nom": float(d_nom),
+            "D_lim": float(limit_estimate(float(d_nom), m, s))}
+
+
+def empirical_quantile(x, p=P_3SIGMA):
+    """x_(k) with k = ceil(n p) (1-based order statistic; the inverse of the empirical CDF)."""
+    x = np.sort(np.asarray(x, dtype=float).ravel())
+    n = x.size
+    if n == 0:
+        raise ValueError("empirical quantile of an empty sample")
+    k = max(1, math.ceil(n * p - 1e-12))
+    return float(x[k - 1]), k
+
+
+def quantile_ci_ranks(n, p=P_3SIGMA, confidence=0.95):
+    """1-based ranks (l, u) of the distribution-free two-sided CI [x_(l), x_(u)] of the
+    p-quantile: with B ~ Binomial(n, p), P(x_(l) <= xi_p <= x_(u)) >= P(l <= B <= u - 1)
+    = F(u - 1) - F(l - 1) >= confidence, equal tails alpha/2. l = 0 means no lower bound
+    (-inf), u = n + 1 no upper bound (+inf). Returns (l, u, coverage)."""
+    alpha = 1.0 - confidence
+    # l: binom.ppf gives the smallest k with F(k) >= alpha/2, so F(l - 1) < alpha/2
+    l = max(int(binom.ppf(alpha / 2.0, n, p)), 0)
+    # u: F(u - 1) >= 1 - alpha/2; u = n + 1 when even x_(n) is not a safe upper bound
+    u = min(int(binom.ppf(1.0 - alpha / 2.0, n, p)) + 1, n + 1)
+    lo = binom.cdf(l - 1, n, p) if l >= 1 else 0.0
+    hi = binom.cdf(u - 1, n, p) if u <= n else 1.0
+    return l, u, float(hi - lo)
+
+
+def quantile_with_ci(x, p=P_3SIGMA, confidence=0.95):
+    """Empirical p-quantile and its order-statistic CI; bounds are None where the sample is too
+    small to give one (e.g. an upper bound of the 99.73 % quantile needs x_(n) with
+    1 - p^n >= (1 + confidence) / 2, n >= 1365 at 95 %)."""
+    xs = np.sort(np.asarray(x, dtype=float).ravel())
+    n = xs.size
+    q, k = empirical_quantile(xs, p)
+    l, u, cov = quantile_ci_ranks(n, p, confidence)
+    return {"p": p, "n": int(n), "quantile": q, "rank": k, "confidence": confidence,
+            "lower": float(xs[l - 1]) if l >= 1 else None, "lower_rank": l,
+            "upper": float(xs[u - 1]) if u <= n else None, "upper_rank": u,
+            "coverage": cov, "max": float(xs[-1])}
