@@ -8,7 +8,8 @@ import zlib
 
 import numpy as np
 
-STREAMS = ("dynamics.plant", "environment.plant", "sensors.bias", "sensors.noise", "initial_state")
+STREAMS = ("dynamics.plant", "environment.plant", "sensors.bias", "sensors.noise", "initial_state",
+           "campaign.pitch")
 
 
 def stream_seed_sequence(seed, stream):
