@@ -45,6 +45,17 @@ class BdotController:
         self._prev = B
         return m
 
+    required_inputs = ("/sensors/magnetometer",)
+
+    @property
+    def mode(self):
+        """Mode code of every run (4 = bdot, as in sat_controller.attitude_control)."""
+        return np.full(self.n_runs, 4, dtype=int)
+
+    def step_measurements(self, meas):
+        """The common controller interface: the tick's measurement dict -> dipole (N, 3)."""
+        return self.step(meas["magnetometer"])
+
     @classmethod
     def from_parameters(cls, p, n_runs):
         return cls(n_runs, p["time.control_period_s"], p["bdot.gain_Am2_s_per_T"],

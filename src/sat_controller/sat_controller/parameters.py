@@ -1,10 +1,52 @@
 """Parameter schema of the controller node."""
-from sat_common.parameters import Param, ParameterSchema, positive
+from sat_common.parameters import Param, ParameterSchema, length, non_negative, positive
 
 CONTROLLER = ParameterSchema("controller", [
-    Param("mode", "bdot", "control law", choices=("bdot",)),
+    Param("mode", "bdot", "control law: bdot (reference B-dot only), paper (the paper's law "
+          "[A, eq. (14)-(15)] in three axes), auto (detumble -> acquire -> hold)",
+          choices=("bdot", "paper", "auto")),
     Param("bdot.gain_Am2_s_per_T", 1.0e7, "B-dot gain k (reference value)", "A m^2 s/T", positive),
     Param("dipole_limit_Am2", 10.0, "magnetorquer limit per axis [A, sec. 10.2]", "A m^2", positive),
     Param("saturation", "clip", "per-axis clipping, or scaling that keeps the direction",
           choices=("clip", "scale")),
+    # auto: detumble
+    Param("detumble.gain_Am2_s_per_T", 1.0e8, "B-dot gain of the detumble mode", "A m^2 s/T", positive),
+    Param("detumble.exit_rate_deg_s", 0.3, "detumble -> acquire when |omega| stays below this",
+          "deg/s", positive),
+    Param("detumble.dwell_s", 300.0, "how long the exit condition must hold", "s", non_negative),
+    Param("detumble.enter_rate_deg_s", 1.0, "acquire/hold -> detumble when |omega_rel| exceeds this",
+          "deg/s", positive),
+    Param("lqr.kind", "averaged", "LQR gain: constant P of the orbit-averaged Riccati equation, "
+          "or the orbit-periodic P(u) of the design field", choices=("averaged", "periodic")),
+    # auto: acquisition (low-gain periodic LQR)
+    Param("acquire.lqr_angle_deg", 30.0, "Bryson angle scale of Q in acquisition", "deg", positive),
+    Param("acquire.lqr_rate_deg_s", 0.05, "Bryson rate scale of Q in acquisition", "deg/s", positive),
+    Param("acquire.lqr_dipole_Am2", 3.0, "Bryson dipole scale of R in acquisition", "A m^2", positive),
+    Param("acquire.feed_forward_fraction", 0.0, "fraction of the disturbance estimate fed forward "
+          "in acquisition", "-", non_negative),
+    # auto: hold (high-gain periodic LQR)
+    Param("hold.lqr_angle_deg", 1.0, "Bryson angle scale of Q in hold", "deg", positive),
+    Param("hold.lqr_rate_deg_s", 0.005, "Bryson rate scale of Q in hold", "deg/s", positive),
+    Param("hold.lqr_dipole_Am2", 5.0, "Bryson dipole scale of R in hold", "A m^2", positive),
+    Param("hold.enter_angle_deg", 4.0, "acquire -> hold when the principal angle stays below this",
+          "deg", positive),
+    Param("hold.enter_rate_deg_s", 0.01, "... and |omega_rel| stays below this", "deg/s", positive),
+    Param("hold.dwell_s", 120.0, "how long the hold entry condition must hold", "s", non_negative),
+    Param("hold.exit_angle_deg", 12.0, "hold -> acquire when the principal angle exceeds this",
+          "deg", positive),
+    Param("hold.exit_rate_deg_s", 0.08, "hold -> acquire when |omega_rel| exceeds this", "deg/s",
+          positive),
+    # disturbance estimate and body-magnetism compensation
+    Param("estimator.tau_s", 600.0, "low-pass time constant of the disturbance-torque estimate",
+          "s", positive),
+    Param("estimator.feed_forward", True, "feed the disturbance estimate forward in hold"),
+    Param("compensation.enabled", False, "subtract the estimated body magnetism m + K B [A, eq. (4)]"),
+    Param("compensation.residual_dipole_Am2", [0.3, 0.3, 0.3], "estimated residual dipole m",
+          "A m^2", length(3)),
+    Param("compensation.induced_Am2_per_T",
+          [7000.0, 700.0, 700.0, 700.0, 7000.0, 700.0, 700.0, 700.0, 7000.0],
+          "estimated induced-magnetism matrix K, row-major", "A m^2/T", length(9)),
+    # paper's law
+    Param("paper.kp_Nm_per_rad", 4.9e-3, "Kp of the paper's law (SI)", "N m/rad", non_negative),
+    Param("paper.kd_Nms_per_rad", 0.98, "Kd of the paper's law (SI)", "N m s/rad", non_negative),
 ])

@@ -8,6 +8,7 @@ valid input instead, so the run never deadlocks. Free-running mode paces ticks a
 factor and holds the last valid command.
 """
 import json
+import os
 import time
 
 import numpy as np
@@ -52,10 +53,16 @@ class DynamicsNode(SimNode):
                          else "geometry_msgs/msg/Vector3Stamped")
             self._input_subs[topic] = self.make_subscription(topic, self._input_cb(topic, kind),
                                                              type_name=type_name)
+        self.progress_sub = None
         if p["lockstep.recorder_max_lag_ticks"] > 0 and p["lockstep.enabled"]:
-            self.make_subscription("/satsim/recorder_progress", self._on_progress)
+            self.progress_sub = self.make_subscription("/satsim/recorder_progress", self._on_progress)
+        self.degraded = {}        # topic -> tick at which it was declared lost
+        self.gaps = []            # {topic, from_tick, to_tick}
         self.started = False
         self.t_start = None
+        self._progress_fd = None
+        if p["progress_file"]:
+            self._progress_fd = os.open(p["progress_file"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
         self.exit_code = 0
 
     # --- inputs -------------------------------------------------------------------------------
@@ -132,15 +139,53 @@ class DynamicsNode(SimNode):
         tw.linear.x, tw.linear.y, tw.linear.z = (float(x) for x in vb[0])
         self.publish("/truth/odom", odom)
 
-    def inputs_ready(self):
-        return all(self.k in self.pending[t] for t in self.inputs)
+    def recorder_blocks(self):
+        """Back-pressure: the recorder is alive and too far behind."""
+        max_lag = self.params["lockstep.recorder_max_lag_ticks"]
+        return (self.progress_sub is not None and max_lag > 0
+                and self.k - self.recorder_tick > max_lag and self.progress_sub.get_publisher_count() > 0)
+
+    def wait_lockstep(self, executor):
+        """Wait for tick k's inputs: up to lockstep.timeout_s for a healthy input (then it is
+        declared lost: counted, diagnosed, the policy applies), only degraded_wait_s for a lost
+        one (so a dead controller does not stall the run, and a restarted one rejoins)."""
+        p = self.params
+        t0 = time.monotonic()
+        while True:
+            missing = [t for t in self.inputs if self.k not in self.pending[t]]
+            blocked = self.recorder_blocks()
+            if not missing and not blocked:
+                return
+            healthy = [t for t in missing if t not in self.degraded]
+            limit = p["lockstep.timeout_s"] if (healthy or blocked) else p["lockstep.degraded_wait_s"]
+            left = limit - (time.monotonic() - t0)
+            if left <= 0:
+                if healthy or blocked:
+                    self.timeouts += 1
+                    self.count_fault("lockstep_timeout")
+                    for t in healthy:
+                        self.degraded[t] = self.k
+                    self.diagnose(f"lockstep timeout at tick {self.k}: missing "
+                                  f"{', '.join(healthy) or 'recorder progress'}; input lost, "
+                                  f"applying policy '{p['lockstep.timeout_policy']}' until it answers again", 2)
+                return
+            executor.spin_once(timeout_sec=min(left, 0.1))
 
     def take_inputs(self):
         vals = {}
         for t in self.inputs:
+            answered = self.k in self.pending[t]
             v = self.pending[t].pop(self.k, None)
             if v is not None:
                 self.last_valid[t] = v
+            if answered and t in self.degraded:
+                start = self.degraded.pop(t)
+                self.gaps.append({"topic": t, "from_tick": start, "to_tick": self.k})
+                self.diagnose(f"{t}: answered again at tick {self.k} after a gap from tick {start}; lockstep resumed")
+            if (not answered and t == "/actuators/dipole_cmd"
+                    and self.params["lockstep.timeout_policy"] == "zero"):
+                vals[t] = np.zeros(3)
+                continue
             vals[t] = self.last_valid[t]
             for old in [kk for kk in self.pending[t] if kk < self.k]:
                 del self.pending[t][old]
@@ -164,17 +209,7 @@ class DynamicsNode(SimNode):
             self.k += 1
             return
         if p["lockstep.enabled"]:
-            deadline = time.monotonic() + p["lockstep.timeout_s"]
-            max_lag = p["lockstep.recorder_max_lag_ticks"]
-            while not self.inputs_ready() or (max_lag > 0 and self.k - self.recorder_tick > max_lag):
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    self.timeouts += 1
-                    self.count_fault("lockstep_timeout")
-                    missing = [t for t in self.inputs if self.k not in self.pending[t]]
-                    self.diagnose(f"lockstep timeout at tick {self.k}: missing {', '.join(missing) or 'recorder progress'}; holding last valid", 2)
-                    break
-                executor.spin_once(timeout_sec=min(left, 0.1))
+            self.wait_lockstep(executor)
         else:
             rtf = p["free_run.real_time_factor"]
             if rtf > 0:
@@ -188,13 +223,16 @@ class DynamicsNode(SimNode):
         S = self.plant.steps_per_tick
         propagate(self.q, self.w, self.k * S, S, self.plant, dipole, held)
         self.k += 1
+        if self._progress_fd is not None and self.k % 50 == 0:
+            os.pwrite(self._progress_fd, f"{self.k:>12d}\n".encode(), 0)
 
     def done(self):
         return self.k > self.n_ticks
 
     def stats(self):
         s = super().stats()
-        s.update(ticks=min(self.k, self.n_ticks + 1) - 0, lockstep_timeouts=self.timeouts,
+        gaps = self.gaps + [{"topic": t, "from_tick": k0, "to_tick": None} for t, k0 in self.degraded.items()]
+        s.update(ticks=min(self.k, self.n_ticks + 1), lockstep_timeouts=self.timeouts, input_gaps=gaps,
                  wall_s=(time.monotonic() - self.t_start) if self.t_start else 0.0)
         return s
 

@@ -89,6 +89,11 @@ DYNAMICS = ParameterSchema("dynamics", [
     Param("lockstep.enabled", True, "wait for every actuator command of a tick before integrating"),
     Param("lockstep.timeout_s", 5.0, "wall-clock wait for a tick's inputs before holding the last "
           "valid ones (counted, reported)", "s", positive),
+    Param("lockstep.timeout_policy", "hold", "dipole applied when a tick's command is missing "
+          "after the timeout: hold the last valid command, or zero", choices=("hold", "zero")),
+    Param("lockstep.degraded_wait_s", 0.05, "after a timeout an input counts as lost: each tick "
+          "waits only this long for it, and lockstep resumes as soon as it answers again", "s",
+          positive),
     Param("lockstep.recorder_max_lag_ticks", 1000, "back-pressure: do not run more than this many "
           "ticks ahead of the recorder (0 = off)", "", non_negative),
     Param("lockstep.startup_timeout_s", 60.0, "wall-clock wait for the graph to connect", "s", positive),
@@ -96,6 +101,8 @@ DYNAMICS = ParameterSchema("dynamics", [
           "before the first tick (set by the launcher)"),
     Param("lockstep.input_topics", ["/actuators/dipole_cmd", "/environment/torque/held"],
           "topics whose message for tick k must arrive before integrating past tick k"),
+    Param("progress_file", "", "if set, the current tick is written there every 50 ticks (the "
+          "launcher's fault injection and monitoring read it)"),
     Param("free_run.real_time_factor", 0.0, "pace of the free-running mode (0 = as fast as possible)",
           "", non_negative),
 ])

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sat_controller.bdot import BdotController
+from sat_controller.attitude_control import make_controller
 from sat_dynamics.attitude import quat_rotate
 from sat_dynamics.environment import EnvironmentModel, orbit_state
 from sat_dynamics.plant import build_plant, initial_state, n_ticks, odometry_fields
@@ -24,7 +24,9 @@ DEG = np.pi / 180.0
 class TickRecord:
     """Per-tick samples (lists of (N, ...) arrays), stacked by `arrays()`."""
     keys: tuple = ("t_s", "q", "omega", "r_eci", "v_body", "field_body", "field_eci",
-                   "gravity_gradient", "held", "magnetometer", "gyro", "attitude", "dipole")
+                   "gravity_gradient", "held", "magnetometer", "gyro", "attitude", "dipole", "mode",
+                   "orbit_position", "orbit_velocity", "aerodynamic", "solar_pressure",
+                   "body_magnetism")
     data: dict = field(default_factory=dict)
 
     def add(self, **kw):
@@ -44,7 +46,7 @@ class InProcessDriver:
         self.plant = build_plant(p, self.seeds, gravity_gradient=p["gravity_gradient"])
         self.env = EnvironmentModel.from_parameters(p, self.plant, self.seeds)
         self.sensors = SensorSuite.from_parameters(p, self.seeds)
-        self.controller = BdotController.from_parameters(p, len(self.seeds))
+        self.controller = make_controller(p, len(self.seeds))
         self.q, self.w = initial_state(p, self.plant)
         self.n_ticks = n_ticks(p, self.plant)
 
@@ -56,7 +58,7 @@ class InProcessDriver:
         r, q, w, v_body = odometry_fields(self.q, self.w, *orbit_state(plant, t_s))
         env = self.env.evaluate(t_s, r, q)
         meas = self.sensors.measure(env["field_body"], q, w, r, quat_rotate(q, v_body).reshape(-1, 3))
-        m = self.controller.step(meas["magnetometer"])
+        m = self.controller.step_measurements(meas)
         return t_s, r, v_body, env, meas, m
 
     def run(self, record=True, record_every=1):
@@ -70,7 +72,10 @@ class InProcessDriver:
                         field_body=env["field_body"], field_eci=env["field_eci"],
                         gravity_gradient=env["gravity_gradient"], held=env["held"],
                         magnetometer=meas["magnetometer"], gyro=meas["gyro"],
-                        attitude=meas["attitude"], dipole=m)
+                        attitude=meas["attitude"], dipole=m, mode=self.controller.mode.copy(),
+                        orbit_position=meas["orbit_position"], orbit_velocity=meas["orbit_velocity"],
+                        aerodynamic=env["aerodynamic"], solar_pressure=env["solar_pressure"],
+                        body_magnetism=env["body_magnetism"])
             if k == self.n_ticks:
                 break
             propagate(self.q, self.w, k * S, S, self.plant, m, env["held"])

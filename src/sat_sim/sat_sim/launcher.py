@@ -86,10 +86,18 @@ class Graph:
         self.env = env
         self.procs = {}
         self.logs = {}
+        self.cmds = {}
+        self.killed = False
+        self.generations = {}
         os.makedirs(os.path.join(run_dir, "logs"), exist_ok=True)
 
     def start(self, name, cmd):
-        log = open(os.path.join(self.run_dir, "logs", f"{name}.log"), "wb")
+        gen = self.generations.get(name, 0) + 1
+        self.generations[name] = gen
+        self.cmds[name] = cmd
+        log = open(os.path.join(self.run_dir, "logs", f"{name}.log" if gen == 1 else f"{name}.{gen}.log"), "wb")
+        if name in self.logs:
+            self.logs[name].close()
         self.logs[name] = log
         self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env,
                                             start_new_session=True)
@@ -122,8 +130,29 @@ class Graph:
                 p.wait(timeout)
             except subprocess.TimeoutExpired:
                 self.signal(name, signal.SIGKILL)
+                self.killed = True
                 p.wait()
         return p.returncode
+
+    def inject(self, action, name):
+        """Fault injection: 'kill' (SIGKILL), 'term' (SIGTERM) or 'restart' a node."""
+        if action == "kill":
+            self.signal(name, signal.SIGKILL)
+            self.killed = True
+            self.procs[name].wait()
+        elif action == "term":
+            self.signal(name, signal.SIGTERM)
+            self.procs[name].wait()
+        elif action == "restart":
+            self.start(name, self.cmds[name])
+        else:
+            raise ValueError(f"unknown fault action {action!r}")
+
+    def clean_shared_memory(self):
+        """A SIGKILLed Fast DDS process leaves its shared-memory files in /dev/shm."""
+        if self.killed:
+            subprocess.run([bin_path("fastdds"), "shm", "clean"], env=self.env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=30)
 
     def stop_all(self, order):
         for n in order:
@@ -132,14 +161,25 @@ class Graph:
             log.close()
 
 
+def current_tick(progress_file):
+    """Last tick the dynamics reported (every 50 ticks), -1 before the first report."""
+    try:
+        with open(progress_file, encoding="ascii") as f:
+            return int(f.read().strip() or -1)
+    except (OSError, ValueError):
+        return -1
+
+
 def bin_path(name):
     return os.path.join(os.path.dirname(sys.executable), name)
 
 
 def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None, quiet=False,
-              extra_nodes=(), controller_inputs=("/sensors/magnetometer",)):
+              extra_nodes=(), controller_inputs=("/sensors/magnetometer",), faults=()):
     """Start recorder, environment, sensors, controller (or `controller_cmd`) and dynamics;
-    wait for the end of the run; return a dict with wall time, exit codes and the bag path."""
+    wait for the end of the run; return a dict with wall time, exit codes and the bag path.
+    `faults`: [(sim tick, 'kill'|'term'|'restart', node)], injected in order once the dynamics
+    has reached the tick (tests of the fault policy)."""
     bag = os.path.join(run_dir, "bag")
     params_file = os.path.join(run_dir, "params.yaml")
     prov_file = os.path.join(run_dir, "provenance.json")
@@ -152,6 +192,8 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
                        or t in controller_inputs]) for t, (pub, subs) in GRAPH.items()}
     wait = {t: [1, len(subs)] for t, (pub, subs) in graph.items()}
     sections["dynamics"]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
+    progress_file = os.path.join(run_dir, "logs", "dynamics.tick")
+    sections["dynamics"]["progress_file"] = progress_file
     recorded = set(t for t in resolved["recorder"]["topics"] if t) or set(default_topics())
     expected = {}
     for topic in TOPIC_BY_NAME:
@@ -185,6 +227,7 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     t0 = time.monotonic()
     interrupted = False
     failed = None
+    injected = []
     try:
         g.start("recorder", [bin_path("recorder_node")] + ros_args)
         g.start("environment", [bin_path("environment_node")] + ros_args)
@@ -196,13 +239,21 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
         for name, _ in extra_nodes:
             g.start(name, [bin_path(EXTRA_NODE_COMMANDS[name])] + ros_args)
         g.start("dynamics", [bin_path("dynamics_node")] + ros_args)
+        plan = sorted(faults)
         while True:
             rc = g.procs["dynamics"].poll()
             if rc is not None:
                 break
+            while plan and current_tick(progress_file) >= plan[0][0]:
+                at, action, node = plan.pop(0)
+                g.inject(action, node)
+                injected.append({"at_tick": at, "action": action, "node": node})
+            down = set()
+            for f in injected:   # nodes taken down on purpose and not restarted since
+                (down.add if f["action"] in ("kill", "term") else down.discard)(f["node"])
             for n in order:
                 prc = g.procs[n].poll()
-                if prc is not None:
+                if prc is not None and n not in down:
                     failed = (n, prc)
                     break
             if failed:
@@ -222,11 +273,13 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     except subprocess.TimeoutExpired:
         pass
     g.stop_all(["recorder"])
+    g.clean_shared_memory()
     codes = {n: p.returncode for n, p in g.procs.items()}
     errors = {n: g.error_line(n) for n, c in codes.items() if c not in (0, None)}
-    return {"wall_s": wall, "exit_codes": codes, "errors": errors, "bag": bag, "failed": failed,
+    return {"expected_stats": expect, "wall_s": wall, "exit_codes": codes, "errors": errors, "bag": bag, "failed": failed,
             "pids": [p.pid for p in g.procs.values()],
-            "interrupted": interrupted, "domain_id": int(env["ROS_DOMAIN_ID"])}
+            "interrupted": interrupted, "domain_id": int(env["ROS_DOMAIN_ID"]),
+            "injected_faults": injected}
 
 
 def detumble_summary(t_s, omega_rad_s, threshold_deg_s=0.5):
@@ -258,12 +311,15 @@ def summarize(result, scenario):
         for t, n in st["published"].items():
             published[t] = published.get(t, 0) + n
     lost = {t: published[t] - counts.get(t, 0) for t in published
-            if t in TOPIC_BY_NAME and t != "/satsim/recorder_progress" and published[t] != counts.get(t, 0)}
+            if t in TOPIC_BY_NAME and t != "/satsim/recorder_progress" and published[t] > counts.get(t, 0)}
     s["messages_recorded"] = int(sum(counts.values()))
     s["messages_lost"] = lost
     dyn = stats.get("dynamics", {})
     s["lockstep_timeouts"] = dyn.get("lockstep_timeouts")
     s["faults"] = {n: st.get("faults", {}) for n, st in stats.items() if st.get("faults")}
+    s["input_gaps"] = dyn.get("input_gaps", [])
+    s["injected_faults"] = result.get("injected_faults", [])
+    s["missing_stats"] = sorted(set(result.get("expected_stats", [])) - set(stats))
     return s
 
 
@@ -347,6 +403,12 @@ def print_summary(s):
     print(f"  recorded {s['messages_recorded']} messages, lost {sum(s['messages_lost'].values()) if s['messages_lost'] else 0}; lockstep timeouts: {s['lockstep_timeouts']}")
     if s["faults"]:
         print(f"  faults: {json.dumps(s['faults'])}")
+    for gap in s.get("input_gaps", []):
+        print(f"  input gap: {gap['topic']} from tick {gap['from_tick']} to {gap['to_tick']}")
+    for f in s.get("injected_faults", []):
+        print(f"  injected: {f['action']} {f['node']} at tick {f['at_tick']}")
+    if s.get("missing_stats"):
+        print(f"  no exit stats from: {', '.join(s['missing_stats'])}")
     print(f"  bag: {s['bag']}")
 
 

@@ -51,6 +51,7 @@ class RecorderNode(SimNode):
         if unknown:
             raise ParameterError(f"parameter 'topics': unknown topic {unknown[0]}")
         self.tick_ns = int(round(p["time.control_period_s"] * 1e9))
+        self.chunk_bytes = int(p["chunk_kib"] * 1024)
         self.writer = Writer(p["output_dir"], version=9, storage_plugin=StoragePlugin.MCAP)
         try:
             self.writer.open()
@@ -84,6 +85,12 @@ class RecorderNode(SimNode):
     def _write(self, topic, t_ns, data):
         self.writer.write(self.conn[topic], t_ns, data)
         self.count[topic] += 1
+        storage = self.writer.storage
+        if storage.chunk.bio.tell() >= self.chunk_bytes:
+            # Bounded loss on SIGKILL: rosbags closes chunks only at 1 MiB and keeps the open
+            # chunk in memory; close and flush small chunks so at most one of them is lost.
+            storage.close_chunk()
+            storage.bio.flush()
 
     def _writer_cb(self, topic, stamped):
         def cb(data):

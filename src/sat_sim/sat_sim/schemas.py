@@ -11,6 +11,8 @@ RECORDER = ParameterSchema("recorder", [
     Param("expect_stats_from", [""], "nodes whose exit stats close the recording"),
     Param("close_timeout_s", 20.0, "wall time to wait for stragglers after the last stats", "s",
           positive),
+    Param("chunk_kib", 32.0, "MCAP chunk size: closed and flushed to the OS when reached, so a "
+          "SIGKILL loses at most one chunk (recover with scripts/recover_bag.py)", "KiB", positive),
 ])
 
 NODE_SCHEMAS = {

@@ -1,0 +1,182 @@
+"""Batch driver of the three-axis campaigns: many runs stepped at once through
+`sat_sim.driver.InProcessDriver` (the same core functions, in the same tick order, as the DDS
+node graph; no second copy of the physics), with per-run accuracy metrics accumulated tick by
+tick instead of a stored record.
+
+- Runs that share every parameter (Monte Carlo: only the seed differs) form one driver with a
+  seed per run; every draw comes from the run's seed streams, so a run's result does not depend on
+  the batch it is in.
+- Runs with different parameters (budget cases: one factor at +-bound each) are built as
+  single-run drivers and merged along the run axis (`merge_drivers`): per-run arrays are
+  concatenated, everything else must be equal. If a model cannot be merged, the runs are stepped
+  as separate drivers (slower, same results).
+
+Metrics (A-12, A-13) from the truth: attitude of the body relative to the orbital frame
+(`attitude_to_orbital`, `pitch_roll_yaw`: pitch about Y0, roll, yaw; A-3) and the body rate
+relative to the orbital frame (`relative_rate_body`, A-1), over the steady-state window from
+`window_start_s` to the end of the run.
+"""
+import copy
+
+import numpy as np
+
+from sat_dynamics.attitude import attitude_to_orbital, pitch_roll_yaw, quat_rotate, relative_rate_body
+from sat_dynamics.rigid_body import propagate
+
+from .statistics import metric_from_moments
+
+CHANNELS = ("roll", "pitch", "yaw", "rate_x", "rate_y", "rate_z")
+UNITS = ("deg", "deg", "deg", "deg/s", "deg/s", "deg/s")
+RAD2DEG = 180.0 / np.pi
+
+
+class MergeError(ValueError):
+    pass
+
+
+def _stack(objs, sizes, memo, name="driver"):
+    key = tuple(id(o) for o in objs)
+    if key in memo:
+        return memo[key]
+    first = objs[0]
+    if isinstance(first, np.ndarray):
+        if first.ndim >= 1 and all(isinstance(o, np.ndarray) and o.ndim == first.ndim and o.shape[0] == n
+                                   and o.shape[1:] == first.shape[1:] for o, n in zip(objs, sizes)):
+            out = np.ascontiguousarray(np.concatenate(objs, axis=0))
+        elif all(isinstance(o, np.ndarray) and np.array_equal(o, first) for o in objs):
+            out = first
+        else:
+            raise MergeError(f"cannot merge array {name}")
+    elif isinstance(first, list) and all(isinstance(o, list) and len(o) == n for o, n in zip(objs, sizes)):
+        out = [x for o in objs for x in o]
+    elif isinstance(first, dict):
+        out = first      # parameter dicts: the factors differ only in what reaches per-run arrays
+    elif hasattr(first, "__dict__") and not isinstance(first, type) and not callable(first):
+        out = copy.copy(first)
+        memo[key] = out
+        for attr in vars(first):
+            vals = [getattr(o, attr) for o in objs]
+            if attr == "n_runs" and all(isinstance(v, int) for v in vals):
+                setattr(out, attr, sum(vals))
+            else:
+                setattr(out, attr, _stack(vals, sizes, memo, f"{name}.{attr}"))
+    else:
+        try:
+            equal = all(o == first for o in objs)
+        except Exception:  # noqa: BLE001
+            equal = all(o is first for o in objs)
+        if not equal:
+            raise MergeError(f"cannot merge {name}: values differ")
+        out = first
+    memo[key] = out
+    return out
+
+
+def merge_drivers(drivers):
+    """One driver stepping the runs of `drivers` along its run axis (they must be at tick 0)."""
+    sizes = [len(d.seeds) for d in drivers]
+    merged = _stack(list(drivers), sizes, {})
+    if merged.n_ticks != drivers[0].n_ticks or any(d.n_ticks != merged.n_ticks for d in drivers):
+        raise MergeError("cannot merge drivers of different run lengths")
+    return merged
+
+
+class WindowMetrics:
+    """Per-run running moments of the six channels over the window, and the detumble and
+    settle times (R3 with R1/R2 limits), updated once per control tick."""
+
+    def __init__(self, n_runs, window_start_s, angle_limit_deg=5.0, rate_limit_deg_s=0.01,
+                 detumble_deg_s=0.5):
+        self.window_start_s = window_start_s
+        self.limits = (angle_limit_deg, rate_limit_deg_s, detumble_deg_s)
+        self.max = np.zeros((n_runs, 6))
+        self.s1 = np.zeros((n_runs, 6))
+        self.s2 = np.zeros((n_runs, 6))
+        self.n = np.zeros(n_runs)
+        self.last_spin = np.full(n_runs, -np.inf)
+        self.last_bad = np.full(n_runs, -np.inf)
+        self.t_end = 0.0
+        self.final_rate = np.zeros((n_runs, 3))
+
+    def __call__(self, t_s, q, w, r, v_body):
+        v_eci = quat_rotate(q, v_body).reshape(-1, 3)
+        pry = pitch_roll_yaw(attitude_to_orbital(q, r, v_eci)) * RAD2DEG
+        x = np.empty_like(self.s1)
+        x[:, 0], x[:, 1], x[:, 2] = pry[:, 1], pry[:, 0], pry[:, 2]
+        x[:, 3:] = relative_rate_body(w, q, r, v_eci) * RAD2DEG
+        spin = np.sqrt(np.sum(w * w, axis=1)) * RAD2DEG
+        self.last_spin = np.where(spin >= self.limits[2], t_s, self.last_spin)
+        bad = np.any(np.abs(x[:, :3]) > self.limits[0], axis=1) | np.any(np.abs(x[:, 3:]) > self.limits[1], axis=1)
+        self.last_bad = np.where(bad, t_s, self.last_bad)
+        if t_s >= self.window_start_s - 1e-9:
+            np.maximum(self.max, np.abs(x), out=self.max)
+            self.s1 += x
+            self.s2 += x * x
+            self.n += 1
+        self.t_end = t_s
+        self.final_rate = w * RAD2DEG
+
+    def results(self, tick_s):
+        """Per-run dict: <channel>_<max_abs|3rms|mean3std> [deg, deg/s], n_window, detumble_s
+        (|omega| < 0.5 deg/s for good), settle_s (R1 and R2 for good; inf if not at the end)."""
+        out = {}
+        for c, ch in enumerate(CHANNELS):
+            for m in ("max_abs", "3rms", "mean3std"):
+                out[f"{ch}_{m}"] = metric_from_moments(self.max[:, c], self.s1[:, c], self.s2[:, c], self.n, m)
+        out["n_window"] = self.n.copy()
+
+        def settle(last):
+            return np.where(last >= self.t_end - 1e-9, np.inf, np.where(np.isfinite(last), last + tick_s, 0.0))
+        out["detumble_s"] = settle(self.last_spin)
+        out["settle_s"] = settle(self.last_bad)
+        out["final_rate_norm_deg_s"] = np.sqrt(np.sum(self.final_rate ** 2, axis=1))
+        return out
+
+
+def run_driver(driver, window_start_s, final_state=False):
+    """Step `driver` through all its ticks, exactly as `InProcessDriver.run` does (tick_io at
+    t_k, then propagate over [t_k, t_k+1) with the tick's dipole and held torque), with the
+    metrics observed at every tick. Returns the per-run metrics dict."""
+    plant = driver.plant
+    S = plant.steps_per_tick
+    acc = WindowMetrics(len(driver.seeds), window_start_s)
+    for k in range(driver.n_ticks + 1):
+        t_s, r, v_body, env, meas, m = driver.tick_io(k)
+        acc(t_s, driver.q, driver.w, r, v_body)
+        if k == driver.n_ticks:
+            break
+        propagate(driver.q, driver.w, k * S, S, plant, m, env["held"])
+    res = acc.results(plant.tick_ns / 1e9)
+    res["run_steps"] = np.full(len(driver.seeds), driver.n_ticks * S)
+    if final_state:
+        res["q_end"] = driver.q.copy()
+        res["omega_end"] = driver.w.copy()
+    return res
+
+
+def run_threeaxis(params_list, seeds, window_start_s, final_state=False, merge=True):
+    """Run the three-axis simulation for runs given as (params, seed) pairs; returns per-run
+    metrics (dict of arrays, in input order). Runs with identical params share one driver."""
+    from sat_sim.driver import InProcessDriver
+    groups = {}
+    for i, p in enumerate(params_list):
+        groups.setdefault(_freeze(p), []).append(i)
+    if len(groups) == 1:
+        return run_driver(InProcessDriver(params_list[0], list(seeds)), window_start_s, final_state)
+    drivers = [InProcessDriver(params_list[idx[0]], [seeds[i] for i in idx]) for idx in groups.values()]
+    order = [i for idx in groups.values() for i in idx]
+    parts = None
+    if merge:
+        try:
+            parts = [run_driver(merge_drivers(drivers), window_start_s, final_state)]
+        except MergeError:
+            parts = None
+    if parts is None:
+        parts = [run_driver(d, window_start_s, final_state) for d in drivers]
+    res = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    inv = np.argsort(order)
+    return {k: v[inv] for k, v in res.items()}
+
+
+def _freeze(p):
+    return tuple(sorted((k, repr(v)) for k, v in p.items()))

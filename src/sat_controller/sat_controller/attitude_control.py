@@ -1,0 +1,375 @@
+"""Three-axis magnetorquer attitude control with a leading run axis (ROS-agnostic core).
+
+Modes of the `auto` controller (per run, switched with hysteresis):
+
+- DETUMBLE: B-dot, m = -k dB/dt, saturated by scaling (keeps the direction);
+- ACQUIRE: low-gain orbit-periodic LQR on the bounded quaternion error (captures from any
+  attitude without saturating into divergence);
+- HOLD: high-gain orbit-periodic LQR, plus the on-board disturbance-torque estimate fed forward
+  and the residual-dipole compensation.
+
+Every law produces a dipole m [A m^2] in body axes; the torque is m x B [A, eq. (7)].
+
+Linear model (A-2, A-3): state x = (a, w_rel), a the small rotation of the body relative to the
+orbital frame (body axes), w_rel the body rate relative to the orbital frame (A-1). Around the
+orbital hold, with the gravity-gradient torque [A, eq. (2)] and the gyroscopic coupling,
+x' = A x + G(t) m, G(t) = [0; J^-1 (-[B(t) x])]: the control torque m x B cannot have a component
+along B. B(t) over the orbit is the axial dipole [A, eq. (10)] in the orbital frame (A-7, A-8),
+periodic in the argument of latitude u. The periodic Riccati equation
+-P' = A'P + PA - P G R^-1 G' P + Q is integrated backwards over several orbits until periodic; the
+gain is m = -R^-1 G(B_meas)' P(u) x with the *measured* field (the design field only shapes P(u)).
+
+The paper's own single-channel law [A, eq. (14)-(15)] generalised to three axes,
+P = B x T_des / |B|^2 with T_des = -(Kp e + Kd w_rel), is the `paper` mode.
+"""
+import math
+
+import numpy as np
+
+from sat_dynamics.attitude import cross, quat_rotate_inverse
+from sat_dynamics.constants import PAPER_DIPOLE_SURFACE_T, R_EARTH_M
+from sat_dynamics.plant import semi_major_axis_m
+
+from .bdot import BdotController, bdot_dipole, saturate_dipole
+
+DETUMBLE, ACQUIRE, HOLD, PAPER, BDOT = 0, 1, 2, 3, 4
+MODE_NAMES = {DETUMBLE: "detumble", ACQUIRE: "acquire", HOLD: "hold", PAPER: "paper", BDOT: "bdot"}
+ALL_INPUTS = ("/sensors/magnetometer", "/sensors/gyro", "/sensors/attitude", "/sensors/orbit")
+DEG = math.pi / 180.0
+
+
+# --------------------------------------------------------------------------- elementary laws
+def skew(v):
+    """[v x] matrices (..., 3, 3)."""
+    v = np.asarray(v, dtype=float)
+    z = np.zeros(v.shape[:-1])
+    return np.stack([np.stack([z, -v[..., 2], v[..., 1]], -1),
+                     np.stack([v[..., 2], z, -v[..., 0]], -1),
+                     np.stack([-v[..., 1], v[..., 0], z], -1)], -2)
+
+
+def dipole_for_torque(B_T, torque_Nm):
+    """m = B x T / |B|^2 [A, eq. (14)-(15) in three axes]: the dipole whose torque m x B is the
+    part of T perpendicular to B (the part along B cannot be produced)."""
+    B = np.atleast_2d(B_T)
+    return cross(B, torque_Nm) / np.sum(B * B, axis=-1, keepdims=True)
+
+
+def residual_compensation(B_meas_T, residual_dipole_Am2, induced_Am2_per_T):
+    """Dipole that cancels the estimated body magnetism (m + K B) of [A, eq. (4)]: commanding
+    -(m_est + K_est B) makes (m_cmd + m + K B) x B = m_ctrl x B when the estimate is exact."""
+    B = np.atleast_2d(B_meas_T)
+    return -(np.asarray(residual_dipole_Am2) + np.einsum("...ij,...j->...i", induced_Am2_per_T, B))
+
+
+def attitude_error(q_body_to_orbital):
+    """Bounded attitude error a = 2 sign(q_w) q_v (rad for small angles, |a| <= 2), body axes, and
+    the principal angle [rad] of the body relative to the orbital frame."""
+    q = np.atleast_2d(q_body_to_orbital)
+    s = np.where(q[:, 3:4] < 0, -1.0, 1.0)
+    a = 2.0 * s * q[:, :3]
+    ang = 2.0 * np.arctan2(np.linalg.norm(q[:, :3], axis=-1), np.abs(q[:, 3]))
+    return a, ang
+
+
+def orbit_rate_and_u(r_eci, v_eci):
+    """Mean motion |r x v| / |r|^2 [rad/s] and argument of latitude u [rad] from the onboard orbit
+    knowledge (A-9)."""
+    r = np.atleast_2d(r_eci)
+    h = cross(r, v_eci)
+    hn = np.linalg.norm(h, axis=-1, keepdims=True)
+    n = hn[:, 0] / np.sum(r * r, axis=-1)
+    node = cross(np.array([[0.0, 0.0, 1.0]]), h)
+    nn = np.linalg.norm(node, axis=-1, keepdims=True)
+    node = np.where(nn > 0, node / np.where(nn > 0, nn, 1.0), np.array([1.0, 0.0, 0.0]))
+    perp = cross(h / hn, node)
+    u = np.arctan2(np.sum(r * perp, -1), np.sum(r * node, -1))
+    return n, u
+
+
+def relative_rate(gyro, q_body_to_orbital, n_rad_s):
+    """w_rel = omega - R^T (0, n, 0): body rate relative to the orbital frame, body axes (A-1)."""
+    y = np.zeros((len(n_rad_s), 3))
+    y[:, 1] = n_rad_s
+    return np.atleast_2d(gyro) - quat_rotate_inverse(q_body_to_orbital, y).reshape(-1, 3)
+
+
+def gravity_gradient_estimate(q_body_to_orbital, J, n_rad_s):
+    """3 n^2 z_b x (J z_b), z_b the zenith in body axes [A, eq. (2)] (circular orbit)."""
+    z = np.zeros((len(n_rad_s), 3))
+    z[:, 2] = 1.0
+    zb = quat_rotate_inverse(q_body_to_orbital, z).reshape(-1, 3)
+    return 3.0 * (n_rad_s ** 2)[:, None] * cross(zb, np.einsum("...ij,...j->...i", J, zb))
+
+
+# --------------------------------------------------------------------------- periodic LQR
+def linear_model(J, n):
+    """A (6x6) of x' = A x about the orbital hold (gravity gradient + gyroscopic terms), by
+    central differences of the nonlinear relative dynamics (sign-safe, any inertia tensor)."""
+    Jinv = np.linalg.inv(J)
+
+    def wdot(a, w):
+        from sat_dynamics.attitude import quat_from_rotvec
+        q = quat_from_rotvec(a[None])
+        won = quat_rotate_inverse(q, np.array([[0.0, n, 0.0]])).reshape(3)
+        zb = quat_rotate_inverse(q, np.array([[0.0, 0.0, 1.0]])).reshape(3)
+        om = w + won
+        gg = 3.0 * n * n * np.cross(zb, J @ zb)
+        return Jinv @ (gg - np.cross(om, J @ om)) + np.cross(w, won)
+
+    A = np.zeros((6, 6))
+    A[:3, 3:] = np.eye(3)
+    h = 1e-6
+    for j in range(6):
+        e = np.zeros(6)
+        e[j] = h
+        A[3:, j] = (wdot(e[:3], e[3:]) - wdot(-e[:3], -e[3:])) / (2 * h)
+    return A
+
+
+def design_field_orbital(u, incl_rad, r_m):
+    """Axial dipole field [A, eq. (8)-(10)] in orbital axes (= body axes at the hold), (M, 3) [T]."""
+    B0 = PAPER_DIPOLE_SURFACE_T * (R_EARTH_M / r_m) ** 3
+    u = np.asarray(u, dtype=float)
+    return B0 * np.stack([math.sin(incl_rad) * np.cos(u), np.full_like(u, math.cos(incl_rad)),
+                          -2.0 * math.sin(incl_rad) * np.sin(u)], -1)
+
+
+def input_matrix(B_T, Jinv):
+    """G(B) = [0; J^-1 (-[B x])] (..., 6, 3): x' = ... + G m, since m x B = -[B x] m."""
+    B = np.asarray(B_T, dtype=float)
+    G = np.zeros(B.shape[:-1] + (6, 3))
+    G[..., 3:, :] = -np.einsum("ij,...jk->...ik", Jinv, skew(B))
+    return G
+
+
+def periodic_riccati(A, Jinv, Q, R, n, incl_rad, r_m, n_table=360, orbits=8):
+    """P(u) on n_table points of u in [0, 2 pi): the periodic solution of the Riccati equation,
+    from backward RK4 integration over `orbits` orbits (P(end) = 0). Returns (n_table, 6, 6)."""
+    T = 2.0 * math.pi / n
+    sub = 4
+    h = T / (n_table * sub)
+    Rinv = np.linalg.inv(R)
+
+    def rhs(P, t):
+        G = input_matrix(design_field_orbital(np.array(n * t), incl_rad, r_m), Jinv)
+        S = G @ Rinv @ G.T
+        return -(A.T @ P + P @ A - P @ S @ P + Q)
+
+    P = np.zeros((6, 6))
+    table = np.zeros((n_table, 6, 6))
+    steps = orbits * n_table * sub
+    for k in range(steps, 0, -1):
+        t = k * h
+        k1 = rhs(P, t)
+        k2 = rhs(P - 0.5 * h * k1, t - 0.5 * h)
+        k3 = rhs(P - 0.5 * h * k2, t - 0.5 * h)
+        k4 = rhs(P - h * k3, t - h)
+        P = P - h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        P = 0.5 * (P + P.T)
+        if (k - 1) < n_table * sub and (k - 1) % sub == 0:
+            table[((k - 1) // sub) % n_table] = P
+    return table
+
+
+def lqr_weights(angle_deg, rate_deg_s, dipole_Am2):
+    """Bryson weights: Q = diag(1/a^2 I, 1/w^2 I), R = I / m^2."""
+    Q = np.diag([1.0 / (angle_deg * DEG) ** 2] * 3 + [1.0 / (rate_deg_s * DEG) ** 2] * 3)
+    R = np.eye(3) / dipole_Am2 ** 2
+    return Q, R
+
+
+def averaged_riccati(A, Jinv, Q, R, n, incl_rad, r_m, n_avg=360):
+    """Constant P of the orbit-averaged problem: A'P + PA - P <G R^-1 G'> P + Q = 0, <.> the
+    mean over one orbit of the design field. Returns (6, 6)."""
+    from scipy.linalg import solve_continuous_are
+    u = 2 * math.pi * np.arange(n_avg) / n_avg
+    G = input_matrix(design_field_orbital(u, incl_rad, r_m), Jinv)
+    S = np.mean(G @ np.linalg.inv(R) @ np.transpose(G, (0, 2, 1)), axis=0)
+    L = np.linalg.cholesky(S[3:, 3:] + 1e-30 * np.eye(3))
+    Bbar = np.zeros((6, 3))
+    Bbar[3:] = L
+    return solve_continuous_are(A, Bbar, Q, np.eye(3))
+
+
+class PeriodicGain:
+    """m = -R^-1 G(B)' P(u) x, with P(u) the periodic Riccati solution over the design orbit
+    (kind='periodic') or the constant P of the orbit-averaged problem (kind='averaged', the
+    default: it does not assume the field pattern of the design, so it tolerates the tilted,
+    Earth-rotating field)."""
+
+    def __init__(self, J, n, incl_rad, r_m, angle_deg, rate_deg_s, dipole_Am2, n_table=360,
+                 kind="averaged"):
+        self.J = np.asarray(J, dtype=float)
+        self.Jinv = np.linalg.inv(self.J)
+        self.A = linear_model(self.J, n)
+        self.Q, self.R = lqr_weights(angle_deg, rate_deg_s, dipole_Am2)
+        self.Rinv = np.linalg.inv(self.R)
+        self.n = n
+        self.incl = incl_rad
+        self.r_m = r_m
+        if kind == "periodic":
+            self.table = periodic_riccati(self.A, self.Jinv, self.Q, self.R, n, incl_rad, r_m, n_table)
+        else:
+            self.table = averaged_riccati(self.A, self.Jinv, self.Q, self.R, n, incl_rad, r_m)[None]
+
+    def P_at(self, u):
+        """P(u) by linear interpolation in the table, (N, 6, 6)."""
+        m = self.table.shape[0]
+        s = (np.mod(np.asarray(u, dtype=float), 2 * math.pi) / (2 * math.pi)) * m
+        i0 = np.floor(s).astype(int) % m
+        f = (s - np.floor(s))[:, None, None]
+        return (1 - f) * self.table[i0] + f * self.table[(i0 + 1) % m]
+
+    def dipole(self, B_T, x, u):
+        G = input_matrix(np.atleast_2d(B_T), self.Jinv)
+        Px = np.einsum("nij,nj->ni", self.P_at(u), x)
+        return -np.einsum("ij,njk,nk->ni", self.Rinv, np.transpose(G, (0, 2, 1)), Px)
+
+
+# --------------------------------------------------------------------------- estimator
+class DisturbanceEstimator:
+    """On-board estimate of the slowly varying disturbance torque (body axes) from the gyro:
+    d_raw,k = J0 (w_k - w_{k-1}) / T - [m_{k-1} x B_{k-1} + T_gg,k-1 - w_{k-1} x J0 w_{k-1}],
+    low-passed with time constant tau: d_k = d_{k-1} + (T / tau)(d_raw,k - d_{k-1}). Whatever the
+    model does not know (aero, solar, body magnetism left after compensation, gravity-gradient
+    error from the inertia spread) ends up in d; a constant gyro bias cancels in the difference."""
+
+    def __init__(self, n_runs, J, period_s, tau_s):
+        self.J = np.asarray(J, dtype=float)
+        self.T = period_s
+        self.alpha = min(1.0, period_s / tau_s)
+        self.d = np.zeros((n_runs, 3))
+        self._prev = None
+
+    def update(self, w_meas, known_torque):
+        """w_meas (N, 3) at tick k; known_torque (N, 3): the modelled torque of the tick that
+        starts now (used at the next update). Returns the estimate (N, 3)."""
+        w = np.atleast_2d(w_meas)
+        if self._prev is not None:
+            w0, tk = self._prev
+            Jw0 = np.einsum("ij,nj->ni", self.J, w0)
+            raw = np.einsum("ij,nj->ni", self.J, (w - w0) / self.T) - (tk - cross(w0, Jw0))
+            self.d = self.d + self.alpha * (raw - self.d)
+        self._prev = (w.copy(), np.array(known_torque, dtype=float))
+        return self.d
+
+
+# --------------------------------------------------------------------------- the controller
+class AttitudeController:
+    """Mode logic + laws for N runs. `step(meas)` takes the tick's sensor samples as the messages
+    carry them: magnetometer (N,3) [T], gyro (N,3) [rad/s], attitude (N,4) body->orbital,
+    orbit_position (N,3) [m], orbit_velocity (N,3) [m/s]; returns the dipole (N,3) [A m^2].
+    `mode` (N,) holds the mode codes after the step."""
+
+    def __init__(self, p, n_runs):
+        self.p = p
+        self.n_runs = n_runs
+        self.T = p["time.control_period_s"]
+        self.limit = p["dipole_limit_Am2"]
+        self.law = p["mode"]
+        J0 = np.reshape(p["plant.inertia_kg_m2"], (3, 3)).astype(float)
+        self.J = J0
+        a = semi_major_axis_m(p)
+        n = math.sqrt(p["earth.mu_m3_s2"] / a ** 3)
+        incl = math.radians(p["orbit.inclination_deg"])
+        self.bdot_gain = p["detumble.gain_Am2_s_per_T"]
+        if self.law == "auto":
+            kind = p["lqr.kind"]
+            self.hold = PeriodicGain(J0, n, incl, a, p["hold.lqr_angle_deg"], p["hold.lqr_rate_deg_s"],
+                                     p["hold.lqr_dipole_Am2"], kind=kind)
+            self.acquire = PeriodicGain(J0, n, incl, a, p["acquire.lqr_angle_deg"],
+                                        p["acquire.lqr_rate_deg_s"], p["acquire.lqr_dipole_Am2"],
+                                        kind=kind)
+        self.estimator = DisturbanceEstimator(n_runs, J0, self.T, p["estimator.tau_s"])
+        self.comp = p["compensation.enabled"]
+        self.m_res = np.asarray(p["compensation.residual_dipole_Am2"], dtype=float)
+        self.K_ind = np.reshape(p["compensation.induced_Am2_per_T"], (3, 3)).astype(float)
+        start = {"auto": DETUMBLE, "paper": PAPER}[self.law] if self.law != "bdot" else BDOT
+        self.mode = np.full(n_runs, start, dtype=int)
+        self._prevB = None
+        self._timer = np.zeros(n_runs)  # time the current switch condition has held [s]
+        self.last = {}
+
+    @property
+    def required_inputs(self):
+        return ("/sensors/magnetometer",) if self.law == "bdot" else ALL_INPUTS
+
+    @classmethod
+    def from_parameters(cls, p, n_runs):
+        if p["mode"] == "bdot":
+            return BdotController.from_parameters(p, n_runs)
+        return cls(p, n_runs)
+
+    # ---- mode logic -------------------------------------------------------------------------
+    def _switch(self, rate_norm, w_rel_norm, angle):
+        """Hysteresis: a condition must hold for `*.dwell_s` before the mode moves forward;
+        falling back is immediate on a wider threshold."""
+        p = self.p
+        m = self.mode
+        fwd = np.zeros(self.n_runs, dtype=bool)
+        fwd |= (m == DETUMBLE) & (rate_norm < p["detumble.exit_rate_deg_s"] * DEG)
+        fwd |= (m == ACQUIRE) & (angle < p["hold.enter_angle_deg"] * DEG) & \
+            (w_rel_norm < p["hold.enter_rate_deg_s"] * DEG)
+        self._timer = np.where(fwd, self._timer + self.T, 0.0)
+        dwell = np.where(m == DETUMBLE, p["detumble.dwell_s"], p["hold.dwell_s"])
+        go = fwd & (self._timer >= dwell)
+        new = np.where(go, m + 1, m)
+        back_hold = (m == HOLD) & ((angle > p["hold.exit_angle_deg"] * DEG) |
+                                   (w_rel_norm > p["hold.exit_rate_deg_s"] * DEG))
+        back_det = ((m == ACQUIRE) | (m == HOLD)) & (w_rel_norm > p["detumble.enter_rate_deg_s"] * DEG)
+        new = np.where(back_hold, ACQUIRE, new)
+        new = np.where(back_det, DETUMBLE, new)
+        self._timer = np.where(new != m, 0.0, self._timer)
+        self.mode = new
+
+    def step_measurements(self, meas):
+        return self.step(meas)
+
+    def step(self, meas):
+        B = np.atleast_2d(meas["magnetometer"]).astype(float)
+        w = np.atleast_2d(meas["gyro"]).astype(float)
+        q = np.atleast_2d(meas["attitude"]).astype(float)
+        n, u = orbit_rate_and_u(meas["orbit_position"], meas["orbit_velocity"])
+        a, angle = attitude_error(q)
+        w_rel = relative_rate(w, q, n)
+        if self.law == "auto":
+            self._switch(np.linalg.norm(w, axis=-1), np.linalg.norm(w_rel, axis=-1), angle)
+        mode = self.mode
+        comp = residual_compensation(B, self.m_res, self.K_ind) if self.comp else np.zeros_like(B)
+        m = np.zeros_like(B)
+        det = mode == DETUMBLE
+        if det.any():
+            m_b = np.zeros_like(B) if self._prevB is None else bdot_dipole(B, self._prevB, self.T,
+                                                                        self.bdot_gain)
+            m = np.where(det[:, None], m_b, m)
+        x = np.concatenate([a, w_rel], axis=1)
+        d_hat = self.estimator.d
+        ff = dipole_for_torque(B, -d_hat) if self.p["estimator.feed_forward"] else np.zeros_like(B)
+        if (mode == ACQUIRE).any():
+            m_a = self.acquire.dipole(B, x, u) + ff * self.p["acquire.feed_forward_fraction"]
+            m = np.where((mode == ACQUIRE)[:, None], m_a, m)
+        if (mode == HOLD).any():
+            m_h = self.hold.dipole(B, x, u) + ff
+            m = np.where((mode == HOLD)[:, None], m_h, m)
+        if (mode == PAPER).any():
+            t_des = -(self.p["paper.kp_Nm_per_rad"] * a + self.p["paper.kd_Nms_per_rad"] * w_rel)
+            m = np.where((mode == PAPER)[:, None], dipole_for_torque(B, t_des), m)
+        m = saturate_dipole(m + comp, self.limit, self.p["saturation"])
+        # modelled torque of the tick starting now, for the estimator's next update
+        known = cross(m - comp, B) + gravity_gradient_estimate(q, self.J, n)
+        self.estimator.update(w, known)
+        self._prevB = B
+        self.last = {"u": u, "angle": angle, "w_rel": w_rel, "d_hat": self.estimator.d.copy()}
+        return m
+
+
+def make_controller(p, n_runs):
+    """The controller factory shared by the controller node and the in-process driver: B-dot
+    (`mode: bdot`, the reference's law, unchanged) or the AttitudeController."""
+    return AttitudeController.from_parameters(p, n_runs)
+
+
+def controller_inputs(p):
+    """Sensor topics the controller of parameters `p` needs for every tick."""
+    return ("/sensors/magnetometer",) if p["mode"] == "bdot" else ALL_INPUTS
