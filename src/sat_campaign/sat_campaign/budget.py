@@ -1,0 +1,111 @@
+"""Paper A's error-budget method [A, sec. 9, steps 1-4] on either model.
+
+1. nominal run (no factor) -> D_nom per channel (statistic per A-12);
+2. one run per factor at +bound and one at -bound (A-21) -> D_pert,i (worse of the two, A-11;
+   or both signs as separate factors, combine="both");
+3. xi_i = 100 (D_pert,i - D_nom) / D_nom, M, sigma (population by default; sample reported);
+4. D_lim = D_nom (1 + (M + 3 |sigma|) / 100)  [A, eq. (12)].
+"""
+import csv
+import json
+import os
+
+import numpy as np
+
+from . import statistics as st
+from .distributed import execute
+
+
+def budget_table(rows, model, metric="max_abs", sigma="population", combine="worse"):
+    """Table-3-like rows (one per factor) and the per-channel summary (M, sigmas, D_lim)."""
+    if metric not in st.METRICS:
+        raise ValueError(f"unknown metric {metric!r} (choose from {', '.join(st.METRICS)})")
+    if combine not in st.COMBINES:
+        raise ValueError(f"unknown combine {combine!r} (choose from {', '.join(st.COMBINES)})")
+    by_id = {r["run_id"]: r for r in rows}
+    if "nominal" not in by_id:
+        raise ValueError("budget rows have no nominal run")
+    nom = by_id["nominal"]
+    table = []
+    d_pert = {ch: [] for ch in model.channels}
+    for f in model.factors:
+        plus, minus = by_id[f"{f.name}+"], by_id[f"{f.name}-"]
+        row = {"factor": f.name, "case": f.case, "bound": f.bound, "unit": f.unit}
+        for ch in model.channels:
+            k = f"{ch}_{metric}"
+            dp, dm, dn = plus[k], minus[k], nom[k]
+            worse = float(st.worse_of(dp, dm))
+            row.update({f"{ch}_plus": dp, f"{ch}_minus": dm, f"{ch}_pert": worse,
+                        f"{ch}_xi_plus": float(st.degradation(dp, dn)),
+                        f"{ch}_xi_minus": float(st.degradation(dm, dn)),
+                        f"{ch}_xi": float(st.degradation(worse, dn))})
+            if combine == "worse":
+                d_pert[ch].append(worse)
+            else:
+                d_pert[ch] += [dp, dm]
+        table.append(row)
+    summary = {}
+    for ch, unit in zip(model.channels, model.units):
+        s = st.budget_summary(nom[f"{ch}_{metric}"], d_pert[ch], sigma)
+        s["unit"] = unit
+        s["D_lim_population"] = (st.limit_estimate(s["D_nom"], s["M"], s["sigma_population"])
+                                 if np.isfinite(s["M"]) else float("nan"))
+        s["D_lim_sample"] = (st.limit_estimate(s["D_nom"], s["M"], s["sigma_sample"])
+                             if np.isfinite(s["M"]) else float("nan"))
+        summary[ch] = s
+    return table, summary
+
+
+def format_budget(table, summary, model, metric, sigma, combine):
+    """The Table-3-like text: per factor, per channel the limit accuracy D_pert and xi."""
+    chs = model.channels
+    head = f"{'case':>4} {'factor':<11}" + "".join(f" | {ch + ' [' + u + ']':>22} {'xi %':>8}"
+                                                     for ch, u in zip(chs, model.units))
+    lines = [f"error budget, {model.name} model: metric {metric} (A-12), D_pert = "
+             f"{'worse of +-' if combine == 'worse' else 'each sign'} (A-11), sigma {sigma}", head,
+             "-" * len(head)]
+    lines.append(f"{0:>4} {'nominal':<11}" + "".join(f" | {summary[ch]['D_nom']:>22.6g} {'':>8}" for ch in chs))
+    for r in table:
+        lines.append(f"{r['case']:>4} {r['factor']:<11}" + "".join(
+            f" | {r[ch + '_pert']:>22.6g} {r[ch + '_xi']:>8.3f}" for ch in chs))
+    lines.append("-" * len(head))
+    for key, lab in (("M", "M %"), ("sigma_population", "sigma pop %"), ("sigma_sample", "sigma smp %"),
+                     ("D_lim", "D_lim (12)")):
+        lines.append(f"{'':>4} {lab:<11}" + "".join(f" | {summary[ch][key]:>22.6g} {'':>8}" for ch in chs))
+    return "\n".join(lines)
+
+
+def write_budget(out_dir, table, summary, model):
+    path = os.path.join(out_dir, "budget_table.csv")
+    cols = list(table[0].keys())
+    with open(path, "w", encoding="utf-8", newline="") as f:
+        w = csv.DictWriter(f, cols, lineterminator="\n")
+        w.writeheader()
+        w.writerows(table)
+    return path
+
+
+def run_budget(model, out_dir, seed=0, metric="max_abs", sigma="population", combine="worse",
+               chunk_size=64, workers=2, scheduler=None, progress=True, fresh=False, table="runs.csv"):
+    """Steps 1-4 on `model`: runs the nominal and the 2n factor runs (resuming finished ones),
+    returns (table, summary, info)."""
+    specs = model.budget_specs(seed)
+    rows, info = execute(model, specs, out_dir, table=table, chunk_size=chunk_size, workers=workers,
+                         scheduler=scheduler, progress=progress, fresh=fresh, label="budget")
+    tab, summ = budget_table(rows, model, metric, sigma, combine)
+    return tab, summ, rows, info
+
+
+def dump_json(path, obj):
+    def clean(o):
+        if isinstance(o, dict):
+            return {k: clean(v) for k, v in o.items()}
+        if isinstance(o, (list, tuple)):
+            return [clean(v) for v in o]
+        if isinstance(o, (float, np.floating)):
+            return float(o) if np.isfinite(o) else None
+        if isinstance(o, np.integer):
+            return int(o)
+        return o
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(clean(obj), f, indent=1)

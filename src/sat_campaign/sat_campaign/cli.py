@@ -1,0 +1,272 @@
+"""`scripts/accuracy_campaign.py`: budget | montecarlo | rerun, on --model pitch | threeaxis.
+
+Outputs into --out DIR: runs.csv (one row per run, appended per finished chunk; a rerun of the
+same command resumes), campaign.json (configuration), budget_table.csv, montecarlo_compare.csv,
+summary.json, budget_xi.png, montecarlo_hist.png. Bad input: one line on stderr, exit 2.
+"""
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+
+from . import statistics as st
+
+PROG = "accuracy_campaign"
+
+
+class UsageError(Exception):
+    pass
+
+
+def _add_common(ap):
+    ap.add_argument("--model", choices=("pitch", "threeaxis"), default="pitch")
+    ap.add_argument("--out", help="output folder (default out/campaign-<command>-<model>)")
+    ap.add_argument("--seed", type=int, default=0, help="first run seed (Monte Carlo run k has seed + k)")
+    ap.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
+    ap.add_argument("--workers", type=int, default=2, help="local Dask worker processes (0 = serial, no Dask)")
+    ap.add_argument("--chunk", type=int, default=0, help="runs per task (default: 200 pitch, 50 three-axis MC, 41 budget)")
+    ap.add_argument("--metric", choices=st.METRICS, default="max_abs", help="accuracy statistic over the window (A-12)")
+    ap.add_argument("--sigma", choices=st.SIGMAS, default="population", help="sigma of xi in eq. (12) (A-11)")
+    ap.add_argument("--combine", choices=st.COMBINES, default="worse",
+                    help="D_pert,i: worse of the +- runs, or both signs as factors (A-11)")
+    ap.add_argument("--fresh", action="store_true", help="discard results already in --out")
+    ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--json", action="store_true", help="print the summary as JSON")
+    ap.add_argument("--window-start-s", type=float, default=15000.0, help="steady-state window start (A-13: 250 min)")
+    g = ap.add_argument_group("pitch model readings (spec sec. 10.3; defaults = the spec's)")
+    g.add_argument("--field-factor", choices=("plus", "minus_as_printed"), default="plus", help="A-15")
+    g.add_argument("--gg-sign", choices=("textbook", "as_printed"), default="textbook", help="A-16")
+    g.add_argument("--units", choices=("SI", "MKGSS"), default="SI", help="A-14")
+    g.add_argument("--theta-unit", choices=("rad", "deg"), default="rad", help="A-14")
+    g.add_argument("--no-saturation", action="store_true", help="A-18 off")
+    g.add_argument("--no-wrap", action="store_true", help="A-19 off")
+    g.add_argument("--body-torque", choices=("constant", "formula"), default="constant", help="A-20")
+    g.add_argument("--orbit-error", choices=("environment", "onboard"), default="environment", help="A-21")
+    g.add_argument("--dt", type=float, default=0.5, help="RK4 step [s]")
+    g.add_argument("--orbits", type=float, default=None, help="run length [orbits] (default 10, A-13)")
+    t = ap.add_argument_group("three-axis model")
+    t.add_argument("--scenario", default="default", help="scenario under ros_ws/scenarios or a YAML path")
+    t.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a scenario parameter (repeatable)")
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(prog=PROG, description="Accuracy campaigns of paper A: the "
+                                 "error-budget method (steps 1-4, eq. (12)) and a full Monte Carlo, "
+                                 "on the pitch model (13)-(18) or the three-axis simulation.")
+    sub = ap.add_subparsers(dest="command", required=True)
+    b = sub.add_parser("budget", help="nominal + one run per factor at +- bound; Table-3-like table, M, sigma, D_lim")
+    _add_common(b)
+    m = sub.add_parser("montecarlo", help="all factors drawn together, N runs; 99.73 %% quantile with CI vs the budget")
+    _add_common(m)
+    m.add_argument("-n", type=int, default=2000, help="number of Monte Carlo runs")
+    m.add_argument("--distribution", choices=("uniform", "gaussian"), default="uniform",
+                   help="draw within the Table 2 bounds (gaussian: bound = 3 sigma, clipped)")
+    m.add_argument("--confidence", type=float, default=0.95, help="CI level of the quantile")
+    r = sub.add_parser("rerun", help="re-run one run of a campaign alone from its seed (three-axis: over DDS, recorded to a bag)")
+    r.add_argument("--out", required=True, help="the campaign's output folder")
+    r.add_argument("--run-id", required=True, help="run_id of runs.csv (e.g. nominal, dB_x+, mc0000042)")
+    r.add_argument("--inprocess", action="store_true", help="re-run in-process and compare with the table instead of DDS")
+    r.add_argument("--bag-out", help="parent folder of the DDS run folder (default <out>/rerun)")
+    a = ap.parse_args(argv)
+    return a
+
+
+def build_model(a, cfg=None):
+    from .models import PitchModel, ThreeAxisModel, resolve_threeaxis
+    from .pitch_model import PitchOptions
+    dist = getattr(a, "distribution", "uniform")
+    if a.model == "pitch":
+        if a.set or a.scenario != "default":
+            raise UsageError("--scenario/--set apply to --model threeaxis only")
+        opt = PitchOptions(field_factor=a.field_factor, gg_sign=a.gg_sign, units=a.units,
+                           theta_unit=a.theta_unit, saturation=not a.no_saturation, wrap=not a.no_wrap,
+                           body_torque=a.body_torque, orbit_error=a.orbit_error, dt_s=a.dt,
+                           orbits=a.orbits if a.orbits is not None else 10.0,
+                           window_start_s=a.window_start_s)
+        try:
+            opt.check()
+        except ValueError as e:
+            raise UsageError(str(e)) from None
+        return PitchModel(opt, distribution=dist)
+    from sat_common.parameters import ParameterError, parse_set_option
+    try:
+        over = [parse_set_option(s) for s in a.set]
+        if a.orbits is not None:
+            if not a.orbits > 0:
+                raise UsageError("--orbits must be > 0")
+            over += [("run.orbits", a.orbits), ("run.duration_s", 0.0)]
+        params, path = resolve_threeaxis(a.scenario, over)
+    except ParameterError as e:
+        raise UsageError(str(e)) from None
+    return ThreeAxisModel(params, os.path.splitext(os.path.basename(path))[0], over,
+                          window_start_s=a.window_start_s, distribution=dist)
+
+
+def _check_common(a):
+    if a.workers < 0:
+        raise UsageError("--workers must be >= 0")
+    if a.chunk < 0:
+        raise UsageError("--chunk must be >= 0")
+    if getattr(a, "n", 1) is not None and getattr(a, "n", 1) < 1:
+        raise UsageError("-n must be >= 1")
+    if not 0 < getattr(a, "confidence", 0.5) < 1:
+        raise UsageError("--confidence must be in (0, 1)")
+    if not a.dt > 0:
+        raise UsageError("--dt must be > 0")
+
+
+def _print(text, a):
+    if not a.json:
+        print(text, flush=True)
+
+
+def cmd_budget(a, model, out):
+    from .budget import budget_table, dump_json, format_budget, write_budget
+    from .distributed import execute
+    specs = model.budget_specs(a.seed)
+    rows, info = execute(model, specs, out, chunk_size=a.chunk or (200 if model.name == "pitch" else 41),
+                         workers=a.workers, scheduler=a.scheduler, progress=not a.no_progress,
+                         fresh=a.fresh, label="budget")
+    tab, summ = budget_table(rows, model, a.metric, a.sigma, a.combine)
+    write_budget(out, tab, summ, model)
+    summary = {"command": "budget", "config": model.config(), "metric": a.metric, "sigma": a.sigma,
+               "combine": a.combine, "n_factors": len(model.factors), "budget": summ, "table": tab,
+               "nominal_R3_settle_s": next(r["settle_s"] for r in rows if r["run_id"] == "nominal"),
+               "execution": info}
+    if not a.no_plots:
+        from .plots import budget_bars
+        summary["plots"] = [budget_bars(tab, summ, model, out, a.metric)]
+    dump_json(os.path.join(out, "summary.json"), summary)
+    _print(format_budget(tab, summ, model, a.metric, a.sigma, a.combine), a)
+    _print(_exec_line(info, out), a)
+    return summary
+
+
+def cmd_montecarlo(a, model, out):
+    from .budget import budget_table, dump_json, format_budget, write_budget
+    from .distributed import execute
+    from .montecarlo import compare, format_compare, mc_summary
+    specs = model.budget_specs(a.seed) + model.mc_specs(a.n, a.seed)
+    rows, info = execute(model, specs, out, chunk_size=a.chunk or (200 if model.name == "pitch" else 50),
+                         workers=a.workers, scheduler=a.scheduler, progress=not a.no_progress,
+                         fresh=a.fresh, label="montecarlo")
+    tab, summ = budget_table([r for r in rows if r["kind"] != "mc"], model, a.metric, a.sigma, a.combine)
+    write_budget(out, tab, summ, model)
+    mc = mc_summary(rows, model, a.metric, st.P_3SIGMA, a.confidence)
+    comp = compare(mc, summ)
+    with open(os.path.join(out, "montecarlo_compare.csv"), "w", encoding="utf-8", newline="") as f:
+        w = csv.DictWriter(f, list(comp[0].keys()), lineterminator="\n")
+        w.writeheader()
+        w.writerows(comp)
+    summary = {"command": "montecarlo", "config": model.config(), "metric": a.metric, "n": a.n,
+               "seed": a.seed, "distribution": a.distribution, "confidence": a.confidence,
+               "montecarlo": mc, "compare": comp, "budget": summ, "execution": info}
+    if not a.no_plots:
+        from .plots import budget_bars, mc_histograms
+        summary["plots"] = [budget_bars(tab, summ, model, out, a.metric),
+                            mc_histograms(rows, mc, summ, model, out, a.metric)]
+    dump_json(os.path.join(out, "summary.json"), summary)
+    _print(format_compare(comp, model, a.metric), a)
+    _print(_exec_line(info, out), a)
+    return summary
+
+
+def _exec_line(info, out):
+    rate = info["run_steps_per_s"]
+    return (f"runs: {info['computed']} computed, {info['reused']} reused from {out}/runs.csv; "
+            f"{info['wall_s']:.1f} s" + (f", {rate:,.0f} run-steps/s" if rate else ""))
+
+
+def cmd_rerun(a):
+    from .distributed import read_rows, table_columns
+    cfg_path = os.path.join(a.out, "campaign.json")
+    if not os.path.exists(cfg_path):
+        raise UsageError(f"{a.out} holds no campaign (no campaign.json)")
+    with open(cfg_path, encoding="utf-8") as f:
+        cfg = json.load(f)
+    model = _model_from_config(cfg)
+    rows = {r["run_id"]: r for r in read_rows(os.path.join(a.out, "runs.csv"), table_columns(model))}
+    spec = next((s for s in _all_specs(model, rows) if s["run_id"] == a.run_id), None)
+    if spec is None:
+        raise UsageError(f"run {a.run_id!r} is not in {a.out}/runs.csv")
+    if model.name == "pitch" or a.inprocess:
+        from .models import run_chunk
+        new = run_chunk(model, [spec])[0]
+        old = rows.get(a.run_id)
+        cols = [c for c in model.columns() if c in new]
+        diff = max(abs(new[c] - old[c]) / max(abs(old[c]), 1e-300) for c in cols
+                   if isinstance(new[c], float) and old[c] == old[c] and abs(old[c]) != float("inf")) if old else None
+        print(f"{PROG}: re-ran {a.run_id} (seed {spec['seed']}) in-process; largest relative "
+              f"difference from the table: {diff:.3g}")
+        if model.name == "pitch":
+            from .pitch_model import simulate
+            from .plots import pitch_trace
+            r = simulate(model.deltas(spec)[None, :], model.data, model.options, record_every=10)
+            print(f"  trace: {pitch_trace(r['t_s'], r['record'][0], a.out, f'pitch model run {a.run_id}')}")
+        return 0
+    from sat_sim.launcher import main as run_sim_main
+    argv = ["--scenario", model.scenario, "--out", a.bag_out or os.path.join(a.out, "rerun")]
+    for k, v in model.dds_overrides(spec):
+        argv += ["--set", f"{k}={json.dumps(v)}"]
+    print(f"{PROG}: re-running {a.run_id} (seed {spec['seed']}) over DDS: run_sim {' '.join(argv)}", flush=True)
+    return run_sim_main(argv)
+
+
+def _model_from_config(cfg):
+    from .models import PitchModel, ThreeAxisModel, resolve_threeaxis
+    from .pitch_model import PitchOptions
+    if cfg["model"] == "pitch":
+        return PitchModel(PitchOptions(**cfg["options"]), distribution=cfg["distribution"])
+    over = [tuple(o) for o in cfg["overrides"]]
+    params, _ = resolve_threeaxis(cfg["scenario"], over)
+    return ThreeAxisModel(params, cfg["scenario"], over, cfg["window_start_s"], cfg["distribution"])
+
+
+def _all_specs(model, rows):
+    specs = model.budget_specs(0)
+    seeds = {r["run_id"]: r["seed"] for r in rows.values()}
+    for s in specs:
+        s["seed"] = seeds.get(s["run_id"], s["seed"])
+    mc = [r for r in rows.values() if r["kind"] == "mc"]
+    for r in mc:
+        specs += model.mc_specs(1, r["seed"])
+    return specs
+
+
+def main(argv=None):
+    try:
+        a = parse_args(argv)
+    except SystemExit as e:
+        return int(e.code or 0)
+    from .distributed import CampaignError
+    try:
+        if a.command == "rerun":
+            return cmd_rerun(a)
+        _check_common(a)
+        model = build_model(a)
+        out = a.out or os.path.join("out", f"campaign-{a.command}-{a.model}")
+        t0 = time.perf_counter()
+        if a.command == "budget":
+            s = cmd_budget(a, model, out)
+        else:
+            s = cmd_montecarlo(a, model, out)
+        if a.json:
+            print(json.dumps({k: v for k, v in s.items() if k != "table"}, default=str))
+        else:
+            print(f"{PROG}: wrote {out}/ (runs.csv, summary.json, tables, plots) in "
+                  f"{time.perf_counter() - t0:.1f} s")
+        return 0
+    except (UsageError, CampaignError, ValueError) as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted; finished runs are kept in the table, rerun the command to resume",
+              file=sys.stderr)
+        return 130
+    except OSError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 2

@@ -1,0 +1,88 @@
+"""Campaign plots (matplotlib, Agg): error-vs-factor bars of the budget and histograms of the
+Monte Carlo with the quantile, its CI and the budget's D_lim."""
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def budget_bars(table, summary, model, out_dir, metric):
+    """One panel per channel: xi of each factor for + and - (bars), M and M + 3 sigma lines."""
+    chs = model.channels
+    fig, axes = plt.subplots(len(chs), 1, figsize=(max(7, 0.45 * len(table) + 3), 2.4 * len(chs)),
+                             squeeze=False)
+    x = np.arange(len(table))
+    for ax, ch in zip(axes[:, 0], chs):
+        xp = [r[f"{ch}_xi_plus"] for r in table]
+        xm = [r[f"{ch}_xi_minus"] for r in table]
+        ax.bar(x - 0.2, xp, 0.4, label="+ bound")
+        ax.bar(x + 0.2, xm, 0.4, label="- bound")
+        s = summary[ch]
+        if np.isfinite(s["M"]):
+            ax.axhline(s["M"], color="k", lw=0.8, label=f"M = {s['M']:.3g} %")
+            sig = s["sigma_population"] if s["sigma_used"] == "population" else s["sigma_sample"]
+            ax.axhline(s["M"] + 3 * abs(sig), color="r", lw=0.8, ls="--", label="M + 3|sigma|")
+        ax.set_ylabel(f"xi {ch} [%]")
+        ax.set_title(f"{ch}: D_nom = {s['D_nom']:.4g} {s['unit']}, D_lim (12) = {s['D_lim']:.4g} {s['unit']}",
+                     fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=4)
+    axes[-1, 0].set_xticks(x, [r["factor"] for r in table], rotation=45, ha="right")
+    fig.suptitle(f"error budget, {model.name} model, metric {metric}", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "budget_xi.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def mc_histograms(rows, mc, budget_summary, model, out_dir, metric):
+    chs = model.channels
+    ncol = min(3, len(chs))
+    nrow = int(np.ceil(len(chs) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.2 * nrow), squeeze=False)
+    for ax, ch in zip(axes.ravel(), chs):
+        x = np.array([r[f"{ch}_{metric}"] for r in rows if r["kind"] == "mc"], dtype=float)
+        x = x[np.isfinite(x)]
+        ax.hist(x, bins=min(60, max(10, x.size // 20)), color="0.6")
+        q = mc[ch]
+        ax.axvline(q["quantile"], color="b", label=f"q99.73 = {q['quantile']:.4g}")
+        for b in (q["lower"], q["upper"]):
+            if b is not None:
+                ax.axvline(b, color="b", ls=":", lw=0.8)
+        if budget_summary is not None and np.isfinite(budget_summary[ch]["D_lim"]):
+            ax.axvline(budget_summary[ch]["D_lim"], color="r", ls="--",
+                       label=f"D_lim (12) = {budget_summary[ch]['D_lim']:.4g}")
+            ax.axvline(budget_summary[ch]["D_nom"], color="k", lw=0.8, label="D_nom")
+        ax.set_xlabel(f"{ch} {metric} [{q['unit']}]")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    for ax in axes.ravel()[len(chs):]:
+        ax.axis("off")
+    fig.suptitle(f"Monte Carlo, {model.name} model, n = {mc[chs[0]]['n']}", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "montecarlo_hist.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def pitch_trace(t_s, rec, out_dir, title):
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    axes[0].plot(t_s / 60, np.degrees(rec[:, 0]), lw=0.7)
+    axes[0].set_ylabel("theta [deg]")
+    axes[1].plot(t_s / 60, np.degrees(rec[:, 1]), lw=0.7)
+    axes[1].set_ylabel("thetadot [deg/s]")
+    axes[1].set_xlabel("t [min]")
+    for ax in axes:
+        ax.axvline(250, color="r", ls="--", lw=0.8)
+        ax.grid(alpha=0.3)
+    axes[0].set_title(title, fontsize=9)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "pitch_trace.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
