@@ -109,15 +109,23 @@ THREEAXIS_DEFAULTS = (("magnetometer.noise_std_T", 0.0), ("gyro.noise_std_deg_s"
                       ("attitude.noise_std_deg", 0.0), ("run.orbits", 10.0), ("run.duration_s", 0.0))
 
 
-def resolve_threeaxis(scenario="default", overrides=(), scenario_dir=None):
+def scenarios_dir():
+    """ros_ws/scenarios of the repository: $SATSIM_ROOT, the source tree, or the working folder."""
+    here = os.path.abspath(__file__)
+    for root in (os.environ.get("SATSIM_ROOT"), os.path.join(here, *[os.pardir] * 4), os.getcwd()):
+        if root and os.path.isdir(os.path.join(root, "ros_ws", "scenarios")):
+            return os.path.normpath(os.path.join(root, "ros_ws", "scenarios"))
+    return os.path.join(os.getcwd(), "ros_ws", "scenarios")
+
+
+def resolve_threeaxis(scenario="default", overrides=(), scenario_dir=None, campaign_defaults=True):
     """Merged parameters of a scenario for the three-axis model: the campaign defaults (no white
-    noise, which is not a Table 2 factor; 10 orbits, A-13) then the user's overrides."""
+    noise, which is not a Table 2 factor; 10 orbits, A-13; unless campaign_defaults=False) then
+    the user's overrides."""
     from sat_sim.scenario import resolve_scenario, scenario_path
-    root = os.environ.get("SATSIM_ROOT") or os.path.dirname(os.path.dirname(os.path.dirname(
-        os.path.dirname(os.path.dirname(os.path.abspath(__file__))))))
-    path = scenario_path(scenario, scenario_dir or os.path.join(root, "ros_ws", "scenarios"))
+    path = scenario_path(scenario, scenario_dir or scenarios_dir())
     name = os.path.splitext(os.path.basename(path))[0]
-    res = resolve_scenario(path, list(THREEAXIS_DEFAULTS) + list(overrides) + [("scenario", name)])
+    res = resolve_scenario(path, (list(THREEAXIS_DEFAULTS) if campaign_defaults else []) + list(overrides) + [("scenario", name)])
     merged = {}
     for n in ("recorder", "controller", "sensors", "environment", "dynamics"):
         merged.update(res[n])
