@@ -1,5 +1,6 @@
 # satsim scenario "default": the paper-A spacecraft separated from the launcher with body rates
-# (4, 4, 2) deg/s (R4/R5 envelope corner), detumbled by B-dot on three 10 A m^2 magnetorquers.
+# (4, 4, 2) deg/s (R4/R5 envelope corner), then detumble (B-dot) -> acquisition -> three-axis hold
+# of the orbital frame on three 10 A m^2 magnetorquers (issue 4; docs/controller.md), 5 orbits.
 # Every disturbance of paper A (1)-(6) on, every Table 2 error drawn uniformly within its bound
 # from the seed, white sensor noise on. Tilted IGRF-2020 dipole rotating with the Earth.
 /**:
@@ -20,7 +21,7 @@
       integration_step_s: 0.1
       control_period_s: 1.0
     run:
-      orbits: 3.0
+      orbits: 5.0
     plant:
       inertia_kg_m2: [14.151, 0.0, 0.0, 0.0, 15.200, 0.0, 0.0, 0.0, 12.454]
       inertia_spread_distribution: uniform    # Table 2 #6
@@ -51,8 +52,10 @@ sensors:
       error_distribution: uniform             # Table 2 #1, #2
 controller:
   ros__parameters:
-    mode: bdot
-    bdot:
-      gain_Am2_s_per_T: 1.0e7
+    mode: auto                                # detumble -> acquire -> hold (sat_controller.attitude_control)
     dipole_limit_Am2: 10.0
-    saturation: clip
+    saturation: scale                         # keeps the torque direction
+    detumble:
+      gain_Am2_s_per_T: 1.0e8
+    compensation:
+      enabled: true                           # residual + induced dipole of [A, eq. (4)] subtracted

@@ -63,6 +63,8 @@ TOPICS = [
           "orbit knowledge: estimated ECI position (pose.position) and ECI velocity (twist.linear)"),
     Topic("/actuators/dipole_cmd", "geometry_msgs/msg/Vector3Stamped", "body", "A m^2", STREAM,
           "controller", "magnetorquer dipole command, stamped with the tick it answers"),
+    Topic("/controller/mode", "std_msgs/msg/String", "-", "-", STREAM, "controller",
+          "controller mode of the tick (detumble, acquire, hold, paper, bdot), one per command"),
     Topic("/stereo/program", "trajectory_msgs/msg/MultiDOFJointTrajectory", "orbital", "rad, rad/s, rad/s^2",
           LATCHED, "stereo_planner", "stereo-imaging attitude program relative to the orbital frame "
           "(paper B); header.stamp = plan t = 0, points by time_from_start"),

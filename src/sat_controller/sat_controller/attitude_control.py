@@ -143,28 +143,95 @@ def input_matrix(B_T, Jinv):
     return G
 
 
-def periodic_riccati(A, Jinv, Q, R, n, incl_rad, r_m, n_table=360, orbits=8):
-    """P(u) on n_table points of u in [0, 2 pi): the periodic solution of the Riccati equation,
-    from backward RK4 integration over `orbits` orbits (P(end) = 0). Returns (n_table, 6, 6)."""
+def ensemble_field_orbital(p, n_u, n_lambda=12):
+    """Design field B(u, lambda) in orbital axes [T], (n_lambda, n_u, 3): the scenario's field
+    model (the onboard field model) along the nominal circular orbit at n_u arguments of latitude,
+    for n_lambda Earth-rotation angles (the pattern a tilted dipole makes depends on the
+    longitude of the node; the axial dipole [A, eq. (10)] does not)."""
+    from sat_dynamics.attitude import orbital_frame
+    from sat_dynamics.environment import magnetic_field_eci, orbit_state
+    from sat_dynamics.plant import build_plant
+    q = dict(p)
+    q["orbit.argument_of_latitude_deg"] = 0.0
+    plant = build_plant(q, [0])
+    T = plant.orbital_period_s
+    out = np.zeros((n_lambda, n_u, 3))
+    for k in range(n_lambda):
+        plant.field[:, 3] = 0.0
+        plant.field[:, 4] = 2 * math.pi * k / n_lambda
+        for j in range(n_u):
+            r, v = orbit_state(plant, T * j / n_u)
+            out[k, j] = orbital_frame(r, v)[0] @ magnetic_field_eci(plant, T * j / n_u, r)[0]
+    return out
+
+
+def predicted_field_orbital(p, t_s):
+    """The onboard prediction of the field in orbital axes [T] along the nominal circular orbit at
+    times t_s (M,), from the scenario's field model, epoch rotation angle and orbit elements
+    (what the spacecraft knows before flight); evaluated in one batch."""
+    from sat_dynamics.attitude import orbital_frame
+    from sat_dynamics.environment import magnetic_field_eci, orbit_state
+    from sat_dynamics.plant import build_plant
+    t = np.asarray(t_s, dtype=float)
+    plant = build_plant(p, np.zeros(len(t), dtype=int))
+    plant.orbit[:, 4] = plant.orbit[:, 4] + plant.orbit[:, 1] * t
+    plant.field[:, 4] = plant.field[:, 4] + plant.field[:, 3] * t
+    plant.field[:, 3] = 0.0
+    r, v = orbit_state(plant, 0.0)
+    B = magnetic_field_eci(plant, 0.0, r)
+    return np.einsum("nij,nj->ni", orbital_frame(r, v), B)
+
+
+def timevarying_riccati(A, Jinv, Q, R, B_half, h):
+    """P(t_j) at t_j = j h, j = 0 .. len(B_half) // 2: backward RK4 of the Riccati equation
+    -P' = A'P + PA - P G R^-1 G' P + Q from P = 0 at the end, with the field B_half sampled every
+    h / 2 (the finite-horizon LQR of the predicted field; it is periodic when the field is)."""
+    Rinv = np.linalg.inv(R)
+    G = input_matrix(B_half, Jinv)
+    S_tab = G @ Rinv @ np.transpose(G, (0, 2, 1))
+    steps = (len(B_half) - 1) // 2
+    P = np.zeros((6, 6))
+    out = np.zeros((steps + 1, 6, 6))
+
+    def rhs(P, i):
+        return -(A.T @ P + P @ A - P @ S_tab[i] @ P + Q)
+
+    for k in range(steps, 0, -1):
+        k1 = rhs(P, 2 * k)
+        k2 = rhs(P - 0.5 * h * k1, 2 * k - 1)
+        k3 = rhs(P - 0.5 * h * k2, 2 * k - 1)
+        k4 = rhs(P - h * k3, 2 * k - 2)
+        P = P - h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        P = 0.5 * (P + P.T)
+        out[k - 1] = P
+    return out
+
+
+def periodic_riccati(A, Jinv, Q, R, n, B_table, n_table=360, orbits=8):
+    """P(u) on n_table points of u in [0, 2 pi): the periodic solution of the Riccati equation
+    -P' = A'P + PA - P S(u) P + Q, S(u) = mean over the field ensemble B_table (n_lambda, 2 sub
+    n_table, 3; sub RK4 steps per table entry) of G R^-1 G', from backward RK4 integration over `orbits` orbits (P(end) = 0).
+    Returns (n_table, 6, 6)."""
     T = 2.0 * math.pi / n
-    sub = 4
+    sub = B_table.shape[1] // (2 * n_table)
     h = T / (n_table * sub)
     Rinv = np.linalg.inv(R)
+    G = input_matrix(B_table, Jinv)
+    S_tab = np.mean(G @ Rinv @ np.transpose(G, (0, 1, 3, 2)), axis=0)   # (2 sub n_table, 6, 6)
+    m = S_tab.shape[0]
 
-    def rhs(P, t):
-        G = input_matrix(design_field_orbital(np.array(n * t), incl_rad, r_m), Jinv)
-        S = G @ Rinv @ G.T
+    def rhs(P, half_steps):
+        S = S_tab[half_steps % m]
         return -(A.T @ P + P @ A - P @ S @ P + Q)
 
     P = np.zeros((6, 6))
     table = np.zeros((n_table, 6, 6))
     steps = orbits * n_table * sub
     for k in range(steps, 0, -1):
-        t = k * h
-        k1 = rhs(P, t)
-        k2 = rhs(P - 0.5 * h * k1, t - 0.5 * h)
-        k3 = rhs(P - 0.5 * h * k2, t - 0.5 * h)
-        k4 = rhs(P - h * k3, t - h)
+        k1 = rhs(P, 2 * k)
+        k2 = rhs(P - 0.5 * h * k1, 2 * k - 1)
+        k3 = rhs(P - 0.5 * h * k2, 2 * k - 1)
+        k4 = rhs(P - h * k3, 2 * k - 2)
         P = P - h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
         P = 0.5 * (P + P.T)
         if (k - 1) < n_table * sub and (k - 1) % sub == 0:
@@ -199,7 +266,7 @@ class PeriodicGain:
     Earth-rotating field)."""
 
     def __init__(self, J, n, incl_rad, r_m, angle_deg, rate_deg_s, dipole_Am2, n_table=360,
-                 kind="averaged"):
+                 kind="periodic", B_table=None, p=None, span_s=None):
         self.J = np.asarray(J, dtype=float)
         self.Jinv = np.linalg.inv(self.J)
         self.A = linear_model(self.J, n)
@@ -208,22 +275,36 @@ class PeriodicGain:
         self.n = n
         self.incl = incl_rad
         self.r_m = r_m
-        if kind == "periodic":
-            self.table = periodic_riccati(self.A, self.Jinv, self.Q, self.R, n, incl_rad, r_m, n_table)
+        self.kind = kind
+        if kind == "timevarying":
+            self.h = 2.0 * math.pi / n / (4 * n_table)  # 4.1 s: RK4-stable for the hold gains
+            m = int(math.ceil(span_s / self.h))
+            B_half = predicted_field_orbital(p, np.arange(2 * m + 1) * 0.5 * self.h)
+            self.table = timevarying_riccati(self.A, self.Jinv, self.Q, self.R, B_half, self.h)
+        elif kind == "periodic":
+            if B_table is None:
+                B_table = design_field_orbital(np.arange(4 * n_table) * math.pi / (2 * n_table),
+                                               incl_rad, r_m)[None]
+            self.table = periodic_riccati(self.A, self.Jinv, self.Q, self.R, n, B_table, n_table)
         else:
             self.table = averaged_riccati(self.A, self.Jinv, self.Q, self.R, n, incl_rad, r_m)[None]
 
-    def P_at(self, u):
-        """P(u) by linear interpolation in the table, (N, 6, 6)."""
+    def P_at(self, u, t_s=0.0):
+        """P(u) (periodic, averaged) or P(t) (timevarying) by linear interpolation, (N, 6, 6)."""
+        if self.kind == "timevarying":
+            s = np.full(np.shape(u), min(t_s / self.h, self.table.shape[0] - 1.0))
+            i0 = np.minimum(np.floor(s).astype(int), self.table.shape[0] - 2)
+            f = (s - i0)[:, None, None]
+            return (1 - f) * self.table[i0] + f * self.table[i0 + 1]
         m = self.table.shape[0]
         s = (np.mod(np.asarray(u, dtype=float), 2 * math.pi) / (2 * math.pi)) * m
         i0 = np.floor(s).astype(int) % m
         f = (s - np.floor(s))[:, None, None]
         return (1 - f) * self.table[i0] + f * self.table[(i0 + 1) % m]
 
-    def dipole(self, B_T, x, u):
+    def dipole(self, B_T, x, u, t_s=0.0):
         G = input_matrix(np.atleast_2d(B_T), self.Jinv)
-        Px = np.einsum("nij,nj->ni", self.P_at(u), x)
+        Px = np.einsum("nij,nj->ni", self.P_at(u, t_s), x)
         return -np.einsum("ij,njk,nk->ni", self.Rinv, np.transpose(G, (0, 2, 1)), Px)
 
 
@@ -276,11 +357,14 @@ class AttitudeController:
         self.bdot_gain = p["detumble.gain_Am2_s_per_T"]
         if self.law == "auto":
             kind = p["lqr.kind"]
+            ens = None
+            from sat_dynamics.plant import build_plant, duration_s
+            span = duration_s(p, build_plant(p, [0])) + p["lqr.horizon_orbits"] * 2 * math.pi / n
             self.hold = PeriodicGain(J0, n, incl, a, p["hold.lqr_angle_deg"], p["hold.lqr_rate_deg_s"],
-                                     p["hold.lqr_dipole_Am2"], kind=kind)
+                                     p["hold.lqr_dipole_Am2"], kind=kind, B_table=ens, p=p, span_s=span)
             self.acquire = PeriodicGain(J0, n, incl, a, p["acquire.lqr_angle_deg"],
                                         p["acquire.lqr_rate_deg_s"], p["acquire.lqr_dipole_Am2"],
-                                        kind=kind)
+                                        kind=kind, B_table=ens, p=p, span_s=span)
         self.estimator = DisturbanceEstimator(n_runs, J0, self.T, p["estimator.tau_s"])
         self.comp = p["compensation.enabled"]
         self.m_res = np.asarray(p["compensation.residual_dipole_Am2"], dtype=float)
@@ -327,6 +411,7 @@ class AttitudeController:
         return self.step(meas)
 
     def step(self, meas):
+        t_s = float(meas.get("t_s", 0.0))
         B = np.atleast_2d(meas["magnetometer"]).astype(float)
         w = np.atleast_2d(meas["gyro"]).astype(float)
         q = np.atleast_2d(meas["attitude"]).astype(float)
@@ -347,10 +432,10 @@ class AttitudeController:
         d_hat = self.estimator.d
         ff = dipole_for_torque(B, -d_hat) if self.p["estimator.feed_forward"] else np.zeros_like(B)
         if (mode == ACQUIRE).any():
-            m_a = self.acquire.dipole(B, x, u) + ff * self.p["acquire.feed_forward_fraction"]
+            m_a = self.acquire.dipole(B, x, u, t_s) + ff * self.p["acquire.feed_forward_fraction"]
             m = np.where((mode == ACQUIRE)[:, None], m_a, m)
         if (mode == HOLD).any():
-            m_h = self.hold.dipole(B, x, u) + ff
+            m_h = self.hold.dipole(B, x, u, t_s) + ff
             m = np.where((mode == HOLD)[:, None], m_h, m)
         if (mode == PAPER).any():
             t_des = -(self.p["paper.kp_Nm_per_rad"] * a + self.p["paper.kd_Nms_per_rad"] * w_rel)

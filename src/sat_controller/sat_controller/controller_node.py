@@ -1,42 +1,92 @@
-"""Controller node: B-dot detumbling from the magnetometer, publishing the dipole command of
-each tick on /actuators/dipole_cmd (stamped with the tick it answers, frame body, A m^2).
-Thin: the law is sat_controller.bdot. Only sensor topics as inputs."""
+"""Controller node: publishes the dipole command of each tick on /actuators/dipole_cmd (stamped
+with the tick it answers, frame body, A m^2) and the mode on /controller/mode.
+
+Thin: the laws and the mode logic are sat_controller.attitude_control (the same factory the
+in-process driver uses). Only sensor topics as inputs. Per tick it waits until it holds every
+input its law needs (`mode: bdot` needs the magnetometer only; the three-axis modes need
+magnetometer, gyro, attitude and orbit), then computes and publishes."""
 import numpy as np
 
 from sat_common.node_support import SimNode, finite, msg_class, run_node, set_stamp, stamp_ns
 
 from sat_dynamics.parameters import SHARED
 
-from .bdot import BdotController
+from .attitude_control import MODE_NAMES, controller_inputs, make_controller
 from .parameters import CONTROLLER
 
-
 Vector3Stamped = msg_class("geometry_msgs/msg/Vector3Stamped")
+String = msg_class("std_msgs/msg/String")
+
+
+def _magnetometer(msg):
+    f = msg.magnetic_field
+    return (f.x, f.y, f.z), "body"
+
+
+def _gyro(msg):
+    w = msg.angular_velocity
+    return (w.x, w.y, w.z), "body"
+
+
+def _attitude(msg):
+    q = msg.quaternion
+    return (q.x, q.y, q.z, q.w), "orbital"
+
+
+def _orbit(msg):
+    r, v = msg.pose.pose.position, msg.twist.twist.linear
+    return (r.x, r.y, r.z, v.x, v.y, v.z), "eci"
+
+
+DECODE = {"/sensors/magnetometer": _magnetometer, "/sensors/gyro": _gyro,
+          "/sensors/attitude": _attitude, "/sensors/orbit": _orbit}
 
 
 class ControllerNode(SimNode):
     def __init__(self):
         super().__init__("controller", SHARED.merged(CONTROLLER))
-        self.law = BdotController.from_parameters(self.params, 1)
+        self.law = make_controller(self.params, 1)
+        self.inputs = controller_inputs(self.params)
+        self.pending = {}
         self.last_ns = -1
         self.make_publisher("/actuators/dipole_cmd")
-        self.make_subscription("/sensors/magnetometer", self.on_magnetometer)
+        self.make_publisher("/controller/mode")
+        # the magnetometer last: the sensors node waits for its subscription before its first
+        # message, so the other readers are announced (and matched) before it
+        for topic in sorted(self.inputs, key=lambda t: t == "/sensors/magnetometer"):
+            self.make_subscription(topic, lambda msg, t=topic: self.on_input(t, msg))
 
-    def on_magnetometer(self, msg):
-        f = msg.magnetic_field
+    def on_input(self, topic, msg):
+        values, frame = DECODE[topic](msg)
         t_ns = stamp_ns(msg)
-        if msg.header.frame_id != "body" or not finite(f.x, f.y, f.z):
-            self.count_fault("magnetometer:rejected_invalid")
+        name = topic.rsplit("/", 1)[-1]
+        if msg.header.frame_id != frame or not finite(*values):
+            self.count_fault(f"{name}:rejected_invalid")
             return
         if t_ns <= self.last_ns:
-            self.count_fault("magnetometer:rejected_out_of_order")
+            self.count_fault(f"{name}:rejected_out_of_order")
             return
+        self.pending.setdefault(t_ns, {})[topic] = np.array([values], dtype=float)
+        if len(self.pending[t_ns]) == len(self.inputs):
+            self.compute(t_ns, self.pending.pop(t_ns))
+            for old in [k for k in self.pending if k < t_ns]:
+                self.count_fault("inputs:incomplete_tick_dropped")
+                del self.pending[old]
+
+    def compute(self, t_ns, got):
         self.last_ns = t_ns
-        m = self.law.step(np.array([[f.x, f.y, f.z]]))[0]
+        meas = {"magnetometer": got["/sensors/magnetometer"], "t_s": t_ns / 1e9}
+        if "/sensors/gyro" in got:
+            meas["gyro"] = got["/sensors/gyro"]
+            meas["attitude"] = got["/sensors/attitude"]
+            meas["orbit_position"] = got["/sensors/orbit"][:, :3]
+            meas["orbit_velocity"] = got["/sensors/orbit"][:, 3:]
+        m = self.law.step_measurements(meas)[0]
         cmd = Vector3Stamped()
         set_stamp(cmd.header, t_ns, "body")
         cmd.vector.x, cmd.vector.y, cmd.vector.z = float(m[0]), float(m[1]), float(m[2])
         self.publish("/actuators/dipole_cmd", cmd)
+        self.publish("/controller/mode", String(data=MODE_NAMES[int(self.law.mode[0])]))
 
 
 def main(args=None):

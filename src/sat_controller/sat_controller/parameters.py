@@ -16,8 +16,12 @@ CONTROLLER = ParameterSchema("controller", [
     Param("detumble.dwell_s", 300.0, "how long the exit condition must hold", "s", non_negative),
     Param("detumble.enter_rate_deg_s", 1.0, "acquire/hold -> detumble when |omega_rel| exceeds this",
           "deg/s", positive),
-    Param("lqr.kind", "averaged", "LQR gain: constant P of the orbit-averaged Riccati equation, "
-          "or the orbit-periodic P(u) of the design field", choices=("averaged", "periodic")),
+    Param("lqr.kind", "timevarying", "LQR gain: P(t) of the finite-horizon Riccati equation along "
+          "the predicted field of the nominal orbit (timevarying), the orbit-periodic P(u) of the "
+          "axial dipole [A, eq. (10)] (periodic), or the constant P of the orbit-averaged problem",
+          choices=("timevarying", "periodic", "averaged")),
+    Param("lqr.horizon_orbits", 3.0, "horizon beyond the end of the run of the timevarying design",
+          "orbits", positive),
     # auto: acquisition (low-gain periodic LQR)
     Param("acquire.lqr_angle_deg", 30.0, "Bryson angle scale of Q in acquisition", "deg", positive),
     Param("acquire.lqr_rate_deg_s", 0.05, "Bryson rate scale of Q in acquisition", "deg/s", positive),
@@ -25,8 +29,8 @@ CONTROLLER = ParameterSchema("controller", [
     Param("acquire.feed_forward_fraction", 0.0, "fraction of the disturbance estimate fed forward "
           "in acquisition", "-", non_negative),
     # auto: hold (high-gain periodic LQR)
-    Param("hold.lqr_angle_deg", 1.0, "Bryson angle scale of Q in hold", "deg", positive),
-    Param("hold.lqr_rate_deg_s", 0.005, "Bryson rate scale of Q in hold", "deg/s", positive),
+    Param("hold.lqr_angle_deg", 3.0, "Bryson angle scale of Q in hold", "deg", positive),
+    Param("hold.lqr_rate_deg_s", 0.02, "Bryson rate scale of Q in hold", "deg/s", positive),
     Param("hold.lqr_dipole_Am2", 5.0, "Bryson dipole scale of R in hold", "A m^2", positive),
     Param("hold.enter_angle_deg", 4.0, "acquire -> hold when the principal angle stays below this",
           "deg", positive),

@@ -58,6 +58,7 @@ class InProcessDriver:
         r, q, w, v_body = odometry_fields(self.q, self.w, *orbit_state(plant, t_s))
         env = self.env.evaluate(t_s, r, q)
         meas = self.sensors.measure(env["field_body"], q, w, r, quat_rotate(q, v_body).reshape(-1, 3))
+        meas["t_s"] = t_s
         m = self.controller.step_measurements(meas)
         return t_s, r, v_body, env, meas, m
 

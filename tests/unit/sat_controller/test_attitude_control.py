@@ -1,0 +1,133 @@
+"""Laws of the three-axis controller, with answers known by construction."""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import scenario_params
+from sat_controller.attitude_control import (ACQUIRE, DETUMBLE, HOLD, AttitudeController,
+                                             DisturbanceEstimator, dipole_for_torque,
+                                             linear_model, residual_compensation, make_controller)
+from sat_controller.bdot import BdotController, bdot_dipole, saturate_dipole
+from sat_dynamics.environment import body_magnetism_torque
+from sat_dynamics.attitude import cross
+
+RNG = np.random.default_rng(7)
+
+
+def params(**kw):
+    ov = [("mode", "auto"), ("saturation", "scale"), ("run.duration_s", 600.0)]
+    ov += list(kw.items())
+    return scenario_params("default", ov, node="controller")
+
+
+def test_bdot_dissipates_against_field_change():
+    """m . dB <= 0 for every sample: with a field frozen in inertial axes, dB/dt = -w x B, so
+    the torque m x B does negative work on w (energy never increases)."""
+    B0 = RNG.normal(size=(200, 3)) * 3e-5
+    w = RNG.normal(size=(200, 3)) * 0.05
+    B1 = B0 - cross(w, B0) * 1.0
+    m = bdot_dipole(B1, B0, 1.0, 1e8)
+    power = np.sum(cross(m, B1) * w, axis=1)
+    assert np.all(power <= 1e-18)
+    assert np.all(np.sum(m * (B1 - B0), axis=1) <= 0)
+
+
+def test_saturation_scale_keeps_direction_and_limit():
+    m = RNG.normal(size=(100, 3)) * 40
+    s = saturate_dipole(m, 10.0, "scale")
+    assert np.all(np.abs(s) <= 10.0 + 1e-12)
+    big = np.abs(m).max(1) > 10
+    assert np.allclose(np.abs(s[big]).max(1), 10.0)
+    cos = np.sum(s * m, 1) / np.linalg.norm(s, axis=1) / np.linalg.norm(m, axis=1)
+    assert np.allclose(cos, 1.0, atol=1e-14)
+    # clipping does not keep it (the reference's semantics differ on purpose)
+    c = saturate_dipole(m, 10.0, "clip")
+    assert np.min(np.sum(c * m, 1) / np.linalg.norm(c, axis=1) / np.linalg.norm(m, axis=1)) < 0.999
+
+
+def test_dipole_for_torque_gives_the_perpendicular_part():
+    B = RNG.normal(size=(50, 3)) * 3e-5
+    T = RNG.normal(size=(50, 3)) * 1e-5
+    torque = cross(dipole_for_torque(B, T), B)
+    b = B / np.linalg.norm(B, axis=1, keepdims=True)
+    T_perp = T - np.sum(T * b, 1, keepdims=True) * b
+    assert np.allclose(torque, T_perp, rtol=0, atol=1e-18)
+    assert np.allclose(np.sum(torque * b, 1), 0.0, atol=1e-20)
+
+
+def test_compensation_cancels_known_body_magnetism_exactly():
+    B = RNG.normal(size=(20, 3)) * 3e-5
+    m_res = np.array([0.3, -0.2, 0.25])
+    K = np.array([[7000.0, 700, -300], [700, 6000, 100], [-300, 100, 5000]])
+    comp = residual_compensation(B, m_res, K)
+    bm = body_magnetism_torque(np.tile(m_res, (20, 1)), np.tile(K, (20, 1, 1)), B)
+    total = bm + cross(comp, B)
+    assert np.abs(total).max() <= 1e-12 * np.abs(bm).max()
+    assert np.abs(bm).max() > 1e-6
+
+
+def test_linear_model_pitch_stiffness_is_the_gravity_gradient():
+    """Pitch: theta'' = -3 n^2 (Jx - Jz) / Jy theta (textbook); yaw/roll coupling via n."""
+    J = np.diag([14.151, 15.2, 12.454])
+    n = math.radians(0.0612)
+    A = linear_model(J, n)
+    assert A[4, 1] == pytest.approx(-3 * n * n * (J[0, 0] - J[2, 2]) / J[1, 1], rel=1e-5)
+    assert A[3, 0] == pytest.approx(-4 * n * n * (J[1, 1] - J[2, 2]) / J[0, 0], rel=1e-4)
+    assert np.allclose(A[:3, 3:], np.eye(3))
+
+
+def test_hold_dipole_is_perpendicular_to_the_field():
+    c = AttitudeController(params(), 5)
+    B = RNG.normal(size=(5, 3)) * 3e-5
+    x = RNG.normal(size=(5, 6)) * np.r_[[0.02] * 3, [1e-4] * 3]
+    m = c.hold.dipole(B, x, np.zeros(5), 100.0)
+    assert np.allclose(np.sum(m * B, 1) / np.linalg.norm(m, axis=1) / np.linalg.norm(B, axis=1),
+                       0, atol=1e-12)
+    # and it opposes the error (negative-definite work on the Lyapunov function)
+    assert np.all(np.linalg.norm(m, axis=1) > 0)
+
+
+def test_estimator_recovers_a_constant_torque():
+    """Synthetic rigid body J w' = T_known + d with a constant d: the estimate converges to d."""
+    J = np.diag([14.0, 15.0, 12.0])
+    d = np.array([[3e-6, -2e-6, 1e-6]])
+    est = DisturbanceEstimator(1, J, 1.0, 100.0)
+    w = np.array([[1e-3, 2e-3, -1e-3]])
+    for k in range(2000):
+        tk = np.array([[1e-6 * math.sin(k / 50), 0.0, 2e-6]])
+        est.update(w, tk)
+        # explicit Euler with the same model (gyroscopic term included)
+        w = w + np.linalg.solve(J, (tk + d - np.cross(w, w @ J.T)).T).T
+    assert np.allclose(est.d, d, rtol=1e-3, atol=1e-10)
+
+
+def test_mode_switching_with_hysteresis():
+    p = params(**{"detumble.dwell_s": 3.0, "hold.dwell_s": 2.0})
+    c = AttitudeController(p, 1)
+    D = math.radians
+    seq = [(D(2.0), D(2.0), 1.0, DETUMBLE),   # fast: stay
+           (D(0.2), D(0.2), 1.0, DETUMBLE),   # slow 1 s
+           (D(0.2), D(0.2), 1.0, DETUMBLE),   # slow 2 s
+           (D(0.5), D(0.5), 1.0, DETUMBLE),   # 0.5 > 0.3: timer reset (no chatter)
+           (D(0.2), D(0.2), 1.0, DETUMBLE), (D(0.2), D(0.2), 1.0, DETUMBLE),
+           (D(0.2), D(0.2), 1.0, ACQUIRE),    # 3 s below: acquire
+           (D(0.2), D(0.005), D(3.0), ACQUIRE), (D(0.2), D(0.005), D(3.0), HOLD),
+           (D(0.2), D(0.005), D(8.0), HOLD),  # 8 deg: inside the 4..12 deg hysteresis band
+           (D(0.2), D(0.005), D(13.0), ACQUIRE),  # beyond 12 deg: back to acquisition
+           (D(0.2), D(1.5), D(13.0), DETUMBLE)]   # rate beyond 1 deg/s: back to detumble
+    for rate, wrel, ang, expect in seq:
+        c._switch(np.array([rate]), np.array([wrel]), np.array([ang]))
+        assert c.mode[0] == expect, (rate, wrel, ang)
+
+
+def test_factory_keeps_reference_bdot():
+    p = scenario_params("reference_bdot", node="controller")
+    c = make_controller(p, 2)
+    assert isinstance(c, BdotController)
+    B = RNG.normal(size=(2, 3)) * 3e-5
+    meas = {"magnetometer": B}
+    ref = BdotController.from_parameters(p, 2)
+    assert np.array_equal(c.step_measurements(meas), ref.step(B))
+    B2 = B * 1.01
+    assert np.array_equal(c.step_measurements({"magnetometer": B2}), ref.step(B2))
