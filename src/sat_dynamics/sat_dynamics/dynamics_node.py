@@ -57,6 +57,7 @@ class DynamicsNode(SimNode):
         if p["lockstep.recorder_max_lag_ticks"] > 0 and p["lockstep.enabled"]:
             self.progress_sub = self.make_subscription("/satsim/recorder_progress", self._on_progress)
         self.degraded = {}        # topic -> tick at which it was declared lost
+        self.recorder_lost = False
         self.gaps = []            # {topic, from_tick, to_tick}
         self.started = False
         self.t_start = None
@@ -142,7 +143,7 @@ class DynamicsNode(SimNode):
     def recorder_blocks(self):
         """Back-pressure: the recorder is alive and too far behind."""
         max_lag = self.params["lockstep.recorder_max_lag_ticks"]
-        return (self.progress_sub is not None and max_lag > 0
+        return (self.progress_sub is not None and max_lag > 0 and not self.recorder_lost
                 and self.k - self.recorder_tick > max_lag and self.progress_sub.get_publisher_count() > 0)
 
     def wait_lockstep(self, executor):
@@ -165,6 +166,8 @@ class DynamicsNode(SimNode):
                     self.count_fault("lockstep_timeout")
                     for t in healthy:
                         self.degraded[t] = self.k
+                    if blocked:   # a dead recorder must not stall the run: stop back-pressure
+                        self.recorder_lost = True
                     self.diagnose(f"lockstep timeout at tick {self.k}: missing "
                                   f"{', '.join(healthy) or 'recorder progress'}; input lost, "
                                   f"applying policy '{p['lockstep.timeout_policy']}' until it answers again", 2)

@@ -58,7 +58,12 @@ def recover_bag(bag_dir, out_dir=None):
         meta = os.path.join(folder, "metadata.yaml")
         if os.path.exists(meta):
             os.replace(meta, meta + ".partial")
-        tmp = folder + ".recovering"
+        # same folder name, so the rewritten file gets the original name (<folder>.mcap)
+        tmp_parent = os.path.join(os.path.dirname(os.path.abspath(folder)),
+                                  f".{os.path.basename(folder)}.recovering")
+        shutil.rmtree(tmp_parent, ignore_errors=True)
+        os.makedirs(tmp_parent)
+        tmp = os.path.join(tmp_parent, os.path.basename(os.path.abspath(folder)))
         out_dir = tmp
     store = get_typestore(Stores.ROS2_JAZZY)
     w = Writer(out_dir, version=9, storage_plugin=StoragePlugin.MCAP)
@@ -76,5 +81,6 @@ def recover_bag(bag_dir, out_dir=None):
         for f in os.listdir(tmp):
             shutil.move(os.path.join(tmp, f), os.path.join(folder, f))
         os.rmdir(tmp)
+        os.rmdir(tmp_parent)
         out_dir = folder
     return out_dir, len(messages)
