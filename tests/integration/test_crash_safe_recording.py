@@ -60,4 +60,6 @@ def test_recover_rejects_what_is_not_a_bag(tmp_path):
     for target in (str(tmp_path), str(tmp_path / "missing")):
         r = subprocess.run([os.path.join(ROOT, "scripts", "recover_bag.py"), target], capture_output=True,
                            text=True, timeout=60)
-        assert r.returncode == 2 and r.stderr.startswith("recover_bag: error:") and "Traceback" not in r.stderr
+        err = [ln for ln in r.stderr.splitlines() if not ln.startswith("satsim: ")]   # env set-up lines
+        assert r.returncode == 2 and len(err) == 1 and err[0].startswith("recover_bag: error:")
+        assert "Traceback" not in r.stderr
