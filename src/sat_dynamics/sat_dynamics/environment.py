@@ -3,6 +3,7 @@ paper A (1)-(6), with a leading run axis. The environment node and the in-proces
 call `EnvironmentModel.evaluate`; the dynamics' RK4 calls the same numba kernels per stage.
 """
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from numba import njit
@@ -82,6 +83,48 @@ def coefficient_torque(moment_coeff, force_coeff, cm_offset_m, area_m2, length_m
     return (m + rc) * (area_m2 * length_m) * np.asarray(pressure_N_m2, dtype=float).reshape(-1, 1)
 
 
+def sun_direction_eci(epoch_utc, t_s):
+    """Unit vector Earth -> Sun in ECI (mean equator and equinox of date), low-precision analytic
+    ephemeris of the Astronomical Almanac (about 0.01 deg); t_s scalar or (M,)."""
+    import datetime
+    e = datetime.datetime.fromisoformat(str(epoch_utc).replace("Z", "+00:00"))
+    j2000 = datetime.datetime(2000, 1, 1, 12, tzinfo=datetime.timezone.utc)
+    d = (e - j2000).total_seconds() / 86400.0 + np.asarray(t_s, dtype=float) / 86400.0
+    L = np.radians(280.460 + 0.9856474 * d)
+    g = np.radians(357.528 + 0.9856003 * d)
+    lam = L + np.radians(1.915) * np.sin(g) + np.radians(0.020) * np.sin(2 * g)
+    eps = np.radians(23.439 - 4.0e-7 * d)
+    return np.stack([np.cos(lam), np.cos(eps) * np.sin(lam), np.sin(eps) * np.sin(lam)], -1)
+
+
+def sunlit(r_eci, sun_eci, radius_m=6371.0e3):
+    """1 in sunlight, 0 in the Earth's cylindrical shadow, (N,)."""
+    r = np.atleast_2d(r_eci)
+    s = np.atleast_2d(sun_eci)
+    along = np.sum(r * s, -1)
+    perp = np.linalg.norm(r - along[:, None] * s, axis=-1)
+    return np.where((along < 0) & (perp < radius_m), 0.0, 1.0)
+
+
+def density_kg_m3(r_eci, sun_eci, rho_ref, h_ref_m, scale_height_m, diurnal, radius_m=6371.0e3):
+    """Exponential atmosphere rho_ref exp(-(h - h_ref)/H) with a diurnal bulge
+    (1 + diurnal cos psi), psi the angle between r and the bulge axis (the Sun direction turned
+    30 deg east, i.e. the 14:00 local-time maximum)."""
+    r = np.atleast_2d(r_eci)
+    rn = np.linalg.norm(r, axis=-1)
+    c, sn = math.cos(math.radians(30.0)), math.sin(math.radians(30.0))
+    s = np.atleast_2d(sun_eci)
+    bulge = np.stack([c * s[:, 0] - sn * s[:, 1], sn * s[:, 0] + c * s[:, 1], s[:, 2]], -1)
+    cospsi = np.sum(r * bulge, -1) / rn
+    return rho_ref * np.exp(-(rn - radius_m - h_ref_m) / scale_height_m) * (1.0 + diurnal * cospsi)
+
+
+def flow_body(q_body_to_eci, r_eci, v_eci, earth_rate):
+    """Velocity relative to the co-rotating atmosphere in body axes [m/s], (N, 3)."""
+    v_rel = np.atleast_2d(v_eci) - cross(np.array([[0.0, 0.0, earth_rate]]), np.atleast_2d(r_eci))
+    return quat_rotate_inverse(q_body_to_eci, v_rel).reshape(-1, 3)
+
+
 @dataclass
 class EnvironmentModel:
     """Per-run environment configuration (Table 2 spreads of aero and solar drawn per seed)."""
@@ -101,6 +144,57 @@ class EnvironmentModel:
     solar_pressure: float
     area: float
     length: float
+    aero_model: str = "constant"
+    solar_model: str = "constant"
+    epoch_utc: str = "2026-03-20T12:00:00Z"
+    atmosphere: tuple = (2.0e-13, 672.0e3, 60.0e3, 0.3)   # rho_ref, h_ref, H, diurnal amplitude
+    cp_direction: np.ndarray = None
+
+    def _aero_physical(self, t_s, r, q, v):
+        """[A, eq. (5)] with the moment coefficient scaled by the flow incidence on the +x face,
+        m_a(u) = m_a (u . x_b), and q = rho(r, t) |v_rel|^2 / 2 (A-6)."""
+        fb = flow_body(q, r, v, self.plant.field[0, 3])
+        speed = np.linalg.norm(fb, axis=-1)
+        rho = density_kg_m3(r, sun_direction_eci(self.epoch_utc, t_s)[None], *self.atmosphere)
+        qd = 0.5 * rho * speed ** 2
+        return self.aero_moment * (fb[:, 0] / speed)[:, None] * (self.area * self.length * qd)[:, None]
+
+    def _solar_physical(self, t_s, r, q):
+        """Cannonball-like [A, eq. (6)]: light force along -s (s: Sun direction in body axes)
+        acting at a centre of pressure in the direction cp, torque components scaled by the
+        per-axis coefficients, zero in the cylindrical shadow."""
+        s_eci = sun_direction_eci(self.epoch_utc, t_s)[None]
+        sb = quat_rotate_inverse(q, np.broadcast_to(s_eci, r.shape)).reshape(-1, 3)
+        lit = sunlit(r, s_eci)
+        g = cross(np.broadcast_to(self.cp_direction, sb.shape), -sb)
+        return self.solar_moment * g * (self.area * self.length * self.solar_pressure * lit)[:, None]
+
+    def calibrate(self, p):
+        """Choose the physical models' coefficients so that their per-axis maxima along one orbit
+        of the scenario's orbit, in the orbital hold, equal Table 1 (the paper gives none)."""
+        from .parameters import TABLE1_AERO_NM, TABLE1_SOLAR_NM
+        from .attitude import orbital_frame, quat_from_matrix
+        plant = self.plant
+        T = plant.orbital_period_s
+        ts = np.linspace(0.0, T, 721)[:-1]
+        one = EnvironmentModel(**{**self.__dict__, "aero_moment": np.ones((1, 3)),
+                                  "solar_moment": np.ones((1, 3))})
+        peak_a = np.zeros(3)
+        peak_s = np.zeros(3)
+        for t in ts:
+            r, v = orbit_state(plant, t)
+            r, v = r[:1], v[:1]
+            qh = quat_from_matrix(np.transpose(orbital_frame(r, v), (0, 2, 1)))
+            peak_a = np.maximum(peak_a, np.abs(one._aero_physical(t, r, qh, v)[0]))
+            peak_s = np.maximum(peak_s, np.abs(one._solar_physical(t, r, qh)[0]))
+        with np.errstate(divide="ignore"):
+            ka = np.where(peak_a > 0, TABLE1_AERO_NM / peak_a, 0.0)
+            ks = np.where(peak_s > 0, TABLE1_SOLAR_NM / peak_s, 0.0)
+        if self.aero_model == "physical":
+            self.aero_moment = self.aero_moment * ka
+        if self.solar_model == "physical":
+            self.solar_moment = self.solar_moment * ks
+        return peak_a * ka, peak_s * ks
 
     @classmethod
     def from_parameters(cls, p, plant, seeds):
@@ -115,7 +209,7 @@ class EnvironmentModel:
                                                 p["solar.spread_distribution"])
         # Table 2 #7/#8 "spreads of the torque components": scale the coefficients per component
         q_aero = 0.5 * p["aerodynamic.density_kg_m3"] * p["aerodynamic.speed_m_s"] ** 2
-        return cls(
+        model = cls(
             plant=plant,
             body_magnetism=p["body_magnetism.enabled"],
             residual_dipole=np.tile(p["body_magnetism.residual_dipole_Am2"], (n, 1)),
@@ -130,7 +224,20 @@ class EnvironmentModel:
             solar_force=solar_scale * np.asarray(p["solar.force_coefficients"]),
             solar_pressure=p["solar.pressure_N_m2"],
             area=p["geometry.area_m2"], length=p["geometry.length_m"],
+            aero_model=p["aerodynamic.model"], solar_model=p["solar.model"],
+            epoch_utc=p["epoch_utc"],
+            atmosphere=(p["aerodynamic.density_kg_m3"], p["aerodynamic.reference_altitude_m"],
+                        p["aerodynamic.scale_height_m"], p["aerodynamic.diurnal_amplitude"]),
+            cp_direction=np.asarray(p["solar.cp_direction"], dtype=float)
+            / np.linalg.norm(p["solar.cp_direction"]),
         )
+        if model.aero_model == "physical":
+            model.aero_moment = aero_scale.copy()
+        if model.solar_model == "physical":
+            model.solar_moment = solar_scale.copy()
+        if "physical" in (model.aero_model, model.solar_model):
+            model.calibrate(p)
+        return model
 
     def evaluate(self, t_s, r_eci, q_body_to_eci):
         """Field and torques of every run at a tick: dict of (N, 3) arrays (T, N m)."""
@@ -143,10 +250,17 @@ class EnvironmentModel:
         zero = np.zeros((n, 3))
         bm = (body_magnetism_torque(self.residual_dipole, self.induced, B_body)
               if self.body_magnetism else zero)
-        aero = (coefficient_torque(self.aero_moment, self.aero_force, self.cm_offset, self.area,
-                                   self.length, np.full(n, self.aero_pressure)) if self.aero else zero)
-        solar = (coefficient_torque(self.solar_moment, self.solar_force, self.cm_offset, self.area,
-                                    self.length, np.full(n, self.solar_pressure)) if self.solar else zero)
+        if self.aero and self.aero_model == "physical":
+            aero = self._aero_physical(t_s, np.asarray(r_eci, dtype=float), q_body_to_eci,
+                                       orbit_state(plant, t_s)[1])
+        else:
+            aero = (coefficient_torque(self.aero_moment, self.aero_force, self.cm_offset, self.area,
+                                       self.length, np.full(n, self.aero_pressure)) if self.aero else zero)
+        if self.solar and self.solar_model == "physical":
+            solar = self._solar_physical(t_s, np.asarray(r_eci, dtype=float), q_body_to_eci)
+        else:
+            solar = (coefficient_torque(self.solar_moment, self.solar_force, self.cm_offset, self.area,
+                                        self.length, np.full(n, self.solar_pressure)) if self.solar else zero)
         held = bm + aero + solar
         if not plant.gravity_gradient:
             gg = zero

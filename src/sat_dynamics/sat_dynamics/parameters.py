@@ -126,6 +126,15 @@ ENVIRONMENT = ParameterSchema("environment", [
           non_negative),
     Param("aerodynamic.speed_m_s", 7518.0, "speed relative to the atmosphere (constant model)",
           "m/s", non_negative),
+    Param("aerodynamic.model", "constant", "constant: eq. (5) with constant q (the paper's model, "
+          "constant in body axes); physical: flow direction in body axes, exponential atmosphere "
+          "with a diurnal bulge, coefficients calibrated to Table 1 along the orbit",
+          choices=("constant", "physical")),
+    Param("aerodynamic.reference_altitude_m", 672.0e3, "altitude of density_kg_m3 (physical model)",
+          "m", positive),
+    Param("aerodynamic.scale_height_m", 60.0e3, "density scale height (physical model)", "m", positive),
+    Param("aerodynamic.diurnal_amplitude", 0.3, "relative diurnal density variation (physical "
+          "model, once per orbit)", "-", non_negative),
     Param("aerodynamic.spread_bound", [0.2, 0.2, 0.2], "Table 2 #7: relative spread per component",
           "-", length(3)),
     Param("aerodynamic.spread_distribution", "none", "draw of the spread", choices=DISTRIBUTIONS),
@@ -134,6 +143,12 @@ ENVIRONMENT = ParameterSchema("environment", [
           "m_C of eq. (6); calibrated so that the torque equals Table 1", "-", length(3)),
     Param("solar.force_coefficients", [0.0, 0.0, 0.0], "c_C of eq. (6)", "-", length(3)),
     Param("solar.pressure_N_m2", 2.314e-6, "light pressure q_S [A, sec. 4.5]", "N/m^2", non_negative),
+    Param("solar.model", "constant", "constant: eq. (6) constant in body axes (the paper's "
+          "model); physical: Sun from an analytic ephemeris at epoch_utc, cylindrical eclipse, "
+          "cannonball force at a centre of pressure, calibrated to Table 1 along the orbit",
+          choices=("constant", "physical")),
+    Param("solar.cp_direction", [0.6, -0.5, 0.62], "direction of the centre of pressure from the "
+          "centre of mass, body axes (physical model)", "-", length(3)),
     Param("solar.spread_bound", [0.2, 0.2, 0.2], "Table 2 #8: relative spread per component", "-",
           length(3)),
     Param("solar.spread_distribution", "none", "draw of the spread", choices=DISTRIBUTIONS),
