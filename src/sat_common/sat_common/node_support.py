@@ -59,8 +59,8 @@ class StopRequested(Exception):
 class SimNode(Node):
     """Base class: schema-declared parameters, counted publishers, exit stats."""
 
-    def __init__(self, name, schema, cross_check=None):
-        super().__init__(name)
+    def __init__(self, name, schema, cross_check=None, **node_kwargs):
+        super().__init__(name, **node_kwargs)
         self.schema = schema
         values = {}
         for p in schema.params:

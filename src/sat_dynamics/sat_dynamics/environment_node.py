@@ -29,10 +29,20 @@ def odometry_arrays(msg):
             np.array([[tw.linear.x, tw.linear.y, tw.linear.z]]))
 
 
+MIN_RADIUS_M = 6.0e6      # below the Earth's surface: not a physical orbit
+
+
 def odometry_is_valid(msg):
+    """Frame eci, finite values, a unit quaternion and a radius above the Earth's surface."""
     pp, o, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-    return (msg.header.frame_id == "eci" and finite(pp.x, pp.y, pp.z, o.x, o.y, o.z, o.w,
-            tw.angular.x, tw.angular.y, tw.angular.z, tw.linear.x, tw.linear.y, tw.linear.z))
+    if msg.header.frame_id != "eci" or not finite(pp.x, pp.y, pp.z, o.x, o.y, o.z, o.w, tw.angular.x,
+                                                  tw.angular.y, tw.angular.z, tw.linear.x, tw.linear.y,
+                                                  tw.linear.z):
+        return False
+    if max(abs(pp.x), abs(pp.y), abs(pp.z), abs(tw.linear.x), abs(tw.linear.y), abs(tw.linear.z)) > 1e12:
+        return False
+    qn = o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w
+    return abs(qn - 1.0) < 1e-6 and pp.x * pp.x + pp.y * pp.y + pp.z * pp.z > MIN_RADIUS_M ** 2
 
 
 class EnvironmentNode(SimNode):

@@ -41,8 +41,8 @@ def cdr_stamp_ns(data):
 
 
 class RecorderNode(SimNode):
-    def __init__(self):
-        super().__init__("recorder", SHARED.merged(RECORDER))
+    def __init__(self, **node_kwargs):
+        super().__init__("recorder", SHARED.merged(RECORDER), **node_kwargs)
         p = self.params
         if not p["output_dir"]:
             raise ParameterError("parameter 'output_dir': must be set")
@@ -120,18 +120,23 @@ class RecorderNode(SimNode):
         from rclpy.serialization import deserialize_message
         try:
             s = json.loads(deserialize_message(bytes(data), String).data)
-            self.stats_seen[s["node"]] = s
-        except (ValueError, KeyError, TypeError):
+        except Exception:  # noqa: BLE001 - any malformed payload is counted, never fatal
             self.count_fault("node_stats:malformed")
             return
+        if not isinstance(s, dict) or not isinstance(s.get("node"), str):
+            self.count_fault("node_stats:malformed")
+            return
+        self.stats_seen[s["node"]] = s
         if self.expect and self.expect <= set(self.stats_seen) and self.all_stats_at is None:
             self.all_stats_at = time.monotonic()
 
     def expected_counts(self):
         exp = {}
         for s in self.stats_seen.values():
-            for topic, n in s.get("published", {}).items():
-                exp[topic] = exp.get(topic, 0) + n
+            pub = s.get("published")
+            for topic, n in (pub.items() if isinstance(pub, dict) else ()):
+                if isinstance(n, int):
+                    exp[topic] = exp.get(topic, 0) + n
         return exp
 
     def step(self, executor):

@@ -1,0 +1,117 @@
+"""Issue 6 item 4: fuzz every subscription callback of every node with hypothesis-generated
+messages of the subscribed type (NaN/Inf, huge values, wrong frames, out-of-order and off-tick
+stamps; random bytes for the recorder's raw subscriptions). A callback must never raise: it
+publishes, holds the message for its tick, or counts a rejection."""
+import os
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+import rclpy
+from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
+
+SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
+                   st.floats(min_value=-1e8, max_value=1e8),
+                   st.sampled_from([0.0, 1.0, -1.0, 7.0e6, 3.0e-5, 1e300]))
+FRAMES = st.sampled_from(["eci", "body", "orbital", "", "map"])
+
+
+@pytest.fixture(scope="module")
+def nodes(tmp_path_factory):
+    os.environ["ROS_DOMAIN_ID"] = "97"
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ.setdefault("ROS_LOG_DIR", str(tmp_path_factory.mktemp("roslog")))
+    rclpy.init()
+    from sat_controller.controller_node import ControllerNode
+    from sat_dynamics.dynamics_node import DynamicsNode
+    from sat_dynamics.environment_node import EnvironmentNode
+    from sat_sensors.sensors_node import SensorsNode
+    from sat_sim.recorder_node import RecorderNode
+    out = str(tmp_path_factory.mktemp("fuzzbag") / "bag")
+    made = [EnvironmentNode(), SensorsNode(), ControllerNode(), DynamicsNode(),
+            RecorderNode(parameter_overrides=[Parameter("output_dir", value=out)])]
+    yield {n.get_name(): n for n in made}
+    for n in made:
+        n.destroy_node()
+    rclpy.try_shutdown()
+
+
+def fill(msg, draw):
+    """Fill every field of a ROS message recursively with drawn values."""
+    for name, ftype in msg.get_fields_and_field_types().items():
+        cur = getattr(msg, name)
+        if ftype == "double" or ftype == "float":
+            setattr(msg, name, draw(FLOATS) if ftype == "double" else 0.0)
+        elif ftype == "string":
+            setattr(msg, name, draw(FRAMES))
+        elif ftype.startswith("double["):
+            setattr(msg, name, [draw(FLOATS) for _ in range(len(cur))])
+        elif ftype == "builtin_interfaces/Time":
+            cur.sec = draw(st.integers(0, 2 ** 31 - 1) | st.integers(0, 50))
+            cur.nanosec = draw(st.sampled_from([0, 0, 1, 500_000_000, 999_999_999]))
+        elif hasattr(cur, "get_fields_and_field_types"):
+            fill(cur, draw)
+    return msg
+
+
+def subscriptions(node):
+    return [s for s in node.subscriptions if s.topic_name != "/parameter_events"]
+
+
+@pytest.mark.parametrize("name", ["environment", "sensors", "controller", "dynamics"])
+@given(data=st.data())
+@SETTINGS
+def test_typed_callbacks_never_raise(nodes, name, data):
+    node = nodes[name]
+    subs = subscriptions(node)
+    assert subs, f"{name} subscribes to nothing?"
+    for sub in subs:
+        if sub.raw:
+            continue
+        before = sum(node.published.values()) + sum(node.faults.values())
+        sub.callback(fill(sub.msg_type(), data.draw))
+        after = sum(node.published.values()) + sum(node.faults.values())
+        assert after >= before
+
+
+@given(blob=st.binary(max_size=80), text=st.text(max_size=60), data=st.data())
+@SETTINGS
+def test_recorder_raw_callbacks_never_raise(nodes, blob, text, data):
+    from std_msgs.msg import String
+    node = nodes["recorder"]
+    subs = [s for s in subscriptions(node) if s.raw]
+    assert len(subs) > 10
+    sub = data.draw(st.sampled_from(subs))
+    payload = data.draw(st.sampled_from([blob, serialize_message(String(data=text))]))
+    before = node.count[sub.topic_name]
+    sub.callback(payload)
+    assert node.count[sub.topic_name] == before + 1
+    node.expected_counts()
+    node.done()
+
+
+def test_rejections_are_counted(nodes):
+    """The catalogue, spelled out once: NaN, wrong frame and out-of-order stamps are counted."""
+    from nav_msgs.msg import Odometry
+    env = nodes["environment"]
+    good = Odometry()
+    good.header.frame_id = "eci"
+    good.header.stamp.sec = 10
+    good.pose.pose.position.x = 7.0e6
+    good.pose.pose.orientation.w = 1.0
+    env.on_odom(good)
+    f0 = dict(env.faults)
+    env.on_odom(good)                                   # same stamp again: out of order
+    bad = Odometry()
+    bad.header.frame_id = "body"
+    bad.header.stamp.sec = 11
+    env.on_odom(bad)                                    # wrong frame
+    nan = Odometry()
+    nan.header.frame_id = "eci"
+    nan.header.stamp.sec = 12
+    nan.pose.pose.position.x = float("nan")
+    env.on_odom(nan)
+    assert env.faults.get("truth_odom:rejected_out_of_order", 0) == f0.get("truth_odom:rejected_out_of_order", 0) + 1
+    assert env.faults.get("truth_odom:rejected_invalid", 0) == f0.get("truth_odom:rejected_invalid", 0) + 2
