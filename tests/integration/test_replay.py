@@ -64,3 +64,38 @@ def test_replay_rejects_bad_bags(tmp_path):
         err = [ln for ln in r.stderr.splitlines() if not ln.startswith("satsim: ")]   # env set-up lines
         assert r.returncode == 2 and len(err) == 1 and err[0].startswith("replay_bag: error:") and needle in err[0]
         assert "Traceback" not in r.stderr
+
+
+def _bag_with(tmp_path, name, topics):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+    from rosbags.typesys.store import Typestore  # noqa: F401
+    store = get_typestore(Stores.ROS2_JAZZY)
+    path = tmp_path / name
+    w = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    w.open()
+    for topic, msgtype, msgdef in topics:
+        if msgdef:
+            from rosbags.typesys import get_types_from_msg
+            store.register(get_types_from_msg(msgdef, msgtype))
+        c = w.add_connection(topic, msgtype, typestore=store)
+        if msgdef:
+            w.write(c, 0, b"\x00\x01\x00\x00" + b"\x00" * 8)
+    w.close()
+    return path
+
+
+def test_replay_rejects_empty_truncated_and_foreign_bags(tmp_path):
+    empty = _bag_with(tmp_path, "empty", [])
+    foreign = _bag_with(tmp_path, "foreign", [("/x", "acme_msgs/msg/Gadget", "float64 a\nfloat64 b\n")])
+    truncated = tmp_path / "truncated"
+    truncated.mkdir()
+    src = _bag_with(tmp_path, "full", [("/x", "acme_msgs/msg/Gadget", "float64 a\nfloat64 b\n")])
+    (truncated / "metadata.yaml").write_text((src / "metadata.yaml").read_text().replace("full.mcap", "truncated.mcap"))
+    data = (src / "full.mcap").read_bytes()
+    (truncated / "truncated.mcap").write_bytes(data[: len(data) // 2])
+    for target, needle in ((empty, "no topics"), (foreign, "unknown here"), (truncated, "not a readable")):
+        r = subprocess.run([os.path.join(ROOT, "scripts", "replay_bag.py"), str(target)], capture_output=True,
+                           text=True, timeout=60)
+        err = [ln for ln in r.stderr.splitlines() if not ln.startswith("satsim: ")]
+        assert r.returncode == 2 and len(err) == 1 and needle in err[0], (target, r.stderr)
