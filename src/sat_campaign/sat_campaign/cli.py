@@ -66,6 +66,7 @@ def parse_args(argv):
     m.add_argument("--distribution", choices=("uniform", "gaussian"), default="uniform",
                    help="draw within the Table 2 bounds (gaussian: bound = 3 sigma, clipped)")
     m.add_argument("--confidence", type=float, default=0.95, help="CI level of the quantile")
+    m.add_argument("--no-budget", action="store_true", help="skip the budget runs (no D_lim beside the quantile)")
     r = sub.add_parser("rerun", help="re-run one run of a campaign alone from its seed (three-axis: over DDS, recorded to a bag)")
     r.add_argument("--out", required=True, help="the campaign's output folder")
     r.add_argument("--run-id", required=True, help="run_id of runs.csv (e.g. nominal, dB_x+, mc0000042)")
@@ -150,12 +151,14 @@ def cmd_montecarlo(a, model, out):
     from .budget import budget_table, dump_json, format_budget, write_budget
     from .distributed import execute
     from .montecarlo import compare, format_compare, mc_summary
-    specs = model.budget_specs(a.seed) + model.mc_specs(a.n, a.seed)
+    specs = ([] if a.no_budget else model.budget_specs(a.seed)) + model.mc_specs(a.n, a.seed)
     rows, info = execute(model, specs, out, chunk_size=a.chunk or (200 if model.name == "pitch" else 50),
                          workers=a.workers, scheduler=a.scheduler, progress=not a.no_progress,
                          fresh=a.fresh, label="montecarlo")
-    tab, summ = budget_table([r for r in rows if r["kind"] != "mc"], model, a.metric, a.sigma, a.combine)
-    write_budget(out, tab, summ, model)
+    tab = summ = None
+    if not a.no_budget:
+        tab, summ = budget_table([r for r in rows if r["kind"] != "mc"], model, a.metric, a.sigma, a.combine)
+        write_budget(out, tab, summ, model)
     mc = mc_summary(rows, model, a.metric, st.P_3SIGMA, a.confidence)
     comp = compare(mc, summ)
     with open(os.path.join(out, "montecarlo_compare.csv"), "w", encoding="utf-8", newline="") as f:
@@ -167,8 +170,8 @@ def cmd_montecarlo(a, model, out):
                "montecarlo": mc, "compare": comp, "budget": summ, "execution": info}
     if not a.no_plots:
         from .plots import budget_bars, mc_histograms
-        summary["plots"] = [budget_bars(tab, summ, model, out, a.metric),
-                            mc_histograms(rows, mc, summ, model, out, a.metric)]
+        summary["plots"] = ([budget_bars(tab, summ, model, out, a.metric)] if tab else []) + \
+            [mc_histograms(rows, mc, summ, model, out, a.metric)]
     dump_json(os.path.join(out, "summary.json"), summary)
     _print(format_compare(comp, model, a.metric), a)
     _print(_exec_line(info, out), a)

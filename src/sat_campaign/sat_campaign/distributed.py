@@ -115,7 +115,7 @@ def _client(workers, scheduler):
     from dask.distributed import Client, LocalCluster
     if scheduler:
         try:
-            return Client(scheduler, timeout="10s"), None
+            return Client(scheduler, timeout="5s"), None
         except (OSError, TimeoutError) as e:
             raise CampaignError(f"cannot connect to the Dask scheduler {scheduler}: {e}") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
@@ -141,6 +141,9 @@ def execute(model, specs, out_dir, table="runs.csv", chunk_size=100, workers=2, 
     t0 = time.perf_counter()
     steps = 0
     bar = None
+    client = cluster = None
+    if chunks and (workers > 0 or scheduler):
+        client, cluster = _client(workers, scheduler)
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=len(specs), initial=reused, unit="run", desc=label, file=sys.stderr,
@@ -163,18 +166,16 @@ def execute(model, specs, out_dir, table="runs.csv", chunk_size=100, workers=2, 
                 take(run_chunk(model, ch))
         else:
             from dask.distributed import as_completed
-            client, cluster = _client(workers, scheduler)
-            try:
-                futs = [client.submit(run_chunk, model, ch, pure=False) for ch in chunks]
-                for fut in as_completed(futs):
-                    take(fut.result())
-            finally:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
+            futs = [client.submit(run_chunk, model, ch, pure=False) for ch in chunks]
+            for fut in as_completed(futs):
+                take(fut.result())
     finally:
         if bar is not None:
             bar.close()
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
     wall = time.perf_counter() - t0
     rows = [done[s["run_id"]] for s in specs if s["run_id"] in want]
     return rows, {"reused": reused, "computed": len(todo), "wall_s": wall, "run_steps_computed": steps,

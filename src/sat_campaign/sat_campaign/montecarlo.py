@@ -25,8 +25,10 @@ def mc_summary(rows, model, metric="max_abs", p=st.P_3SIGMA, confidence=0.95):
 def compare(mc, budget_summary):
     """Per channel: D_nom, D_lim (12), the MC quantile and CI, and D_lim / quantile."""
     rows = []
+    nan = float("nan")
     for ch, q in mc.items():
-        b = budget_summary[ch]
+        b = budget_summary[ch] if budget_summary else {"D_nom": nan, "D_lim": nan, "M": nan,
+                                                       "sigma_population": nan, "sigma_used": "population"}
         rows.append({"channel": ch, "unit": q["unit"], "D_nom": b["D_nom"], "D_lim": b["D_lim"],
                      "M": b["M"], "sigma": b["sigma_population"] if b["sigma_used"] == "population" else b["sigma_sample"],
                      "mc_n": q["n"], "mc_q9973": q["quantile"], "mc_ci_lower": q["lower"],
