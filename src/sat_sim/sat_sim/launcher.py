@@ -42,6 +42,9 @@ GRAPH = {
     "/environment/magnetic_field": ("environment", ["sensors", "recorder"]),
     "/environment/torque/held": ("environment", ["dynamics", "recorder"]),
     "/sensors/magnetometer": ("sensors", ["controller", "recorder"]),
+    "/sensors/gyro": ("sensors", ["controller", "recorder"]),
+    "/sensors/attitude": ("sensors", ["controller", "recorder"]),
+    "/sensors/orbit": ("sensors", ["controller", "recorder"]),
     "/actuators/dipole_cmd": ("controller", ["dynamics", "recorder"]),
     "/clock": ("dynamics", ["recorder"]),
 }
@@ -175,7 +178,7 @@ def bin_path(name):
 
 
 def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None, quiet=False,
-              extra_nodes=(), controller_inputs=("/sensors/magnetometer",), faults=()):
+              extra_nodes=(), controller_inputs=("/sensors/magnetometer",), faults=(), monitor=None):
     """Start recorder, environment, sensors, controller (or `controller_cmd`) and dynamics;
     wait for the end of the run; return a dict with wall time, exit codes and the bag path.
     `faults`: [(sim tick, 'kill'|'term'|'restart', node)], injected in order once the dynamics
@@ -188,8 +191,11 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     sections = {n: dict(v) for n, v in resolved.items()}
     for n in sections:
         sections[n]["use_sim_time"] = n != "dynamics"
-    graph = {t: (pub, [x for x in subs if x != "controller" or not controller_cmd
-                       or t in controller_inputs]) for t, (pub, subs) in GRAPH.items()}
+    if not controller_cmd:   # our controller subscribes to what its mode needs
+        from sat_controller.attitude_control import controller_inputs as mode_inputs
+        controller_inputs = tuple(mode_inputs(resolved["controller"]))
+    graph = {t: (pub, [x for x in subs if x != "controller" or t in controller_inputs])
+             for t, (pub, subs) in GRAPH.items()}
     wait = {t: [1, len(subs)] for t, (pub, subs) in graph.items()}
     sections["dynamics"]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
     progress_file = os.path.join(run_dir, "logs", "dynamics.tick")
@@ -244,7 +250,10 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
             rc = g.procs["dynamics"].poll()
             if rc is not None:
                 break
-            while plan and current_tick(progress_file) >= plan[0][0]:
+            tick = current_tick(progress_file)
+            if monitor is not None:
+                monitor({n: p.pid for n, p in g.procs.items() if p.poll() is None}, tick)
+            while plan and tick >= plan[0][0]:
                 at, action, node = plan.pop(0)
                 g.inject(action, node)
                 injected.append({"at_tick": at, "action": action, "node": node})
@@ -381,12 +390,19 @@ def main(argv=None):
         print(f"run_sim: error: cannot analyse the bag: {e}", file=sys.stderr)
         return 1
     summary["exit_codes"] = result["exit_codes"]
+    try:
+        from .analysis import analyse_bag, format_summary
+        summary["analysis"] = analyse_bag(result["bag"])
+        analysis_text = format_summary(summary["analysis"])
+    except Exception as e:  # noqa: BLE001 - the run and its bag stand; report the analysis failure
+        analysis_text = f"  analysis: failed ({type(e).__name__}: {e})"
     with open(os.path.join(run_dir, "summary.json"), "w", encoding="utf-8") as f:
-        json.dump(summary, f, indent=1)
+        json.dump(summary, f, indent=1, default=str)
     if a.json:
-        print(json.dumps(summary))
+        print(json.dumps(summary, default=str))
     else:
         print_summary(summary)
+        print(analysis_text)
     if result["failed"] or result["interrupted"]:
         n = result["failed"][0] if result["failed"] else "run"
         print(f"run_sim: error: {n} stopped early: {result['errors'].get(n, 'interrupted')}", file=sys.stderr)
