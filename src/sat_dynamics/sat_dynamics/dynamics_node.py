@@ -57,7 +57,7 @@ class DynamicsNode(SimNode):
         if p["lockstep.recorder_max_lag_ticks"] > 0 and p["lockstep.enabled"]:
             self.progress_sub = self.make_subscription("/satsim/recorder_progress", self._on_progress)
         self.degraded = {}        # topic -> tick at which it was declared lost
-        self.recorder_lost = False
+        self.backpressure_resume = 0   # back-pressure suspended until this tick
         self.gaps = []            # {topic, from_tick, to_tick}
         self.started = False
         self.t_start = None
@@ -143,7 +143,7 @@ class DynamicsNode(SimNode):
     def recorder_blocks(self):
         """Back-pressure: the recorder is alive and too far behind."""
         max_lag = self.params["lockstep.recorder_max_lag_ticks"]
-        return (self.progress_sub is not None and max_lag > 0 and not self.recorder_lost
+        return (self.progress_sub is not None and max_lag > 0 and self.k >= self.backpressure_resume
                 and self.k - self.recorder_tick > max_lag and self.progress_sub.get_publisher_count() > 0)
 
     def wait_lockstep(self, executor):
@@ -161,17 +161,26 @@ class DynamicsNode(SimNode):
             limit = p["lockstep.timeout_s"] if (healthy or blocked) else p["lockstep.degraded_wait_s"]
             left = limit - (time.monotonic() - t0)
             if left <= 0:
-                if healthy or blocked:
+                if healthy:
                     self.timeouts += 1
                     self.count_fault("lockstep_timeout")
                     for t in healthy:
                         self.degraded[t] = self.k
-                    if blocked:   # a dead recorder must not stall the run: stop back-pressure
-                        self.recorder_lost = True
-                    self.diagnose(f"lockstep timeout at tick {self.k}: missing "
-                                  f"{', '.join(healthy) or 'recorder progress'}; input lost, "
-                                  f"applying policy '{p['lockstep.timeout_policy']}' until it answers again", 2)
-                return
+                    self.diagnose(f"lockstep timeout at tick {self.k}: missing {', '.join(healthy)}; "
+                                  f"input lost, applying policy '{p['lockstep.timeout_policy']}' "
+                                  "until it answers again", 2)
+                if blocked:
+                    # The recorder is alive but did not advance: a stalled or dead recorder must
+                    # not stall the run. Suspend back-pressure for one lag window (the inputs
+                    # are unaffected, so the physics is too), count it, say so.
+                    self.count_fault("recorder_lag_timeout")
+                    self.backpressure_resume = self.k + p["lockstep.recorder_max_lag_ticks"]
+                    self.diagnose(f"recorder {self.k - self.recorder_tick} ticks behind at tick {self.k}; "
+                                  f"back-pressure suspended until tick {self.backpressure_resume}", 1)
+                if healthy or not missing:
+                    return
+                t0 = time.monotonic()
+                continue
             executor.spin_once(timeout_sec=min(left, 0.1))
 
     def take_inputs(self):
