@@ -289,10 +289,16 @@ class PeriodicGain:
         else:
             self.table = averaged_riccati(self.A, self.Jinv, self.Q, self.R, n, incl_rad, r_m)[None]
 
-    def P_at(self, u, t_s=0.0):
-        """P(u) (periodic, averaged) or P(t) (timevarying) by linear interpolation, (N, 6, 6)."""
+    def P_at(self, u, t_s=0.0, offset_s=None):
+        """P(u) (periodic, averaged) or P(t) (timevarying) by linear interpolation, (N, 6, 6).
+        `offset_s` (N,): per-run start of the run on the design time axis (timevarying only;
+        a run separated offset_s after the scenario's epoch and node passage)."""
         if self.kind == "timevarying":
-            s = np.full(np.shape(u), min(t_s / self.h, self.table.shape[0] - 1.0))
+            if offset_s is None:
+                s = np.full(np.shape(u), min(t_s / self.h, self.table.shape[0] - 1.0))
+            else:
+                s = np.minimum((t_s + np.asarray(offset_s, dtype=float)) / self.h,
+                               self.table.shape[0] - 1.0)
             i0 = np.minimum(np.floor(s).astype(int), self.table.shape[0] - 2)
             f = (s - i0)[:, None, None]
             return (1 - f) * self.table[i0] + f * self.table[i0 + 1]
@@ -302,9 +308,9 @@ class PeriodicGain:
         f = (s - np.floor(s))[:, None, None]
         return (1 - f) * self.table[i0] + f * self.table[(i0 + 1) % m]
 
-    def dipole(self, B_T, x, u, t_s=0.0):
+    def dipole(self, B_T, x, u, t_s=0.0, offset_s=None):
         G = input_matrix(np.atleast_2d(B_T), self.Jinv)
-        Px = np.einsum("nij,nj->ni", self.P_at(u, t_s), x)
+        Px = np.einsum("nij,nj->ni", self.P_at(u, t_s, offset_s), x)
         return -np.einsum("ij,njk,nk->ni", self.Rinv, np.transpose(G, (0, 2, 1)), Px)
 
 
@@ -343,8 +349,14 @@ class AttitudeController:
     orbit_position (N,3) [m], orbit_velocity (N,3) [m/s]; returns the dipole (N,3) [A m^2].
     `mode` (N,) holds the mode codes after the step."""
 
-    def __init__(self, p, n_runs):
+    def __init__(self, p, n_runs, time_offset_s=None):
+        """`time_offset_s` (n_runs,) [s], optional: run i separates time_offset_s[i] after the
+        scenario's epoch (orbit phase u0 + n offset, Earth angle + w_E offset); the time-varying
+        design is then made along the field from the epoch over the longest offset + the run and
+        each run reads it from its own offset (the requirement Monte Carlo's random orbit
+        phase). None: every run at the epoch (the node, the scenario as written)."""
         self.p = p
+        self.offset = None if time_offset_s is None else np.asarray(time_offset_s, dtype=float)
         self.n_runs = n_runs
         self.T = p["time.control_period_s"]
         self.limit = p["dipole_limit_Am2"]
@@ -360,6 +372,8 @@ class AttitudeController:
             ens = None
             from sat_dynamics.plant import build_plant, duration_s
             span = duration_s(p, build_plant(p, [0])) + p["lqr.horizon_orbits"] * 2 * math.pi / n
+            if self.offset is not None:
+                span = span + float(np.max(self.offset, initial=0.0))
             self.hold = PeriodicGain(J0, n, incl, a, p["hold.lqr_angle_deg"], p["hold.lqr_rate_deg_s"],
                                      p["hold.lqr_dipole_Am2"], kind=kind, B_table=ens, p=p, span_s=span)
             self.acquire = PeriodicGain(J0, n, incl, a, p["acquire.lqr_angle_deg"],
@@ -432,10 +446,10 @@ class AttitudeController:
         d_hat = self.estimator.d
         ff = dipole_for_torque(B, -d_hat) if self.p["estimator.feed_forward"] else np.zeros_like(B)
         if (mode == ACQUIRE).any():
-            m_a = self.acquire.dipole(B, x, u, t_s) + ff * self.p["acquire.feed_forward_fraction"]
+            m_a = self.acquire.dipole(B, x, u, t_s, self.offset) + ff * self.p["acquire.feed_forward_fraction"]
             m = np.where((mode == ACQUIRE)[:, None], m_a, m)
         if (mode == HOLD).any():
-            m_h = self.hold.dipole(B, x, u, t_s) + ff
+            m_h = self.hold.dipole(B, x, u, t_s, self.offset) + ff
             m = np.where((mode == HOLD)[:, None], m_h, m)
         if (mode == PAPER).any():
             t_des = -(self.p["paper.kp_Nm_per_rad"] * a + self.p["paper.kd_Nms_per_rad"] * w_rel)
@@ -449,10 +463,13 @@ class AttitudeController:
         return m
 
 
-def make_controller(p, n_runs):
+def make_controller(p, n_runs, time_offset_s=None):
     """The controller factory shared by the controller node and the in-process driver: B-dot
-    (`mode: bdot`, the reference's law, unchanged) or the AttitudeController."""
-    return AttitudeController.from_parameters(p, n_runs)
+    (`mode: bdot`, the reference's law, unchanged) or the AttitudeController (`time_offset_s`:
+    see AttitudeController)."""
+    if p["mode"] == "bdot" or time_offset_s is None:
+        return AttitudeController.from_parameters(p, n_runs)
+    return AttitudeController(p, n_runs, time_offset_s=time_offset_s)
 
 
 def controller_inputs(p):

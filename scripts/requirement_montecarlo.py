@@ -1,0 +1,272 @@
+#!/usr/bin/env python3
+import os, sys; sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # noqa: E401
+import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the project's 3.12 venv)
+DESCRIPTION = """Requirement Monte Carlo of the magnetorquer controller (issue 4, deliverable 5).
+
+Each run: the `default` scenario (detumble -> acquire -> hold, every Table 2 error drawn uniformly
+within its bound from the run seed, sensor noise, all torques of [A, eq. (1)-(6)], tilted IGRF
+dipole rotating with the Earth) with
+  - a random separation time tau in [0, one orbit) after the scenario epoch: orbit phase
+    u0 + n tau and Earth angle + w_E tau (the Sun ephemeris stays at the epoch, < 0.07 deg off);
+    the controller's time-varying LQR is designed along the predicted field from the epoch and
+    each run reads it from its own tau (what the spacecraft knows before separation);
+  - a uniformly random initial attitude relative to the orbital frame;
+  - body rates uniform in the R4/R5 envelope: |wx|, |wy| <= 4 deg/s, |wz| <= 2 deg/s;
+all drawn from sat_common.random_streams.stream_rng(run seed, "initial_state"). Run seeds are
+seed + 0 .. seed + n - 1, so run i of a job is reproduced by any job that contains its seed.
+Runs are stepped together by the in-process driver (the same models as the DDS graph), --chunk
+at a time. The requirement is judged by sat_sim.analysis.evaluate (the bag analysis' metric) on
+every control tick: acquisition (all |angles| <= 5 deg, all |rates rel. orbital| <= 0.01 deg/s
+from then to the end) within 250 min, and the steady-state window (A-13: 250 min to the end)
+within the same limits.
+
+Outputs in --out: montecarlo.json (configuration, success rate with Wilson and Clopper-Pearson
+95 % intervals, acquisition-time distribution, 3-sigma errors per axis), runs.csv (one row per
+run), montecarlo.png.
+"""
+import argparse  # noqa: E402
+import csv  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+AXES = ("roll", "pitch", "yaw")
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(prog="requirement_montecarlo", description=DESCRIPTION,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("-n", "--runs", type=int, default=300, help="number of runs (default 300)")
+    ap.add_argument("--orbits", type=float, default=10.0, help="run length in orbits (default 10, A-13)")
+    ap.add_argument("--seed", type=int, default=0, help="first run seed (default 0)")
+    ap.add_argument("--disturbance", choices=("constant", "physical"), default="physical",
+                    help="aero/solar torque models: the paper's constant-in-body-axes ones "
+                         "(Table 1 worst signs) or the physical ones (default)")
+    ap.add_argument("--out", default="out/requirement_montecarlo", help="output folder")
+    ap.add_argument("--chunk", type=int, default=100, help="runs stepped together (default 100)")
+    ap.add_argument("--window-start-s", type=float, default=None,
+                    help="start of the steady-state window (default: the 250 min of R3/A-13; "
+                         "smaller values only for smoke tests)")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="extra scenario parameter override (YAML value), repeatable")
+    a = ap.parse_args(argv)
+    if a.runs < 1 or a.chunk < 1 or a.orbits <= 0:
+        ap.error("-n, --chunk and --orbits must be positive")
+    return a
+
+
+def scenario(a):
+    from sat_sim.scenario import parse_overrides, resolve_scenario
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    over = [("run.orbits", float(a.orbits))]
+    if a.disturbance == "physical":
+        over += [("aerodynamic.model", "physical"), ("solar.model", "physical")]
+    over += parse_overrides(a.set)
+    res = resolve_scenario(os.path.join(root, "ros_ws", "scenarios", "default.yaml"), over)
+    merged = {}
+    for n in ("recorder", "controller", "sensors", "environment", "dynamics"):
+        merged.update(res[n])
+    return merged
+
+
+def initial_draws(seed, period_s):
+    """(tau [s], q body->orbital (4,) xyzw, omega body [rad/s] (3,)) of run `seed`."""
+    from sat_common.random_streams import stream_rng
+    rng = stream_rng(seed, "initial_state")
+    tau = rng.uniform(0.0, period_s)
+    q = rng.standard_normal(4)
+    q /= np.linalg.norm(q)              # uniform on SO(3)
+    w = rng.uniform(-1.0, 1.0, 3) * np.array([4.0, 4.0, 2.0])
+    return tau, q, np.radians(w)
+
+
+def run_chunk(p, seeds, window_start_s):
+    """Fly `seeds` together; returns one evaluate() dict per run (plus the draws)."""
+    from sat_controller.attitude_control import make_controller
+    from sat_dynamics.attitude import orbital_frame, quat_from_matrix, quat_multiply
+    from sat_dynamics.environment import orbit_state
+    from sat_dynamics.rigid_body import propagate
+    from sat_sim.analysis import attitude_errors, evaluate
+    from sat_sim.driver import InProcessDriver
+
+    d = InProcessDriver(dict(p, mode="bdot"), seeds)  # plant, env, sensors (controller below)
+    plant = d.plant
+    T = plant.orbital_period_s
+    draws = [initial_draws(s, T) for s in seeds]
+    tau = np.array([x[0] for x in draws])
+    plant.orbit[:, 4] += plant.orbit[:, 1] * tau
+    plant.field[:, 4] += plant.field[:, 3] * tau
+    r, v = orbit_state(plant, 0.0)
+    q_eo = quat_from_matrix(np.transpose(orbital_frame(r, v), (0, 2, 1)))
+    d.q = np.ascontiguousarray(quat_multiply(q_eo, np.array([x[1] for x in draws])), dtype=float)
+    d.w = np.ascontiguousarray([x[2] for x in draws], dtype=float)
+    d.controller = make_controller(p, len(seeds), time_offset_s=tau)
+    K = d.n_ticks + 1
+    n = len(seeds)
+    ang = np.empty((n, K, 3), dtype=np.float32)
+    rat = np.empty((n, K, 3), dtype=np.float32)
+    wn = np.empty((n, K), dtype=np.float32)
+    t = np.empty(K)
+    S = plant.steps_per_tick
+    for k in range(K):
+        t_s, r, v_body, env, meas, m = d.tick_io(k)
+        a, rr = attitude_errors(r, d.q, d.w, v_body)
+        ang[:, k], rat[:, k] = a, rr
+        wn[:, k] = np.degrees(np.linalg.norm(d.w, axis=1))
+        t[k] = t_s
+        if k == K - 1:
+            break
+        propagate(d.q, d.w, k * S, S, plant, m, env["held"])
+    out = []
+    for i, s in enumerate(seeds):
+        e = evaluate(t, ang[i].astype(float), rat[i].astype(float),
+                     np.stack([wn[i].astype(float), 0 * t, 0 * t], 1), window_start_s=window_start_s)
+        e.update(seed=int(s), tau_s=float(tau[i]), u0_deg=float(np.degrees(plant.orbit[i, 4]) % 360),
+                 q0_body_to_orbital=[float(x) for x in draws[i][1]],
+                 omega0_deg_s=[float(x) for x in np.degrees(draws[i][2])],
+                 final_mode=int(d.controller.mode[i]), samples=int(np.sum(t >= e["window"][0])))
+        out.append(e)
+    return out
+
+
+def summarise(runs, a, p, wall_s):
+    from sat_sim.analysis import REQUIREMENT, clopper_pearson_interval, pooled_three_sigma, wilson_interval
+    n = len(runs)
+    k = sum(bool(r["passed"]) for r in runs)
+    acq = np.array([r["acquisition_time_s"] if r["acquisition_time_s"] is not None else np.nan for r in runs])
+    det = np.array([r["detumble_time_s"] if r["detumble_time_s"] is not None else np.nan for r in runs])
+    got = acq[np.isfinite(acq)]
+    dist = {"acquired_for_good": int(len(got)), "never": int(n - len(got)),
+            "within_250_min": int(np.sum(got <= REQUIREMENT["acquisition_s"]))}
+    if len(got):
+        dist.update({f"p{q}_min": float(np.percentile(got, q) / 60) for q in (0, 5, 25, 50, 75, 95, 100)})
+    s = {"runs": n, "passed": k, "success_rate": k / n,
+         "ci95_wilson": wilson_interval(k, n), "ci95_clopper_pearson": clopper_pearson_interval(k, n),
+         "acquisition_time": dist,
+         "detumble_time_min": {f"p{q}": float(np.nanpercentile(det, q) / 60) for q in (0, 50, 95, 100)}
+         if np.isfinite(det).any() else None,
+         "reasons": {x: sum(r["reason"] == x for r in runs) for x in sorted(set(r["reason"] for r in runs))},
+         "final_mode_counts": {str(m): sum(r["final_mode"] == m for r in runs) for m in sorted(set(r["final_mode"] for r in runs))},
+         "config": {"orbits": a.orbits, "seed": a.seed, "seeds": [a.seed, a.seed + n - 1],
+                    "disturbance": a.disturbance, "chunk": a.chunk, "window_start_s": runs[0]["window"][0],
+                    "aerodynamic.model": p["aerodynamic.model"], "solar.model": p["solar.model"],
+                    "overrides": a.set, "requirement": REQUIREMENT},
+         "wall_s": wall_s}
+    win = [r for r in runs if "angle_deg" in r]
+    if win:
+        for key in ("angle_deg", "rate_deg_s"):
+            three, mean, std = pooled_three_sigma([r[key]["mean"] for r in win], [r[key]["std"] for r in win],
+                                                  [r["samples"] for r in win])
+            per_run_max = np.array([r[key]["max_abs"] for r in win])
+            per_run_3s = np.array([r[key]["three_sigma"] for r in win])
+            s[key] = {"pooled_three_sigma": three.tolist(), "pooled_mean": mean.tolist(), "pooled_std": std.tolist(),
+                      "per_run_three_sigma_median": np.median(per_run_3s, 0).tolist(),
+                      "per_run_three_sigma_max": per_run_3s.max(0).tolist(),
+                      "per_run_max_abs_p99_73": np.percentile(per_run_max, 99.73, axis=0).tolist(),
+                      "per_run_max_abs_max": per_run_max.max(0).tolist()}
+            if key == "angle_deg":
+                s[key]["passed_runs_pooled_three_sigma"] = pooled_three_sigma(
+                    [r[key]["mean"] for r in win if r["passed"]] or [[0, 0, 0]],
+                    [r[key]["std"] for r in win if r["passed"]] or [[0, 0, 0]],
+                    [r["samples"] for r in win if r["passed"]] or [1])[0].tolist() if k else None
+    return s
+
+
+def write_outputs(out, s, runs):
+    os.makedirs(out, exist_ok=True)
+    files = {"json": os.path.join(out, "montecarlo.json"), "csv": os.path.join(out, "runs.csv"),
+             "png": os.path.join(out, "montecarlo.png")}
+    with open(files["json"], "w", encoding="utf-8") as f:
+        json.dump(s, f, indent=1)
+    cols = ["seed", "passed", "reason", "detumble_time_s", "acquisition_time_s", "tau_s", "u0_deg", "final_mode"]
+    cols += [f"omega0_{a}_deg_s" for a in "xyz"]
+    cols += [f"{k}_{st}_{ax}" for k in ("angle_deg", "rate_deg_s") for st in ("max_abs", "three_sigma") for ax in AXES]
+    with open(files["csv"], "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(cols)
+        for r in runs:
+            row = [r["seed"], int(bool(r["passed"])), r["reason"], r["detumble_time_s"], r["acquisition_time_s"],
+                   r["tau_s"], r["u0_deg"], r["final_mode"]] + r["omega0_deg_s"]
+            for k in ("angle_deg", "rate_deg_s"):
+                for st in ("max_abs", "three_sigma"):
+                    row += r[k][st] if k in r else [""] * 3
+            w.writerow(row)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+    acq = [r["acquisition_time_s"] / 60 for r in runs if r["acquisition_time_s"] is not None]
+    ax[0].hist(acq, bins=30, color="C0")
+    ax[0].axvline(250, color="r", ls="--")
+    ax[0].set_xlabel("acquisition time [min]")
+    ax[0].set_title(f"acquired for good: {len(acq)}/{len(runs)}")
+    for j, (key, lim) in enumerate((("angle_deg", 5.0), ("rate_deg_s", 0.01))):
+        v = np.array([r[key]["max_abs"] for r in runs if key in r])
+        if len(v):
+            for i, a in enumerate(AXES):
+                ax[j + 1].hist(v[:, i], bins=30, histtype="step", label=a)
+            ax[j + 1].axvline(lim, color="r", ls="--")
+            ax[j + 1].set_xscale("log")
+            ax[j + 1].legend()
+        ax[j + 1].set_xlabel(f"max |{key}| in the window")
+    fig.suptitle(f"success {s['passed']}/{s['runs']} ({s['config']['disturbance']} disturbances)")
+    fig.tight_layout()
+    fig.savefig(files["png"], dpi=90)
+    plt.close(fig)
+    return files
+
+
+def format_report(s):
+    lo, hi = s["ci95_wilson"]
+    cl, ch = s["ci95_clopper_pearson"]
+    L = [f"requirement Monte Carlo: {s['runs']} runs, {s['config']['orbits']} orbits, "
+         f"{s['config']['disturbance']} disturbances, seeds {s['config']['seeds'][0]}..{s['config']['seeds'][1]}",
+         f"  success (acquired <= 250 min, then +-5 deg and +-0.01 deg/s to the end): {s['passed']}/{s['runs']} "
+         f"= {100 * s['success_rate']:.1f} %, 95 % CI Wilson [{100 * lo:.2f}, {100 * hi:.2f}] %, "
+         f"Clopper-Pearson [{100 * cl:.2f}, {100 * ch:.2f}] %",
+         f"  outcomes: {s['reasons']}; final modes {s['final_mode_counts']} (0 detumble, 1 acquire, 2 hold)"]
+    d = s["acquisition_time"]
+    if "p50_min" in d:
+        L.append("  acquisition time (for good) [min]: min {p0_min:.0f}, p5 {p5_min:.0f}, p25 {p25_min:.0f}, "
+                 "median {p50_min:.0f}, p75 {p75_min:.0f}, p95 {p95_min:.0f}, max {p100_min:.0f}".format(**d)
+                 + f"; {d['within_250_min']} within 250 min, {d['never']} never")
+    else:
+        L.append(f"  acquisition time: no run acquired for good ({d['never']} never)")
+    if s.get("detumble_time_min"):
+        L.append("  detumbling (|omega| < 0.5 deg/s for good) [min]: min {p0:.0f}, median {p50:.0f}, "
+                 "p95 {p95:.0f}, max {p100:.0f}".format(**s["detumble_time_min"]))
+    for key, unit, fmt in (("angle_deg", "deg", "{:.3f}"), ("rate_deg_s", "deg/s", "{:.5f}")):
+        if key in s:
+            x = s[key]
+            L.append(f"  window 3-sigma (|mean| + 3 std, pooled over runs) roll/pitch/yaw [{unit}]: "
+                     + ", ".join(fmt.format(v) for v in x["pooled_three_sigma"])
+                     + "; per-run max |.| p99.73: " + ", ".join(fmt.format(v) for v in x["per_run_max_abs_p99_73"]))
+    L.append(f"  wall {s['wall_s']:.0f} s")
+    return "\n".join(L)
+
+
+def main(argv=None):
+    a = parse_args(sys.argv[1:] if argv is None else argv)
+    p = scenario(a)
+    seeds = list(range(a.seed, a.seed + a.runs))
+    t0 = time.time()
+    runs = []
+    for c in range(0, len(seeds), a.chunk):
+        part = seeds[c:c + a.chunk]
+        runs += run_chunk(p, part, a.window_start_s)
+        done = sum(r["passed"] for r in runs)
+        print(f"  chunk seeds {part[0]}..{part[-1]}: {done}/{len(runs)} passed so far "
+              f"({time.time() - t0:.0f} s)", flush=True)
+    s = summarise(runs, a, p, time.time() - t0)
+    s["outputs"] = write_outputs(a.out, s, runs)
+    with open(s["outputs"]["json"], "w", encoding="utf-8") as f:
+        json.dump(s, f, indent=1)
+    print(format_report(s))
+    print(f"  outputs: {a.out}/montecarlo.json, runs.csv, montecarlo.png")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

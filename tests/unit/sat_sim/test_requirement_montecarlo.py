@@ -1,0 +1,101 @@
+"""Requirement Monte Carlo (issue 4, deliverable 5): the binomial confidence intervals on
+hand-computed cases, the pooled 3-sigma on a case computed by hand, and a tiny run of
+scripts/requirement_montecarlo.py (few runs, a fraction of an orbit) whose outputs are checked
+for structure and for consistency with the per-run rows and with the initial-state stream."""
+import csv
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sat_sim.analysis import clopper_pearson_interval, pooled_three_sigma, wilson_interval
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+SCRIPT = os.path.join(ROOT, "scripts", "requirement_montecarlo.py")
+
+
+def test_wilson_hand_computed():
+    # 5/10, z = 1.959964: centre (5 + z^2/2)/(10 + z^2) = 0.5,
+    # half = z/(10 + z^2) sqrt(2.5 + z^2/4) = 0.14160097 * 1.86020555 = 0.26340691
+    lo, hi = wilson_interval(5, 10)
+    assert lo == pytest.approx(0.2365931, abs=2e-7) and hi == pytest.approx(0.7634069, abs=2e-7)
+    # 0/20: [0, z^2/(20 + z^2)] = [0, 3.8414588/23.8414588]
+    lo, hi = wilson_interval(0, 20)
+    assert lo == 0.0 and hi == pytest.approx(3.8414588 / 23.8414588, abs=1e-7)
+    # 300/300: [300/(300 + z^2), 1]
+    lo, hi = wilson_interval(300, 300)
+    assert lo == pytest.approx(300 / 303.8414588, abs=1e-7) and hi == pytest.approx(1.0)
+
+
+def test_clopper_pearson_hand_computed():
+    # k = 0: upper = 1 - (alpha/2)^(1/n); k = n: lower = (alpha/2)^(1/n)
+    lo, hi = clopper_pearson_interval(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(1 - 0.025 ** 0.1, rel=1e-9)       # 0.3084971
+    assert hi == pytest.approx(0.3084971, abs=1e-7)
+    lo, hi = clopper_pearson_interval(300, 300)
+    assert hi == 1.0 and lo == pytest.approx(0.025 ** (1 / 300), rel=1e-9)     # 0.9877...
+    # k = 1, n = 2: lower solves 1 - (1-p)^2 = 0.025 -> p = 1 - sqrt(0.975); upper by symmetry
+    lo, hi = clopper_pearson_interval(1, 2)
+    assert lo == pytest.approx(1 - np.sqrt(0.975), rel=1e-9)
+    assert hi == pytest.approx(np.sqrt(0.975), rel=1e-9)
+
+
+def test_pooled_three_sigma_hand_computed():
+    # run A samples {1, 3} (mean 2, std 1), run B samples {5, 7} (mean 6, std 1):
+    # union {1, 3, 5, 7}: mean 4, std sqrt(5) -> 4 + 3 sqrt(5)
+    three, mean, std = pooled_three_sigma([[2, 0, -2], [6, 0, -6]], [[1, 1, 1], [1, 1, 1]], [2, 2])
+    assert mean == pytest.approx([4, 0, -4]) and std == pytest.approx([np.sqrt(5), 1, np.sqrt(5)])
+    assert three == pytest.approx([4 + 3 * np.sqrt(5), 3, 4 + 3 * np.sqrt(5)])
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mc")
+    env = dict(os.environ, SATSIM_ENV_READY="1", SATSIM_VENV=sys.prefix)
+    cmd = [sys.executable, SCRIPT, "-n", "5", "--orbits", "0.05", "--seed", "7", "--chunk", "3",
+           "--disturbance", "constant", "--window-start-s", "200", "--out", str(out)]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return out, r.stdout
+
+
+def test_smoke_outputs(smoke):
+    out, stdout = smoke
+    s = json.load(open(out / "montecarlo.json"))
+    assert s["runs"] == 5 and s["config"]["seeds"] == [7, 11]
+    assert s["config"]["disturbance"] == "constant" and s["config"]["aerodynamic.model"] == "constant"
+    assert 0 <= s["passed"] <= 5 and s["success_rate"] == s["passed"] / 5
+    assert s["ci95_wilson"] == pytest.approx(list(wilson_interval(s["passed"], 5)))
+    assert s["ci95_clopper_pearson"] == pytest.approx(list(clopper_pearson_interval(s["passed"], 5)))
+    for key in ("angle_deg", "rate_deg_s"):
+        assert len(s[key]["pooled_three_sigma"]) == 3
+    assert set(s["acquisition_time"]) >= {"acquired_for_good", "never", "within_250_min"}
+    assert (out / "montecarlo.png").stat().st_size > 1000
+    assert "95 % CI Wilson" in stdout and "3-sigma" in stdout
+    rows = list(csv.DictReader(open(out / "runs.csv")))
+    assert [int(r["seed"]) for r in rows] == [7, 8, 9, 10, 11]
+    # 3 minutes of tumbling from the R4/R5 envelope: nobody meets the 0.01 deg/s requirement
+    assert s["passed"] == 0 and all(r["passed"] == "0" for r in rows)
+    # the per-run maxima are what the pooled figures are made of
+    mx = np.array([[float(r[f"angle_deg_max_abs_{a}"]) for a in ("roll", "pitch", "yaw")] for r in rows])
+    assert s["angle_deg"]["per_run_max_abs_max"] == pytest.approx(mx.max(0).tolist())
+
+
+def test_smoke_initial_state_from_the_seed_stream(smoke):
+    """The initial rates of each row are the 'initial_state' stream of its seed, in the R4/R5
+    envelope (so seeds map reproducibly to the draws)."""
+    from sat_common.random_streams import stream_rng
+    out, _ = smoke
+    T = 2 * np.pi / np.radians(0.0612)
+    for r in csv.DictReader(open(out / "runs.csv")):
+        rng = stream_rng(int(r["seed"]), "initial_state")
+        tau = rng.uniform(0.0, T)
+        rng.standard_normal(4)
+        w = rng.uniform(-1.0, 1.0, 3) * np.array([4.0, 4.0, 2.0])
+        got = [float(r[f"omega0_{a}_deg_s"]) for a in "xyz"]
+        assert got == pytest.approx(w.tolist(), rel=1e-12)
+        assert abs(got[0]) <= 4 and abs(got[1]) <= 4 and abs(got[2]) <= 2
+        assert float(r["tau_s"]) == pytest.approx(tau, rel=1e-12)
