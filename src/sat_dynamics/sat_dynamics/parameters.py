@@ -87,7 +87,7 @@ DYNAMICS = ParameterSchema("dynamics", [
           "-", unit_quaternion_check),
     Param("gravity_gradient", True, "apply the gravity-gradient torque at every RK4 stage"),
     Param("lockstep.enabled", True, "wait for every actuator command of a tick before integrating"),
-    Param("lockstep.timeout_s", 5.0, "wall-clock wait for a tick's inputs before holding the last "
+    Param("lockstep.timeout_s", 30.0, "wall-clock wait for a tick's inputs before holding the last "
           "valid ones (counted, reported)", "s", positive),
     Param("lockstep.timeout_policy", "hold", "dipole applied when a tick's command is missing "
           "after the timeout: hold the last valid command, or zero", choices=("hold", "zero")),
