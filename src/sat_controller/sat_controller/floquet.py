@@ -1,0 +1,173 @@
+"""Periodic (Floquet) analysis of the linearised closed-loop hold (issue 4): stability from the
+monodromy matrix and the linear bound on the steady attitude and rate error from the periodic
+steady-state response to the disturbance torque. No rclpy.
+
+Generic machinery (tables sampled at the half steps of a fixed-step RK4 over one period T):
+  monodromy(A_half, T)              Phi(T) of x' = A(t) x, Phi(0) = I
+  periodic_response(A_half, b_half, T)  the T-periodic solution of x' = A(t) x + b(t):
+                                    x(0) = (I - Phi(T))^-1 x_p(T), x_p from x_p(0) = 0
+A_half: (2M+1, n, n) at t = j T / (2M), j = 0..2M; b_half: (2M+1, n). RK4 step T/M.
+
+The hold (sat_controller.attitude_control): state x = (a, w_rel), a the small rotation body ->
+orbital frame (= roll, pitch, yaw for small angles), w_rel the rate relative to the orbital frame
+(body axes); x' = A x + G(B) m + E d with A from `linear_model` (gravity gradient, gyroscopic),
+G(B) = [0; J^-1 (-[B x])], E = [0; J^-1], d the disturbance torque. The LQR gain
+m = -R^-1 G(B)' P(t) x with P(t) the periodic solution of the Riccati equation along the
+periodic field (what the controller's time-varying design converges to when the field it
+predicts is orbit-periodic). Disturbance feed-forward variants:
+  none       m = m_LQR                            x' = A_cl x + E d
+  perfect    m = m_LQR + B x (-d) / |B|^2         x' = A_cl x + E (b b') d   (only the part of
+             d along B is left: the magnetorquers cannot produce it)
+  estimator  the controller as designed: d_hat' = (d - d_hat) / tau (the low-passed torque
+             residual of DisturbanceEstimator) fed forward, m = m_LQR + B x (-d_hat) / |B|^2:
+             z = (x, d_hat), z' = [[A_cl, -E Pi(B)], [0, -I/tau]] z + [E; I/tau] d,
+             Pi(B) = I - b b'.
+"""
+import math
+
+import numpy as np
+
+from .attitude_control import input_matrix, linear_model, lqr_weights
+
+VARIANTS = ("none", "estimator", "perfect")
+
+
+# --------------------------------------------------------------------------- generic machinery
+def _rk4_steps(A_half, T, x0, b_half=None, keep=False):
+    M = (len(A_half) - 1) // 2
+    H = T / M
+    x = np.array(x0, dtype=float)
+    out = [x.copy()] if keep else None
+
+    def f(j, x):
+        y = A_half[j] @ x
+        return y if b_half is None else (y + (b_half[j] if x.ndim == 1 else b_half[j][:, None]))
+
+    for k in range(M):
+        j = 2 * k
+        k1 = f(j, x)
+        k2 = f(j + 1, x + 0.5 * H * k1)
+        k3 = f(j + 1, x + 0.5 * H * k2)
+        k4 = f(j + 2, x + H * k3)
+        x = x + H / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if keep:
+            out.append(x.copy())
+    return np.array(out) if keep else x
+
+
+def monodromy(A_half, T):
+    """Phi(T) of x' = A(t) x over one period by RK4 (A sampled at the half steps)."""
+    n = A_half.shape[-1]
+    return _rk4_steps(A_half, T, np.eye(n))
+
+
+def multipliers(Phi):
+    """Floquet multipliers (eigenvalues of the monodromy matrix), sorted by decreasing modulus."""
+    mu = np.linalg.eigvals(Phi)
+    return mu[np.argsort(-np.abs(mu))]
+
+
+def periodic_response(A_half, b_half, T):
+    """(t (M+1,), X (M+1, n)): the T-periodic solution of x' = A(t) x + b(t) at the RK4 points.
+    Requires no multiplier equal to 1 (for a stable system all |mu| < 1)."""
+    n = A_half.shape[-1]
+    M = (len(A_half) - 1) // 2
+    Phi = monodromy(A_half, T)
+    xp = _rk4_steps(A_half, T, np.zeros(n), b_half)
+    x0 = np.linalg.solve(np.eye(n) - Phi, xp)
+    X = _rk4_steps(A_half, T, x0, b_half, keep=True)
+    return np.linspace(0.0, T, M + 1), X
+
+
+# --------------------------------------------------------------------------- the hold
+def periodic_riccati_half(A, Jinv, Q, R, B_quarter, T, orbits=10):
+    """P(t) of the hold's LQR at the half steps t = j T / (2M), j = 0..2M (M = RK4 steps of the
+    closed loop): backward RK4 of -P' = A'P + PA - P G R^-1 G' P + Q with step T / (2M) from
+    P = 0, `orbits` periods, the last period kept. B_quarter: the field (4M+1, 3) at t = j T/(4M).
+    Returns (P_half (2M+1, 6, 6), change of P(0) over the last period (relative))."""
+    Rinv = np.linalg.inv(R)
+    G = input_matrix(B_quarter, Jinv)
+    S = G @ Rinv @ np.transpose(G, (0, 2, 1))
+    N2 = (len(B_quarter) - 1) // 2      # Riccati steps per period (= 2M)
+    h = T / N2
+    P = np.zeros((6, 6))
+    out = np.zeros((N2 + 1, 6, 6))
+    prev0 = None
+
+    def rhs(P, i):
+        return -(A.T @ P + P @ A - P @ S[i] @ P + Q)
+
+    for orbit in range(orbits):
+        out[N2] = P
+        for k in range(N2, 0, -1):
+            k1 = rhs(P, 2 * k)
+            k2 = rhs(P - 0.5 * h * k1, 2 * k - 1)
+            k3 = rhs(P - 0.5 * h * k2, 2 * k - 1)
+            k4 = rhs(P - h * k3, 2 * k - 2)
+            P = P - h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            P = 0.5 * (P + P.T)
+            out[k - 1] = P
+        if orbit == orbits - 2:
+            prev0 = P.copy()
+    change = float(np.linalg.norm(P - prev0) / np.linalg.norm(P)) if prev0 is not None else float("nan")
+    return out, change
+
+
+def hold_closed_loop(J, n, B_quarter, T, Q, R, variant="estimator", tau_s=600.0, orbits=10):
+    """Tables of the linear closed-loop hold over one period: (A_half (2M+1, k, k), D_half
+    (2M+1, k, 3) the disturbance input, info). k = 6 (none, perfect) or 9 (estimator)."""
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown variant {variant!r}")
+    J = np.asarray(J, dtype=float)
+    Jinv = np.linalg.inv(J)
+    A = linear_model(J, n)
+    P_half, change = periodic_riccati_half(A, Jinv, Q, R, B_quarter, T, orbits)
+    Bh = B_quarter[::2]                                   # field at the half steps
+    G = input_matrix(Bh, Jinv)
+    K = np.linalg.inv(R) @ np.transpose(G, (0, 2, 1)) @ P_half      # m = -K x
+    Acl = A[None] - G @ K
+    E = np.zeros((6, 3))
+    E[3:] = Jinv
+    b = Bh / np.linalg.norm(Bh, axis=-1, keepdims=True)
+    bb = np.einsum("ki,kj->kij", b, b)
+    L = len(Bh)
+    if variant == "none":
+        return Acl, np.broadcast_to(E, (L, 6, 3)).copy(), {"riccati_change": change, "K": K}
+    if variant == "perfect":
+        return Acl, E[None] @ bb, {"riccati_change": change, "K": K}
+    Z = np.zeros((L, 9, 9))
+    Z[:, :6, :6] = Acl
+    Z[:, :6, 6:] = -E[None] @ (np.eye(3)[None] - bb)
+    Z[:, 6:, 6:] = -np.eye(3) / tau_s
+    D = np.zeros((L, 9, 3))
+    D[:, :6] = E
+    D[:, 6:] = np.eye(3) / tau_s
+    return Z, D, {"riccati_change": change, "K": K}
+
+
+def steady_error(A_half, D_half, d_half, T):
+    """Periodic steady state of the closed loop under the disturbance d(t) (2M+1, 3) [N m]:
+    dict with max |roll, pitch, yaw| [deg], max |w_rel| per axis [deg/s], the time series and
+    the multipliers."""
+    b = np.einsum("kij,kj->ki", D_half, d_half)
+    t, X = periodic_response(A_half, b, T)
+    mu = multipliers(monodromy(A_half, T))
+    ang = np.degrees(X[:, :3])
+    rate = np.degrees(X[:, 3:6])
+    return {"angle_max_deg": np.abs(ang).max(0).tolist(), "rate_max_deg_s": np.abs(rate).max(0).tolist(),
+            "angle_mean_deg": ang.mean(0).tolist(), "multipliers_abs_max": float(np.abs(mu).max()),
+            "multipliers": mu, "t": t, "angles_deg": ang, "rates_deg_s": rate}
+
+
+def hold_weights(p):
+    """(Q, R) of the controller's hold design from its parameters."""
+    return lqr_weights(p["hold.lqr_angle_deg"], p["hold.lqr_rate_deg_s"], p["hold.lqr_dipole_Am2"])
+
+
+def rk4_points(T, M):
+    """Half-step sample times over one period for M RK4 steps: (2M+1,)."""
+    return np.arange(2 * M + 1) * T / (2 * M)
+
+
+def period_s(n_rad_s):
+    return 2.0 * math.pi / n_rad_s

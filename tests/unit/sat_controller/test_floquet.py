@@ -1,0 +1,97 @@
+"""Floquet machinery (sat_controller.floquet) on systems whose answer is known by construction,
+and the structure of the hold's closed-loop tables."""
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from sat_controller.floquet import (hold_closed_loop, monodromy, multipliers, periodic_response,
+                                    rk4_points, steady_error)
+
+
+def test_constant_coefficients_monodromy_is_exp_AT():
+    rng = np.random.default_rng(3)
+    A = rng.standard_normal((4, 4)) * 0.3 - 0.5 * np.eye(4)
+    T, M = 7.0, 700
+    Ah = np.tile(A, (2 * M + 1, 1, 1))
+    Phi = monodromy(Ah, T)
+    assert np.allclose(Phi, expm(A * T), atol=1e-9)
+    mu = multipliers(Phi)
+    ref = np.exp(np.linalg.eigvals(A) * T)
+    assert np.allclose(np.sort_complex(mu), np.sort_complex(ref), atol=1e-9)
+    # constant forcing: the periodic (= steady) solution is the equilibrium -A^-1 b
+    b = np.array([1.0, -2.0, 0.5, 3.0])
+    t, X = periodic_response(Ah, np.tile(b, (2 * M + 1, 1)), T)
+    assert np.allclose(X, -np.linalg.solve(A, b)[None], atol=1e-9)
+
+
+def test_scalar_periodic_closed_form():
+    # x' = a(t) x + b(t), a = -alpha + beta w cos(w t), b = exp(beta sin(w t)):
+    # multiplier exp(-alpha T); periodic solution x = exp(beta sin(w t)) / alpha
+    alpha, beta, T, M = 0.3, 0.8, 10.0, 2000
+    w = 2 * math.pi / T
+    th = rk4_points(T, M)
+    Ah = (-alpha + beta * w * np.cos(w * th))[:, None, None]
+    bh = np.exp(beta * np.sin(w * th))[:, None]
+    Phi = monodromy(Ah, T)
+    assert Phi[0, 0] == pytest.approx(math.exp(-alpha * T), rel=1e-8)
+    t, X = periodic_response(Ah, bh, T)
+    assert np.allclose(X[:, 0], np.exp(beta * np.sin(w * t)) / alpha, rtol=1e-7)
+    # constant a, harmonic forcing: x = (alpha cos wt + w sin wt) / (alpha^2 + w^2)
+    Ah = np.full((2 * M + 1, 1, 1), -alpha)
+    t, X = periodic_response(Ah, np.cos(w * th)[:, None], T)
+    assert np.allclose(X[:, 0], (alpha * np.cos(w * t) + w * np.sin(w * t)) / (alpha ** 2 + w ** 2), atol=1e-9)
+
+
+def test_periodic_response_is_periodic_and_unstable_multiplier_detected():
+    # a(t) = +0.1 (unstable): the periodic solution still exists (mu != 1) and |mu| > 1 is reported
+    T, M = 5.0, 500
+    th = rk4_points(T, M)
+    Ah = np.full((2 * M + 1, 1, 1), 0.1)
+    mu = multipliers(monodromy(Ah, T))
+    assert abs(mu[0]) == pytest.approx(math.exp(0.5), rel=1e-9)
+    t, X = periodic_response(Ah, np.sin(2 * math.pi * th / T)[:, None], T)
+    assert X[0, 0] == pytest.approx(X[-1, 0], abs=1e-10)
+
+
+def _field(T, M):
+    tq = np.arange(4 * M + 1) * T / (4 * M)
+    u = 2 * math.pi * tq / T
+    return 2e-5 * np.stack([np.cos(u), np.full_like(u, 0.2), -2 * np.sin(u)], -1)
+
+
+def test_hold_tables_structure():
+    J = np.diag([14.151, 15.2, 12.454])
+    n = math.radians(0.0612)
+    T = 2 * math.pi / n
+    M = 240
+    Bq = _field(T, M)
+    Q = np.diag([1 / math.radians(3) ** 2] * 3 + [1 / math.radians(0.02) ** 2] * 3)
+    R = np.eye(3) / 25.0
+    A0, D0, _ = hold_closed_loop(J, n, Bq, T, Q, R, "none", orbits=4)
+    Ap, Dp, _ = hold_closed_loop(J, n, Bq, T, Q, R, "perfect", orbits=4)
+    Ae, De, _ = hold_closed_loop(J, n, Bq, T, Q, R, "estimator", tau_s=600.0, orbits=4)
+    assert A0.shape == (2 * M + 1, 6, 6) and Ae.shape == (2 * M + 1, 9, 9)
+    assert np.array_equal(A0, Ap) and np.allclose(Ae[:, :6, :6], A0)
+    E = np.zeros((6, 3))
+    E[3:] = np.linalg.inv(J)
+    assert np.allclose(D0, E[None])
+    Bh = Bq[::2]
+    # perfect feed-forward: a torque perpendicular to B is cancelled, one along B passes whole
+    k = 37
+    b = Bh[k] / np.linalg.norm(Bh[k])
+    perp = np.cross(b, [0.3, -1.0, 0.2])
+    assert np.allclose(Dp[k] @ perp, 0.0, atol=1e-15)
+    assert np.allclose(Dp[k] @ b, E @ b)
+    # estimator: d_hat' = (d - d_hat) / tau, fed forward through Pi(B) = I - b b'
+    assert np.allclose(Ae[k, 6:, 6:], -np.eye(3) / 600.0) and np.allclose(De[k, 6:], np.eye(3) / 600.0)
+    assert np.allclose(Ae[k, :6, 6:] @ b, 0.0, atol=1e-15)
+    assert np.allclose(Ae[k, :6, 6:] @ perp, -E @ perp)
+    # the LQR closes a stable loop on this periodic field; a constant disturbance perpendicular
+    # to B at all times does not exist, but with the estimator the constant-d steady state equals
+    # the perfect feed-forward one (d_hat -> d)
+    s_p = steady_error(Ap, Dp, np.tile([7e-6, 7e-6, 5e-7], (2 * M + 1, 1)), T)
+    s_e = steady_error(Ae, De, np.tile([7e-6, 7e-6, 5e-7], (2 * M + 1, 1)), T)
+    assert s_p["multipliers_abs_max"] < 1 and s_e["multipliers_abs_max"] < 1
+    assert np.allclose(s_e["angle_max_deg"], s_p["angle_max_deg"], rtol=1e-6)
