@@ -238,7 +238,9 @@ def wilson_interval(k, n, confidence=0.95):
     den = 1.0 + z * z / n
     centre = (p + z * z / (2 * n)) / den
     half = z / den * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+    low = 0.0 if k == 0 else float(max(0.0, centre - half))
+    high = 1.0 if k == n else float(min(1.0, centre + half))
+    return low, high
 
 
 def clopper_pearson_interval(k, n, confidence=0.95):

@@ -23,6 +23,7 @@ def test_wilson_hand_computed():
     lo, hi = wilson_interval(5, 10)
     assert lo == pytest.approx(0.2365931, abs=2e-7) and hi == pytest.approx(0.7634069, abs=2e-7)
     # 0/20: [0, z^2/(20 + z^2)] = [0, 3.8414588/23.8414588]
+    assert wilson_interval(0, 300)[0] == 0.0 and wilson_interval(0, 300)[1] == pytest.approx(3.8414588 / 303.8414588)
     lo, hi = wilson_interval(0, 20)
     assert lo == 0.0 and hi == pytest.approx(3.8414588 / 23.8414588, abs=1e-7)
     # 300/300: [300/(300 + z^2), 1]
