@@ -1,6 +1,9 @@
 """Integration helpers: run real node processes over real DDS, one ROS_DOMAIN_ID per graph."""
 import itertools
 import os
+import re
+import subprocess
+import sys
 
 import pytest
 
@@ -43,3 +46,10 @@ def assert_no_leftover_processes(pids):
         except PermissionError:
             pass
         raise AssertionError(f"process group {pid} left behind")
+
+
+def zombie_shared_memory():
+    """Fast DDS segments/ports of dead processes: what `fastdds shm clean` had to remove."""
+    out = subprocess.run([os.path.join(os.path.dirname(sys.executable), "fastdds"), "shm", "clean"],
+                         capture_output=True, text=True, timeout=60).stdout
+    return {k: int(n) for n, k in re.findall(r"(\d+) zombie (ports|segments) cleaned", out)}

@@ -7,7 +7,7 @@ import subprocess
 import numpy as np
 
 from conftest import ROOT, scenario_params
-from integration.conftest import run_dds
+from integration.conftest import run_dds, zombie_shared_memory
 from sat_sim import bag as B
 from sat_sim.driver import InProcessDriver
 
@@ -40,6 +40,7 @@ def test_sigkill_of_recorder_then_recover(dds_env):
     assert result["exit_codes"]["dynamics"] == 0
     bag = result["bag"]
     assert not os.path.exists(os.path.join(bag, "metadata.yaml"))
+    assert zombie_shared_memory() == {"ports": 0, "segments": 0}   # the launcher cleaned up
     rec = subprocess.run([os.path.join(ROOT, "scripts", "recover_bag.py"), bag], capture_output=True,
                          text=True, timeout=120)
     assert rec.returncode == 0, rec.stderr

@@ -1,27 +1,15 @@
 """Issue 6 item 3: a node killed mid-run; the dynamics goes on per its policy after the lockstep
 timeout, diagnoses the gap (recorded), and the restarted node rejoins the lockstep."""
-import os
-import re
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
-from integration.conftest import run_dds
+from integration.conftest import run_dds, zombie_shared_memory
 from sat_sim import bag as B
 from sat_sim.launcher import summarize
 
 RUN = [("run.duration_s", 3000.0), ("lockstep.timeout_s", 1.0), ("lockstep.degraded_wait_s", 0.02)]
 KILL, RESTART = 500, 800
 N = 3000
-
-
-def zombie_shared_memory():
-    """Fast DDS segments/ports of dead processes: what `fastdds shm clean` had to remove."""
-    out = subprocess.run([os.path.join(os.path.dirname(sys.executable), "fastdds"), "shm", "clean"],
-                         capture_output=True, text=True, timeout=60).stdout
-    return {k: int(n) for n, k in re.findall(r"(\d+) zombie (ports|segments) cleaned", out)}
 
 
 @pytest.mark.parametrize("victim", ["controller", "sensors"])

@@ -191,7 +191,8 @@ class ThreeAxisModel:
 
     def dds_overrides(self, s):
         """--set overrides that make the DDS graph fly run `s` alone (its seed and its case)."""
-        over = list(self.user_overrides) + list(THREEAXIS_DEFAULTS)
+        # the same order as resolve_threeaxis: campaign defaults first, the user's overrides win
+        over = list(THREEAXIS_DEFAULTS) + list(self.user_overrides)
         over += [(k, v) for k, v in s["overrides"].items()]
         over.append(("seed", s["seed"]))
         return over

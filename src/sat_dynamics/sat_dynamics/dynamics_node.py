@@ -177,9 +177,9 @@ class DynamicsNode(SimNode):
                     self.backpressure_resume = self.k + p["lockstep.recorder_max_lag_ticks"]
                     self.diagnose(f"recorder {self.k - self.recorder_tick} ticks behind at tick {self.k}; "
                                   f"back-pressure suspended until tick {self.backpressure_resume}", 1)
-                if healthy or not missing:
+                if healthy or not blocked:
                     return
-                t0 = time.monotonic()
+                t0 = time.monotonic()   # only the recorder blocked: the inputs' wait goes on
                 continue
             executor.spin_once(timeout_sec=min(left, 0.1))
 

@@ -70,8 +70,9 @@ SHARED = ParameterSchema("/**", [
           "nominal inertia tensor about the centre of mass, row-major [A, sec. 10.2]", "kg m^2",
           inertia_check),
     Param("plant.inertia_spread_bound", [0.1, 0.1, 0.1],
-          "Table 2 #6: relative spread of Ix, Iy, Iz (true plant vs nominal)", "-",
-          all_of(length(3), lambda v: None if all(0 <= x < 1 for x in v) else "must be in [0, 1)")),
+          "Table 2 #6: relative spread of Ix, Iy, Iz (true plant vs nominal); a negative bound "
+          "with the 'max' draw is the signed worst case", "-",
+          all_of(length(3), lambda v: None if all(-1 < x < 1 for x in v) else "must be in (-1, 1)")),
     Param("plant.inertia_spread_distribution", "none", "draw of the inertia spread",
           choices=DISTRIBUTIONS),
     Param("startup.expected_subscribers", "", "JSON {topic: n}: before its first message on a "

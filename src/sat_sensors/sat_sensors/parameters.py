@@ -16,9 +16,9 @@ SENSORS = ParameterSchema("sensors", [
           "Table 2 #3: roll, pitch, yaw determination error (constant)", "deg", length(3)),
     Param("attitude.error_distribution", "none", "draw", choices=DISTRIBUTIONS),
     Param("attitude.noise_std_deg", 0.0, "white noise per sample and axis", "deg", non_negative),
-    Param("orbit_knowledge.radius_error_bound_m", 5000.0, "Table 2 #1: error of |r| (constant)", "m",
-          non_negative),
-    Param("orbit_knowledge.inclination_error_bound_deg", 1.0, "Table 2 #2: inclination error", "deg",
-          non_negative),
+    Param("orbit_knowledge.radius_error_bound_m", 5000.0, "Table 2 #1: error of |r| (constant); "
+          "a negative bound with the 'max' draw is the signed worst case", "m"),
+    Param("orbit_knowledge.inclination_error_bound_deg", 1.0, "Table 2 #2: inclination error "
+          "(signed like the radius error)", "deg"),
     Param("orbit_knowledge.error_distribution", "none", "draw", choices=DISTRIBUTIONS),
 ])

@@ -270,6 +270,11 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
             time.sleep(0.05)
     except KeyboardInterrupt:
         interrupted = True
+    except BaseException:
+        # anything else (a caller's timeout, a bug): never leave processes behind
+        g.stop_all(["dynamics"] + order[1:] + ["recorder"])
+        g.clean_shared_memory()
+        raise
     wall = time.monotonic() - t0
     if failed or interrupted:
         g.signal("dynamics", signal.SIGINT)
