@@ -158,7 +158,10 @@ class DynamicsNode(SimNode):
             if not missing and not blocked:
                 return
             healthy = [t for t in missing if t not in self.degraded]
-            limit = p["lockstep.timeout_s"] if (healthy or blocked) else p["lockstep.degraded_wait_s"]
+            # the first tick also waits for the rest of the graph's DDS matching to settle
+            timeout = p["lockstep.timeout_s"] if self.k > 0 else max(p["lockstep.timeout_s"],
+                                                                     p["lockstep.startup_timeout_s"])
+            limit = timeout if (healthy or blocked) else p["lockstep.degraded_wait_s"]
             left = limit - (time.monotonic() - t0)
             if left <= 0:
                 if healthy:
