@@ -164,6 +164,12 @@ class Graph:
             log.close()
 
 
+def fastdds_profile():
+    """The project's Fast DDS profile (fast heartbeats and start-up announcements)."""
+    import sat_common
+    return os.path.join(os.path.dirname(sat_common.__file__), "data", "fastdds_profile.xml")
+
+
 def current_tick(progress_file):
     """Last tick the dynamics reported (every 50 ticks), -1 before the first report."""
     try:
@@ -224,6 +230,7 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
         json.dump(provenance, f, indent=1, sort_keys=True)
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", fastdds_profile())
     env["ROS_DOMAIN_ID"] = str(pick_domain_id())
     env.setdefault("ROS_LOG_DIR", os.path.join(run_dir, "logs", "ros"))
     env["PYTHONUNBUFFERED"] = "1"
