@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from conftest import SCENARIOS
+from satsim_testing import SCENARIOS
 
 _IDS = itertools.count(20 + os.getpid() % 40)
 

@@ -1,7 +1,7 @@
 """Acceptance 2: the DDS graph and the in-process driver give bit-identical truth (noise on)."""
 import numpy as np
 
-from conftest import scenario_params
+from satsim_testing import scenario_params
 from integration.conftest import run_dds
 from sat_sim import bag as B
 from sat_sim.driver import InProcessDriver

@@ -33,7 +33,7 @@ def test_threeaxis_run_reruns_over_dds(dds_env, capsys):
 
 
 def test_signed_worst_case_bounds_are_valid_parameters():
-    from conftest import scenario_params
+    from satsim_testing import scenario_params
     p = scenario_params("default", [("orbit_knowledge.radius_error_bound_m", -5000.0),
                                     ("plant.inertia_spread_bound", [-0.1, 0.0, 0.0])])
     assert p["orbit_knowledge.radius_error_bound_m"] == -5000.0

@@ -6,7 +6,7 @@ import subprocess
 
 import numpy as np
 
-from conftest import ROOT, scenario_params
+from satsim_testing import ROOT, scenario_params
 from integration.conftest import run_dds, zombie_shared_memory
 from sat_sim import bag as B
 from sat_sim.driver import InProcessDriver

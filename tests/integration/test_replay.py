@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import yaml
 
-from conftest import ROOT
+from satsim_testing import ROOT
 from integration.conftest import run_dds
 from sat_sim import bag as B
 

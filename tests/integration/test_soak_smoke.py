@@ -1,7 +1,7 @@
 """CI smoke version of the soak benchmark (scripts/bench/soak.py runs 10 orbits)."""
 import os
 
-from conftest import SCENARIOS
+from satsim_testing import SCENARIOS
 from sat_sim.soak import rss_growth, soak
 
 

@@ -4,7 +4,7 @@ import os
 
 import numpy as np
 
-from conftest import SCENARIOS
+from satsim_testing import SCENARIOS
 from integration.conftest import run_dds
 from sat_sim import bag as B
 from sat_sim.scenario import planner_section

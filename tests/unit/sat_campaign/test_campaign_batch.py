@@ -2,7 +2,7 @@
 results do not depend on the split into batches, chunks or serial/Dask execution."""
 import numpy as np
 
-from conftest import scenario_params
+from satsim_testing import scenario_params
 from sat_campaign import batch, factors as F
 from sat_campaign.distributed import execute
 from sat_campaign.models import PitchModel, ThreeAxisModel

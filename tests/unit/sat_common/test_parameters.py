@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT, SCENARIOS
+from satsim_testing import ROOT, SCENARIOS
 from sat_common.parameters import ParameterError
 from sat_sim.scenario import resolve_scenario
 

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import scenario_params
+from satsim_testing import scenario_params
 from sat_controller.attitude_control import (ACQUIRE, DETUMBLE, HOLD, AttitudeController,
                                              DisturbanceEstimator, dipole_for_torque,
                                              linear_model, residual_compensation, make_controller)

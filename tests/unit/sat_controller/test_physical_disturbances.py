@@ -3,7 +3,7 @@ eclipse zero, ephemeris at the March equinox, constant models unchanged."""
 import numpy as np
 import pytest
 
-from conftest import scenario_params
+from satsim_testing import scenario_params
 from sat_dynamics.attitude import orbital_frame, quat_from_matrix
 from sat_dynamics.environment import EnvironmentModel, orbit_state, sun_direction_eci, sunlit
 from sat_dynamics.parameters import TABLE1_AERO_NM, TABLE1_SOLAR_NM

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from conftest import scenario_params
+from satsim_testing import scenario_params
 from sat_dynamics.attitude import orbital_frame
 from sat_dynamics.constants import KGF_N, MU0_N_A2, R_EARTH_M
 from sat_dynamics.environment import (EnvironmentModel, body_magnetism_torque, gravity_gradient_torque,

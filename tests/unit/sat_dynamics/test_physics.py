@@ -1,7 +1,7 @@
 """Acceptance 4: conservation laws of the integrator and dissipation of B-dot."""
 import numpy as np
 
-from conftest import scenario_params
+from satsim_testing import scenario_params
 from sat_controller.bdot import BdotController
 from sat_dynamics.attitude import quat_rotate, quat_rotate_inverse
 from sat_dynamics.environment import magnetic_field_eci, orbit_state

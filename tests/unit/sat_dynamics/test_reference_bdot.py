@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from conftest import scenario_params
+from satsim_testing import scenario_params
 from sat_sim.driver import InProcessDriver
 from sat_sim.launcher import detumble_summary
 

@@ -1,6 +1,6 @@
 import numpy as np
 
-from conftest import scenario_params
+from satsim_testing import scenario_params
 from sat_common.random_streams import bounded_draw, stream_rng
 from sat_dynamics.attitude import quat_from_rotvec
 from sat_sensors.models import SensorSuite, orbit_knowledge

@@ -1,0 +1,19 @@
+"""Shared test helpers (a plain module, so imports never depend on which conftest.py pytest
+loaded last): paths, the Basilisk reference data file, scenario resolution."""
+import os
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCENARIOS = os.path.join(ROOT, "ros_ws", "scenarios")
+REFERENCE_CSV = os.path.join(ROOT, "tests", "data", "basilisk_bdot_trajectory_dt0.1.csv")
+
+
+def scenario_params(name, overrides=(), node=None):
+    """Resolved parameters of a scenario: merged over all nodes (node=None) or for one node."""
+    from sat_sim.scenario import resolve_scenario
+    res = resolve_scenario(os.path.join(SCENARIOS, f"{name}.yaml"), list(overrides))
+    if node:
+        return res[node]
+    merged = {}
+    for n in ("recorder", "controller", "sensors", "environment", "dynamics"):
+        merged.update(res[n])
+    return merged
