@@ -182,6 +182,20 @@ def predicted_field_orbital(p, t_s):
     return np.einsum("nij,nj->ni", orbital_frame(r, v), B)
 
 
+def riccati_backward_step(P, A, Q, S_end, S_mid, S_start, h):
+    """One backward RK4 step of -P' = A'P + PA - P S P + Q over [t - h, t], with S(t) = S_end,
+    S(t - h/2) = S_mid, S(t - h) = S_start; the result is symmetrised."""
+    def rhs(P, S):
+        return -(A.T @ P + P @ A - P @ S @ P + Q)
+
+    k1 = rhs(P, S_end)
+    k2 = rhs(P - 0.5 * h * k1, S_mid)
+    k3 = rhs(P - 0.5 * h * k2, S_mid)
+    k4 = rhs(P - h * k3, S_start)
+    P = P - h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return 0.5 * (P + P.T)
+
+
 def timevarying_riccati(A, Jinv, Q, R, B_half, h):
     """P(t_j) at t_j = j h, j = 0 .. len(B_half) // 2: backward RK4 of the Riccati equation
     -P' = A'P + PA - P G R^-1 G' P + Q from P = 0 at the end, with the field B_half sampled every
@@ -192,17 +206,8 @@ def timevarying_riccati(A, Jinv, Q, R, B_half, h):
     steps = (len(B_half) - 1) // 2
     P = np.zeros((6, 6))
     out = np.zeros((steps + 1, 6, 6))
-
-    def rhs(P, i):
-        return -(A.T @ P + P @ A - P @ S_tab[i] @ P + Q)
-
     for k in range(steps, 0, -1):
-        k1 = rhs(P, 2 * k)
-        k2 = rhs(P - 0.5 * h * k1, 2 * k - 1)
-        k3 = rhs(P - 0.5 * h * k2, 2 * k - 1)
-        k4 = rhs(P - h * k3, 2 * k - 2)
-        P = P - h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        P = 0.5 * (P + P.T)
+        P = riccati_backward_step(P, A, Q, S_tab[2 * k], S_tab[2 * k - 1], S_tab[2 * k - 2], h)
         out[k - 1] = P
     return out
 
@@ -219,21 +224,12 @@ def periodic_riccati(A, Jinv, Q, R, n, B_table, n_table=360, orbits=8):
     G = input_matrix(B_table, Jinv)
     S_tab = np.mean(G @ Rinv @ np.transpose(G, (0, 1, 3, 2)), axis=0)   # (2 sub n_table, 6, 6)
     m = S_tab.shape[0]
-
-    def rhs(P, half_steps):
-        S = S_tab[half_steps % m]
-        return -(A.T @ P + P @ A - P @ S @ P + Q)
-
     P = np.zeros((6, 6))
     table = np.zeros((n_table, 6, 6))
     steps = orbits * n_table * sub
     for k in range(steps, 0, -1):
-        k1 = rhs(P, 2 * k)
-        k2 = rhs(P - 0.5 * h * k1, 2 * k - 1)
-        k3 = rhs(P - 0.5 * h * k2, 2 * k - 1)
-        k4 = rhs(P - h * k3, 2 * k - 2)
-        P = P - h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        P = 0.5 * (P + P.T)
+        P = riccati_backward_step(P, A, Q, S_tab[(2 * k) % m], S_tab[(2 * k - 1) % m],
+                                  S_tab[(2 * k - 2) % m], h)
         if (k - 1) < n_table * sub and (k - 1) % sub == 0:
             table[((k - 1) // sub) % n_table] = P
     return table

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from .attitude_control import input_matrix, linear_model, lqr_weights
+from .attitude_control import input_matrix, linear_model, lqr_weights, riccati_backward_step
 
 VARIANTS = ("none", "estimator", "perfect")
 
@@ -94,18 +94,10 @@ def periodic_riccati_half(A, Jinv, Q, R, B_quarter, T, orbits=10):
     out = np.zeros((N2 + 1, 6, 6))
     prev0 = None
 
-    def rhs(P, i):
-        return -(A.T @ P + P @ A - P @ S[i] @ P + Q)
-
     for orbit in range(orbits):
         out[N2] = P
         for k in range(N2, 0, -1):
-            k1 = rhs(P, 2 * k)
-            k2 = rhs(P - 0.5 * h * k1, 2 * k - 1)
-            k3 = rhs(P - 0.5 * h * k2, 2 * k - 1)
-            k4 = rhs(P - h * k3, 2 * k - 2)
-            P = P - h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-            P = 0.5 * (P + P.T)
+            P = riccati_backward_step(P, A, Q, S[2 * k], S[2 * k - 1], S[2 * k - 2], h)
             out[k - 1] = P
         if orbit == orbits - 2:
             prev0 = P.copy()
