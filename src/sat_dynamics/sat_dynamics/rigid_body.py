@@ -20,15 +20,15 @@ FIELD_FROZEN_ECI = 1
 
 
 @njit(**JIT)
-def _stage(t_s, qx, qy, qz, qw, wx, wy, wz, bex, bey, bez, mx, my, mz, thx, thy, thz,
-           J, Jinv, orb, mu, gg_on):
+def _stage(qx, qy, qz, qw, wx, wy, wz, bex, bey, bez, mx, my, mz, thx, thy, thz,
+           J, Jinv, rx, ry, rz, mu, gg_on):
+    """Rates at one RK4 stage; (rx, ry, rz) is the ECI position at the stage time."""
     bx, by, bz = K.rotate_eci_to_body(qx, qy, qz, qw, bex, bey, bez)
     tx, ty, tz = K.cross(mx, my, mz, bx, by, bz)
     tx += thx
     ty += thy
     tz += thz
     if gg_on:
-        rx, ry, rz, _, _, _ = K.circular_orbit(t_s, orb[0], orb[1], orb[2], orb[3], orb[4])
         rbx, rby, rbz = K.rotate_eci_to_body(qx, qy, qz, qw, rx, ry, rz)
         gx, gy, gz = K.gravity_gradient(rbx, rby, rbz, J, mu)
         tx += gx
@@ -57,17 +57,20 @@ def _propagate(q, w, step0, n_steps, dt_ns, dipole, torque_held, J, Jinv, orbit,
             rx, ry, rz, _, _, _ = K.circular_orbit(t, orb[0], orb[1], orb[2], orb[3], orb[4])
             bex, bey, bez = K.field_eci(t, rx, ry, rz, fld[0], fld[1], fld[2], fld[3], fld[4],
                                         r_ref_m, field_mode)
-            a = _stage(t, qx, qy, qz, qw, wx, wy, wz, bex, bey, bez, mx, my, mz, thx, thy, thz,
-                       Ji, Jinvi, orb, mu, gg_on)
-            b = _stage(t + h2, qx + h2 * a[0], qy + h2 * a[1], qz + h2 * a[2], qw + h2 * a[3],
+            # the stages' orbital positions: t, t + h/2 (stages 2 and 3 share it), t + h
+            mhx, mhy, mhz, _, _, _ = K.circular_orbit(t + h2, orb[0], orb[1], orb[2], orb[3], orb[4])
+            ehx, ehy, ehz, _, _, _ = K.circular_orbit(t + h, orb[0], orb[1], orb[2], orb[3], orb[4])
+            a = _stage(qx, qy, qz, qw, wx, wy, wz, bex, bey, bez, mx, my, mz, thx, thy, thz,
+                       Ji, Jinvi, rx, ry, rz, mu, gg_on)
+            b = _stage(qx + h2 * a[0], qy + h2 * a[1], qz + h2 * a[2], qw + h2 * a[3],
                        wx + h2 * a[4], wy + h2 * a[5], wz + h2 * a[6], bex, bey, bez,
-                       mx, my, mz, thx, thy, thz, Ji, Jinvi, orb, mu, gg_on)
-            c = _stage(t + h2, qx + h2 * b[0], qy + h2 * b[1], qz + h2 * b[2], qw + h2 * b[3],
+                       mx, my, mz, thx, thy, thz, Ji, Jinvi, mhx, mhy, mhz, mu, gg_on)
+            c = _stage(qx + h2 * b[0], qy + h2 * b[1], qz + h2 * b[2], qw + h2 * b[3],
                        wx + h2 * b[4], wy + h2 * b[5], wz + h2 * b[6], bex, bey, bez,
-                       mx, my, mz, thx, thy, thz, Ji, Jinvi, orb, mu, gg_on)
-            d = _stage(t + h, qx + h * c[0], qy + h * c[1], qz + h * c[2], qw + h * c[3],
+                       mx, my, mz, thx, thy, thz, Ji, Jinvi, mhx, mhy, mhz, mu, gg_on)
+            d = _stage(qx + h * c[0], qy + h * c[1], qz + h * c[2], qw + h * c[3],
                        wx + h * c[4], wy + h * c[5], wz + h * c[6], bex, bey, bez,
-                       mx, my, mz, thx, thy, thz, Ji, Jinvi, orb, mu, gg_on)
+                       mx, my, mz, thx, thy, thz, Ji, Jinvi, ehx, ehy, ehz, mu, gg_on)
             s = h / 6.0
             qx += s * (a[0] + 2.0 * b[0] + 2.0 * c[0] + d[0])
             qy += s * (a[1] + 2.0 * b[1] + 2.0 * c[1] + d[1])
