@@ -27,7 +27,6 @@ run), montecarlo.png.
 import argparse  # noqa: E402
 import csv  # noqa: E402
 import json  # noqa: E402
-import math  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -87,7 +86,6 @@ def run_chunk(p, seeds, window_start_s):
     from sat_controller.attitude_control import make_controller
     from sat_dynamics.attitude import orbital_frame, quat_from_matrix, quat_multiply
     from sat_dynamics.environment import orbit_state
-    from sat_dynamics.rigid_body import propagate
     from sat_sim.analysis import attitude_errors, evaluate
     from sat_sim.driver import InProcessDriver
 
@@ -109,16 +107,13 @@ def run_chunk(p, seeds, window_start_s):
     rat = np.empty((n, K, 3), dtype=np.float32)
     wn = np.empty((n, K), dtype=np.float32)
     t = np.empty(K)
-    S = plant.steps_per_tick
-    for k in range(K):
-        t_s, r, v_body, env, meas, m = d.tick_io(k)
+    def observe(k, t_s, r, v_body, env, meas, m):
         a, rr = attitude_errors(r, d.q, d.w, v_body)
         ang[:, k], rat[:, k] = a, rr
         wn[:, k] = np.degrees(np.linalg.norm(d.w, axis=1))
         t[k] = t_s
-        if k == K - 1:
-            break
-        propagate(d.q, d.w, k * S, S, plant, m, env["held"])
+
+    d.run(record=False, observer=observe)
     out = []
     for i, s in enumerate(seeds):
         e = evaluate(t, ang[i].astype(float), rat[i].astype(float),

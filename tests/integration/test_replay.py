@@ -69,7 +69,6 @@ def test_replay_rejects_bad_bags(tmp_path):
 def _bag_with(tmp_path, name, topics):
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
-    from rosbags.typesys.store import Typestore  # noqa: F401
     store = get_typestore(Stores.ROS2_JAZZY)
     path = tmp_path / name
     w = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)

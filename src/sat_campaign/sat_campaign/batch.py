@@ -21,7 +21,6 @@ import copy
 import numpy as np
 
 from sat_dynamics.attitude import attitude_to_orbital, pitch_roll_yaw, quat_rotate, relative_rate_body
-from sat_dynamics.rigid_body import propagate
 
 from .statistics import metric_from_moments
 
@@ -134,18 +133,13 @@ class WindowMetrics:
 
 
 def run_driver(driver, window_start_s, final_state=False):
-    """Step `driver` through all its ticks, exactly as `InProcessDriver.run` does (tick_io at
-    t_k, then propagate over [t_k, t_k+1) with the tick's dipole and held torque), with the
+    """Step `driver` through all its ticks with `InProcessDriver.run` (no recording), with the
     metrics observed at every tick. Returns the per-run metrics dict."""
     plant = driver.plant
     S = plant.steps_per_tick
     acc = WindowMetrics(len(driver.seeds), window_start_s)
-    for k in range(driver.n_ticks + 1):
-        t_s, r, v_body, env, meas, m = driver.tick_io(k)
-        acc(t_s, driver.q, driver.w, r, v_body)
-        if k == driver.n_ticks:
-            break
-        propagate(driver.q, driver.w, k * S, S, plant, m, env["held"])
+    driver.run(record=False, observer=lambda k, t_s, r, v_body, env, meas, m:
+               acc(t_s, driver.q, driver.w, r, v_body))
     res = acc.results(plant.tick_ns / 1e9)
     res["run_steps"] = np.full(len(driver.seeds), driver.n_ticks * S)
     if final_state:

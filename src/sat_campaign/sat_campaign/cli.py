@@ -148,7 +148,7 @@ def cmd_budget(a, model, out):
 
 
 def cmd_montecarlo(a, model, out):
-    from .budget import budget_table, dump_json, format_budget, write_budget
+    from .budget import budget_table, dump_json, write_budget
     from .distributed import execute
     from .montecarlo import compare, format_compare, mc_summary
     specs = ([] if a.no_budget else model.budget_specs(a.seed)) + model.mc_specs(a.n, a.seed)

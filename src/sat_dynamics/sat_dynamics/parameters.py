@@ -1,7 +1,7 @@
 """Parameter schemas of the plant: shared orbit/Earth/time/inertia group, dynamics, environment."""
 import numpy as np
 
-from sat_common.parameters import (Param, ParameterError, ParameterSchema, all_of, each_positive,
+from sat_common.parameters import (Param, ParameterError, ParameterSchema, all_of,
                                    length, non_negative, positive)
 from sat_common.simtime import seconds_to_ns
 

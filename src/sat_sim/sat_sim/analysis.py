@@ -35,7 +35,7 @@ def attitude_errors(r_eci, q_body_to_eci, omega_body, v_body):
     return angles, rates
 
 
-def _time_for_good(t, ok):
+def time_for_good(t, ok):
     """First time from which `ok` holds to the end (None if it does not hold at the end)."""
     bad = np.nonzero(~ok)[0]
     if len(bad) == 0:
@@ -56,8 +56,8 @@ def evaluate(t_s, angles_deg, rates_deg_s, omega_deg_s, req=REQUIREMENT, window_
     """Requirement evaluation of one run from its time series (see module docstring)."""
     t = np.asarray(t_s, dtype=float)
     ok = np.all(np.abs(angles_deg) <= req["angle_deg"], 1) & np.all(np.abs(rates_deg_s) <= req["rate_deg_s"], 1)
-    t_det = _time_for_good(t, np.linalg.norm(omega_deg_s, axis=1) < req["detumble_rate_deg_s"])
-    t_acq = _time_for_good(t, ok)
+    t_det = time_for_good(t, np.linalg.norm(omega_deg_s, axis=1) < req["detumble_rate_deg_s"])
+    t_acq = time_for_good(t, ok)
     w0 = req["acquisition_s"] if window_start_s is None else window_start_s
     win = t >= w0
     out = {"detumble_time_s": t_det, "acquisition_time_s": t_acq, "duration_s": float(t[-1] - t[0]),

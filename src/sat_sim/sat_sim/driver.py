@@ -62,12 +62,18 @@ class InProcessDriver:
         m = self.controller.step_measurements(meas)
         return t_s, r, v_body, env, meas, m
 
-    def run(self, record=True, record_every=1):
-        """Run all ticks; returns a dict of stacked per-tick arrays (axis 0 = run, 1 = tick)."""
+    def run(self, record=True, record_every=1, observer=None):
+        """Run all ticks; returns a dict of stacked per-tick arrays (axis 0 = run, 1 = tick).
+
+        `observer(k, t_s, r, v_body, env, meas, dipole)` is called at every tick, with the
+        state at t_k in `self.q`, `self.w`, before integrating [t_k, t_k+1) (campaigns compute
+        their metrics with it; this loop is the only place the tick order is written)."""
         rec = TickRecord()
         S = self.plant.steps_per_tick
         for k in range(self.n_ticks + 1):
             t_s, r, v_body, env, meas, m = self.tick_io(k)
+            if observer is not None:
+                observer(k, t_s, r, v_body, env, meas, m)
             if record and k % record_every == 0:
                 rec.add(t_s=t_s, q=self.q, omega=self.w, r_eci=r, v_body=v_body,
                         field_body=env["field_body"], field_eci=env["field_eci"],

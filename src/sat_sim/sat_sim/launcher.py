@@ -17,7 +17,7 @@ from sat_common.interface import TOPIC_BY_NAME
 from sat_common.parameters import ParameterError, dump_parameter_file
 
 from .recorder_node import default_topics
-from .scenario import SIM_NODES, parse_overrides, planner_section, resolve_scenario, scenario_path
+from .scenario import parse_overrides, planner_section, resolve_scenario, scenario_path
 
 INTERPRETATIONS = {
     "A-2": "orbital frame: X0 along-track, Y0 orbit normal, Z0 zenith",
@@ -305,14 +305,9 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
 
 def detumble_summary(t_s, omega_rad_s, threshold_deg_s=0.5):
     """Time |omega| first falls below the threshold and stays below; final |omega| [deg/s]."""
+    from .analysis import time_for_good
     wn = np.degrees(np.linalg.norm(omega_rad_s, axis=1))
-    above = np.nonzero(wn >= threshold_deg_s)[0]
-    if len(above) == 0:
-        t_det = float(t_s[0])
-    elif above[-1] == len(wn) - 1:
-        t_det = None
-    else:
-        t_det = float(t_s[above[-1] + 1])
+    t_det = time_for_good(np.asarray(t_s, dtype=float), wn < threshold_deg_s)
     return {"detumble_time_s": t_det, "final_rate_deg_s": np.degrees(omega_rad_s[-1]).tolist(),
             "final_rate_norm_deg_s": float(wn[-1])}
 

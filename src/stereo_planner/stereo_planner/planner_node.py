@@ -22,7 +22,6 @@ import json
 import math
 import sys
 
-import numpy as np
 
 from .attitude import body_acceleration, body_quaternion, body_rate
 from .errors import StereoInputError

@@ -4,8 +4,6 @@ Degrees, km and seconds at this edge only.
 """
 from __future__ import annotations
 
-import math
-import os
 
 import numpy as np
 

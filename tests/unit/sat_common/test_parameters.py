@@ -1,7 +1,6 @@
 """Acceptance 7 (start-up half): invalid parameters give one-line errors naming the parameter."""
 import os
 import subprocess
-import sys
 
 import pytest
 

@@ -1,5 +1,4 @@
 """Timeline identities, Q1-Q10 of the spec (section 8) and bad-input errors."""
-import dataclasses
 import math
 
 import numpy as np

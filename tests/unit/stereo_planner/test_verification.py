@@ -4,7 +4,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from stereo_planner.planner import PlannerOptions, StereoTask, plan_stereo_pair
+from stereo_planner.planner import StereoTask, plan_stereo_pair
 from stereo_planner.verification import boresight_miss, strip_line_centres
 
 
