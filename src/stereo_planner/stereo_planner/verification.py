@@ -30,7 +30,8 @@ from scipy.spatial.transform import Rotation
 
 from .constants import LINE_SPACING_M
 
-__all__ = ["MissReport", "strip_line_centres", "boresight_ground_points", "boresight_miss"]
+__all__ = ["MissReport", "strip_line_centres", "boresight_ground_points", "boresight_miss",
+           "image_motion_angle"]
 
 
 def _unit(v):
@@ -168,3 +169,37 @@ def boresight_miss(plan) -> MissReport:
         ang = np.arctan2(np.linalg.norm(np.cross(hit, centres), axis=-1), np.sum(hit * centres, -1))
         misses.append(np.where(np.isnan(ang), np.inf, ang * task.earth_radius_m))
     return MissReport(tuple(misses), float(t_z))
+
+
+def image_motion_angle(task, t_s, pitch_rad, roll_rad, yaw_rad):
+    """Angle [rad] of the image motion from the body x axis, at the boresight ground point.
+
+    A push-broom detector line lies along body y; the yaw of B-10 is meant to make the image of
+    the ground run along body x (perpendicular to the line). This computes, independently of
+    the planner: the boresight ground point G (ray cast as in :func:`boresight_ground_points`),
+    its velocity relative to the spacecraft as seen from a body that holds its attitude in the
+    orbital frame (``w_E x G - v_sc - Omega_O x (G - r_sc)``, Omega_O = n along the orbit
+    normal), and returns ``atan2(v . y_b, v . x_b)``, 0 for a correct yaw (sign: positive when
+    the image runs towards +y_b). Arrays broadcast over the lines.
+    """
+    sc = _Scene(task)
+    t = np.asarray(t_s, dtype=float)
+    pos, vel = sc.sc_inertial(t)
+    z0 = _unit(pos)
+    y0 = _unit(np.cross(pos, vel))
+    x0 = np.cross(y0, z0)
+    rot = Rotation.from_euler("YXZ", np.stack(np.broadcast_arrays(pitch_rad, roll_rad, yaw_rad), -1))
+
+    def body_axis(e):
+        b = rot.apply(np.asarray(e, dtype=float))
+        return b[..., :1] * x0 + b[..., 1:2] * y0 + b[..., 2:] * z0
+
+    xb, yb, bz = body_axis([1.0, 0.0, 0.0]), body_axis([0.0, 1.0, 0.0]), -body_axis([0.0, 0.0, 1.0])
+    pb = np.sum(pos * bz, -1)
+    with np.errstate(invalid="ignore"):
+        lam = -pb - np.sqrt(pb**2 - (np.sum(pos * pos, -1) - sc.re**2))
+    rho = lam[..., None] * bz                                  # spacecraft -> ground point, in I
+    g = pos + rho
+    w_e = np.array([0.0, 0.0, sc.we])
+    v_rel = np.cross(w_e, g) - vel - np.cross(sc.n * y0, rho)  # seen from the orbital frame
+    return np.arctan2(np.sum(v_rel * yb, -1), np.sum(v_rel * xb, -1)) % (2 * np.pi) - np.pi
