@@ -50,13 +50,21 @@ def parse_args(argv):
                    help="retarget feasibility criterion (B-16)")
     m.add_argument("--no-descending", action="store_true", help="drop the descending-half check")
     m.add_argument("--max-roll-deg", type=float, default=None)
+    m.add_argument("--max-look-deg", type=float, default=None,
+                   help="look cone of the plan: largest off-nadir angle of the boresight (B-16 (b))")
     out = ap.add_argument_group("output")
     out.add_argument("--step-s", type=float, default=1.0, help="programme sampling step")
     out.add_argument("--out", default="out/stereo")
     out.add_argument("--no-plots", action="store_true")
     out.add_argument("--no-maps", action="store_true", help="skip the Fig. 1 and Fig. 2 maps")
-    out.add_argument("--map-offsets-km", type=_floats, default=[0.0, 150.0, 300.0, 450.0])
+    out.add_argument("--map-offsets-km", type=_floats,
+                     default=[0.0, 150.0, 300.0, 400.0, 450.0, -400.0, -450.0])
     out.add_argument("--map-step-deg", type=float, default=1.0)
+    out.add_argument("--fig1-look-cone-deg", type=float, default=40.0,
+                     help="Fig. 1 criterion: look cone on top of the plan options (0: none)")
+    out.add_argument("--fig1-centre-latitude", choices=("track_point", "method", "strip_centre"),
+                     default="track_point",
+                     help="Fig. 1: what the latitude axis is the latitude of (track_point = eq. (2))")
     return ap.parse_args(argv)
 
 
@@ -75,7 +83,8 @@ def build(args):
                           ground_rate=args.ground_rate, yaw_sign=args.yaw_sign, yaw_end=args.yaw_end,
                           ground_speed=args.ground_speed, centre_latitude=args.centre_latitude,
                           retarget_criterion=args.criterion, require_descending=not args.no_descending,
-                          max_roll_rad=math.inf if args.max_roll_deg is None else math.radians(args.max_roll_deg))
+                          max_roll_rad=math.inf if args.max_roll_deg is None else math.radians(args.max_roll_deg),
+                          max_look_angle_rad=math.inf if args.max_look_deg is None else math.radians(args.max_look_deg))
     if (args.table_angles_deg is None) != (args.table_times_s is None):
         raise StereoInputError("retarget table: give both --table-angles-deg and --table-times-s")
     if args.table_angles_deg is not None:
@@ -85,6 +94,8 @@ def build(args):
         table = bang_bang_retarget_table(math.radians(args.retarget_angle_deg), args.retarget_time_s)
     if not (math.isfinite(args.step_s) and args.step_s > 0):
         raise StereoInputError(f"--step-s must be > 0 s (got {args.step_s!r})")
+    if not (math.isfinite(args.fig1_look_cone_deg) and args.fig1_look_cone_deg >= 0):
+        raise StereoInputError(f"--fig1-look-cone-deg must be >= 0 deg (got {args.fig1_look_cone_deg!r})")
     if not (math.isfinite(args.map_step_deg) and args.map_step_deg > 0):
         raise StereoInputError(f"--map-step-deg must be > 0 deg (got {args.map_step_deg!r})")
     return task, opts, table
@@ -112,7 +123,7 @@ def run(args):
 
     import numpy as np
 
-    from stereo_planner.maps import max_strip_length_map, roll_vs_offset
+    from stereo_planner.maps import fig1_options, max_strip_length_map, roll_vs_offset
     from stereo_planner.planner import plan_stereo_pair
     from stereo_planner.report import plan_table
     from stereo_planner.verification import boresight_miss
@@ -140,13 +151,19 @@ def run(args):
     if not args.no_maps:
         from stereo_planner.plots import plot_max_length_map, plot_roll_vs_offset
         reach = 90.0 - abs(90.0 - args.inclination_deg)
-        lats = np.radians(np.arange(0.0, reach + 1e-9, args.map_step_deg))
+        # the grid, plus a few latitudes just below pi - i where the curves drop to zero
+        near = [reach - d for d in (0.5, 0.2, 0.1, 0.05, 0.02) if reach - d > 0]
+        lats = np.radians(np.unique(np.concatenate([np.arange(0.0, reach + 1e-9, args.map_step_deg), near])))
         offs = np.asarray(args.map_offsets_km) * 1e3
         t0 = time.perf_counter()
-        lmax = max_strip_length_map(lats, offs, task, opts, table)
+        cone = math.radians(args.fig1_look_cone_deg) if args.fig1_look_cone_deg > 0 else math.inf
+        fig1_opts = fig1_options(opts, cone, args.fig1_centre_latitude)
+        lmax = max_strip_length_map(lats, offs, task, fig1_opts, table)
         t_map = time.perf_counter() - t0
         crit = f"full plan verdict, retarget '{opts.retarget_criterion}'" + \
-            (", descending half" if opts.require_descending else "")
+            (", descending half" if opts.require_descending else "") + \
+            (f", look cone {args.fig1_look_cone_deg:g} deg" if math.isfinite(cone) else "") + \
+            f", latitude of the {fig1_opts.centre_mode.replace('_', ' ')}"
         summary["fig1"] = {"criterion": crit, "latitudes_deg": np.degrees(lats).tolist(),
                            "offsets_km": list(args.map_offsets_km), "compute_s": t_map,
                            "max_length_km": [[None if math.isnan(v) else v / 1e3 for v in row]

@@ -1,11 +1,17 @@
 """Parameter maps of paper B: Fig. 1 (maximum strip length) and Fig. 2 (roll vs offset).
 
 Fig. 1 criterion (B-16): a strip length is feasible when the full verdict of the planner holds
-(root of (11) with 2x within the table, every line reachable, the retarget criterion of
-``PlannerOptions.retarget_criterion`` -- default "eigen_axis" -- and, by default, the strip on
-the descending half of the pass). The maximum length is the largest feasible L_u on a grid over
-[20, 650] km (paper's range), refined by bisection to ``tol_m`` between the last feasible and the
-next infeasible grid length.
+for the options given. Default (:data:`FIG1_OPTIONS`, "look cone"): root of (11) with 2x within
+the table, every line reachable, the eigen-axis retarget within T_2, the strip on the
+descending half of the pass on which (2) puts it, every line inside a look cone of
+:data:`FIG1_LOOK_CONE_RAD` = 40 deg off nadir (``PlannerOptions.max_look_angle_rad``), and
+delta_z read as the latitude of the track point abeam the strip centre, as (2) does
+(``centre_latitude="track_point"``). The earlier default (no cone, delta_z = strip centre) is
+``PlannerOptions()``; pass it explicitly to get that map. See docs/stereo_planner.md for why the
+curves fall. The maximum length is the largest feasible L_u on a grid over [20, 650] km (paper's
+range), refined by bisection to ``tol_m`` between the last feasible and the next infeasible grid
+length. The map evaluates lines 1, 2, m-1, m of each image (the look angle and the retarget
+depend on those), a plan checks every line.
 """
 from __future__ import annotations
 
@@ -17,7 +23,28 @@ import numpy as np
 from .planner import (PlannerOptions, StereoTask, _evaluate_ends, orbit_pass, plan_stereo_pair)
 from .retarget import RetargetTable, bang_bang_retarget_table
 
-__all__ = ["max_strip_length", "max_strip_length_map", "roll_vs_offset"]
+__all__ = ["max_strip_length", "max_strip_length_map", "roll_vs_offset", "fig1_options",
+           "FIG1_OPTIONS", "FIG1_LOOK_CONE_RAD"]
+
+#: Look cone of the default Fig. 1 criterion: the smallest round cone that holds every programme
+#: the paper itself plots (Fig. 2: 39.4 deg off nadir at |p| = 440 km, L_u = 400 km, 45 deg;
+#: Fig. 3-5: 35.2 deg). Real push-broom payloads have such a field of regard (30-45 deg).
+FIG1_LOOK_CONE_RAD = math.radians(40.0)
+
+
+def fig1_options(base: PlannerOptions | None = None, look_cone_rad: float = FIG1_LOOK_CONE_RAD,
+                 centre_latitude: str = "track_point") -> PlannerOptions:
+    """Options of the default Fig. 1 criterion ("look cone"), built on ``base``.
+
+    ``look_cone_rad = inf`` drops the cone (the criterion before issue 3's Q4 investigation,
+    with ``centre_latitude="method"``).
+    """
+    base = PlannerOptions() if base is None else base
+    return dataclasses.replace(base, max_look_angle_rad=look_cone_rad, centre_latitude=centre_latitude)
+
+
+#: Default options of :func:`max_strip_length` and :func:`max_strip_length_map`.
+FIG1_OPTIONS = fig1_options()
 
 
 def max_strip_length(task: StereoTask, options: PlannerOptions | None = None,
@@ -27,9 +54,10 @@ def max_strip_length(task: StereoTask, options: PlannerOptions | None = None,
     """Largest feasible strip length [m] for ``task`` (its own length is ignored); NaN if none.
 
     Feasibility is evaluated for all grid lengths at once (lines 1, 2, m-1, m only), then the
-    bracket after the largest feasible grid point is bisected to ``tol_m``.
+    bracket after the largest feasible grid point is bisected to ``tol_m``. Default options:
+    :data:`FIG1_OPTIONS`.
     """
-    options = PlannerOptions() if options is None else options
+    options = FIG1_OPTIONS if options is None else options
     table = bang_bang_retarget_table() if table is None else table
     op = orbit_pass(task, options)
     grid = np.arange(min_length_m, max_length_m + 0.5 * grid_step_m, grid_step_m)
@@ -60,7 +88,7 @@ def max_strip_length_map(latitudes_rad, offsets_m, task: StereoTask | None = Non
     """Fig. 1: maximum strip length [m], shape (len(offsets_m), len(latitudes_rad)).
 
     ``task`` supplies the orbit (default: the paper's h = 650 km, i = 98 deg, u = 60 deg).
-    Latitudes beyond the orbit's reach give NaN.
+    Latitudes beyond the orbit's reach give NaN. Default options: :data:`FIG1_OPTIONS`.
     """
     base = StereoTask() if task is None else task
     table = bang_bang_retarget_table() if table is None else table

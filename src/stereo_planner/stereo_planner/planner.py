@@ -38,7 +38,7 @@ __all__ = [
     "StereoTask", "PlannerOptions", "Timeline", "ImageLines", "SlewProfile", "Feasibility",
     "StereoPlan", "Program", "OrbitPass", "orbit_pass", "pitch_retarget_angle",
     "stereo_pair_timeline", "line_attitudes", "retarget_feasibility", "plan_stereo_pair",
-    "sample_program", "MIN_LENGTH_M",
+    "sample_program", "MIN_LENGTH_M", "look_angle",
 ]
 
 #: Shortest strip: 3 computation points, so that the yaw acceleration (55) exists.
@@ -144,6 +144,12 @@ class PlannerOptions:
         descending half of the pass (u in [pi/2, 3pi/2]), where (2) puts the strip (default True).
     max_roll_rad : roll limit; larger |roll| is "not reachable by roll" (default: no limit
         beyond the horizon).
+    max_look_angle_rad : look cone of the payload, B-16 candidate (b): the total off-nadir
+        angle of the boresight, ``arccos(cos(pitch) cos(roll))`` (angle between body -z and
+        the nadir, section 4), must not exceed it on any line of either image (default: no
+        limit). The Fig. 1 map's default criterion (:data:`stereo_planner.maps.FIG1_OPTIONS`)
+        sets it to half the largest table angle, the cone that the paper's own pitch limit
+        2x <= 70 deg (B-6) describes.
     slew_step_s : step of the retarget grid (56), 1 s in the paper; t_n2 is appended (B-12).
     retarget_tolerance : relative slack on W(angle) <= T_2 (default 1e-3).
     """
@@ -159,6 +165,7 @@ class PlannerOptions:
     retarget_criterion: str = "eigen_axis"
     require_descending: bool = True
     max_roll_rad: float = math.inf
+    max_look_angle_rad: float = math.inf
     slew_step_s: float = 1.0
     retarget_tolerance: float = 1e-3
 
@@ -176,6 +183,13 @@ class PlannerOptions:
             raise StereoInputError(f"max_roll_rad must be a number (got {self.max_roll_rad!r})") from None
         if math.isnan(mr) or mr <= 0.0:
             raise StereoInputError(f"max_roll_rad must be > 0 rad (got {self.max_roll_rad!r})")
+        try:
+            ml = float(self.max_look_angle_rad)
+        except (TypeError, ValueError):
+            raise StereoInputError(
+                f"max_look_angle_rad must be a number (got {self.max_look_angle_rad!r})") from None
+        if math.isnan(ml) or ml <= 0.0:
+            raise StereoInputError(f"max_look_angle_rad must be > 0 rad (got {self.max_look_angle_rad!r})")
         tol = _finite("retarget_tolerance", self.retarget_tolerance)
         if tol < 0.0:
             raise StereoInputError(f"retarget_tolerance must be >= 0 (got {tol!r})")
@@ -196,6 +210,7 @@ class PlannerOptions:
     def to_dict(self) -> dict:
         d = asdict(self)
         d["max_roll_rad"] = None if math.isinf(self.max_roll_rad) else self.max_roll_rad
+        d["max_look_angle_rad"] = None if math.isinf(self.max_look_angle_rad) else self.max_look_angle_rad
         return d
 
 
@@ -393,7 +408,17 @@ _REASONS = {
     5: "eigen-axis retarget between the images not achievable within T_2 (criterion 'eigen_axis')",
     6: "strip not on the descending half of the pass (criterion 'require_descending')",
     7: "no track point abeam the strip centre: the centre is out of reach of the pass",
+    8: "line outside the look cone (off-nadir angle > max_look_angle_rad)",
 }
+
+
+def look_angle(pitch_rad, roll_rad):
+    """Total off-nadir angle of the boresight, ``arccos(cos(pitch) cos(roll))`` [rad].
+
+    With the section 4 sequence the boresight in O is ``(-cos(roll) sin(pitch), sin(roll),
+    -cos(roll) cos(pitch))``; its angle from the nadir -Z does not depend on yaw.
+    """
+    return np.arccos(np.clip(np.cos(pitch_rad) * np.cos(roll_rad), -1.0, 1.0))
 
 
 def _descending_ok(task, op, options, t_first, t_last):
@@ -410,6 +435,10 @@ def _reachable(look, roll, pitch, r, max_roll):
     return visible & (np.abs(roll) <= max_roll)
 
 
+#: Interior lines per image at which the map evaluates the look cone (B-16 (b)).
+_CONE_SAMPLES = 31
+
+
 def _evaluate_ends(task, options, table, op, lengths):
     """Feasibility code of the pair for many strip lengths at once (lines 1, 2, m-1, m only)."""
     lu = np.asarray(lengths, dtype=float)
@@ -420,11 +449,16 @@ def _evaluate_ends(task, options, table, op, lengths):
     xs = np.where(np.isnan(x), table.max_angle_rad / 4, x)
     dt, t2, ts, t_n1, t_k1, t_n2, t_k2 = stereo_pair_timeline(lu, op.ground_speed_m_s, op.t_z_s, xs, table)
     m = np.floor(lu / LINE_SPACING_M + 1e-9)
-    idx = np.stack([np.ones_like(m), np.full_like(m, 2.0), m - 1.0, m], axis=-1)
+    # lines 1, 2, (interior lines for the look cone, whose maximum can be inside), m-1, m
+    cols = [np.ones_like(m), np.full_like(m, 2.0)]
+    if math.isfinite(options.max_look_angle_rad):
+        frac = np.arange(1, _CONE_SAMPLES + 1) / (_CONE_SAMPLES + 1)
+        cols += [np.round(1.0 + f * (m - 1.0)) for f in frac]
+    idx = np.stack(cols + [m - 1.0, m], axis=-1)
     col = lambda a: np.asarray(a)[..., None]  # noqa: E731
     im0 = line_attitudes(task, options, op, col(lu), col(dt), col(ts), idx, 0)
     im1 = line_attitudes(task, options, op, col(lu), col(dt), col(ts), idx, 1)
-    res = _ends_code(task, options, table, op, im0, im1, t2, 3, 0, 1, dt, code)
+    res = _ends_code(task, options, table, op, im0, im1, t2, -1, 0, 1, dt, code)
     return res, x
 
 
@@ -445,10 +479,15 @@ def _ends_code(task, options, table, op, im0, im1, t2, i_m, i_1, i_2, dt, code):
     out = np.where(code != 0, code, 0)
     out = np.where((out == 0) & ~reach, 3, out)
     out = np.where((out == 0) & ~ok, rcode, out)
+    beta0 = np.max(look_angle(im0["pitch_rad"], im0["roll_rad"]), axis=-1)
+    beta1 = np.max(look_angle(im1["pitch_rad"], im1["roll_rad"]), axis=-1)
+    beta = np.maximum(beta0, beta1)
+    out = np.where((out == 0) & (beta > options.max_look_angle_rad), 8, out)
     if options.require_descending:
         desc = _descending_ok(task, op, options, im0["t_ground_s"][..., i_1], im0["t_ground_s"][..., -1])
         out = np.where((out == 0) & ~desc, 6, out)
-    return out, {"d_pitch_rad": d_p, "d_roll_rad": d_r, "d_yaw_rad": d_y, "eigen_angle_rad": eig}
+    return out, {"d_pitch_rad": d_p, "d_roll_rad": d_r, "d_yaw_rad": d_y, "eigen_angle_rad": eig,
+                 "max_look_angle_rad": beta}
 
 
 # --------------------------------------------------------------------------------------------
@@ -623,7 +662,11 @@ def plan_stereo_pair(task: StereoTask, options: PlannerOptions | None = None,
                       f"{math.degrees(table.max_angle_rad):.2f} deg)"
         elif code == 5:
             reason += f" (eigen angle {math.degrees(details['eigen_angle_rad']):.2f} deg, " \
-                      f"T_2 = {t2:.2f} s)"
+                      f"pitch swing {math.degrees(abs(details['d_pitch_rad'])):.2f} deg, " \
+                      f"2x = {math.degrees(2 * x):.2f} deg, T_2 = W(2x) = {t2:.2f} s)"
+        elif code == 8:
+            reason += f" ({math.degrees(details['max_look_angle_rad']):.2f} deg > " \
+                      f"{math.degrees(options.max_look_angle_rad):.2f} deg)"
         feas = Feasibility(False, reason, details)
     # retarget slew (56)-(77)
     a0, a1 = ims[0].angles_rad, ims[1].angles_rad

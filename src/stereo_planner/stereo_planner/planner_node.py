@@ -54,6 +54,7 @@ PARAMETERS = {
     "retarget_criterion": "eigen_axis",
     "require_descending": True,
     "max_roll_deg": 0.0,            # 0: no limit
+    "max_look_angle_deg": 0.0,      # 0: no look cone (B-16 (b))
     "slew_step_s": 1.0,
     "retarget_ref_angle_deg": 70.0,
     "retarget_ref_time_s": 45.0,
@@ -81,6 +82,7 @@ def build_inputs(p: dict):
                       length_m=num("strip_length_km") * 1e3,
                       earth_rotation=bool(p["earth_rotation"]))
     max_roll = num("max_roll_deg")
+    max_look = num("max_look_angle_deg")
     options = PlannerOptions(method=p["method"], timeline=p["timeline"], u_mode=p["u_mode"],
                              ground_rate=p["ground_rate"], yaw_sign=p["yaw_sign"],
                              yaw_end=p["yaw_end"], ground_speed=p["ground_speed"],
@@ -88,6 +90,7 @@ def build_inputs(p: dict):
                              retarget_criterion=p["retarget_criterion"],
                              require_descending=bool(p["require_descending"]),
                              max_roll_rad=math.radians(max_roll) if max_roll > 0 else math.inf,
+                             max_look_angle_rad=math.radians(max_look) if max_look > 0 else math.inf,
                              slew_step_s=num("slew_step_s"))
     angles = list(p["retarget_table_angles_deg"])
     times = list(p["retarget_table_times_s"])

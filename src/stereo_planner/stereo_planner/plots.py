@@ -55,7 +55,9 @@ def plot_max_length_map(latitudes_rad, offsets_m, lengths_m, path, criterion="")
                 label=f"p = {p / 1e3:.0f} km")
     ax.set_xlabel("latitude of the strip centre [deg]")
     ax.set_ylabel("maximum strip length [km]")
-    ax.set_title(f"Fig. 1: maximum stereo strip length (criterion: {criterion})", fontsize=9)
+    import textwrap
+    ax.set_title("\n".join(textwrap.wrap(f"Fig. 1: maximum stereo strip length (criterion: {criterion})",
+                                         100)), fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()

@@ -1,4 +1,5 @@
 """Timeline identities, Q1-Q10 of the spec (section 8) and bad-input errors."""
+import dataclasses
 import math
 
 import numpy as np
@@ -7,8 +8,8 @@ import pytest
 from stereo_planner import geometry as g
 from stereo_planner.constants import EARTH_RADIUS_M as R
 from stereo_planner.errors import StereoInputError
-from stereo_planner.maps import max_strip_length, max_strip_length_map, roll_vs_offset
-from stereo_planner.planner import (PlannerOptions, StereoTask, plan_stereo_pair,
+from stereo_planner.maps import FIG1_OPTIONS, max_strip_length, max_strip_length_map, roll_vs_offset
+from stereo_planner.planner import (PlannerOptions, StereoTask, look_angle, plan_stereo_pair,
                                     pitch_retarget_angle)
 from stereo_planner.retarget import bang_bang_retarget_table
 
@@ -43,31 +44,83 @@ def test_infeasible_is_a_verdict_not_an_exception():
     assert plan.timeline is None
 
 
-def _fig1(lats_deg, offs_km):
-    return max_strip_length_map(np.radians(lats_deg), np.asarray(offs_km) * 1e3)
+def _fig1(lats_deg, offs_km, options=None):
+    return max_strip_length_map(np.radians(lats_deg), np.asarray(offs_km) * 1e3, options=options)
 
 
-def test_q1_q4_max_length_depends_on_latitude_and_offset():
-    lats = [0, 30, 60, 75, 78, 79, 80, 81]
-    m = _fig1(lats, [0, 150, 300, 450]) / 1e3
-    mz = np.nan_to_num(m, nan=0.0)
-    # Q4: non-increasing with offset at every latitude (100 m bisection tolerance)
-    assert np.all(np.diff(mz, axis=0) <= 0.2)
-    # Q4: non-increasing with latitude up to 0.2 % (the on-track limit of (11) creeps up by
-    # ~0.1 % through V_c), and strictly shorter / impossible near pi - i for off-track strips
-    assert np.all(np.diff(mz, axis=1) <= 0.002 * mz[:, :-1])
-    assert mz[3, -1] < 0.5 * mz[3, 0] and mz[2, -2] < 0.5 * mz[2, 0]
-    # Q1: depends on both latitude and offset
-    assert np.ptp(mz[:, -1]) > 100 and np.ptp(mz[3]) > 100
+#: Fig. 1 sample: latitudes up to just below pi - i = 82 deg, offsets on both sides of the track.
+LATS = [0, 30, 60, 75, 80, 81.5, 81.9]
+OFFS = [-450, -400, -300, 0, 300, 400, 450]
+
+
+@pytest.fixture(scope="module")
+def fig1_map():
+    """Default Fig. 1 criterion (FIG1_OPTIONS: full verdict + 40 deg look cone), km."""
+    return _fig1(LATS, OFFS) / 1e3
+
+
+def test_q1_max_length_depends_on_latitude_and_offset(fig1_map):
+    m = fig1_map
+    assert np.all(np.isfinite(m))
+    assert np.all(np.ptp(m[:, :4], axis=0) > 100)     # offset matters at every latitude
+    assert np.all(np.ptp(m, axis=1) > 100)            # latitude matters for every offset
+
+
+@pytest.mark.parametrize("side", [1, -1], ids=["left", "right"])
+def test_q4_shorter_with_distance_and_latitude(fig1_map, side):
+    m = fig1_map
+    rows = [OFFS.index(0)] + [OFFS.index(side * p) for p in (300, 400, 450)]
+    mm = m[rows]                                      # |p| = 0, 300, 400, 450 km on one side
+    # distance from the track: non-increasing with |p| (100 m bisection), strictly at 400, 450
+    assert np.all(np.diff(mm, axis=0) <= 0.2)
+    assert np.all(mm[2, :-1] < mm[0, :-1] - 80) and np.all(mm[3, :-1] < mm[2, :-1] - 60)
+    # latitude: non-increasing up to 0.3 % (the on-track limit of (11) creeps up by 0.1 %
+    # through V_c, right strips by 0.25 %: not reproduced at mid latitudes, see the doc), and
+    # much shorter near pi - i
+    assert np.all(np.diff(mm, axis=1) <= 0.003 * mm[:, :-1])
+    assert np.all(mm[:, -1] < mm[:, LATS.index(80)] - 100)
+    if side > 0:   # left strips do fall with latitude (Earth rotation, image 2 binds): > 1 %
+        assert np.all(mm[2:, LATS.index(80)] < 0.995 * mm[2:, 0])
 
 
 def test_q2_on_track_length_nearly_independent_of_latitude():
     m = _fig1(np.arange(0, 81, 10), [0])[0]
     assert np.all(np.isfinite(m))
     assert np.ptp(m) / np.mean(m) < 0.003        # "nearly": through V_c of (8) only
+    # the same with the earlier criterion (no look cone, delta_z = strip centre)
+    m_old = _fig1(np.arange(0, 81, 10), [0], PlannerOptions())[0]
+    np.testing.assert_allclose(m_old, m, atol=0.2e3)
     # and limited by the agility: with a 2x slower table the length drops
     slow = bang_bang_retarget_table(ref_time_s=90.0)
     assert max_strip_length(StereoTask(offset_m=0.0), table=slow) < 0.8 * m[4]
+
+
+def test_earlier_fig1_criterion_stays_selectable():
+    """PlannerOptions() (no cone, delta_z = strip centre): flat in p at mid latitude, falls only
+    for left strips near pi - i (candidate (c))."""
+    m = _fig1([45, 80], [0, 450, -450], PlannerOptions()) / 1e3
+    assert np.ptp(m[:, 0]) < 1.0
+    assert np.isnan(m[1, 1]) and m[2, 1] > 600
+
+
+def test_look_cone_criterion_of_the_map_matches_the_plan():
+    """The map samples 35 lines per image; its maximum length is feasible for a full plan (every
+    line) and 200 m more is not, with the cone as the reason."""
+    for lat, p in ((0.0, -400e3), (45.0, 450e3), (80.0, 400e3)):
+        t = StereoTask(latitude_rad=math.radians(lat), offset_m=p)
+        lmax = max_strip_length(t)
+        ok = plan_stereo_pair(dataclasses.replace(t, length_m=lmax), FIG1_OPTIONS)
+        bad = plan_stereo_pair(dataclasses.replace(t, length_m=lmax + 200.0), FIG1_OPTIONS)
+        assert ok.feasibility.feasible
+        assert not bad.feasibility.feasible and "look cone" in bad.feasibility.reason
+
+
+def test_look_angle_is_the_boresight_angle_from_nadir():
+    from scipy.spatial.transform import Rotation
+    rng = np.random.default_rng(3)
+    a = rng.uniform(-0.7, 0.7, size=(50, 3))
+    b = Rotation.from_euler("YXZ", a).apply([0.0, 0.0, -1.0])
+    np.testing.assert_allclose(look_angle(a[:, 0], a[:, 1]), np.arccos(-b[:, 2]), atol=1e-12)
 
 
 def test_q3_track_turns_towards_the_parallel_and_velocities_oppose():
@@ -89,11 +142,13 @@ def test_q3_track_turns_towards_the_parallel_and_velocities_oppose():
     assert np.all(np.diff(vel_angle) > 0) and vel_angle[-1] > 170   # -> antiparallel
 
 
-def test_q5_stereo_impossible_near_pi_minus_i():
-    near = 81.9
-    m = _fig1([45, near, 82.0], [0, 150, 300, 450])
-    assert np.all(np.isnan(m[1:, 1:]))                     # off-track: impossible
-    assert m[0, 1] < 0.5 * m[0, 0] and np.isnan(m[0, 2])   # on track: -> 0 at pi - i
+@pytest.mark.parametrize("side", [1, -1], ids=["left", "right"])
+def test_q5_stereo_impossible_near_pi_minus_i(side):
+    offs = [0, side * 150, side * 300, side * 450]
+    m = _fig1([45, 81.9, 81.99, 82.0], offs)
+    assert np.all(np.diff(m[:, :3], axis=1) < 0)           # -> 0 towards pi - i
+    assert np.all(m[:, 2] < 0.25 * m[:, 0])
+    assert np.all(np.isnan(m[:, 3]))                       # at pi - i: impossible
 
 
 @pytest.mark.parametrize("method", ["exact", "printed"])
