@@ -436,7 +436,7 @@ def _reachable(look, roll, pitch, r, max_roll):
 
 
 #: Interior lines per image at which the map evaluates the look cone (B-16 (b)).
-_CONE_SAMPLES = 31
+_CONE_SAMPLES = 15
 
 
 def _evaluate_ends(task, options, table, op, lengths):

@@ -104,9 +104,9 @@ def test_earlier_fig1_criterion_stays_selectable():
 
 
 def test_look_cone_criterion_of_the_map_matches_the_plan():
-    """The map samples 35 lines per image; its maximum length is feasible for a full plan (every
+    """The map samples 19 lines per image; its maximum length is feasible for a full plan (every
     line) and 200 m more is not, with the cone as the reason."""
-    for lat, p in ((0.0, -400e3), (45.0, 450e3), (80.0, 400e3)):
+    for lat, p in ((0.0, -400e3), (20.0, 450e3), (45.0, 450e3), (80.0, 400e3), (80.0, -450e3)):
         t = StereoTask(latitude_rad=math.radians(lat), offset_m=p)
         lmax = max_strip_length(t)
         ok = plan_stereo_pair(dataclasses.replace(t, length_m=lmax), FIG1_OPTIONS)
