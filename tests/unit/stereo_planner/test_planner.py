@@ -221,6 +221,10 @@ def test_bad_options():
         PlannerOptions(method="magic")
     with pytest.raises(StereoInputError, match="slew_step_s"):
         PlannerOptions(slew_step_s=0.0)
+    for bad in (0.0, -1.0, float("nan"), "wide"):
+        with pytest.raises(StereoInputError, match="max_look_angle_rad") as exc:
+            PlannerOptions(max_look_angle_rad=bad)
+        assert "\n" not in str(exc.value)
 
 
 def test_options_change_the_plan():
@@ -257,6 +261,7 @@ def test_cli_bad_input_is_one_line_exit_2(tmp_path):
     script = os.path.join(root, "scripts", "plan_stereo.py")
     for args, word in ((["--length-km", "-10"], "length_m"), (["--latitude-deg", "nan"], "latitude_rad"),
                        (["--latitude-deg", "84"], "reach"),
+                       (["--max-look-deg", "nan"], "max_look_angle_rad"),
                        (["--table-angles-deg", "0,30,20", "--table-times-s", "0,5,6"], "ascending")):
         res = subprocess.run([sys.executable, script, *args, "--no-maps", "--out", str(tmp_path)],
                              capture_output=True, text=True, env=env, timeout=60)
