@@ -48,3 +48,14 @@ def test_strip_runs_with_the_ground_motion():
     c2, _ = strip_line_centres(task, centre_latitude="strip_centre")
     mid = c2[c2.shape[0] // 2]
     assert np.degrees(np.arcsin(mid[2])) == pytest.approx(45.0, abs=0.01)
+
+
+@pytest.mark.parametrize("offset_m", [300e3, -300e3])
+def test_exact_with_the_track_point_reading_of_the_fig1_map(offset_m):
+    """The Fig. 1 map reads delta_z as the track point of (2); the exact plan of that reading
+    hits its strip too (both sides, high latitude)."""
+    from stereo_planner.maps import FIG1_OPTIONS
+    task = StereoTask(offset_m=offset_m, latitude_rad=np.radians(70.0), length_m=400e3)
+    plan = plan_stereo_pair(task, FIG1_OPTIONS)
+    assert plan.options.centre_mode == "track_point" and plan.feasibility.feasible
+    assert boresight_miss(plan).max_m <= 50.0
