@@ -4,6 +4,7 @@ import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the proj
 """Benchmark of the stereo planner: one plan (target <= 50 ms, median) and the Fig. 1 map over
 latitudes 0-82 deg at 1 deg for 4 offsets (target <= 10 s)."""
 import argparse  # noqa: E402
+import math  # noqa: E402
 import statistics  # noqa: E402
 import time  # noqa: E402
 
@@ -15,7 +16,7 @@ def main():
     a = ap.parse_args()
     import numpy as np
 
-    from stereo_planner.maps import max_strip_length_map
+    from stereo_planner.maps import FIG1_LOOK_CONE_RAD, max_strip_length_map
     from stereo_planner.planner import StereoTask, plan_stereo_pair
 
     task = StereoTask()
@@ -33,7 +34,8 @@ def main():
     t_map = time.perf_counter() - t0
     print(f"one plan (Fig. 3-5 case, 2 x 5500 lines): median {t_plan * 1e3:8.2f} ms over "
           f"{len(times)} runs; target 50 ms; ratio {t_plan / 0.050:.3f}")
-    print(f"Fig. 1 map ({lats.size} latitudes x {offs.size} offsets): {t_map:8.3f} s; "
+    print(f"Fig. 1 map ({lats.size} latitudes x {offs.size} offsets, default criterion: "
+          f"look cone {math.degrees(FIG1_LOOK_CONE_RAD):g} deg): {t_map:8.3f} s; "
           f"target 10 s; ratio {t_map / 10.0:.3f}")
     print(f"  max strip length at 45 deg [km]: " + ", ".join(
         f"p={p / 1e3:.0f}: {v / 1e3:.1f}" for p, v in zip(offs, lmax[:, 45])))
