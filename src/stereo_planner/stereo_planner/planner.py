@@ -148,8 +148,7 @@ class PlannerOptions:
         angle of the boresight, ``arccos(cos(pitch) cos(roll))`` (angle between body -z and
         the nadir, section 4), must not exceed it on any line of either image (default: no
         limit). The Fig. 1 map's default criterion (:data:`stereo_planner.maps.FIG1_OPTIONS`)
-        sets it to half the largest table angle, the cone that the paper's own pitch limit
-        2x <= 70 deg (B-6) describes.
+        sets it to 40 deg (:data:`stereo_planner.maps.FIG1_LOOK_CONE_RAD`).
     slew_step_s : step of the retarget grid (56), 1 s in the paper; t_n2 is appended (B-12).
     retarget_tolerance : relative slack on W(angle) <= T_2 (default 1e-3).
     """
@@ -440,7 +439,11 @@ _CONE_SAMPLES = 15
 
 
 def _evaluate_ends(task, options, table, op, lengths):
-    """Feasibility code of the pair for many strip lengths at once (lines 1, 2, m-1, m only)."""
+    """Feasibility code of the pair for many strip lengths at once.
+
+    Evaluates lines 1, 2, m-1, m of each image, plus ``_CONE_SAMPLES`` interior lines when a
+    look cone is set (the off-nadir angle can peak inside an image).
+    """
     lu = np.asarray(lengths, dtype=float)
     if math.isnan(op.u_z_rad):
         return (np.full(lu.shape, 7), {}), np.full(lu.shape, np.nan)
