@@ -3,8 +3,9 @@ from sat_common.parameters import Param, ParameterSchema, length, non_negative, 
 
 CONTROLLER = ParameterSchema("controller", [
     Param("mode", "bdot", "control law: bdot (reference B-dot only), paper (the paper's law "
-          "[A, eq. (14)-(15)] in three axes), auto (detumble -> acquire -> hold)",
-          choices=("bdot", "paper", "auto")),
+          "[A, eq. (14)-(15)] in three axes), auto (detumble -> acquire -> hold), wheel_track "
+          "(three-axis wheels tracking /stereo/program or the orbital frame, magnetorquer dumping)",
+          choices=("bdot", "paper", "auto", "wheel_track")),
     Param("bdot.gain_Am2_s_per_T", 1.0e7, "B-dot gain k (reference value)", "A m^2 s/T", positive),
     Param("dipole_limit_Am2", 10.0, "magnetorquer limit per axis [A, sec. 10.2]", "A m^2", positive),
     Param("saturation", "clip", "per-axis clipping, or scaling that keeps the direction",
@@ -53,4 +54,20 @@ CONTROLLER = ParameterSchema("controller", [
     # paper's law
     Param("paper.kp_Nm_per_rad", 4.9e-3, "Kp of the paper's law (SI)", "N m/rad", non_negative),
     Param("paper.kd_Nms_per_rad", 0.98, "Kd of the paper's law (SI)", "N m s/rad", non_negative),
+    # wheel_track (sat_controller.wheel_control)
+    Param("wheel_track.bandwidth_rad_s", 0.25, "natural frequency w_n of the attitude loop "
+          "(Kp = w_n^2 J, Kd = 2 zeta w_n J)", "rad/s", positive),
+    Param("wheel_track.damping", 0.9, "damping ratio zeta of the attitude loop", "-", positive),
+    Param("wheel_track.integral_time_s", 0.0, "integral time T_i of the PID (0 = PD)", "s",
+          non_negative),
+    Param("wheel_track.feed_forward", True, "feed forward the program's rates and accelerations, "
+          "gyroscopic, gravity-gradient and magnetorquer torques"),
+    Param("wheel_track.dump_gain_per_s", 0.002, "momentum dumping gain k of m = -k (B x h) / |B|^2 "
+          "(0 = off); off while imaging", "1/s", non_negative),
+    Param("wheel_track.lead_in_s", 120.0, "duration of the slew from orbital hold into the "
+          "program's first attitude", "s", positive),
+    Param("wheel_track.settle_s", 60.0, "hold of the first attitude before the program starts",
+          "s", non_negative),
+    Param("wheel_track.lead_out_s", 120.0, "duration of the slew back to orbital hold after the "
+          "program", "s", positive),
 ])

@@ -1,0 +1,333 @@
+"""Three-axis reaction-wheel tracking of an attitude program (`controller.mode: wheel_track`),
+with magnetorquer momentum dumping. ROS-agnostic core with a leading run axis.
+
+Reference. The program is the stereo planner's (paper B, section 5; `/stereo/program`): points
+(t_k, q_k, w_k, dw_k) with q_k the rotation body -> orbital frame (A-2: X0 along-track, Y0 orbit
+normal, Z0 zenith), w_k, dw_k the body rate and acceleration relative to the orbital frame in body
+axes [B, eq. (54)-(55), (59)-(77)]. `AttitudeProgram` interpolates it (cubic Hermite of the
+rotation vector between points; rates and accelerations of that curve) and adds what the planner leaves to
+the spacecraft: from orbital hold a rest-to-rest eigen-axis slew (quintic profile) of `lead_in_s`
+into the first programmed attitude, ending `settle_s` before the first point; a hold of that
+attitude until the program starts; after the last point a rest-to-rest slew of `lead_out_s` back
+to orbital hold. Outside, and without a program, the reference is the orbital frame itself.
+
+Law (per tick, torque on the body tau, the wheels' reaction -A u; gyrostat equations of the
+contract, J omega' = T_ext - omega x (J omega + A h) - A u):
+
+* error quaternion q_e = q_ref^-1 q (body -> reference body), a = 2 sign(q_e,w) q_e,v;
+* reference inertial rate w_r = w_ref + R_ref^T (0, n, 0) (the orbital frame turns at n about
+  Y0, A-1), in body axes w_d = C_e^T w_r; rate error w_e = omega - w_d;
+* d(w_d)/dt = C_e^T w_r' - w_e x w_d, with w_r' the mean over the tick (w_r(t + T) - w_r(t)) / T
+  (so a zero-order-held feed-forward gives the program's rate change over the tick exactly);
+* tau = J (C_e^T w_r' - w_e x w_d) + omega x (J omega + A h) - T_gg,est - m x B_meas
+       - J (w_n^2 a + 2 zeta w_n w_e + w_n^2 / T_i int a)                   (PD / PID)
+  (gravity gradient [A, eq. (2)] and the magnetorquer torque [A, eq. (7)] of the tick are
+  known, so they are fed forward and the dipole does not disturb the pointing);
+* motor torques u = -A^+ tau (A the (3, n_w) spin axes, pseudo-inverse: orthogonal3 A = I,
+  pyramid4 the minimum-norm split), scaled down uniformly if a wheel would exceed max_torque.
+
+Momentum dumping (when not imaging): m = -k (B x h_w) / |B|^2 with h_w = A h the wheels'
+momentum in body axes (cross-product law; its torque m x B = -k h_w perpendicular to B), saturated
+like every dipole. Wheel momenta come from the tachometers: h_i = I_s,i (a_i . omega + Omega_i).
+"""
+import math
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from sat_dynamics.attitude import cross, quat_multiply, quat_rotate_inverse
+
+from .attitude_control import gravity_gradient_estimate, orbit_rate_and_u
+from .bdot import saturate_dipole
+
+WHEEL_HOLD, WHEEL_LEAD_IN, WHEEL_PROGRAM, WHEEL_LEAD_OUT = 10, 11, 12, 13
+WHEEL_MODE_NAMES = {WHEEL_HOLD: "wheel_hold", WHEEL_LEAD_IN: "wheel_lead_in",
+                    WHEEL_PROGRAM: "wheel_program", WHEEL_LEAD_OUT: "wheel_lead_out"}
+WHEEL_TRACK_INPUTS = ("/sensors/magnetometer", "/sensors/gyro", "/sensors/attitude",
+                      "/sensors/orbit", "/sensors/wheels")
+
+
+# --------------------------------------------------------------------------- wheel geometry
+def wheel_axes(configuration, pyramid_elevation_deg=0.0):
+    """Spin axes (3, n_w) in body axes of the contract's configurations (the same geometry as
+    sat_dynamics.wheels; repeated here so the controller core does not need the plant)."""
+    if configuration == "none":
+        return np.zeros((3, 0))
+    if configuration == "pitch_bias":
+        return np.array([[0.0], [1.0], [0.0]])
+    if configuration == "orthogonal3":
+        return np.eye(3)
+    if configuration == "pyramid4":
+        el = math.radians(pyramid_elevation_deg)
+        az = np.radians([45.0, 135.0, 225.0, 315.0])
+        return np.stack([math.cos(el) * np.cos(az), math.cos(el) * np.sin(az),
+                         np.full(4, math.sin(el))])
+    raise ValueError(f"unknown wheel configuration {configuration!r}")
+
+
+def distribute_torque(axes, body_torque_Nm, max_torque_Nm=np.inf):
+    """Motor torques u (N, n_w) whose reaction -A u is the body torque tau (N, 3): u = -A^+ tau
+    (minimum norm for redundant sets), scaled down uniformly (direction kept) so no wheel
+    exceeds max_torque. Returns (u, scale (N,)), scale < 1 where the limit cut in."""
+    A = np.asarray(axes, dtype=float)
+    tau = np.atleast_2d(body_torque_Nm)
+    u = -tau @ np.linalg.pinv(A).T
+    peak = np.max(np.abs(u), axis=-1) if u.shape[-1] else np.zeros(len(u))
+    scale = np.minimum(1.0, max_torque_Nm / np.where(peak > 0, peak, 1.0))
+    return u * scale[:, None], scale
+
+
+def dumping_dipole(B_T, h_excess_body_Nms, gain_per_s):
+    """m = -k (B x h) / |B|^2 [A m^2]: torque m x B = -k h_perp (the part of the excess momentum
+    perpendicular to B, the only part magnetorquers can remove)."""
+    B = np.atleast_2d(B_T)
+    return -gain_per_s * cross(B, h_excess_body_Nms) / np.sum(B * B, axis=-1, keepdims=True)
+
+
+# --------------------------------------------------------------------------- the reference
+def _quintic(s):
+    """Rest-to-rest profile: position, rate, acceleration of 10 s^3 - 15 s^4 + 6 s^5 on [0, 1]."""
+    return (s ** 3 * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2,
+            60 * s * (1 - s) * (1 - 2 * s))
+
+
+class AttitudeProgram:
+    """Reference attitude relative to the orbital frame from a program's points (see module).
+
+    times_s (K,) sim times, q (K, 4) body -> orbital (x, y, z, w), w, dw (K, 3) body axes.
+    `imaging` [(t_start, t_end), ...] sim-time windows (dumping is off there).
+    """
+
+    def __init__(self, times_s, q_xyzw, w_rad_s, dw_rad_s2, lead_in_s=120.0, settle_s=60.0,
+                 lead_out_s=120.0, imaging=()):
+        self.t = np.asarray(times_s, dtype=float)
+        if self.t.ndim != 1 or self.t.size < 2 or np.any(np.diff(self.t) <= 0):
+            raise ValueError("program needs >= 2 points with increasing times")
+        q = np.array(q_xyzw, dtype=float)
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        for k in range(1, len(q)):                 # one hemisphere: shortest segments
+            if np.dot(q[k], q[k - 1]) < 0:
+                q[k] = -q[k]
+        self.q = q
+        self.w = np.asarray(w_rad_s, dtype=float)
+        self.dw = np.asarray(dw_rad_s2, dtype=float)
+        self.rot = Rotation.from_quat(q)
+        self.seg = (self.rot[:-1].inv() * self.rot[1:]).as_rotvec()    # (K-1, 3), body axes of k
+        self.lead_in_s, self.settle_s, self.lead_out_s = lead_in_s, settle_s, lead_out_s
+        self.t_start = self.t[0]
+        self.t_end = self.t[-1]
+        self.first_rotvec = self.rot[0].as_rotvec()
+        self.last_rotvec = self.rot[-1].as_rotvec()
+        self.imaging = ()
+        self.breaks = ()
+        self.set_imaging(imaging)
+
+    def set_imaging(self, imaging):
+        """Imaging windows [(t_start, t_end)] (sim s): dumping is off there, and their ends are
+        phase boundaries of the program (interpolation does not cross them)."""
+        self.imaging = tuple((float(a), float(b)) for a, b in imaging)
+        self.breaks = tuple(x for ab in self.imaging for x in ab if self.t[0] < x < self.t[-1])
+
+    @property
+    def span_s(self):
+        """Sim-time interval in which the reference leaves orbital hold."""
+        return (self.t_start - self.settle_s - self.lead_in_s, self.t_end + self.lead_out_s)
+
+    def is_imaging(self, t_s):
+        return any(a - self.settle_s <= t_s <= b for a, b in self.imaging) if self.imaging \
+            else self.t_start - self.settle_s <= t_s <= self.t_end
+
+    def _slew(self, rotvec, s, dur, forward):
+        """Eigen-axis rest-to-rest slew between orbital hold and R(rotvec): at s in [0, 1]."""
+        p, dp, ddp = _quintic(s)
+        if not forward:
+            p, dp, ddp = 1.0 - p, -dp, -ddp
+        ang = np.linalg.norm(rotvec)
+        e = rotvec / ang if ang > 0 else np.zeros(3)
+        return (Rotation.from_rotvec(p * rotvec).as_quat(), e * ang * dp / dur,
+                e * ang * ddp / dur ** 2)
+
+    def at(self, t_s):
+        """(q_ref (4,) body -> orbital, w_ref (3,), dw_ref (3,) relative to orbital, body axes,
+        phase code)."""
+        t0, t1 = self.span_s
+        z = np.zeros(3)
+        if t_s <= t0 or t_s >= t1:
+            return np.array([0.0, 0.0, 0.0, 1.0]), z, z, WHEEL_HOLD
+        if t_s < self.t_start - self.settle_s:
+            s = (t_s - t0) / self.lead_in_s
+            q, w, dw = self._slew(self.first_rotvec, s, self.lead_in_s, True)
+            return q, w, dw, WHEEL_LEAD_IN
+        if t_s < self.t_start:
+            return self.q[0].copy(), z, z, WHEEL_LEAD_IN
+        if t_s > self.t_end:
+            s = (t_s - self.t_end) / self.lead_out_s
+            q, w, dw = self._slew(self.last_rotvec, s, self.lead_out_s, False)
+            return q, w, dw, WHEEL_LEAD_OUT
+        k = int(min(np.searchsorted(self.t, t_s, side="right") - 1, self.t.size - 2))
+        h = self.t[k + 1] - self.t[k]
+        for b in self.breaks:
+            if self.t[k] < b < self.t[k + 1]:
+                # the segment straddles an image boundary (t_k1, t_n2 are not on the program's
+                # grid): each side from its own end point, second order in its rate/acceleration
+                j, tau = (k, t_s - self.t[k]) if t_s < b else (k + 1, t_s - self.t[k + 1])
+                phi = self.w[j] * tau + 0.5 * self.dw[j] * tau * tau
+                q = (self.rot[j] * Rotation.from_rotvec(phi)).as_quat()
+                return q, self.w[j] + self.dw[j] * tau, self.dw[j].copy(), WHEEL_PROGRAM
+        x = (t_s - self.t[k]) / h
+        # cubic Hermite of the rotation vector phi(x) from q_k: phi(0) = 0, phi(1) = seg_k,
+        # phi'(0) = h w_k, phi'(1) = h w_k+1 (small-segment kinematics; 1 s of 3 deg/s = 0.05 rad)
+        # the reference rate and acceleration are those of this curve (w = J_r(phi) phi' to
+        # first order), so attitude and rate references agree where the program's 1 s points
+        # cut the corner of a bang-bang switch
+        a0, a1, a2 = h * self.w[k], self.seg[k], h * self.w[k + 1]
+        phi = (x ** 3 - 2 * x * x + x) * a0 + (-2 * x ** 3 + 3 * x * x) * a1 + (x ** 3 - x * x) * a2
+        dphi = ((3 * x * x - 4 * x + 1) * a0 + (-6 * x * x + 6 * x) * a1 + (3 * x * x - 2 * x) * a2) / h
+        ddphi = ((6 * x - 4) * a0 + (-12 * x + 6) * a1 + (6 * x - 2) * a2) / (h * h)
+        q = (self.rot[k] * Rotation.from_rotvec(phi)).as_quat()
+        w = dphi - 0.5 * np.cross(phi, dphi)
+        dw = ddphi - 0.5 * np.cross(phi, ddphi)
+        return q, w, dw, WHEEL_PROGRAM
+
+    @classmethod
+    def from_trajectory_msg(cls, msg, **kw):
+        """From a trajectory_msgs/MultiDOFJointTrajectory (stamp = plan t = 0)."""
+        t0 = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        t, q, w, dw = [], [], [], []
+        for pt in msg.points:
+            r = pt.transforms[0].rotation
+            t.append(t0 + pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec)
+            q.append((r.x, r.y, r.z, r.w))
+            v = pt.velocities[0].angular if pt.velocities else None
+            a = pt.accelerations[0].angular if pt.accelerations else None
+            w.append((v.x, v.y, v.z) if v is not None else (0.0, 0.0, 0.0))
+            dw.append((a.x, a.y, a.z) if a is not None else (0.0, 0.0, 0.0))
+        return cls(t, q, w, dw, **kw)
+
+
+# --------------------------------------------------------------------------- the controller
+class WheelTrackController:
+    """`wheel_track` for N runs (one program shared by all runs). `step_measurements(meas)` takes
+    magnetometer, gyro, attitude (body -> orbital), orbit_position/velocity and wheel_speed
+    (N, n_w) [rad/s relative to the body]; returns the dipole (N, 3) [A m^2] and sets
+    `wheel_torque` (N, n_w) [N m] (the contract's driver interface)."""
+
+    MODE_NAMES = WHEEL_MODE_NAMES
+    required_inputs = WHEEL_TRACK_INPUTS
+
+    def __init__(self, n_runs, J, axes, spin_inertia, max_torque_Nm, period_s,
+                 bandwidth_rad_s=0.25, damping=0.9, integral_time_s=0.0, dump_gain_per_s=0.002,
+                 dipole_limit_Am2=10.0, saturation="scale", feed_forward=True,
+                 lead_in_s=120.0, settle_s=60.0, lead_out_s=120.0):
+        self.n_runs = n_runs
+        self.J = np.asarray(J, dtype=float).reshape(3, 3)
+        self.A = np.asarray(axes, dtype=float).reshape(3, -1)
+        if self.A.shape[1] == 0 or np.linalg.matrix_rank(self.A) < 3:
+            raise ValueError("wheel_track needs wheels spanning three axes "
+                             "(wheels.configuration orthogonal3 or pyramid4)")
+        self.Is = np.broadcast_to(np.asarray(spin_inertia, dtype=float), (self.A.shape[1],)).copy()
+        self.max_torque = float(max_torque_Nm)
+        self.T = float(period_s)
+        self.wn, self.zeta = float(bandwidth_rad_s), float(damping)
+        self.Ti = float(integral_time_s)
+        self.k_dump = float(dump_gain_per_s)
+        self.dipole_limit, self.saturation = float(dipole_limit_Am2), saturation
+        self.feed_forward = bool(feed_forward)
+        self.slews = dict(lead_in_s=lead_in_s, settle_s=settle_s, lead_out_s=lead_out_s)
+        self.program = None
+        self.imaging = ()
+        self.integral = np.zeros((n_runs, 3))
+        self.mode = np.full(n_runs, WHEEL_HOLD, dtype=int)
+        self.wheel_torque = np.zeros((n_runs, self.A.shape[1]))
+        self.last = {}
+
+    @classmethod
+    def from_parameters(cls, p, n_runs):
+        def get(name, default):
+            return p[name] if name in p else default
+        axes = wheel_axes(p["wheels.configuration"], get("wheels.pyramid_elevation_deg", 0.0))
+        return cls(n_runs, np.reshape(p["plant.inertia_kg_m2"], (3, 3)), axes,
+                   p["wheels.spin_inertia_kg_m2"], p["wheels.max_torque_Nm"],
+                   p["time.control_period_s"], p["wheel_track.bandwidth_rad_s"],
+                   p["wheel_track.damping"], p["wheel_track.integral_time_s"],
+                   p["wheel_track.dump_gain_per_s"], p["dipole_limit_Am2"], p["saturation"],
+                   p["wheel_track.feed_forward"], p["wheel_track.lead_in_s"],
+                   p["wheel_track.settle_s"], p["wheel_track.lead_out_s"])
+
+    def set_program(self, times_s, q_xyzw, w_rad_s, dw_rad_s2, imaging=None):
+        """Track this program (sim times); an empty program returns to orbital hold.
+        `imaging`: the image windows (default: those last given to `set_imaging`)."""
+        if imaging is not None:
+            self.imaging = tuple(imaging)
+        if len(times_s) < 2:
+            self.program = None
+            return
+        self.program = AttitudeProgram(times_s, q_xyzw, w_rad_s, dw_rad_s2,
+                                       imaging=self.imaging, **self.slews)
+
+    def set_program_msg(self, msg):
+        """From a /stereo/program message (trajectory_msgs/MultiDOFJointTrajectory)."""
+        if len(msg.points) < 2:
+            self.program = None
+            return
+        self.program = AttitudeProgram.from_trajectory_msg(msg, imaging=self.imaging, **self.slews)
+
+    def set_imaging(self, imaging):
+        self.imaging = tuple(imaging)
+        if self.program is not None:
+            self.program.set_imaging(imaging)
+
+    def reference(self, t_s):
+        if self.program is None:
+            z = np.zeros(3)
+            return np.array([0.0, 0.0, 0.0, 1.0]), z, z, WHEEL_HOLD
+        return self.program.at(t_s)
+
+    def wheel_momentum(self, wheel_speed, gyro):
+        """h_i = I_s,i (a_i . omega + Omega_i) [N m s], (N, n_w)."""
+        return self.Is * (np.atleast_2d(gyro) @ self.A + np.atleast_2d(wheel_speed))
+
+    def step_measurements(self, meas):
+        t = float(meas.get("t_s", 0.0))
+        N = self.n_runs
+        B = np.atleast_2d(meas["magnetometer"]).astype(float)
+        w = np.atleast_2d(meas["gyro"]).astype(float)
+        q = np.atleast_2d(meas["attitude"]).astype(float)
+        n, _ = orbit_rate_and_u(meas["orbit_position"], meas["orbit_velocity"])
+        h = self.wheel_momentum(meas["wheel_speed"], w)
+        hb = h @ self.A.T                                             # wheels' momentum, body
+        q_ref, w_ref, _, phase = self.reference(t)
+        q_ref1, w_ref1, _, _ = self.reference(t + self.T)
+        y = np.zeros((N, 3))
+        y[:, 1] = n
+        w_r = w_ref + quat_rotate_inverse(np.tile(q_ref, (N, 1)), y).reshape(N, 3)
+        w_r1 = w_ref1 + quat_rotate_inverse(np.tile(q_ref1, (N, 1)), y).reshape(N, 3)
+        dw_r = (w_r1 - w_r) / self.T
+        conj = np.array([-q_ref[0], -q_ref[1], -q_ref[2], q_ref[3]])
+        qe = quat_multiply(conj, q)                                  # body -> reference body
+        a = 2.0 * np.where(qe[:, 3:4] < 0, -1.0, 1.0) * qe[:, :3]
+        w_d = quat_rotate_inverse(qe, w_r).reshape(N, 3)
+        w_e = w - w_d
+        # dipole first (its torque is fed forward): dumping only when not imaging
+        imaging = self.program is not None and self.program.is_imaging(t)
+        if self.k_dump > 0 and not imaging:
+            m = saturate_dipole(dumping_dipole(B, hb, self.k_dump), self.dipole_limit, self.saturation)
+        else:
+            m = np.zeros((N, 3))
+        J = self.J
+        fb = self.wn ** 2 * a + 2 * self.zeta * self.wn * w_e
+        if self.Ti > 0:
+            fb = fb + self.wn ** 2 / self.Ti * self.integral
+            self.integral = self.integral + a * self.T
+        tau = -(fb @ J.T)
+        if self.feed_forward:
+            acc = quat_rotate_inverse(qe, dw_r).reshape(N, 3) - cross(w_e, w_d)
+            tau = tau + acc @ J.T + cross(w, w @ J.T + hb) \
+                - gravity_gradient_estimate(q, J, n) - cross(m, B)
+        u, scale = distribute_torque(self.A, tau, self.max_torque)
+        self.wheel_torque = u
+        self.mode = np.full(N, phase, dtype=int)
+        ang = 2.0 * np.arctan2(np.linalg.norm(qe[:, :3], axis=-1), np.abs(qe[:, 3]))
+        self.last = {"error_angle_rad": ang, "wheel_momentum_Nms": h, "torque_scale": scale,
+                     "body_torque_Nm": tau, "imaging": imaging}
+        return m
