@@ -30,7 +30,8 @@ from scipy.spatial.transform import Rotation
 
 from .constants import LINE_SPACING_M
 
-__all__ = ["MissReport", "strip_line_centres", "boresight_ground_points", "boresight_miss"]
+__all__ = ["MissReport", "strip_line_centres", "boresight_ground_points", "boresight_miss",
+           "ground_points_from_state", "great_circle_distance_m"]
 
 
 def _unit(v):
@@ -129,6 +130,19 @@ def boresight_ground_points(task, t_s, pitch_rad, roll_rad, yaw_rad):
     rot = Rotation.from_euler("YXZ", np.stack(np.broadcast_arrays(pitch_rad, roll_rad, yaw_rad), -1))
     b_o = rot.apply(np.array([0.0, 0.0, -1.0]))                # boresight in O
     b_i = b_o[..., :1] * x0 + b_o[..., 1:2] * y0 + b_o[..., 2:] * z0
+    return ground_points_from_state(task, t, pos, b_i)
+
+
+def ground_points_from_state(task, t_s, pos_i, boresight_i):
+    """Ray cast of :func:`boresight_ground_points` from a given state: spacecraft position
+    ``pos_i`` [m] and unit boresight ``boresight_i`` in the inertial frame I of the module (x to
+    the ascending node at t = 0, z north), at plan times ``t_s``; returns Earth-fixed unit vectors
+    of the near intersection with the sphere (NaN where the ray misses). A simulator's truth
+    state enters here (``sat_sim.stereo_analysis``)."""
+    sc = _Scene(task)
+    t = np.asarray(t_s, dtype=float)
+    pos = np.asarray(pos_i, dtype=float)
+    b_i = np.asarray(boresight_i, dtype=float)
     pb = np.sum(pos * b_i, -1)
     disc = pb**2 - (np.sum(pos * pos, -1) - sc.re**2)
     with np.errstate(invalid="ignore"):
@@ -136,6 +150,12 @@ def boresight_ground_points(task, t_s, pitch_rad, roll_rad, yaw_rad):
     hit = pos + lam[..., None] * b_i
     hit = np.where((disc >= 0)[..., None] & (lam > 0)[..., None], hit, np.nan)
     return _unit(sc.to_greenwich(hit, t))
+
+
+def great_circle_distance_m(task, a, b):
+    """Arc distance [m] on the sphere between unit vectors a and b (inf where NaN)."""
+    ang = np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, -1))
+    return np.where(np.isnan(ang), np.inf, ang * task.earth_radius_m)
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,6 +185,5 @@ def boresight_miss(plan) -> MissReport:
     for im in plan.images:
         hit = boresight_ground_points(task, im.t_s, im.angles_rad[:, 0], im.angles_rad[:, 1],
                                       im.angles_rad[:, 2])
-        ang = np.arctan2(np.linalg.norm(np.cross(hit, centres), axis=-1), np.sum(hit * centres, -1))
-        misses.append(np.where(np.isnan(ang), np.inf, ang * task.earth_radius_m))
+        misses.append(great_circle_distance_m(task, hit, centres))
     return MissReport(tuple(misses), float(t_z))

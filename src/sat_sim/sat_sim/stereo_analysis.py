@@ -1,0 +1,337 @@
+"""Stereo-pair analysis of a run from its bag alone (issue 7, paper B): was the pair acquired?
+
+From the bag: the program (/stereo/program), the timeline (/stereo/timeline), the truth
+(/truth/odom), the wheels (/truth/wheels, /actuators/wheel_torque_cmd, when present) and the
+provenance (/satsim/provenance: the planner's, the dynamics' and the controller's parameters).
+
+* The plan is recomputed from the recorded planner parameters (the same planner, so the image
+  line times and attitudes are those the program was sampled from) and checked against the
+  recorded timeline.
+* Truth at each image line's time: position by cubic Hermite interpolation between ticks (with
+  the velocity), attitude by cubic Hermite of the rotation vector (with the body rate).
+* Pointing error per image: principal angle between the truth attitude relative to the orbital
+  frame (A-2) and the planned attitude of the line (the program at line resolution; the 1 s
+  message samples it), and the angle between the truth and the planned boresight (body -z).
+  Max, mean and 3-sigma (|mean| + 3 std, A-12) in degrees.
+* Ground miss per line: the truth boresight cast to the sphere with the planner's own ray cast
+  (`stereo_planner.verification.ground_points_from_state`) in the planner's Earth-fixed frame
+  (Greenwich at the ascending node at plan t = 0; sim ECI -> planner inertial by -RAAN about z),
+  great-circle distance to the line centre built by `strip_line_centres`.
+* Wheels: per wheel peak |h| (h_i = I_s,i (a_i . omega + Omega_i)) and peak |u| (applied and
+  commanded) against max_momentum / max_torque, margins 1 - peak / limit, which limit was hit
+  (|h| >= 99.9 % of the limit; command at the torque limit) and, a priori, what the program
+  demands of each wheel (the reference's inertial rate and acceleration with the truth orbit;
+  total momentum conserved from the start of the program's span; minimum-norm split).
+* Verdict: the pair is acquired when every line of both images misses by at most
+  `miss_limit_m` (default 1 km, ten 100 m lines; a small fraction of a push-broom swath).
+
+API: `analyse_stereo_bag(path) -> dict`, `format_stereo_summary(dict) -> str`. `is_stereo_bag`
+tells whether a bag has a program. Errors are `BagError` with a one-line message.
+"""
+import json
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from sat_controller.wheel_control import AttitudeProgram, wheel_axes
+from sat_dynamics.attitude import attitude_to_orbital, quat_rotate
+
+from . import bag as B
+from .bag import BagError
+
+PROGRAM = "/stereo/program"
+TIMELINE = "/stereo/timeline"
+TRUTH_WHEELS = "/truth/wheels"
+WHEEL_CMD = "/actuators/wheel_torque_cmd"
+MISS_LIMIT_M = 1000.0
+
+
+def is_stereo_bag(path):
+    try:
+        return B.topic_counts(path).get(PROGRAM, 0) > 0
+    except BagError:
+        return False
+
+
+def _stats_deg(x_rad):
+    x = np.degrees(np.asarray(x_rad, dtype=float))
+    return {"max": float(x.max()), "mean": float(x.mean()),
+            "three_sigma": float(abs(x.mean()) + 3 * x.std())}
+
+
+def _rz(angle):
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _joint_arrays(msgs, field):
+    t = np.array([B._stamp(m) for _, m in msgs]) / 1e9
+    return t, np.array([list(getattr(m, field)) for _, m in msgs], dtype=float)
+
+
+def interpolate_truth(truth, t_s):
+    """(r_eci (M,3), v_eci (M,3), q body->ECI (M,4)) at times t_s inside the ticks: cubic
+    Hermite of the position with the velocity, of the attitude with the body rate."""
+    t = truth["t_s"]
+    tq = np.asarray(t_s, dtype=float)
+    if tq.min() < t[0] or tq.max() > t[-1]:
+        raise ValueError("times outside the recorded truth")
+    v = quat_rotate(truth["q"], truth["v_body"]).reshape(-1, 3)
+    k = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, len(t) - 2)
+    h = (t[k + 1] - t[k])[:, None]
+    x = (tq - t[k])[:, None]
+    x = x / h
+    h00, h10, h01, h11 = 2 * x**3 - 3 * x**2 + 1, x**3 - 2 * x**2 + x, -2 * x**3 + 3 * x**2, x**3 - x**2
+    r = h00 * truth["r_eci"][k] + h10 * h * v[k] + h01 * truth["r_eci"][k + 1] + h11 * h * v[k + 1]
+    dh00, dh10, dh01, dh11 = 6 * x**2 - 6 * x, 3 * x**2 - 4 * x + 1, -6 * x**2 + 6 * x, 3 * x**2 - 2 * x
+    vv = (dh00 * truth["r_eci"][k] + dh01 * truth["r_eci"][k + 1]) / h + dh10 * v[k] + dh11 * v[k + 1]
+    return r, vv, hermite_attitude(t, truth["q"], truth["omega"], tq, k)
+
+
+def hermite_attitude(t, q, omega_body, tq, k=None):
+    """Attitude (M, 4) at times tq from ticks (t, q body -> ECI, omega body axes): per tick
+    interval, R_k exp(phi(x)) with phi the cubic Hermite of the rotation vector (phi(0) = 0,
+    phi(1) = log(R_k^T R_k+1), end derivatives h omega_k, h omega_k+1). A torque held over the tick
+    gives a near-constant acceleration, which the cubic follows (slerp would not: 1e-4 rad at the
+    start of a 2.4e-3 rad/s^2 slew)."""
+    if k is None:
+        k = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, len(t) - 2)
+    rot = Rotation.from_quat(q)
+    h = (t[k + 1] - t[k])[:, None]
+    x = ((tq - t[k])[:, None]) / h
+    seg = (rot[k].inv() * rot[k + 1]).as_rotvec()
+    phi = (x**3 - 2 * x**2 + x) * h * omega_body[k] + (-2 * x**3 + 3 * x**2) * seg \
+        + (x**3 - x**2) * h * omega_body[k + 1]
+    return (rot[k] * Rotation.from_rotvec(phi)).as_quat()
+
+
+def _plan_from_parameters(planner_params):
+    from stereo_planner.planner import plan_stereo_pair
+    from stereo_planner.planner_node import PARAMETERS, build_inputs
+    p = dict(PARAMETERS)
+    p.update({k: v for k, v in planner_params.items() if k in PARAMETERS})
+    task, options, table, _, t0 = build_inputs(p)
+    return plan_stereo_pair(task, options, table), t0
+
+
+def read_stereo_bag(path):
+    topics = ["/truth/odom", PROGRAM, TIMELINE, "/satsim/provenance", TRUTH_WHEELS, WHEEL_CMD]
+    try:
+        msgs = B.read_messages(path, topics)
+    except BagError:
+        raise
+    except Exception as e:  # noqa: BLE001 - truncated or corrupt files raise many types
+        raise BagError(f"{path}: unreadable bag ({type(e).__name__})") from None
+    if not msgs[PROGRAM]:
+        raise BagError(f"{path}: no {PROGRAM} message (not a stereo run)")
+    if not msgs[TIMELINE] or not msgs["/satsim/provenance"]:
+        raise BagError(f"{path}: no {TIMELINE} or /satsim/provenance message")
+    if len(msgs["/truth/odom"]) < 2:
+        raise BagError(f"{path}: no /truth/odom messages")
+    d = {"truth": B.truth_arrays(path), "program": msgs[PROGRAM][-1][1],
+         "timeline": json.loads(msgs[TIMELINE][-1][1].data),
+         "provenance": json.loads(msgs["/satsim/provenance"][-1][1].data)}
+    if msgs[TRUTH_WHEELS]:
+        d["wheel_t"], d["wheel_speed"] = _joint_arrays(msgs[TRUTH_WHEELS], "velocity")
+        d["wheel_applied"] = _joint_arrays(msgs[TRUTH_WHEELS], "effort")[1]
+    if msgs[WHEEL_CMD]:
+        d["cmd_t"], d["wheel_cmd"] = _joint_arrays(msgs[WHEEL_CMD], "effort")
+    return d
+
+
+def _wheel_set(dyn):
+    """(axes (3, n_w), spin inertia (n_w,), max torque, max momentum) or None (no wheels)."""
+    cfg = dyn.get("wheels.configuration", "none")
+    if cfg == "none":
+        return None
+    A = wheel_axes(cfg, dyn.get("wheels.pyramid_elevation_deg", 0.0))
+    Is = np.broadcast_to(np.asarray(dyn["wheels.spin_inertia_kg_m2"], dtype=float), (A.shape[1],))
+    return A, Is, float(dyn["wheels.max_torque_Nm"]), float(dyn["wheels.max_momentum_Nms"])
+
+
+def _limit_report(name, peak, limit, hit):
+    """One dict per quantity: per-wheel peaks, limit, margins, and whether/how far it was hit."""
+    peak = np.asarray(peak, dtype=float)
+    return {"quantity": name, "peak": peak.tolist(), "limit": limit,
+            "margin": (1.0 - peak / limit).tolist(), "hit": bool(hit),
+            "worst_wheel": int(np.argmax(peak)), "excess": float(peak.max() / limit - 1.0)}
+
+
+def program_demand(program, truth, J, A, h0_body, n_rad_s, t_s):
+    """What the program asks of the wheels (a priori, no external torque): per-wheel momentum
+    and torque (M, n_w) at times t_s. Reference inertial rate w_r = w_ref + R_ref^T n Y0 (body
+    axes), body momentum J w_r, the wheels hold the rest of the total momentum (inertial, fixed
+    at its value at t_s[0], from h0_body and the reference attitude there); torque
+    tau = J w_r' + w_r x (J w_r + A h), u = -A^+ tau, h = A^+ h_w (minimum norm)."""
+    r, v, _ = interpolate_truth(truth, t_s)
+    from sat_dynamics.attitude import orbital_frame
+    C_oe = orbital_frame(r, v)                                     # (M, 3, 3) ECI -> orbital
+    refs = [program.at(t) for t in t_s]
+    R_ob = Rotation.from_quat(np.array([x[0] for x in refs])).as_matrix()
+    w_ref = np.array([x[1] for x in refs])
+    R_eb = np.einsum("mji,mjk->mik", C_oe, R_ob)                  # body -> ECI
+    y = np.array([0.0, 1.0, 0.0])
+    w_r = w_ref + np.einsum("mji,j->mi", R_ob, y) * n_rad_s
+    H_eci = R_eb[0] @ (J @ w_r[0] + h0_body)
+    h_w = np.einsum("mji,j->mi", R_eb, H_eci) - w_r @ J.T          # wheels' momentum, body
+    dw = np.gradient(w_r, t_s, axis=0)
+    tau = dw @ J.T + np.cross(w_r, w_r @ J.T + h_w)
+    P = np.linalg.pinv(A)
+    return h_w @ P.T, -tau @ P.T
+
+
+def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M):
+    """The stereo analysis of a bag (see the module docstring); returns a JSON-ready dict."""
+    from stereo_planner.attitude import body_quaternion
+    from stereo_planner.verification import (great_circle_distance_m, ground_points_from_state,
+                                             strip_line_centres)
+    d = read_stereo_bag(path)
+    prov = d["provenance"].get("parameters", {})
+    if "stereo_planner" not in prov:
+        raise BagError(f"{path}: the provenance has no stereo_planner parameters")
+    dyn = prov.get("dynamics", {})
+    ctl = prov.get("controller", {})
+    plan, t0 = _plan_from_parameters(prov["stereo_planner"])
+    tl = d["timeline"]
+    out = {"bag": str(path), "miss_limit_m": miss_limit_m, "feasible": bool(tl.get("feasible")),
+           "timeline": {k: tl.get(k) for k in ("t_n1", "t_k1", "t_n2", "t_k2", "slew_duration_s")}}
+    if plan.timeline is None or not plan.feasibility.feasible:
+        out.update(acquired=False, reason=f"plan infeasible: {plan.feasibility.reason}")
+        return out
+    ptl = plan.timeline
+    for k in ("t_n1", "t_k1", "t_n2", "t_k2"):
+        if tl.get(k) is None or abs(t0 + getattr(ptl, k + "_s") - tl[k]) > 1e-6:
+            raise BagError(f"{path}: the recorded timeline does not match the recorded planner "
+                           f"parameters ({k})")
+    truth = d["truth"]
+    raan = np.radians(dyn.get("orbit.raan_deg", 0.0))
+    to_planner = _rz(-raan)
+    centres, _ = strip_line_centres(plan.task, plan.images[0].t_s.size, plan.options.centre_mode)
+    images = []
+    covered = True
+    for i, im in enumerate(plan.images):
+        t_lines = t0 + im.t_s
+        rep = {"image": i + 1, "t_start": float(t_lines[0]), "t_end": float(t_lines[-1]),
+               "lines": int(t_lines.size)}
+        if t_lines[-1] > truth["t_s"][-1] or t_lines[0] < truth["t_s"][0]:
+            rep["covered"] = covered = False
+            images.append(rep)
+            continue
+        r, v, q = interpolate_truth(truth, t_lines)
+        q_bo = attitude_to_orbital(q, r, v)
+        q_plan = body_quaternion(im.angles_rad)
+        err = (Rotation.from_quat(q_plan).inv() * Rotation.from_quat(q_bo)).magnitude()
+        bz = np.array([0.0, 0.0, -1.0])
+        b_true = Rotation.from_quat(q_bo).apply(bz)
+        b_plan = Rotation.from_quat(q_plan).apply(bz)
+        bore = np.arccos(np.clip(np.sum(b_true * b_plan, 1), -1.0, 1.0))
+        b_eci = Rotation.from_quat(q).apply(bz)
+        hit = ground_points_from_state(plan.task, im.t_s, r @ to_planner.T, b_eci @ to_planner.T)
+        miss = great_circle_distance_m(plan.task, hit, centres)
+        rep.update(covered=True, pointing_error_deg=_stats_deg(err), boresight_error_deg=_stats_deg(bore),
+                   miss_m={"max": float(miss.max()), "mean": float(miss.mean()),
+                           "three_sigma": float(abs(miss.mean()) + 3 * miss.std()),
+                           "worst_line": int(np.argmax(miss)) + 1},
+                   lines_within_limit=int(np.sum(miss <= miss_limit_m)))
+        images.append(rep)
+    out["images"] = images
+    out["wheels"] = _wheel_report(d, dyn, ctl, truth, plan, t0)
+    if not covered:
+        out.update(acquired=False, reason="the run ends before the images (or starts after them)")
+    else:
+        worst = max(images, key=lambda r: r["miss_m"]["max"])
+        ok = all(r["lines_within_limit"] == r["lines"] for r in images)
+        out["acquired"] = bool(ok)
+        out["reason"] = (f"every line within {miss_limit_m:.0f} m (max {worst['miss_m']['max']:.1f} m, "
+                         f"image {worst['image']})" if ok else
+                         f"image {worst['image']}: {worst['lines'] - worst['lines_within_limit']} lines "
+                         f"miss by more than {miss_limit_m:.0f} m (max {worst['miss_m']['max']:.0f} m)")
+    hits = [x for x in (out["wheels"] or {}).get("limits", []) if x["hit"]]
+    if hits:
+        out["limits_hit"] = [f"{x['quantity']}: wheel {x['worst_wheel']} peak {max(x['peak']):.4g} vs "
+                             f"limit {x['limit']:.4g} ({x['excess']:+.1%})" for x in hits]
+    return out
+
+
+def _wheel_report(d, dyn, ctl, truth, plan, t0):
+    ws = _wheel_set(dyn)
+    if ws is None:
+        return None
+    A, Is, u_max, h_max = ws
+    rep = {"configuration": dyn.get("wheels.configuration"), "max_torque_Nm": u_max,
+           "max_momentum_Nms": h_max, "limits": []}
+    J = np.reshape(dyn.get("plant.inertia_kg_m2"), (3, 3)).astype(float)
+    if "wheel_speed" in d:
+        w = np.array([np.interp(d["wheel_t"], truth["t_s"], truth["omega"][:, j]) for j in range(3)]).T
+        h = Is * (w @ A + d["wheel_speed"])
+        h_peak = np.abs(h).max(0)
+        rep["limits"].append(_limit_report("momentum [N m s]", h_peak, h_max, h_peak.max() >= 0.999 * h_max))
+        u_peak = np.abs(d["wheel_applied"]).max(0)
+        rep["limits"].append(_limit_report("applied torque [N m]", u_peak, u_max, False))
+        rep["final_momentum_Nms"] = h[-1].tolist()
+        h0_body = A @ np.array([np.interp(ptl_start(plan, ctl, t0), d["wheel_t"], h[:, j])
+                                for j in range(A.shape[1])])
+    else:
+        h0_body = np.zeros(3)
+    if "wheel_cmd" in d:
+        c_peak = np.abs(d["wheel_cmd"]).max(0)
+        rep["limits"].append(_limit_report("commanded torque [N m]", c_peak, u_max,
+                                           c_peak.max() >= u_max * (1 - 1e-9)))
+    # a priori: what the program (with the controller's lead-in / lead-out) asks of the wheels
+    prog = AttitudeProgram.from_trajectory_msg(
+        d["program"], lead_in_s=ctl.get("wheel_track.lead_in_s", 120.0),
+        settle_s=ctl.get("wheel_track.settle_s", 60.0), lead_out_s=ctl.get("wheel_track.lead_out_s", 120.0))
+    a, b = prog.span_s
+    ts = np.arange(max(a, truth["t_s"][0]), min(b, truth["t_s"][-1]), 0.5)
+    if ts.size > 4:
+        r0 = truth["r_eci"][0]
+        n = float(np.linalg.norm(np.cross(r0, quat_rotate(truth["q"][:1], truth["v_body"][:1]).reshape(3)))
+                  / np.dot(r0, r0))
+        hd, ud = program_demand(prog, truth, J, A, h0_body, n, ts)
+        hp, up = np.abs(hd).max(0), np.abs(ud).max(0)
+        rep["demand"] = {"momentum_peak_Nms": hp.tolist(), "torque_peak_Nm": up.tolist(),
+                         "momentum_margin": (1 - hp / h_max).tolist(),
+                         "torque_margin": (1 - up / u_max).tolist()}
+        if hp.max() > h_max:
+            rep["limits"].append(_limit_report("program momentum demand [N m s]", hp, h_max, True))
+        if up.max() > u_max:
+            rep["limits"].append(_limit_report("program torque demand [N m]", up, u_max, True))
+    return rep
+
+
+def ptl_start(plan, ctl, t0):
+    """Sim time at which the controller leaves orbital hold for the program (its lead-in)."""
+    return t0 + plan.timeline.t_n1_s - ctl.get("wheel_track.settle_s", 60.0) \
+        - ctl.get("wheel_track.lead_in_s", 120.0)
+
+
+def format_stereo_summary(s):
+    """A few lines for the run summary and scripts/analyze_bag.py."""
+    lines = []
+    tl = s.get("timeline", {})
+    if tl.get("t_n1") is not None:
+        lines.append(f"  stereo pair: image 1 {tl['t_n1']:.1f}-{tl['t_k1']:.1f} s, retarget "
+                     f"{tl['slew_duration_s']:.1f} s, image 2 {tl['t_n2']:.1f}-{tl['t_k2']:.1f} s")
+    for im in s.get("images", []):
+        if not im.get("covered"):
+            lines.append(f"  image {im['image']}: not covered by the run")
+            continue
+        pe, be, mi = im["pointing_error_deg"], im["boresight_error_deg"], im["miss_m"]
+        lines.append(f"  image {im['image']}: pointing error max {pe['max']:.4f} deg, mean {pe['mean']:.4f}, "
+                     f"3-sigma {pe['three_sigma']:.4f} (boresight max {be['max']:.4f} deg); line miss "
+                     f"max {mi['max']:.1f} m, mean {mi['mean']:.1f} m (line {mi['worst_line']})")
+    w = s.get("wheels")
+    if w:
+        for x in w["limits"]:
+            lines.append(f"  wheels {x['quantity']}: peak {max(x['peak']):.4g} (wheel {x['worst_wheel']}) "
+                         f"limit {x['limit']:.4g}, margin {min(x['margin']):+.0%}{'  LIMIT HIT' if x['hit'] else ''}")
+        if "demand" in w:
+            dm = w["demand"]
+            lines.append(f"  program demand per wheel: momentum {max(dm['momentum_peak_Nms']):.4g} N m s "
+                         f"(margin {min(dm['momentum_margin']):+.0%}), torque {max(dm['torque_peak_Nm']):.4g} N m "
+                         f"(margin {min(dm['torque_margin']):+.0%})")
+    for x in s.get("limits_hit", []):
+        lines.append(f"  limit hit: {x}")
+    lines.append(f"  stereo pair {'ACQUIRED' if s.get('acquired') else 'NOT ACQUIRED'} "
+                 f"(criterion: every line's miss <= {s['miss_limit_m']:.0f} m): {s.get('reason', '')}")
+    return "\n".join(lines)
