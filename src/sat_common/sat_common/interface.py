@@ -63,6 +63,15 @@ TOPICS = [
           "orbit knowledge: estimated ECI position (pose.position) and ECI velocity (twist.linear)"),
     Topic("/actuators/dipole_cmd", "geometry_msgs/msg/Vector3Stamped", "body", "A m^2", STREAM,
           "controller", "magnetorquer dipole command, stamped with the tick it answers"),
+    Topic("/actuators/wheel_torque_cmd", "sensor_msgs/msg/JointState", "wheel axes", "N m", STREAM,
+          "controller", "wheel motor torque command per wheel (effort; name = wheel_0..), stamped "
+          "with the tick it answers; a lockstep input of dynamics when wheels exist"),
+    Topic("/truth/wheels", "sensor_msgs/msg/JointState", "wheel axes", "rad/s, N m", STREAM,
+          "dynamics", "true wheel speeds relative to the body at the tick (velocity) and the "
+          "motor torques applied over the previous tick after the plant's limits (effort); "
+          "position = 0 (not modelled)"),
+    Topic("/sensors/wheels", "sensor_msgs/msg/JointState", "wheel axes", "rad/s", STREAM, "sensors",
+          "tachometers: measured wheel speeds relative to the body (velocity)"),
     Topic("/controller/mode", "std_msgs/msg/String", "-", "-", STREAM, "controller",
           "controller mode of the tick (detumble, acquire, hold, paper, bdot), one per command"),
     Topic("/stereo/program", "trajectory_msgs/msg/MultiDOFJointTrajectory", "orbital", "rad, rad/s, rad/s^2",

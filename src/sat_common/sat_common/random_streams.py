@@ -8,7 +8,7 @@ import zlib
 
 import numpy as np
 
-STREAMS = ("dynamics.plant", "environment.plant", "sensors.bias", "sensors.noise", "initial_state",
+STREAMS = ("dynamics.plant", "environment.plant", "sensors.bias", "sensors.noise", "sensors.wheel_noise", "initial_state",
            "campaign.pitch")
 
 

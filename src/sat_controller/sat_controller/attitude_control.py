@@ -462,7 +462,10 @@ class AttitudeController:
 def make_controller(p, n_runs, time_offset_s=None):
     """The controller factory shared by the controller node and the in-process driver: B-dot
     (`mode: bdot`, the reference's law, unchanged) or the AttitudeController (`time_offset_s`:
-    see AttitudeController)."""
+    see AttitudeController). Wheel modes: sat_controller.wheel_control."""
+    if p["mode"] in ("momentum_bias", "wheel_track"):
+        from .wheel_control import make_wheel_controller
+        return make_wheel_controller(p, n_runs, time_offset_s)
     if p["mode"] == "bdot" or time_offset_s is None:
         return AttitudeController.from_parameters(p, n_runs)
     return AttitudeController(p, n_runs, time_offset_s=time_offset_s)

@@ -4,7 +4,9 @@ with the tick it answers, frame body, A m^2) and the mode on /controller/mode.
 Thin: the laws and the mode logic are sat_controller.attitude_control (the same factory the
 in-process driver uses). Only sensor topics as inputs. Per tick it waits until it holds every
 input its law needs (`mode: bdot` needs the magnetometer only; the three-axis modes need
-magnetometer, gyro, attitude and orbit), then computes and publishes."""
+magnetometer, gyro, attitude and orbit; with wheels also the gyro and /sensors/wheels), then
+computes and publishes. With wheels it publishes /actuators/wheel_torque_cmd (JointState,
+effort per wheel) every tick, zeros if the law drives no wheel (the dynamics waits for it)."""
 import numpy as np
 
 from sat_common.node_support import SimNode, finite, msg_class, run_node, set_stamp, stamp_ns
@@ -13,8 +15,10 @@ from sat_dynamics.parameters import SHARED
 
 from .attitude_control import MODE_NAMES, controller_inputs, make_controller
 from .parameters import CONTROLLER
+from .wheel_control import WHEEL_INPUT, controller_inputs_with_wheels
 
 Vector3Stamped = msg_class("geometry_msgs/msg/Vector3Stamped")
+JointState = msg_class("sensor_msgs/msg/JointState")
 String = msg_class("std_msgs/msg/String")
 
 
@@ -38,18 +42,26 @@ def _orbit(msg):
     return (r.x, r.y, r.z, v.x, v.y, v.z), "eci"
 
 
+def _wheels(msg):
+    return tuple(msg.velocity), "body"
+
+
 DECODE = {"/sensors/magnetometer": _magnetometer, "/sensors/gyro": _gyro,
-          "/sensors/attitude": _attitude, "/sensors/orbit": _orbit}
+          "/sensors/attitude": _attitude, "/sensors/orbit": _orbit, WHEEL_INPUT: _wheels}
 
 
 class ControllerNode(SimNode):
     def __init__(self):
         super().__init__("controller", SHARED.merged(CONTROLLER))
+        from sat_dynamics.wheels import WheelSet
         self.law = make_controller(self.params, 1)
-        self.inputs = controller_inputs(self.params)
+        self.wheels = WheelSet.from_parameters(self.params)
+        self.inputs = controller_inputs_with_wheels(self.params, controller_inputs(self.params))
         self.pending = {}
         self.last_ns = -1
         self.make_publisher("/actuators/dipole_cmd")
+        if self.wheels.n:
+            self.make_publisher("/actuators/wheel_torque_cmd")
         self.make_publisher("/controller/mode")
         # the magnetometer last: the sensors node waits for its subscription before its first
         # message, so the other readers are announced (and matched) before it
@@ -60,7 +72,8 @@ class ControllerNode(SimNode):
         values, frame = DECODE[topic](msg)
         t_ns = stamp_ns(msg)
         name = topic.rsplit("/", 1)[-1]
-        if msg.header.frame_id != frame or not finite(*values):
+        if msg.header.frame_id != frame or not finite(*values) or (
+                topic == WHEEL_INPUT and len(values) != self.wheels.n):
             self.count_fault(f"{name}:rejected_invalid")
             return
         if t_ns <= self.last_ns:
@@ -78,15 +91,29 @@ class ControllerNode(SimNode):
         meas = {"magnetometer": got["/sensors/magnetometer"], "t_s": t_ns / 1e9}
         if "/sensors/gyro" in got:
             meas["gyro"] = got["/sensors/gyro"]
+        if "/sensors/attitude" in got:
             meas["attitude"] = got["/sensors/attitude"]
+        if "/sensors/orbit" in got:
             meas["orbit_position"] = got["/sensors/orbit"][:, :3]
             meas["orbit_velocity"] = got["/sensors/orbit"][:, 3:]
+        if self.wheels.n:
+            meas["wheel_speed"] = got[WHEEL_INPUT]
+            meas["wheel_momentum"] = self.wheels.momentum(meas["wheel_speed"], meas["gyro"])
         m = self.law.step_measurements(meas)[0]
         cmd = Vector3Stamped()
         set_stamp(cmd.header, t_ns, "body")
         cmd.vector.x, cmd.vector.y, cmd.vector.z = float(m[0]), float(m[1]), float(m[2])
         self.publish("/actuators/dipole_cmd", cmd)
-        self.publish("/controller/mode", String(data=MODE_NAMES[int(self.law.mode[0])]))
+        if self.wheels.n:
+            u = getattr(self.law, "wheel_torque", None)
+            js = JointState()
+            set_stamp(js.header, t_ns, "body")
+            js.name = self.wheels.names
+            js.effort = ([0.0] * self.wheels.n if u is None
+                         else [float(x) for x in np.asarray(u, dtype=float).reshape(-1)])
+            self.publish("/actuators/wheel_torque_cmd", js)
+        names = getattr(self.law, "mode_names", MODE_NAMES)
+        self.publish("/controller/mode", String(data=names[int(self.law.mode[0])]))
 
 
 def main(args=None):

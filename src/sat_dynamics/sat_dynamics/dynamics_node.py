@@ -1,9 +1,10 @@
 """Dynamics node: owns sim time, integrates the rigid body, publishes /clock and /truth/odom.
 
-Thin: parameters and messages only; the physics is sat_dynamics.rigid_body / plant (shared with
-the in-process driver). Lockstep: after publishing tick k it integrates past t_k only once it
-holds, for tick k, a message on every topic of `lockstep.input_topics` (dipole command, held
-environment torque). A wall-clock timeout (counted, reported on /diagnostics) holds the last
+Thin: parameters and messages only; the physics is sat_dynamics.rigid_body / plant / wheels
+(shared with the in-process driver). Lockstep: after publishing tick k it integrates past t_k
+only once it holds, for tick k, a message on every topic of `lockstep.input_topics` (dipole
+command, held environment torque) and, when wheels exist, on /actuators/wheel_torque_cmd
+(sensor_msgs/JointState, effort per wheel); it then publishes /truth/wheels every tick. A wall-clock timeout (counted, reported on /diagnostics) holds the last
 valid input instead, so the run never deadlocks. Free-running mode paces ticks at a real-time
 factor and holds the last valid command.
 """
@@ -26,8 +27,14 @@ Odometry = msg_class("nav_msgs/msg/Odometry")
 DiagnosticArray = msg_class("diagnostic_msgs/msg/DiagnosticArray")
 DiagnosticStatus = msg_class("diagnostic_msgs/msg/DiagnosticStatus")
 KeyValue = msg_class("diagnostic_msgs/msg/KeyValue")
+JointState = msg_class("sensor_msgs/msg/JointState")
 
-INPUT_KIND = {"/actuators/dipole_cmd": "vector", "/environment/torque/held": "wrench"}
+WHEEL_CMD = "/actuators/wheel_torque_cmd"
+INPUT_KIND = {"/actuators/dipole_cmd": "vector", "/environment/torque/held": "wrench",
+              WHEEL_CMD: "joint"}
+INPUT_TYPE = {"vector": "geometry_msgs/msg/Vector3Stamped", "wrench": "geometry_msgs/msg/WrenchStamped",
+              "joint": "sensor_msgs/msg/JointState"}
+COMMANDS = ("/actuators/dipole_cmd", WHEEL_CMD)   # 'zero' timeout policy applies to these
 
 
 class DynamicsNode(SimNode):
@@ -38,19 +45,27 @@ class DynamicsNode(SimNode):
         self.q, self.w = initial_state(p, self.plant)
         self.n_ticks = n_ticks(p, self.plant)
         self.k = 0
+        self.wheels = self.plant.wheels
+        self.h_wheels = self.wheels.initial_state(1)          # (1, n_w) N m s
+        self.wheel_torque = np.zeros_like(self.h_wheels)      # applied over the last tick
         self.inputs = list(p["lockstep.input_topics"])
-        self.pending = {t: {} for t in self.inputs}      # topic -> {tick: (3,) array or None}
+        if self.wheels.n and WHEEL_CMD not in self.inputs:
+            self.inputs.append(WHEEL_CMD)
+        if not self.wheels.n and WHEEL_CMD in self.inputs:
+            self.inputs.remove(WHEEL_CMD)
+        self.pending = {t: {} for t in self.inputs}      # topic -> {tick: array or None}
         self._input_subs = {}
-        self.last_valid = {t: np.zeros(3) for t in self.inputs}
+        self.last_valid = {t: np.zeros(self.wheels.n if t == WHEEL_CMD else 3) for t in self.inputs}
         self.recorder_tick = -1
         self.timeouts = 0
         self.make_publisher("/clock")
         self.make_publisher("/truth/odom")
         self.make_publisher("/diagnostics")
+        if self.wheels.n:
+            self.make_publisher("/truth/wheels")
         for topic in self.inputs:
             kind = INPUT_KIND.get(topic, "vector")
-            type_name = ("geometry_msgs/msg/WrenchStamped" if kind == "wrench"
-                         else "geometry_msgs/msg/Vector3Stamped")
+            type_name = INPUT_TYPE[kind]
             self._input_subs[topic] = self.make_subscription(topic, self._input_cb(topic, kind),
                                                              type_name=type_name)
         self.progress_sub = None
@@ -68,6 +83,9 @@ class DynamicsNode(SimNode):
 
     # --- inputs -------------------------------------------------------------------------------
     def _input_cb(self, topic, kind):
+        if kind == "joint":
+            return self._joint_cb(topic)
+
         def cb(msg):
             v = msg.wrench.torque if kind == "wrench" else msg.vector
             tick = tick_of_ns(stamp_ns(msg), self.plant.tick_ns)
@@ -85,6 +103,27 @@ class DynamicsNode(SimNode):
                 self.pending[topic][tick] = None   # answered, but invalid: hold the last valid
                 return
             self.pending[topic][tick] = np.array([v.x, v.y, v.z])
+        return cb
+
+    def _joint_cb(self, topic):
+        """Wheel torque command: JointState, effort[i] for wheel_i [N m]."""
+        def cb(msg):
+            tick = tick_of_ns(stamp_ns(msg), self.plant.tick_ns)
+            effort = list(msg.effort)
+            if len(effort) != self.wheels.n:
+                self.count_fault(f"{topic}:rejected_size")
+                self.diagnose(f"{topic}: rejected command with {len(effort)} efforts for {self.wheels.n} wheels")
+                return
+            if tick is None or tick < self.k:
+                self.count_fault(f"{topic}:rejected_stale")
+                self.diagnose(f"{topic}: rejected stale or off-tick stamp")
+                return
+            if not finite(*effort):
+                self.count_fault(f"{topic}:rejected_nonfinite")
+                self.diagnose(f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
+                self.pending[topic][tick] = None
+                return
+            self.pending[topic][tick] = np.array(effort, dtype=float)
         return cb
 
     def _on_progress(self, msg):
@@ -139,6 +178,14 @@ class DynamicsNode(SimNode):
         tw.angular.x, tw.angular.y, tw.angular.z = (float(x) for x in w[0])
         tw.linear.x, tw.linear.y, tw.linear.z = (float(x) for x in vb[0])
         self.publish("/truth/odom", odom)
+        if self.wheels.n:
+            js = JointState()
+            set_stamp(js.header, t_ns, "body")
+            js.name = self.wheels.names
+            js.position = [0.0] * self.wheels.n
+            js.velocity = [float(x) for x in self.wheels.speed(self.h_wheels, self.w)[0]]
+            js.effort = [float(x) for x in self.wheel_torque[0]]
+            self.publish("/truth/wheels", js)
 
     def recorder_blocks(self):
         """Back-pressure: the recorder is alive and too far behind."""
@@ -197,9 +244,9 @@ class DynamicsNode(SimNode):
                 start = self.degraded.pop(t)
                 self.gaps.append({"topic": t, "from_tick": start, "to_tick": self.k})
                 self.diagnose(f"{t}: answered again at tick {self.k} after a gap from tick {start}; lockstep resumed")
-            if (not answered and t == "/actuators/dipole_cmd"
+            if (not answered and t in COMMANDS
                     and self.params["lockstep.timeout_policy"] == "zero"):
-                vals[t] = np.zeros(3)
+                vals[t] = np.zeros_like(self.last_valid[t])
                 continue
             vals[t] = self.last_valid[t]
             for old in [kk for kk in self.pending[t] if kk < self.k]:
@@ -236,7 +283,13 @@ class DynamicsNode(SimNode):
         dipole = vals.get("/actuators/dipole_cmd", np.zeros(3)).reshape(1, 3)
         held = vals.get("/environment/torque/held", np.zeros(3)).reshape(1, 3)
         S = self.plant.steps_per_tick
-        propagate(self.q, self.w, self.k * S, S, self.plant, dipole, held)
+        if self.wheels.n:
+            cmd = vals.get(WHEEL_CMD, np.zeros(self.wheels.n)).reshape(1, -1)
+            self.wheel_torque = self.wheels.applied_torque(cmd, self.h_wheels, self.plant.tick_ns / 1e9)
+            propagate(self.q, self.w, self.k * S, S, self.plant, dipole, held,
+                      wheel_torque_Nm=self.wheel_torque, h_wheels=self.h_wheels)
+        else:
+            propagate(self.q, self.w, self.k * S, S, self.plant, dipole, held)
         self.k += 1
         if self._progress_fd is not None and self.k % 50 == 0:
             os.pwrite(self._progress_fd, f"{self.k:>12d}\n".encode(), 0)

@@ -114,3 +114,43 @@ def attitude_rates(qx, qy, qz, qw, wx, wy, wz, tx, ty, tz, J, Jinv):
             Jinv[0, 0] * ex + Jinv[0, 1] * ey + Jinv[0, 2] * ez,
             Jinv[1, 0] * ex + Jinv[1, 1] * ey + Jinv[1, 2] * ez,
             Jinv[2, 0] * ex + Jinv[2, 1] * ey + Jinv[2, 2] * ez)
+
+
+@njit(**JIT)
+def gyrostat_rates(qx, qy, qz, qw, wx, wy, wz, tx, ty, tz, J, Jinv, A, Is, c, h, u, dh):
+    """Time derivatives of a gyrostat (body + wheels on fixed axes, sat_dynamics.wheels):
+    q_dot = 1/2 q (x) (omega, 0), h_dot_i = u_i - c Omega_i (written into dh),
+    J omega_dot = T - omega x (J omega + A h) - A h_dot, Omega_i = h_i / Is_i - a_i . omega.
+    A: (3, n_w) spin axes, body axes; J excludes the wheels' axial inertia (it is in h)."""
+    dqx = 0.5 * (qw * wx + qy * wz - qz * wy)
+    dqy = 0.5 * (qw * wy + qz * wx - qx * wz)
+    dqz = 0.5 * (qw * wz + qx * wy - qy * wx)
+    dqw = -0.5 * (qx * wx + qy * wy + qz * wz)
+    ahx = 0.0
+    ahy = 0.0
+    ahz = 0.0
+    adx = 0.0
+    ady = 0.0
+    adz = 0.0
+    for i in range(h.shape[0]):
+        ax, ay, az = A[0, i], A[1, i], A[2, i]
+        hi = h[i]
+        d = u[i] - c * (hi / Is[i] - (ax * wx + ay * wy + az * wz))
+        dh[i] = d
+        ahx += ax * hi
+        ahy += ay * hi
+        ahz += az * hi
+        adx += ax * d
+        ady += ay * d
+        adz += az * d
+    hx = J[0, 0] * wx + J[0, 1] * wy + J[0, 2] * wz + ahx
+    hy = J[1, 0] * wx + J[1, 1] * wy + J[1, 2] * wz + ahy
+    hz = J[2, 0] * wx + J[2, 1] * wy + J[2, 2] * wz + ahz
+    cx, cy, cz = cross(wx, wy, wz, hx, hy, hz)
+    ex = tx - cx - adx
+    ey = ty - cy - ady
+    ez = tz - cz - adz
+    return (dqx, dqy, dqz, dqw,
+            Jinv[0, 0] * ex + Jinv[0, 1] * ey + Jinv[0, 2] * ez,
+            Jinv[1, 0] * ex + Jinv[1, 1] * ey + Jinv[1, 2] * ez,
+            Jinv[2, 0] * ex + Jinv[2, 1] * ey + Jinv[2, 2] * ez)

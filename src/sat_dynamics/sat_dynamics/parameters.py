@@ -75,6 +75,20 @@ SHARED = ParameterSchema("/**", [
           all_of(length(3), lambda v: None if all(-1 < x < 1 for x in v) else "must be in (-1, 1)")),
     Param("plant.inertia_spread_distribution", "none", "draw of the inertia spread",
           choices=DISTRIBUTIONS),
+    # wheels (issue 7; sat_dynamics/wheels.py documents the model, the axes and the limits)
+    Param("wheels.configuration", "none", "reaction/momentum wheels: none, pitch_bias (one wheel "
+          "on body +y), orthogonal3 (body x, y, z), pyramid4 (four at pyramid_elevation_deg, "
+          "azimuths 45/135/225/315 deg)", choices=("none", "pitch_bias", "orthogonal3", "pyramid4")),
+    Param("wheels.pyramid_elevation_deg", 30.0, "pyramid4: spin-axis elevation from the body "
+          "x-y plane", "deg", lambda v: None if 0 < v < 90 else "must be in (0, 90)"),
+    Param("wheels.spin_inertia_kg_m2", 2.0e-3, "axial inertia of each wheel", "kg m^2", positive),
+    Param("wheels.max_torque_Nm", 0.01, "motor torque limit of each wheel", "N m", positive),
+    Param("wheels.max_momentum_Nms", 1.0, "speed limit of each wheel, as spin momentum", "N m s",
+          positive),
+    Param("wheels.friction_viscous_Nm_s", 0.0, "viscous bearing friction c (h_dot = u - c Omega)",
+          "N m s/rad", non_negative),
+    Param("wheels.initial_momentum_Nms", [0.0], "spin momentum of each wheel at t = 0 (one value "
+          "= every wheel)", "N m s"),
     Param("startup.expected_subscribers", "", "JSON {topic: n}: before its first message on a "
           "topic a node waits until n subscriptions are matched (set by the launcher)"),
     Param("startup.match_timeout_s", 20.0, "wall-clock limit of that wait", "s", positive),
@@ -160,6 +174,10 @@ ENVIRONMENT = ParameterSchema("environment", [
 
 def cross_check(p):
     """Checks that involve several parameters; raises ParameterError."""
+    from .wheels import check_wheel_parameters
+    msg = check_wheel_parameters(p)
+    if msg:
+        raise ParameterError(msg)
     dt = seconds_to_ns(p["time.integration_step_s"])
     tick = seconds_to_ns(p["time.control_period_s"])
     if tick % dt:

@@ -18,6 +18,7 @@ from .constants import (IGRF2020_G10_T, IGRF2020_G11_T, IGRF2020_H11_T, PAPER_DI
 from .attitude import orbital_frame, quat_from_matrix, quat_multiply, quat_rotate_inverse
 from .environment import orbit_state
 from .rigid_body import FIELD_DIPOLE, FIELD_FROZEN_ECI
+from .wheels import WheelSet
 
 
 @dataclass
@@ -32,6 +33,7 @@ class Plant:
     gravity_gradient: bool
     dt_ns: int
     tick_ns: int
+    wheels: object = None     # sat_dynamics.wheels.WheelSet (n_w = 0 for configuration none)
 
     @property
     def n_runs(self):
@@ -99,7 +101,8 @@ def build_plant(p, seeds, gravity_gradient=True):
                  r_ref_m=r_ref, field_mode=mode, mu=p["earth.mu_m3_s2"],
                  gravity_gradient=bool(gravity_gradient),
                  dt_ns=seconds_to_ns(p["time.integration_step_s"]),
-                 tick_ns=seconds_to_ns(p["time.control_period_s"]))
+                 tick_ns=seconds_to_ns(p["time.control_period_s"]),
+                 wheels=WheelSet.from_parameters(p))
 
 
 def initial_state(p, plant):

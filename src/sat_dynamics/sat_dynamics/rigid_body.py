@@ -88,12 +88,128 @@ def _propagate(q, w, step0, n_steps, dt_ns, dipole, torque_held, J, Jinv, orbit,
         w[i, 0], w[i, 1], w[i, 2] = wx, wy, wz
 
 
-def propagate(q, w, step0, n_steps, plant, dipole_Am2, torque_held_Nm):
+@njit(**JIT)
+def _external_torque(qx, qy, qz, qw, bex, bey, bez, mx, my, mz, thx, thy, thz, J, rx, ry, rz,
+                     mu, gg_on):
+    """m x B_body + held torques + gravity gradient at one stage (the arithmetic of `_stage`)."""
+    bx, by, bz = K.rotate_eci_to_body(qx, qy, qz, qw, bex, bey, bez)
+    tx, ty, tz = K.cross(mx, my, mz, bx, by, bz)
+    tx += thx
+    ty += thy
+    tz += thz
+    if gg_on:
+        rbx, rby, rbz = K.rotate_eci_to_body(qx, qy, qz, qw, rx, ry, rz)
+        gx, gy, gz = K.gravity_gradient(rbx, rby, rbz, J, mu)
+        tx += gx
+        ty += gy
+        tz += gz
+    return tx, ty, tz
+
+
+@njit(**JIT)
+def _propagate_gyrostat(q, w, hw, step0, n_steps, dt_ns, dipole, torque_held, wheel_torque, A,
+                        Is, c, J, Jinv, orbit, field, r_ref_m, field_mode, mu, gg_on):
+    """`_propagate` with the wheel momenta hw (N, n_w) in the RK4 state and the applied motor
+    torques wheel_torque (N, n_w) held over the call (kernels.gyrostat_rates)."""
+    n_runs = q.shape[0]
+    nw = hw.shape[1]
+    h = dt_ns / 1e9
+    h2 = 0.5 * h
+    s = h / 6.0
+    for i in range(n_runs):
+        qx, qy, qz, qw = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        wx, wy, wz = w[i, 0], w[i, 1], w[i, 2]
+        mx, my, mz = dipole[i, 0], dipole[i, 1], dipole[i, 2]
+        thx, thy, thz = torque_held[i, 0], torque_held[i, 1], torque_held[i, 2]
+        Ji = J[i]
+        Jinvi = Jinv[i]
+        orb = orbit[i]
+        fld = field[i]
+        u = wheel_torque[i]
+        hh = hw[i].copy()
+        hs = np.empty(nw)
+        ka = np.empty(nw)
+        kb = np.empty(nw)
+        kc = np.empty(nw)
+        kd = np.empty(nw)
+        for j in range(n_steps):
+            t = ((step0 + j) * dt_ns) / 1e9
+            rx, ry, rz, _, _, _ = K.circular_orbit(t, orb[0], orb[1], orb[2], orb[3], orb[4])
+            bex, bey, bez = K.field_eci(t, rx, ry, rz, fld[0], fld[1], fld[2], fld[3], fld[4],
+                                        r_ref_m, field_mode)
+            mhx, mhy, mhz, _, _, _ = K.circular_orbit(t + h2, orb[0], orb[1], orb[2], orb[3], orb[4])
+            ehx, ehy, ehz, _, _, _ = K.circular_orbit(t + h, orb[0], orb[1], orb[2], orb[3], orb[4])
+            tx, ty, tz = _external_torque(qx, qy, qz, qw, bex, bey, bez, mx, my, mz, thx, thy, thz,
+                                          Ji, rx, ry, rz, mu, gg_on)
+            a = K.gyrostat_rates(qx, qy, qz, qw, wx, wy, wz, tx, ty, tz, Ji, Jinvi, A, Is, c, hh, u, ka)
+            for k in range(nw):
+                hs[k] = hh[k] + h2 * ka[k]
+            sq = (qx + h2 * a[0], qy + h2 * a[1], qz + h2 * a[2], qw + h2 * a[3])
+            sw = (wx + h2 * a[4], wy + h2 * a[5], wz + h2 * a[6])
+            tx, ty, tz = _external_torque(sq[0], sq[1], sq[2], sq[3], bex, bey, bez, mx, my, mz,
+                                          thx, thy, thz, Ji, mhx, mhy, mhz, mu, gg_on)
+            b = K.gyrostat_rates(sq[0], sq[1], sq[2], sq[3], sw[0], sw[1], sw[2], tx, ty, tz,
+                                 Ji, Jinvi, A, Is, c, hs, u, kb)
+            for k in range(nw):
+                hs[k] = hh[k] + h2 * kb[k]
+            sq = (qx + h2 * b[0], qy + h2 * b[1], qz + h2 * b[2], qw + h2 * b[3])
+            sw = (wx + h2 * b[4], wy + h2 * b[5], wz + h2 * b[6])
+            tx, ty, tz = _external_torque(sq[0], sq[1], sq[2], sq[3], bex, bey, bez, mx, my, mz,
+                                          thx, thy, thz, Ji, mhx, mhy, mhz, mu, gg_on)
+            cc = K.gyrostat_rates(sq[0], sq[1], sq[2], sq[3], sw[0], sw[1], sw[2], tx, ty, tz,
+                                  Ji, Jinvi, A, Is, c, hs, u, kc)
+            for k in range(nw):
+                hs[k] = hh[k] + h * kc[k]
+            sq = (qx + h * cc[0], qy + h * cc[1], qz + h * cc[2], qw + h * cc[3])
+            sw = (wx + h * cc[4], wy + h * cc[5], wz + h * cc[6])
+            tx, ty, tz = _external_torque(sq[0], sq[1], sq[2], sq[3], bex, bey, bez, mx, my, mz,
+                                          thx, thy, thz, Ji, ehx, ehy, ehz, mu, gg_on)
+            d = K.gyrostat_rates(sq[0], sq[1], sq[2], sq[3], sw[0], sw[1], sw[2], tx, ty, tz,
+                                 Ji, Jinvi, A, Is, c, hs, u, kd)
+            qx += s * (a[0] + 2.0 * b[0] + 2.0 * cc[0] + d[0])
+            qy += s * (a[1] + 2.0 * b[1] + 2.0 * cc[1] + d[1])
+            qz += s * (a[2] + 2.0 * b[2] + 2.0 * cc[2] + d[2])
+            qw += s * (a[3] + 2.0 * b[3] + 2.0 * cc[3] + d[3])
+            wx += s * (a[4] + 2.0 * b[4] + 2.0 * cc[4] + d[4])
+            wy += s * (a[5] + 2.0 * b[5] + 2.0 * cc[5] + d[5])
+            wz += s * (a[6] + 2.0 * b[6] + 2.0 * cc[6] + d[6])
+            for k in range(nw):
+                hh[k] += s * (ka[k] + 2.0 * kb[k] + 2.0 * kc[k] + kd[k])
+            nq = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+            qx /= nq
+            qy /= nq
+            qz /= nq
+            qw /= nq
+        q[i, 0], q[i, 1], q[i, 2], q[i, 3] = qx, qy, qz, qw
+        w[i, 0], w[i, 1], w[i, 2] = wx, wy, wz
+        for k in range(nw):
+            hw[i, k] = hh[k]
+
+
+def propagate(q, w, step0, n_steps, plant, dipole_Am2, torque_held_Nm, wheel_torque_Nm=None,
+              h_wheels=None, wheels=None):
     """Advance attitudes in place by `n_steps` RK4 steps starting at global step `step0`.
 
     q: (N, 4) body->ECI quaternions (x, y, z, w); w: (N, 3) omega_BN_B [rad/s];
     plant: a `Plant` (inertia, orbit, field, step); dipole_Am2, torque_held_Nm: (N, 3), held.
+    Wheels (sat_dynamics.wheels): h_wheels (N, n_w) spin momenta, advanced in place, and
+    wheel_torque_Nm (N, n_w) the applied (already limited, `WheelSet.applied_torque`) motor
+    torques held over the call; `wheels` the WheelSet (default `plant.wheels`). With no wheels
+    (None or n_w = 0) this is the rigid-body path, bit-identical to before wheels existed.
     """
+    wheels = plant.wheels if wheels is None else wheels
+    if h_wheels is not None and wheels is not None and h_wheels.shape[1] > 0:
+        if wheel_torque_Nm is None:
+            wheel_torque_Nm = np.zeros_like(h_wheels)
+        _propagate_gyrostat(q, w, h_wheels, int(step0), int(n_steps), int(plant.dt_ns),
+                            np.ascontiguousarray(dipole_Am2, dtype=np.float64),
+                            np.ascontiguousarray(torque_held_Nm, dtype=np.float64),
+                            np.ascontiguousarray(wheel_torque_Nm, dtype=np.float64),
+                            wheels.axes, wheels.spin_inertia, float(wheels.friction),
+                            plant.inertia, plant.inertia_inv, plant.orbit, plant.field,
+                            float(plant.r_ref_m), int(plant.field_mode), float(plant.mu),
+                            bool(plant.gravity_gradient))
+        return
     _propagate(q, w, int(step0), int(n_steps), int(plant.dt_ns),
                np.ascontiguousarray(dipole_Am2, dtype=np.float64),
                np.ascontiguousarray(torque_held_Nm, dtype=np.float64),

@@ -34,6 +34,8 @@ class SensorSuite:
     gyro_noise: float
     att_noise: float
     noise_rngs: list
+    wheel_noise: float = 0.0
+    wheel_rngs: list = None
 
     @classmethod
     def from_parameters(cls, p, seeds):
@@ -55,12 +57,22 @@ class SensorSuite:
         return cls(n, arr["mag"], arr["gyro"], arr["att"], dr, di,
                    p["magnetometer.noise_std_T"], p["gyro.noise_std_deg_s"] * DEG,
                    p["attitude.noise_std_deg"] * DEG,
-                   [stream_rng(s, "sensors.noise") for s in seeds])
+                   [stream_rng(s, "sensors.noise") for s in seeds],
+                   p.get("wheel_speed_noise_std_rad_s", 0.0),
+                   [stream_rng(s, "sensors.wheel_noise") for s in seeds])
 
     def _noise(self, std):
         if std == 0.0:
             return np.zeros((self.n_runs, 3))
         return np.stack([g.standard_normal(3) for g in self.noise_rngs]) * std
+
+    def tachometer(self, wheel_speed):
+        """Measured wheel speeds relative to the body [rad/s] (N, n_w): truth + white noise
+        (its own stream, so wheels never change the other sensors' noise)."""
+        speed = np.asarray(wheel_speed, dtype=float)
+        if self.wheel_noise == 0.0:
+            return speed.copy()
+        return speed + np.stack([g.standard_normal(speed.shape[1]) for g in self.wheel_rngs]) * self.wheel_noise
 
     def measure(self, field_body_T, q_body_to_eci, omega_body, r_eci, v_eci):
         """All measurements of one tick, from the truth as the messages carry it. Returns a dict:

@@ -21,4 +21,6 @@ SENSORS = ParameterSchema("sensors", [
     Param("orbit_knowledge.inclination_error_bound_deg", 1.0, "Table 2 #2: inclination error "
           "(signed like the radius error)", "deg"),
     Param("orbit_knowledge.error_distribution", "none", "draw", choices=DISTRIBUTIONS),
+    Param("wheel_speed_noise_std_rad_s", 0.0, "tachometer white noise per sample and wheel "
+          "(own random stream 'sensors.wheel_noise')", "rad/s", non_negative),
 ])

@@ -1,5 +1,6 @@
 """Sensors node: magnetometer, gyro, attitude determination and orbit knowledge with the Table 2
-errors of paper A. Publishes tick k once it holds /truth/odom and the true field of tick k.
+errors of paper A, and the wheel tachometers when wheels exist (/truth/wheels -> /sensors/wheels).
+Publishes tick k once it holds /truth/odom, the true field (and the true wheel speeds) of tick k.
 Thin: the error models are sat_sensors.models."""
 import numpy as np
 
@@ -15,19 +16,34 @@ MagneticField = msg_class("sensor_msgs/msg/MagneticField")
 Imu = msg_class("sensor_msgs/msg/Imu")
 QuaternionStamped = msg_class("geometry_msgs/msg/QuaternionStamped")
 Odometry = msg_class("nav_msgs/msg/Odometry")
+JointState = msg_class("sensor_msgs/msg/JointState")
 
 
 class SensorsNode(SimNode):
     def __init__(self):
         super().__init__("sensors", SHARED.merged(SENSORS), cross_check)
         self.suite = SensorSuite.from_parameters(self.params, [self.params["seed"]])
+        from sat_dynamics.wheels import WheelSet
+        self.wheels = WheelSet.from_parameters(self.params)
         self.odom = {}
         self.field = {}
+        self.wheel_speed = {}
         self.last_ns = -1
         for t in ("/sensors/magnetometer", "/sensors/gyro", "/sensors/attitude", "/sensors/orbit"):
             self.make_publisher(t)
+        if self.wheels.n:
+            self.make_publisher("/sensors/wheels")
+            self.make_subscription("/truth/wheels", self.on_wheels)
         self.make_subscription("/truth/odom", self.on_odom)
         self.make_subscription("/environment/magnetic_field", self.on_field)
+
+    def on_wheels(self, msg):
+        v = list(msg.velocity)
+        if len(v) != self.wheels.n or not finite(*v):
+            self.count_fault("truth_wheels:rejected_invalid")
+            return
+        self.wheel_speed[stamp_ns(msg)] = np.array([v], dtype=float)
+        self.try_publish(stamp_ns(msg))
 
     def on_odom(self, msg):
         if not odometry_is_valid(msg):
@@ -45,17 +61,20 @@ class SensorsNode(SimNode):
         self.try_publish(stamp_ns(msg))
 
     def try_publish(self, t_ns):
-        if t_ns not in self.odom or t_ns not in self.field:
+        if t_ns not in self.odom or t_ns not in self.field or (
+                self.wheels.n and t_ns not in self.wheel_speed):
             return
         if t_ns <= self.last_ns:
             self.count_fault("rejected_out_of_order")
             self.odom.pop(t_ns)
             self.field.pop(t_ns)
+            self.wheel_speed.pop(t_ns, None)
             return
         self.last_ns = t_ns
         _, r, q, w, vb = odometry_arrays(self.odom.pop(t_ns))
         B = self.field.pop(t_ns)
-        for d in (self.odom, self.field):
+        speed = self.wheel_speed.pop(t_ns, None)
+        for d in (self.odom, self.field, self.wheel_speed):
             for old in [k for k in d if k < t_ns]:
                 del d[old]
         m = self.suite.measure(B, q, w, r, quat_rotate(q, vb).reshape(-1, 3))
@@ -82,6 +101,12 @@ class SensorsNode(SimNode):
         lin = orb.twist.twist.linear
         lin.x, lin.y, lin.z = (float(x) for x in m["orbit_velocity"][0])
         self.publish("/sensors/orbit", orb)
+        if self.wheels.n:
+            js = JointState()
+            set_stamp(js.header, t_ns, "body")
+            js.name = self.wheels.names
+            js.velocity = [float(x) for x in self.suite.tachometer(speed)[0]]
+            self.publish("/sensors/wheels", js)
 
 
 def main(args=None):

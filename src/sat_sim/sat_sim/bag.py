@@ -84,3 +84,13 @@ def vector_arrays(path, topic):
         v = getattr(m, "vector", None) or getattr(m, "magnetic_field", None) or m.wrench.torque
         vals.append([v.x, v.y, v.z])
     return np.array([_stamp(m) for _, m in msgs]) / 1e9, np.array(vals).reshape(-1, 3)
+
+
+def joint_arrays(path, topic):
+    """(t_s (K,), velocity (K, n), effort (K, n)) of a sensor_msgs/JointState topic (wheels)."""
+    msgs = read_messages(path, [topic])[topic]
+    t = np.array([_stamp(m) for _, m in msgs]) / 1e9
+    n = len(msgs[0][1].name) if msgs else 0
+    vel = np.array([list(m.velocity) if len(m.velocity) else [np.nan] * n for _, m in msgs]).reshape(-1, n)
+    eff = np.array([list(m.effort) if len(m.effort) else [np.nan] * n for _, m in msgs]).reshape(-1, n)
+    return t, vel, eff

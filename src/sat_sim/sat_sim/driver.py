@@ -2,7 +2,8 @@
 the same hold semantics, without DDS. Runs have a leading axis, so this is also the batch driver.
 
 Tick k (t_k = k T):  truth(t_k) -> environment(t_k) -> sensors(t_k) -> controller(t_k)
--> integrate [t_k, t_k+1) with the tick's dipole and held environment torques.
+-> integrate [t_k, t_k+1) with the tick's dipole and held environment torques (and, with wheels,
+the tick's motor torques as limited by the plant, sat_dynamics.wheels.WheelSet.applied_torque).
 Quantities cross between models exactly as the messages carry them (e.g. the sensors get the
 orbital velocity back from body axes, as a subscriber of /truth/odom must).
 """
@@ -49,6 +50,16 @@ class InProcessDriver:
         self.controller = make_controller(p, len(self.seeds))
         self.q, self.w = initial_state(p, self.plant)
         self.n_ticks = n_ticks(p, self.plant)
+        self.wheels = self.plant.wheels
+        self.h_wheels = self.wheels.initial_state(len(self.seeds))        # (N, n_w) N m s
+        self.wheel_torque = np.zeros_like(self.h_wheels)   # applied over the last tick [N m]
+
+    def wheel_command(self):
+        """The controller's wheel torque command of the tick (zeros if it drives no wheel)."""
+        cmd = getattr(self.controller, "wheel_torque", None)
+        if cmd is None:
+            return np.zeros_like(self.h_wheels)
+        return np.asarray(cmd, dtype=float).reshape(self.h_wheels.shape)
 
     def tick_io(self, k):
         """Evaluate truth -> environment -> sensors -> controller at tick k; returns the values
@@ -59,6 +70,10 @@ class InProcessDriver:
         env = self.env.evaluate(t_s, r, q)
         meas = self.sensors.measure(env["field_body"], q, w, r, quat_rotate(q, v_body).reshape(-1, 3))
         meas["t_s"] = t_s
+        if self.wheels.n:
+            speed = self.sensors.tachometer(self.wheels.speed(self.h_wheels, w))
+            meas["wheel_speed"] = speed
+            meas["wheel_momentum"] = self.wheels.momentum(speed, meas["gyro"])
         m = self.controller.step_measurements(meas)
         return t_s, r, v_body, env, meas, m
 
@@ -83,7 +98,17 @@ class InProcessDriver:
                         orbit_position=meas["orbit_position"], orbit_velocity=meas["orbit_velocity"],
                         aerodynamic=env["aerodynamic"], solar_pressure=env["solar_pressure"],
                         body_magnetism=env["body_magnetism"])
+                if self.wheels.n:
+                    rec.add(wheel_momentum=self.h_wheels, wheel_speed_truth=self.wheels.speed(self.h_wheels, self.w),
+                            wheel_speed=meas["wheel_speed"], wheel_torque_cmd=self.wheel_command(),
+                            wheel_torque_applied_prev=self.wheel_torque)
             if k == self.n_ticks:
                 break
-            propagate(self.q, self.w, k * S, S, self.plant, m, env["held"])
+            if self.wheels.n:
+                self.wheel_torque = self.wheels.applied_torque(self.wheel_command(), self.h_wheels,
+                                                               self.plant.tick_ns / 1e9)
+                propagate(self.q, self.w, k * S, S, self.plant, m, env["held"],
+                          wheel_torque_Nm=self.wheel_torque, h_wheels=self.h_wheels)
+            else:
+                propagate(self.q, self.w, k * S, S, self.plant, m, env["held"])
         return rec.arrays() if record else None

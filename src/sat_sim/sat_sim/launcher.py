@@ -50,6 +50,14 @@ GRAPH = {
 }
 
 
+# ... and, when the spacecraft has wheels (wheels.configuration != none):
+WHEEL_GRAPH = {
+    "/truth/wheels": ("dynamics", ["sensors", "recorder"]),
+    "/sensors/wheels": ("sensors", ["controller", "recorder"]),
+    "/actuators/wheel_torque_cmd": ("controller", ["dynamics", "recorder"]),
+}
+
+
 EXTRA_NODE_COMMANDS = {"stereo_planner": "planner_node"}
 
 
@@ -197,11 +205,16 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     sections = {n: dict(v) for n, v in resolved.items()}
     for n in sections:
         sections[n]["use_sim_time"] = n != "dynamics"
+    from sat_dynamics.wheels import WheelSet
+    has_wheels = WheelSet.from_parameters(resolved["dynamics"]).n > 0
     if not controller_cmd:   # our controller subscribes to what its mode needs
         from sat_controller.attitude_control import controller_inputs as mode_inputs
-        controller_inputs = tuple(mode_inputs(resolved["controller"]))
+        from sat_controller.wheel_control import controller_inputs_with_wheels
+        controller_inputs = controller_inputs_with_wheels(
+            resolved["controller"], mode_inputs(resolved["controller"]))
+    full_graph = dict(GRAPH, **(WHEEL_GRAPH if has_wheels else {}))
     graph = {t: (pub, [x for x in subs if x != "controller" or t in controller_inputs])
-             for t, (pub, subs) in GRAPH.items()}
+             for t, (pub, subs) in full_graph.items()}
     wait = {t: [1, len(subs)] for t, (pub, subs) in graph.items()}
     sections["dynamics"]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
     progress_file = os.path.join(run_dir, "logs", "dynamics.tick")

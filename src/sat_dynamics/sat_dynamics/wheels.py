@@ -1,0 +1,124 @@
+"""Reaction / momentum wheels of the gyrostat (issue 7): geometry, limits and the per-tick
+motor-torque limiting shared by the dynamics node and the in-process driver.
+
+Model (a gyrostat: rigid body plus n_w axisymmetric wheels on fixed spin axes a_i, body axes):
+    h_i = I_s,i (a_i . omega + Omega_i)              wheel spin momentum [N m s]
+    J omega_dot = T_ext - omega x (J omega + A h) - A h_dot
+    h_dot_i     = u_i - c Omega_i                    (c: viscous bearing friction, internal)
+with A = [a_1 ... a_n] (3, n_w), Omega_i the wheel speed relative to the body [rad/s] and u_i
+the applied motor torque (body on wheel) [N m]. J is `plant.inertia_kg_m2`: the body inertia
+including the wheels' mass and transverse inertia, but not their axial spin inertia (which
+enters through h). Total angular momentum H = J omega + A h is constant without external torque
+(friction and motor torques are internal); kinetic energy E = 1/2 omega.J omega + sum h_i^2 /
+(2 I_s,i) changes by the motor and friction power sum (u_i - c Omega_i) Omega_i.
+
+Configurations (`wheels.configuration`):
+  none         no wheel (n_w = 0): the rigid-body code path, bit-identical to before wheels;
+  pitch_bias   one wheel on body +y (the pitch axis, orbit normal r x v in the orbital hold, A-2);
+               a positive momentum is along +y, the sense of the body's orbital rate;
+  orthogonal3  wheels on body +x, +y, +z;
+  pyramid4     four wheels, spin axis i at elevation e (`wheels.pyramid_elevation_deg`) from the
+               body x-y plane and azimuth 45, 135, 225, 315 deg from +x towards +y:
+               a_i = (cos e cos az_i, cos e sin az_i, sin e).
+
+Limits (applied by the plant, not by the controller): the commanded torque is clipped to
++-max_torque, then to the interval that keeps |h_i| <= max_momentum at the end of the tick if
+held constant, (-h_max - h_i)/T <= u_i <= (h_max - h_i)/T (so a wheel at its speed limit gets
+zero torque further out; friction can only slow it).
+"""
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+CONFIGURATIONS = ("none", "pitch_bias", "orthogonal3", "pyramid4")
+
+
+def spin_axes(configuration, pyramid_elevation_deg=30.0):
+    """(3, n_w) unit spin axes in body axes of a configuration."""
+    if configuration == "none":
+        return np.zeros((3, 0))
+    if configuration == "pitch_bias":
+        return np.array([[0.0], [1.0], [0.0]])
+    if configuration == "orthogonal3":
+        return np.eye(3)
+    if configuration == "pyramid4":
+        e = math.radians(pyramid_elevation_deg)
+        az = np.radians([45.0, 135.0, 225.0, 315.0])
+        return np.stack([math.cos(e) * np.cos(az), math.cos(e) * np.sin(az),
+                         np.full(4, math.sin(e))])
+    raise ValueError(f"unknown wheel configuration {configuration!r}")
+
+
+@dataclass
+class WheelSet:
+    configuration: str
+    axes: np.ndarray            # (3, n_w) body axes
+    spin_inertia: np.ndarray    # (n_w,) kg m^2
+    max_torque: np.ndarray      # (n_w,) N m
+    max_momentum: np.ndarray    # (n_w,) N m s
+    friction: float             # viscous coefficient c [N m s/rad]
+    initial_momentum: np.ndarray  # (n_w,) N m s
+
+    @property
+    def n(self):
+        return self.axes.shape[1]
+
+    @property
+    def names(self):
+        return [f"wheel_{i}" for i in range(self.n)]
+
+    @classmethod
+    def from_parameters(cls, p):
+        if p.get("wheels.configuration", "none") == "none":   # also parameter sets from before wheels
+            z = np.zeros(0)
+            return cls("none", np.zeros((3, 0)), z, z, z, 0.0, z)
+        axes = spin_axes(p["wheels.configuration"], p["wheels.pyramid_elevation_deg"])
+        n = axes.shape[1]
+        h0 = np.array(p["wheels.initial_momentum_Nms"], dtype=float)
+        if n and len(h0) == 1:
+            h0 = np.full(n, h0[0])
+        return cls(p["wheels.configuration"], np.ascontiguousarray(axes),
+                   np.full(n, p["wheels.spin_inertia_kg_m2"]), np.full(n, p["wheels.max_torque_Nm"]),
+                   np.full(n, p["wheels.max_momentum_Nms"]), float(p["wheels.friction_viscous_Nm_s"]),
+                   h0 if n else np.zeros(0))
+
+    def initial_state(self, n_runs):
+        """(N, n_w) initial wheel momenta [N m s]."""
+        return np.ascontiguousarray(np.tile(self.initial_momentum, (n_runs, 1)), dtype=float)
+
+    def speed(self, h, omega):
+        """Wheel speeds relative to the body Omega_i = h_i / I_s,i - a_i . omega [rad/s], (N, n_w)."""
+        return h / self.spin_inertia - omega @ self.axes
+
+    def momentum(self, wheel_speed, omega):
+        """Spin momenta h_i = I_s,i (a_i . omega + Omega_i) [N m s], (N, n_w)."""
+        return self.spin_inertia * (omega @ self.axes + wheel_speed)
+
+    def applied_torque(self, command, h, tick_s):
+        """Motor torques the plant applies over a tick for `command` (N, n_w) at momenta h."""
+        u = np.clip(np.asarray(command, dtype=float), -self.max_torque, self.max_torque)
+        lo = (-self.max_momentum - h) / tick_s
+        hi = (self.max_momentum - h) / tick_s
+        return np.ascontiguousarray(np.minimum(np.maximum(u, np.minimum(lo, 0.0)), np.maximum(hi, 0.0)))
+
+    def total_momentum_body(self, J, omega, h):
+        """J omega + A h in body axes, (N, 3)."""
+        return np.einsum("nij,nj->ni", J, omega) + h @ self.axes.T
+
+    def kinetic_energy(self, J, omega, h):
+        """1/2 omega.J omega + sum h_i^2 / (2 I_s,i) [J], (N,)."""
+        return 0.5 * np.einsum("ni,nij,nj->n", omega, J, omega) + np.sum(
+            h * h / (2.0 * self.spin_inertia), axis=1)
+
+
+def check_wheel_parameters(p):
+    """Cross-parameter checks; returns an error text or None."""
+    n = spin_axes(p["wheels.configuration"], p["wheels.pyramid_elevation_deg"]).shape[1]
+    h0 = p["wheels.initial_momentum_Nms"]
+    if n and len(h0) not in (1, n):
+        return (f"parameter 'wheels.initial_momentum_Nms': must have 1 or {n} elements for "
+                f"configuration {p['wheels.configuration']}")
+    if n and any(abs(x) > p["wheels.max_momentum_Nms"] for x in h0):
+        return "parameter 'wheels.initial_momentum_Nms': beyond wheels.max_momentum_Nms"
+    return None
