@@ -1,5 +1,16 @@
-"""Three-axis reaction-wheel tracking of an attitude program (`controller.mode: wheel_track`),
-with magnetorquer momentum dumping. ROS-agnostic core with a leading run axis.
+"""Wheel controllers (issue 7) with a leading run axis (ROS-agnostic core): the mode
+`momentum_bias` (pitch momentum-bias wheel + magnetorquers, sat_controller.momentum_bias), the mode
+`wheel_track` (below) and the plumbing every controller needs when the spacecraft has wheels
+(inputs, wheel command).
+
+Interface (sat_sim.driver, controller_node): `step_measurements(meas)` returns the dipole (N, 3)
+[A m^2] and sets `wheel_torque` (N, n_w) [N m], the motor torque command of the tick; `meas`
+carries, when wheels exist, "wheel_speed" (N, n_w) [rad/s, relative to the body] and
+"wheel_momentum" (N, n_w) [N m s] (from the tachometers and the gyro,
+sat_dynamics.wheels.WheelSet.momentum).
+
+`wheel_track`: three-axis reaction-wheel tracking of an attitude program, with magnetorquer
+momentum dumping.
 
 Reference. The program is the stereo planner's (paper B, section 5; `/stereo/program`): points
 (t_k, q_k, w_k, dw_k) with q_k the rotation body -> orbital frame (A-2: X0 along-track, Y0 orbit
@@ -36,6 +47,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from sat_dynamics.attitude import cross, quat_multiply, quat_rotate_inverse
+from sat_dynamics.wheels import WheelSet, spin_axes
 
 from .attitude_control import gravity_gradient_estimate, orbit_rate_and_u
 from .bdot import saturate_dipole
@@ -43,26 +55,34 @@ from .bdot import saturate_dipole
 WHEEL_HOLD, WHEEL_LEAD_IN, WHEEL_PROGRAM, WHEEL_LEAD_OUT = 10, 11, 12, 13
 WHEEL_MODE_NAMES = {WHEEL_HOLD: "wheel_hold", WHEEL_LEAD_IN: "wheel_lead_in",
                     WHEEL_PROGRAM: "wheel_program", WHEEL_LEAD_OUT: "wheel_lead_out"}
+WHEEL_INPUT = "/sensors/wheels"
+WHEEL_MODES = ("momentum_bias", "wheel_track")
 WHEEL_TRACK_INPUTS = ("/sensors/magnetometer", "/sensors/gyro", "/sensors/attitude",
-                      "/sensors/orbit", "/sensors/wheels")
+                      "/sensors/orbit", WHEEL_INPUT)
+
+
+def controller_inputs_with_wheels(p, base_inputs):
+    """Sensor topics of a controller: its law's (`base_inputs`) plus, when the spacecraft has
+    wheels, the tachometers and the gyro (the wheel momentum needs the body rate)."""
+    inputs = tuple(base_inputs)
+    if WheelSet.from_parameters(p).n:
+        inputs += tuple(t for t in ("/sensors/gyro", WHEEL_INPUT) if t not in inputs)
+    return inputs
+
+
+def make_wheel_controller(p, n_runs, time_offset_s=None):
+    if p["mode"] == "momentum_bias":
+        from .momentum_bias import MomentumBiasController
+        return MomentumBiasController(p, n_runs)
+    if p["mode"] == "wheel_track":
+        return WheelTrackController.from_parameters(p, n_runs)
+    raise ValueError(f"controller mode {p['mode']!r} is not a wheel mode")
 
 
 # --------------------------------------------------------------------------- wheel geometry
-def wheel_axes(configuration, pyramid_elevation_deg=0.0):
-    """Spin axes (3, n_w) in body axes of the contract's configurations (the same geometry as
-    sat_dynamics.wheels; repeated here so the controller core does not need the plant)."""
-    if configuration == "none":
-        return np.zeros((3, 0))
-    if configuration == "pitch_bias":
-        return np.array([[0.0], [1.0], [0.0]])
-    if configuration == "orthogonal3":
-        return np.eye(3)
-    if configuration == "pyramid4":
-        el = math.radians(pyramid_elevation_deg)
-        az = np.radians([45.0, 135.0, 225.0, 315.0])
-        return np.stack([math.cos(el) * np.cos(az), math.cos(el) * np.sin(az),
-                         np.full(4, math.sin(el))])
-    raise ValueError(f"unknown wheel configuration {configuration!r}")
+def wheel_axes(configuration, pyramid_elevation_deg=30.0):
+    """Spin axes (3, n_w) in body axes (sat_dynamics.wheels.spin_axes, the plant's geometry)."""
+    return spin_axes(configuration, pyramid_elevation_deg)
 
 
 def distribute_torque(axes, body_torque_Nm, max_torque_Nm=np.inf):
@@ -212,7 +232,7 @@ class WheelTrackController:
     (N, n_w) [rad/s relative to the body]; returns the dipole (N, 3) [A m^2] and sets
     `wheel_torque` (N, n_w) [N m] (the contract's driver interface)."""
 
-    MODE_NAMES = WHEEL_MODE_NAMES
+    mode_names = WHEEL_MODE_NAMES
     required_inputs = WHEEL_TRACK_INPUTS
 
     def __init__(self, n_runs, J, axes, spin_inertia, max_torque_Nm, period_s,
@@ -243,11 +263,9 @@ class WheelTrackController:
 
     @classmethod
     def from_parameters(cls, p, n_runs):
-        def get(name, default):
-            return p[name] if name in p else default
-        axes = wheel_axes(p["wheels.configuration"], get("wheels.pyramid_elevation_deg", 0.0))
-        return cls(n_runs, np.reshape(p["plant.inertia_kg_m2"], (3, 3)), axes,
-                   p["wheels.spin_inertia_kg_m2"], p["wheels.max_torque_Nm"],
+        ws = WheelSet.from_parameters(p)
+        return cls(n_runs, np.reshape(p["plant.inertia_kg_m2"], (3, 3)), ws.axes, ws.spin_inertia,
+                   float(np.min(ws.max_torque)) if ws.n else 0.0,
                    p["time.control_period_s"], p["wheel_track.bandwidth_rad_s"],
                    p["wheel_track.damping"], p["wheel_track.integral_time_s"],
                    p["wheel_track.dump_gain_per_s"], p["dipole_limit_Am2"], p["saturation"],
@@ -294,7 +312,8 @@ class WheelTrackController:
         w = np.atleast_2d(meas["gyro"]).astype(float)
         q = np.atleast_2d(meas["attitude"]).astype(float)
         n, _ = orbit_rate_and_u(meas["orbit_position"], meas["orbit_velocity"])
-        h = self.wheel_momentum(meas["wheel_speed"], w)
+        h = meas["wheel_momentum"] if "wheel_momentum" in meas else \
+            self.wheel_momentum(meas["wheel_speed"], w)
         hb = h @ self.A.T                                             # wheels' momentum, body
         q_ref, w_ref, _, phase = self.reference(t)
         q_ref1, w_ref1, _, _ = self.reference(t + self.T)
