@@ -33,7 +33,7 @@ import json
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from sat_controller.wheel_control import AttitudeProgram, wheel_axes
+from sat_controller.wheel_control import AttitudeProgram
 from sat_dynamics.attitude import attitude_to_orbital, quat_rotate
 
 from . import bag as B
@@ -140,13 +140,16 @@ def read_stereo_bag(path):
 
 
 def _wheel_set(dyn):
-    """(axes (3, n_w), spin inertia (n_w,), max torque, max momentum) or None (no wheels)."""
-    cfg = dyn.get("wheels.configuration", "none")
-    if cfg == "none":
+    """(axes (3, n_w), spin inertia (n_w,), max torque, max momentum) or None (no wheels), from
+    the recorded dynamics parameters (the plant's WheelSet; defaults for absent names)."""
+    from sat_dynamics.parameters import SHARED
+    from sat_dynamics.wheels import WheelSet
+    p = SHARED.defaults()
+    p.update({k: v for k, v in dyn.items() if k in SHARED})
+    ws = WheelSet.from_parameters(p)
+    if ws.n == 0:
         return None
-    A = wheel_axes(cfg, dyn.get("wheels.pyramid_elevation_deg", 0.0))
-    Is = np.broadcast_to(np.asarray(dyn["wheels.spin_inertia_kg_m2"], dtype=float), (A.shape[1],))
-    return A, Is, float(dyn["wheels.max_torque_Nm"]), float(dyn["wheels.max_momentum_Nms"])
+    return ws.axes, ws.spin_inertia, float(np.min(ws.max_torque)), float(np.min(ws.max_momentum))
 
 
 def _limit_report(name, peak, limit, hit):
