@@ -3,7 +3,9 @@ import os, sys; sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  
 import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the project's 3.12 venv)
 DESCRIPTION = """Analyse a satsim run from its bag alone: attitude relative to the orbital frame,
 detumbling/acquisition times, steady-state statistics and requirement R1-R3 pass/fail; writes
-analysis.json, analysis.md and PNG plots next to the bag (or to --out)."""
+analysis.json, analysis.md and PNG plots next to the bag (or to --out). A stereo bag (one with
+/stereo/program) also gets the stereo-pair analysis (pointing error and line miss per image, wheel
+margins, acquisition verdict; stereo_analysis.json), and its exit code is that verdict."""
 import argparse  # noqa: E402
 import json  # noqa: E402
 
@@ -17,12 +19,26 @@ def main(argv=None):
     a = ap.parse_args(argv)
     from sat_sim.analysis import analyse_bag, format_summary
     from sat_sim.bag import BagError
+    from sat_sim.stereo_analysis import analyse_stereo_bag, format_stereo_summary, is_stereo_bag
     try:
         s = analyse_bag(a.bag, a.out, plots=not a.no_plots)
+        stereo = analyse_stereo_bag(a.bag) if is_stereo_bag(a.bag) else None
     except BagError as e:
         print(f"analyze_bag: error: {e}", file=sys.stderr)
         return 2
-    print(json.dumps(s, indent=1, default=str) if a.json else format_summary(s))
+    if stereo is not None:
+        s["stereo"] = stereo
+        out = a.out or os.path.dirname(os.path.abspath(a.bag).rstrip(os.sep))
+        with open(os.path.join(out, "stereo_analysis.json"), "w", encoding="utf-8") as f:
+            json.dump(stereo, f, indent=1)
+    if a.json:
+        print(json.dumps(s, indent=1, default=str))
+    else:
+        print(format_summary(s))
+        if stereo is not None:
+            print(format_stereo_summary(stereo))
+    if stereo is not None:
+        return 0 if stereo.get("acquired") else 1
     return 0 if s["passed"] else 1
 
 

@@ -5,7 +5,8 @@ Thin: the laws and the mode logic are sat_controller.attitude_control (the same 
 in-process driver uses). Only sensor topics as inputs. Per tick it waits until it holds every
 input its law needs (`mode: bdot` needs the magnetometer only; the three-axis modes need
 magnetometer, gyro, attitude and orbit; with wheels also the gyro and /sensors/wheels), then
-computes and publishes. With wheels it publishes /actuators/wheel_torque_cmd (JointState,
+computes and publishes. `mode: wheel_track` also subscribes to /stereo/program and
+/stereo/timeline (latched, TRANSIENT_LOCAL: a late joiner gets them) and tracks the program. With wheels it publishes /actuators/wheel_torque_cmd (JointState,
 effort per wheel) every tick, zeros if the law drives no wheel (the dynamics waits for it)."""
 import numpy as np
 
@@ -67,6 +68,28 @@ class ControllerNode(SimNode):
         # message, so the other readers are announced (and matched) before it
         for topic in sorted(self.inputs, key=lambda t: t == "/sensors/magnetometer"):
             self.make_subscription(topic, lambda msg, t=topic: self.on_input(t, msg))
+        if hasattr(self.law, "set_program_msg"):   # wheel_track: the stereo program (latched)
+            self.make_subscription("/stereo/program", self.on_program)
+            self.make_subscription("/stereo/timeline", self.on_timeline)
+
+    def on_program(self, msg):
+        try:
+            self.law.set_program_msg(msg)
+        except (ValueError, AttributeError, IndexError) as exc:
+            self.count_fault("program:rejected_invalid")
+            self.get_logger().warning(f"stereo program rejected: {exc}")
+            return
+        self.get_logger().info(f"tracking the stereo program: {len(msg.points)} points")
+
+    def on_timeline(self, msg):
+        import json
+        try:
+            tl = json.loads(msg.data)
+            windows = [(float(tl["t_n1"]), float(tl["t_k1"])), (float(tl["t_n2"]), float(tl["t_k2"]))]
+        except (ValueError, KeyError, TypeError):
+            self.count_fault("timeline:rejected_invalid")
+            return
+        self.law.set_imaging(windows)
 
     def on_input(self, topic, msg):
         values, frame = DECODE[topic](msg)

@@ -216,6 +216,11 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     graph = {t: (pub, [x for x in subs if x != "controller" or t in controller_inputs])
              for t, (pub, subs) in full_graph.items()}
     wait = {t: [1, len(subs)] for t, (pub, subs) in graph.items()}
+    if not controller_cmd and resolved["controller"]["mode"] == "wheel_track" and \
+            any(n == "stereo_planner" for n, _ in extra_nodes):
+        # the tracking controller must hold the (latched) program before the first tick
+        rec = set(t for t in resolved["recorder"]["topics"] if t) or set(default_topics())
+        wait["/stereo/program"] = [1, 1 + ("/stereo/program" in rec)]
     sections["dynamics"]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
     progress_file = os.path.join(run_dir, "logs", "dynamics.tick")
     sections["dynamics"]["progress_file"] = progress_file
@@ -416,6 +421,13 @@ def main(argv=None):
         analysis_text = format_summary(summary["analysis"])
     except Exception as e:  # noqa: BLE001 - the run and its bag stand; report the analysis failure
         analysis_text = f"  analysis: failed ({type(e).__name__}: {e})"
+    if planner:   # the stereo pair: pointing, line miss, wheel margins, verdict
+        try:
+            from .stereo_analysis import analyse_stereo_bag, format_stereo_summary
+            summary["stereo"] = analyse_stereo_bag(result["bag"])
+            analysis_text += "\n" + format_stereo_summary(summary["stereo"])
+        except Exception as e:  # noqa: BLE001
+            analysis_text += f"\n  stereo analysis: failed ({type(e).__name__}: {e})"
     with open(os.path.join(run_dir, "summary.json"), "w", encoding="utf-8") as f:
         json.dump(summary, f, indent=1, default=str)
     if a.json:
