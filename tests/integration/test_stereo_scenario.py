@@ -27,3 +27,35 @@ def test_stereo_program_is_recorded(dds_env):
     assert np.allclose(np.linalg.norm(q, axis=1), 1.0)
     t = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in msg.points])
     assert np.all(np.diff(t) > 0) and abs(t[0] - tl["t_n1"]) < 1.0 and abs(t[-1] - tl["t_k2"]) < 1.0
+
+
+def test_stereo_pair_flown_on_wheels_over_dds(dds_env):
+    """Issue 7: the wheel_track controller flies the Fig. 3-5 program over DDS; shortened by
+    starting the run 900 s into the pass (the orbit's start phase and the plan's t = 0 moved
+    together, so the plan and the sim describe the same pass). The bag has the program, the
+    wheel topics, and the stereo analysis acquires the pair."""
+    from sat_sim.stereo_analysis import analyse_stereo_bag, format_stereo_summary
+    from stereo_planner.geometry import orbital_rate
+    path = os.path.join(SCENARIOS, "stereo.yaml")
+    shift = 900.0
+    n = float(orbital_rate(6371e3 + 650e3))
+    u0 = 60.0 + np.degrees(n * shift)
+    over = [("stereo_planner:ascending_node_time_s", -shift)]
+    planner = planner_section(path, over)
+    _, result = run_dds(dds_env / "run", "stereo",
+                        [("run.duration_s", 1500.0 - shift), ("orbit.argument_of_latitude_deg", u0)],
+                        extra_nodes=[("stereo_planner", planner)])
+    assert all(c == 0 for c in result["exit_codes"].values()), result["errors"]
+    counts = B.topic_counts(result["bag"])
+    assert counts["/stereo/program"] == 1 and counts["/stereo/timeline"] == 1
+    assert counts["/actuators/wheel_torque_cmd"] == counts["/truth/odom"] == 3001
+    s = analyse_stereo_bag(result["bag"])
+    print(format_stereo_summary(s))
+    assert s["acquired"], s["reason"]
+    for im in s["images"]:
+        assert im["lines"] == 5500 and im["miss_m"]["max"] < 100.0
+        assert im["pointing_error_deg"]["max"] < 0.01
+    lim = {x["quantity"]: x for x in s["wheels"]["limits"]}
+    assert not lim["momentum [N m s]"]["hit"] and min(lim["momentum [N m s]"]["margin"]) > 0.3
+    modes = [m.data for _, m in B.read_messages(result["bag"], ["/controller/mode"])["/controller/mode"]]
+    assert modes[0] == "wheel_hold" and "wheel_program" in modes and "wheel_lead_out" in modes
