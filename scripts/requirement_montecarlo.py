@@ -20,6 +20,10 @@ every control tick: acquisition (all |angles| <= 5 deg, all |rates rel. orbital|
 from then to the end) within 250 min, and the steady-state window (A-13: 250 min to the end)
 within the same limits.
 
+--controller momentum_bias (issue 7): the same runs with a pitch momentum-bias wheel
+(wheels.configuration pitch_bias, wheel at rest at separation) and the momentum_bias controller
+(sat_controller.momentum_bias); the report adds the wheel momentum and torque peaks.
+
 Outputs in --out: montecarlo.json (configuration, success rate with Wilson and Clopper-Pearson
 95 % intervals, acquisition-time distribution, 3-sigma errors per axis), runs.csv (one row per
 run), montecarlo.png.
@@ -43,6 +47,9 @@ def parse_args(argv):
     ap.add_argument("--disturbance", choices=("constant", "physical"), default="physical",
                     help="aero/solar torque models: the paper's constant-in-body-axes ones "
                          "(Table 1 worst signs) or the physical ones (default)")
+    ap.add_argument("--controller", choices=("auto", "momentum_bias"), default="auto",
+                    help="auto: the magnetorquer controller of the default scenario; momentum_bias: "
+                         "pitch bias wheel + magnetorquers (issue 7)")
     ap.add_argument("--out", default="out/requirement_montecarlo", help="output folder")
     ap.add_argument("--chunk", type=int, default=100, help="runs stepped together (default 100)")
     ap.add_argument("--window-start-s", type=float, default=None,
@@ -62,6 +69,8 @@ def scenario(a):
     over = [("run.orbits", float(a.orbits))]
     if a.disturbance == "physical":
         over += [("aerodynamic.model", "physical"), ("solar.model", "physical")]
+    if a.controller == "momentum_bias":
+        over += [("wheels.configuration", "pitch_bias"), ("controller:mode", "momentum_bias")]
     over += parse_overrides(a.set)
     res = resolve_scenario(os.path.join(root, "ros_ws", "scenarios", "default.yaml"), over)
     merged = {}
@@ -107,11 +116,20 @@ def run_chunk(p, seeds, window_start_s):
     rat = np.empty((n, K, 3), dtype=np.float32)
     wn = np.empty((n, K), dtype=np.float32)
     t = np.empty(K)
+    nw = d.wheels.n
+    h_peak = np.zeros((n, 2, max(nw, 1)))      # [before, in] the window: max |h| [N m s]
+    u_peak = np.zeros((n, 2, max(nw, 1)))      # max |applied torque| [N m]
+    w0 = 250 * 60.0 if window_start_s is None else window_start_s
+
     def observe(k, t_s, r, v_body, env, meas, m):
         a, rr = attitude_errors(r, d.q, d.w, v_body)
         ang[:, k], rat[:, k] = a, rr
         wn[:, k] = np.degrees(np.linalg.norm(d.w, axis=1))
         t[k] = t_s
+        if nw:
+            j = int(t_s >= w0)
+            np.maximum(h_peak[:, j], np.abs(d.h_wheels), out=h_peak[:, j])
+            np.maximum(u_peak[:, j], np.abs(d.wheel_torque), out=u_peak[:, j])
 
     d.run(record=False, observer=observe)
     out = []
@@ -122,6 +140,9 @@ def run_chunk(p, seeds, window_start_s):
                  q0_body_to_orbital=[float(x) for x in draws[i][1]],
                  omega0_deg_s=[float(x) for x in np.degrees(draws[i][2])],
                  final_mode=int(d.controller.mode[i]), samples=int(np.sum(t >= e["window"][0])))
+        if nw:
+            e.update(wheel_momentum_peak_Nms=h_peak[i].max(1).tolist(),
+                     wheel_torque_peak_Nm=u_peak[i].max(1).tolist())
         out.append(e)
     return out
 
@@ -149,6 +170,19 @@ def summarise(runs, a, p, wall_s):
                     "aerodynamic.model": p["aerodynamic.model"], "solar.model": p["solar.model"],
                     "overrides": a.set, "requirement": REQUIREMENT},
          "wall_s": wall_s}
+    if "wheel_momentum_peak_Nms" in runs[0]:
+        hp = np.array([r["wheel_momentum_peak_Nms"] for r in runs])
+        up = np.array([r["wheel_torque_peak_Nm"] for r in runs])
+        s["wheels"] = {"momentum_peak_Nms": {"before_window_max": float(hp[:, 0].max()),
+                                             "window_max": float(hp[:, 1].max()),
+                                             "window_median": float(np.median(hp[:, 1]))},
+                       "torque_peak_Nm": {"before_window_max": float(up[:, 0].max()),
+                                          "window_max": float(up[:, 1].max()),
+                                          "window_median": float(np.median(up[:, 1]))},
+                       "limits": {"max_momentum_Nms": p["wheels.max_momentum_Nms"],
+                                  "max_torque_Nm": p["wheels.max_torque_Nm"],
+                                  "bias_momentum_Nms": p["bias.momentum_Nms"]}}
+    s["config"]["controller"] = a.controller
     win = [r for r in runs if "angle_deg" in r]
     if win:
         for key in ("angle_deg", "rate_deg_s"):
@@ -217,7 +251,7 @@ def format_report(s):
     lo, hi = s["ci95_wilson"]
     cl, ch = s["ci95_clopper_pearson"]
     L = [f"requirement Monte Carlo: {s['runs']} runs, {s['config']['orbits']} orbits, "
-         f"{s['config']['disturbance']} disturbances, seeds {s['config']['seeds'][0]}..{s['config']['seeds'][1]}",
+         f"{s['config']['disturbance']} disturbances, controller {s['config']['controller']}, seeds {s['config']['seeds'][0]}..{s['config']['seeds'][1]}",
          f"  success (acquired <= 250 min, then +-5 deg and +-0.01 deg/s to the end): {s['passed']}/{s['runs']} "
          f"= {100 * s['success_rate']:.1f} %, 95 % CI Wilson [{100 * lo:.2f}, {100 * hi:.2f}] %, "
          f"Clopper-Pearson [{100 * cl:.2f}, {100 * ch:.2f}] %",
@@ -238,6 +272,14 @@ def format_report(s):
             L.append(f"  window 3-sigma (|mean| + 3 std, pooled over runs) roll/pitch/yaw [{unit}]: "
                      + ", ".join(fmt.format(v) for v in x["pooled_three_sigma"])
                      + "; per-run max |.| p99.73: " + ", ".join(fmt.format(v) for v in x["per_run_max_abs_p99_73"]))
+    if "wheels" in s:
+        wh = s["wheels"]
+        L.append("  wheel |h| peak [N m s]: {:.3f} before the window, {:.3f} in it (median {:.3f}); "
+                 "|u| peak [N m]: {:.2e} before, {:.2e} in (median {:.2e}); limits {:.2f} N m s, {:.3f} N m".format(
+                     wh["momentum_peak_Nms"]["before_window_max"], wh["momentum_peak_Nms"]["window_max"],
+                     wh["momentum_peak_Nms"]["window_median"], wh["torque_peak_Nm"]["before_window_max"],
+                     wh["torque_peak_Nm"]["window_max"], wh["torque_peak_Nm"]["window_median"],
+                     wh["limits"]["max_momentum_Nms"], wh["limits"]["max_torque_Nm"]))
     L.append(f"  wall {s['wall_s']:.0f} s")
     return "\n".join(L)
 

@@ -55,3 +55,7 @@ CONTROLLER = ParameterSchema("controller", [
     Param("paper.kp_Nm_per_rad", 4.9e-3, "Kp of the paper's law (SI)", "N m/rad", non_negative),
     Param("paper.kd_Nms_per_rad", 0.98, "Kd of the paper's law (SI)", "N m s/rad", non_negative),
 ])
+
+# the wheel modes' parameters (issue 7)
+from .wheel_parameters import WHEEL_CONTROLLER  # noqa: E402
+CONTROLLER = CONTROLLER.merged(WHEEL_CONTROLLER)
