@@ -73,3 +73,7 @@ CONTROLLER = ParameterSchema("controller", [
     Param("wheel_track.lead_out_s", 120.0, "duration of the slew back to orbital hold after the "
           "program", "s", positive),
 ])
+
+# the wheel modes' parameters (issue 7)
+from .wheel_parameters import WHEEL_CONTROLLER  # noqa: E402
+CONTROLLER = CONTROLLER.merged(WHEEL_CONTROLLER)
