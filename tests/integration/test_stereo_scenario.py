@@ -33,7 +33,8 @@ def test_stereo_pair_flown_on_wheels_over_dds(dds_env):
     """Issue 7: the wheel_track controller flies the Fig. 3-5 program over DDS; shortened by
     starting the run 900 s into the pass (the orbit's start phase and the plan's t = 0 moved
     together, so the plan and the sim describe the same pass). The bag has the program, the
-    wheel topics, and the stereo analysis acquires the pair."""
+    wheel topics, the stereo analysis acquires the pair, and the in-process driver given the same
+    program reproduces the graph bit for bit."""
     from sat_sim.stereo_analysis import analyse_stereo_bag, format_stereo_summary
     from stereo_planner.geometry import orbital_rate
     path = os.path.join(SCENARIOS, "stereo.yaml")
@@ -42,9 +43,8 @@ def test_stereo_pair_flown_on_wheels_over_dds(dds_env):
     u0 = 60.0 + np.degrees(n * shift)
     over = [("stereo_planner:ascending_node_time_s", -shift)]
     planner = planner_section(path, over)
-    _, result = run_dds(dds_env / "run", "stereo",
-                        [("run.duration_s", 1500.0 - shift), ("orbit.argument_of_latitude_deg", u0)],
-                        extra_nodes=[("stereo_planner", planner)])
+    overrides = [("run.duration_s", 1500.0 - shift), ("orbit.argument_of_latitude_deg", u0)]
+    _, result = run_dds(dds_env / "run", "stereo", overrides, extra_nodes=[("stereo_planner", planner)])
     assert all(c == 0 for c in result["exit_codes"].values()), result["errors"]
     counts = B.topic_counts(result["bag"])
     assert counts["/stereo/program"] == 1 and counts["/stereo/timeline"] == 1
@@ -59,3 +59,15 @@ def test_stereo_pair_flown_on_wheels_over_dds(dds_env):
     assert not lim["momentum [N m s]"]["hit"] and min(lim["momentum [N m s]"]["margin"]) > 0.3
     modes = [m.data for _, m in B.read_messages(result["bag"], ["/controller/mode"])["/controller/mode"]]
     assert modes[0] == "wheel_hold" and "wheel_program" in modes and "wheel_lead_out" in modes
+    # the in-process driver with the same program is bit-identical to the graph
+    from satsim_testing import scenario_params
+    from sat_sim.driver import InProcessDriver
+    from sat_sim.stereo_program import attach_stereo_program
+    drv = InProcessDriver(scenario_params("stereo", overrides), [1])
+    attach_stereo_program(drv.controller, planner)
+    ref = drv.run()
+    truth = B.truth_arrays(result["bag"])
+    for key in ("q", "omega"):
+        assert np.array_equal(truth[key], ref[key][0]), key
+    _, _, cmd = B.joint_arrays(result["bag"], "/actuators/wheel_torque_cmd")
+    assert np.array_equal(cmd, ref["wheel_torque_cmd"][0][:len(cmd)])

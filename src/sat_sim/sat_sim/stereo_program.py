@@ -1,0 +1,22 @@
+"""The stereo program for the in-process driver: what the stereo_planner node publishes on
+/stereo/program and /stereo/timeline, handed to a tracking controller directly (the same
+messages, so the in-process run and the DDS graph stay bit-identical)."""
+import json
+
+
+def attach_stereo_program(controller, planner_params):
+    """Plan with the stereo_planner node's parameters (a `planner_section` dict) and give the
+    program and the image windows to `controller` (one with `set_program_msg`, i.e.
+    `wheel_track`). Returns the plan."""
+    from stereo_planner.planner import plan_stereo_pair
+    from stereo_planner.planner_node import (PARAMETERS, build_inputs, program_to_msg,
+                                             timeline_to_json)
+    p = dict(PARAMETERS)
+    p.update({k: v for k, v in planner_params.items() if k in PARAMETERS})
+    task, options, table, step, t0 = build_inputs(p)
+    plan = plan_stereo_pair(task, options, table)
+    tl = json.loads(timeline_to_json(plan, t0))
+    if tl["t_n1"] is not None:
+        controller.set_imaging([(tl["t_n1"], tl["t_k1"]), (tl["t_n2"], tl["t_k2"])])
+    controller.set_program_msg(program_to_msg(plan, step, t0))
+    return plan
