@@ -13,7 +13,8 @@ provenance (/satsim/provenance: the planner's, the dynamics' and the controller'
   frame (A-2) and the planned attitude of the line (the program at line resolution; the 1 s
   message samples it), and the angle between the truth and the planned boresight (body -z).
   Max, mean and 3-sigma (|mean| + 3 std, A-12) in degrees.
-* Ground miss per line: the truth boresight cast to the sphere with the planner's own ray cast
+* Ground miss per line (statistics over the lines whose boresight meets the Earth; the others
+  are counted as off the Earth): the truth boresight cast to the sphere with the planner's own ray cast
   (`stereo_planner.verification.ground_points_from_state`) in the planner's Earth-fixed frame
   (Greenwich at the ascending node at plan t = 0; sim ECI -> planner inertial by -RAAN about z),
   great-circle distance to the line centre built by `strip_line_centres`.
@@ -231,10 +232,13 @@ def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M):
         b_eci = Rotation.from_quat(q).apply(bz)
         hit = ground_points_from_state(plan.task, im.t_s, r @ to_planner.T, b_eci @ to_planner.T)
         miss = great_circle_distance_m(plan.task, hit, centres)
+        fin = np.isfinite(miss)
+        mf = miss[fin] if fin.any() else np.array([np.nan])
         rep.update(covered=True, pointing_error_deg=_stats_deg(err), boresight_error_deg=_stats_deg(bore),
-                   miss_m={"max": float(miss.max()), "mean": float(miss.mean()),
-                           "three_sigma": float(abs(miss.mean()) + 3 * miss.std()),
-                           "worst_line": int(np.argmax(miss)) + 1},
+                   miss_m={"max": float(mf.max()), "mean": float(mf.mean()),
+                           "three_sigma": float(abs(mf.mean()) + 3 * mf.std()),
+                           "worst_line": int(np.argmax(np.where(fin, miss, -1.0))) + 1},
+                   lines_off_earth=int(np.sum(~fin)),
                    lines_within_limit=int(np.sum(miss <= miss_limit_m)))
         images.append(rep)
     out["images"] = images
@@ -242,13 +246,14 @@ def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M):
     if not covered:
         out.update(acquired=False, reason="the run ends before the images (or starts after them)")
     else:
-        worst = max(images, key=lambda r: r["miss_m"]["max"])
+        worst = max(images, key=lambda r: (r["lines_off_earth"], r["miss_m"]["max"]))
         ok = all(r["lines_within_limit"] == r["lines"] for r in images)
         out["acquired"] = bool(ok)
         out["reason"] = (f"every line within {miss_limit_m:.0f} m (max {worst['miss_m']['max']:.1f} m, "
                          f"image {worst['image']})" if ok else
                          f"image {worst['image']}: {worst['lines'] - worst['lines_within_limit']} lines "
-                         f"miss by more than {miss_limit_m:.0f} m (max {worst['miss_m']['max']:.0f} m)")
+                         f"miss by more than {miss_limit_m:.0f} m (max {worst['miss_m']['max']:.0f} m"
+                         + (f"; {worst['lines_off_earth']} lines off the Earth)" if worst["lines_off_earth"] else ")"))
     hits = [x for x in (out["wheels"] or {}).get("limits", []) if x["hit"]]
     if hits:
         out["limits_hit"] = [f"{x['quantity']}: wheel {x['worst_wheel']} peak {max(x['peak']):.4g} vs "
@@ -320,9 +325,10 @@ def format_stereo_summary(s):
             lines.append(f"  image {im['image']}: not covered by the run")
             continue
         pe, be, mi = im["pointing_error_deg"], im["boresight_error_deg"], im["miss_m"]
+        off = f", boresight off the Earth on {im['lines_off_earth']} lines" if im.get("lines_off_earth") else ""
         lines.append(f"  image {im['image']}: pointing error max {pe['max']:.4f} deg, mean {pe['mean']:.4f}, "
                      f"3-sigma {pe['three_sigma']:.4f} (boresight max {be['max']:.4f} deg); line miss "
-                     f"max {mi['max']:.1f} m, mean {mi['mean']:.1f} m (line {mi['worst_line']})")
+                     f"max {mi['max']:.1f} m, mean {mi['mean']:.1f} m (line {mi['worst_line']}){off}")
     w = s.get("wheels")
     if w:
         for x in w["limits"]:
