@@ -73,7 +73,8 @@ TOPICS = [
     Topic("/sensors/wheels", "sensor_msgs/msg/JointState", "wheel axes", "rad/s", STREAM, "sensors",
           "tachometers: measured wheel speeds relative to the body (velocity)"),
     Topic("/controller/mode", "std_msgs/msg/String", "-", "-", STREAM, "controller",
-          "controller mode of the tick (detumble, acquire, hold, paper, bdot), one per command"),
+          "controller mode of the tick (detumble, acquire, hold, paper, bdot; wheel_track: "
+          "wheel_hold, wheel_lead_in, wheel_program, wheel_lead_out), one per command"),
     Topic("/stereo/program", "trajectory_msgs/msg/MultiDOFJointTrajectory", "orbital", "rad, rad/s, rad/s^2",
           LATCHED, "stereo_planner", "stereo-imaging attitude program relative to the orbital frame "
           "(paper B); header.stamp = plan t = 0, points by time_from_start"),

@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+import os, sys; sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # noqa: E401
+import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the project's 3.12 venv)
+DESCRIPTION = """Wheel sizing of the stereo closed loop (issue 7) and its in-process check.
+
+Prints, for a scenario with a stereo_planner section (default: stereo): the retarget of the plan
+(2x, T_2), the rest-to-rest bang-bang need alpha = 4 theta / T^2 and peak rate alpha T / 2, the
+body torque J_y alpha and momentum J_y w_peak about pitch, then flies the program in-process
+(the same models as the DDS graph, bit-identical) for each wheel configuration and control
+tick asked for, and prints the peak wheel momentum and torque per wheel against the limits, the
+pointing error during each image and the pair verdict of the bag analysis' criterion."""
+import argparse  # noqa: E402
+import math  # noqa: E402
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="stereo_wheel_sizing", description=DESCRIPTION)
+    ap.add_argument("--scenario", default="stereo")
+    ap.add_argument("--configurations", default="orthogonal3,pyramid4")
+    ap.add_argument("--ticks", default="0.2,1.0", help="control periods to fly [s]")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    a = ap.parse_args(argv)
+    import numpy as np
+    from sat_common.parameters import ParameterError
+    from sat_sim.driver import InProcessDriver
+    from sat_sim.scenario import parse_overrides, planner_section, resolve_scenario, scenario_path
+    from sat_sim.stereo_program import attach_stereo_program
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    try:
+        path = scenario_path(a.scenario, os.path.join(root, "ros_ws", "scenarios"))
+        over = parse_overrides(a.set)
+        planner = planner_section(path, over)
+        if planner is None:
+            raise ParameterError(f"scenario {a.scenario} has no stereo_planner section")
+        ticks = [float(x) for x in a.ticks.split(",") if x]
+    except (ParameterError, ValueError) as e:
+        print(f"stereo_wheel_sizing: error: {e}", file=sys.stderr)
+        return 2
+
+    def params(extra):
+        res = resolve_scenario(path, over + extra)
+        p = {}
+        for n in ("recorder", "controller", "sensors", "environment", "dynamics"):
+            p.update(res[n])
+        return p
+
+    p = params([])
+    J = np.reshape(p["plant.inertia_kg_m2"], (3, 3))
+    from stereo_planner.planner import plan_stereo_pair
+    from stereo_planner.planner_node import PARAMETERS, build_inputs
+    pp = dict(PARAMETERS, **planner)
+    task, options, table, step, t0 = build_inputs(pp)
+    plan = plan_stereo_pair(task, options, table)
+    tl = plan.timeline
+    theta = 2.0 * tl.look_angle_rad
+    T = tl.slew_duration_s
+    alpha = 4 * theta / T ** 2
+    w_pk = alpha * T / 2
+    print(f"retarget: 2x = {math.degrees(theta):.2f} deg in T_2 = {T:.2f} s; bang-bang alpha = "
+          f"4 theta / T^2 = {alpha:.3e} rad/s^2, peak rate alpha T / 2 = {w_pk:.4f} rad/s "
+          f"({math.degrees(w_pk):.2f} deg/s)")
+    print(f"about pitch (J_y = {J[1, 1]:.3f} kg m^2): torque J_y alpha = {J[1, 1] * alpha:.4f} N m, "
+          f"momentum J_y w = {J[1, 1] * w_pk:.4f} N m s")
+    print(f"wheels: max torque {p['wheels.max_torque_Nm']} N m (margin x{p['wheels.max_torque_Nm'] / (J[1, 1] * alpha):.2f} "
+          f"on one pitch wheel), max momentum {p['wheels.max_momentum_Nms']} N m s "
+          f"(margin x{p['wheels.max_momentum_Nms'] / (J[1, 1] * w_pk):.2f})")
+    windows = [(t0 + tl.t_n1_s, t0 + tl.t_k1_s), (t0 + tl.t_n2_s, t0 + tl.t_k2_s)]
+    print("configuration  tick_s  peak |h| per wheel [N m s]          peak |u| per wheel [N m]"
+          "            image 1 / 2 max error [deg]")
+    for cfg in [c for c in a.configurations.split(",") if c]:
+        for tick in ticks:
+            try:
+                p = params([("wheels.configuration", cfg), ("time.control_period_s", tick)])
+            except ParameterError as e:
+                print(f"stereo_wheel_sizing: error: {e}", file=sys.stderr)
+                return 2
+            d = InProcessDriver(p, [p["seed"]])
+            attach_stereo_program(d.controller, planner)
+            h_pk = np.zeros(d.wheels.n)
+            u_pk = np.zeros(d.wheels.n)
+            err = [[], []]
+
+            def obs(k, t_s, r, v_body, env, meas, m):
+                h_pk[:] = np.maximum(h_pk, np.abs(d.h_wheels[0]))
+                u_pk[:] = np.maximum(u_pk, np.abs(d.controller.wheel_torque[0]))
+                for i, (ta, tb) in enumerate(windows):
+                    if ta <= t_s <= tb:
+                        err[i].append(d.controller.last["error_angle_rad"][0])
+            d.run(record=False, observer=obs)
+            e = [math.degrees(max(x)) if x else float("nan") for x in err]
+            print(f"{cfg:13s}  {tick:6.2f}  {np.array2string(h_pk, precision=4):34s}  "
+                  f"{np.array2string(u_pk, precision=4):34s}  {e[0]:.5f} / {e[1]:.5f}")
+    print("(error = principal angle of the measured attitude against the reference at the ticks; "
+          "sensors as in the scenario)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
