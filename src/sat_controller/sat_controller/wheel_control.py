@@ -70,6 +70,17 @@ def controller_inputs_with_wheels(p, base_inputs):
     return inputs
 
 
+def check_wheel_track(p):
+    """Error text if `controller.mode: wheel_track` cannot run with these wheels, else None."""
+    if p.get("mode") != "wheel_track":
+        return None
+    ws = WheelSet.from_parameters(p)
+    if ws.n == 0 or np.linalg.matrix_rank(ws.axes) < 3:
+        return ("parameter 'mode': wheel_track needs wheels spanning three axes "
+                f"(wheels.configuration orthogonal3 or pyramid4, got {ws.configuration})")
+    return None
+
+
 def make_wheel_controller(p, n_runs, time_offset_s=None):
     if p["mode"] == "momentum_bias":
         from .momentum_bias import MomentumBiasController
@@ -124,6 +135,10 @@ class AttitudeProgram:
         if self.t.ndim != 1 or self.t.size < 2 or np.any(np.diff(self.t) <= 0):
             raise ValueError("program needs >= 2 points with increasing times")
         q = np.array(q_xyzw, dtype=float)
+        arrays = (self.t, q, np.asarray(w_rad_s, dtype=float), np.asarray(dw_rad_s2, dtype=float))
+        if not all(np.all(np.isfinite(a)) for a in arrays) or q.shape != (self.t.size, 4) \
+                or np.any(np.linalg.norm(q, axis=1) < 0.5):
+            raise ValueError("program points must be finite, with unit quaternions")
         q /= np.linalg.norm(q, axis=1, keepdims=True)
         for k in range(1, len(q)):                 # one hemisphere: shortest segments
             if np.dot(q[k], q[k - 1]) < 0:
@@ -263,6 +278,10 @@ class WheelTrackController:
 
     @classmethod
     def from_parameters(cls, p, n_runs):
+        from sat_common.parameters import ParameterError
+        msg = check_wheel_track(dict(p, mode="wheel_track"))
+        if msg:
+            raise ParameterError(msg)
         ws = WheelSet.from_parameters(p)
         return cls(n_runs, np.reshape(p["plant.inertia_kg_m2"], (3, 3)), ws.axes, ws.spin_inertia,
                    float(np.min(ws.max_torque)) if ws.n else 0.0,

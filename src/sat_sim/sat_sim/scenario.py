@@ -60,6 +60,11 @@ def resolve_scenario(path, overrides=(), nodes=SIM_NODES + ("recorder",)):
     for n in nodes:
         if "time.control_period_s" in resolved[n]:
             cross_check(resolved[n])
+    if "controller" in resolved:
+        from sat_controller.wheel_control import check_wheel_track
+        msg = check_wheel_track(resolved["controller"])
+        if msg:
+            raise ParameterError(msg)
     shared = [k for k in NODE_SCHEMAS["dynamics"].names() if k in NODE_SCHEMAS["environment"]]
     for n in nodes:  # shared parameters must agree between nodes
         for k in shared:

@@ -232,3 +232,23 @@ def test_dumping_reduces_wheel_momentum():
     h_start = np.linalg.norm(axes @ h0)
     assert final[0.0] == pytest.approx(h_start, rel=0.05)
     assert final[0.002] < 0.2 * h_start, final
+
+
+def test_wheel_track_without_three_axis_wheels_is_a_parameter_error():
+    from sat_common.parameters import ParameterError
+    from satsim_testing import scenario_params
+    with pytest.raises(ParameterError, match="wheel_track needs wheels spanning three axes"):
+        scenario_params("stereo", [("wheels.configuration", "pitch_bias")])
+    p = scenario_params("stereo")
+    ctrl = WheelTrackController.from_parameters(p, 2)
+    assert ctrl.A.shape == (3, 3) and ctrl.T == 0.2 and ctrl.wn == 0.5 and ctrl.Ti == 60.0
+    with pytest.raises(ParameterError):
+        WheelTrackController.from_parameters(dict(p, **{"wheels.configuration": "none"}), 1)
+
+
+def test_invalid_programs_are_rejected(stereo_program):
+    t, q, w, dw, _ = stereo_program
+    for bad in ((np.r_[t[:-1], np.nan], q, w, dw), (t, q * 0.0, w, dw),
+                (t, q, np.where(np.arange(len(t))[:, None] == 3, np.inf, w), dw), (t[::-1], q, w, dw)):
+        with pytest.raises(ValueError):
+            AttitudeProgram(*bad)
