@@ -33,7 +33,8 @@ contract, J omega' = T_ext - omega x (J omega + A h) - A u):
 * tau = J (C_e^T w_r' - w_e x w_d) + omega x (J omega + A h) - T_gg,est - m x B_meas
        - J (w_n^2 a + 2 zeta w_n w_e + w_n^2 / T_i int a)                   (PD / PID)
   (gravity gradient [A, eq. (2)] and the magnetorquer torque [A, eq. (7)] of the tick are
-  known, so they are fed forward and the dipole does not disturb the pointing);
+  known, so they are fed forward and the dipole does not disturb the pointing; the integral is
+  frozen while the torque limit cuts in);
 * motor torques u = -A^+ tau (A the (3, n_w) spin axes, pseudo-inverse: orthogonal3 A = I,
   pyramid4 the minimum-norm split), scaled down uniformly if a wheel would exceed max_torque.
 
@@ -356,13 +357,14 @@ class WheelTrackController:
         fb = self.wn ** 2 * a + 2 * self.zeta * self.wn * w_e
         if self.Ti > 0:
             fb = fb + self.wn ** 2 / self.Ti * self.integral
-            self.integral = self.integral + a * self.T
         tau = -(fb @ J.T)
         if self.feed_forward:
             acc = quat_rotate_inverse(qe, dw_r).reshape(N, 3) - cross(w_e, w_d)
             tau = tau + acc @ J.T + cross(w, w @ J.T + hb) \
                 - gravity_gradient_estimate(q, J, n) - cross(m, B)
         u, scale = distribute_torque(self.A, tau, self.max_torque)
+        if self.Ti > 0:   # conditional integration: frozen while the torque limit cuts in
+            self.integral = self.integral + np.where(scale[:, None] >= 1.0, a * self.T, 0.0)
         self.wheel_torque = u
         self.mode = np.full(N, phase, dtype=int)
         ang = 2.0 * np.arctan2(np.linalg.norm(qe[:, :3], axis=-1), np.abs(qe[:, 3]))

@@ -252,3 +252,17 @@ def test_invalid_programs_are_rejected(stereo_program):
                 (t, q, np.where(np.arange(len(t))[:, None] == 3, np.inf, w), dw), (t[::-1], q, w, dw)):
         with pytest.raises(ValueError):
             AttitudeProgram(*bad)
+
+
+def test_integral_is_frozen_while_the_torque_limit_cuts_in():
+    axes = wheel_axes("orthogonal3")
+    Is = np.full(3, 0.01)
+    world = start_in_orbital_hold(0.0, axes, Is, np.zeros(3))
+    meas = world.measure(0.0)
+    meas["attitude"] = (Rotation.from_rotvec([0.0, 0.3, 0.0]) * Rotation.from_quat(meas["attitude"][0])).as_quat()[None]
+    for limit, grows in ((1e-4, False), (10.0, True)):
+        ctrl = WheelTrackController(1, J, axes, Is, max_torque_Nm=limit, period_s=1.0, integral_time_s=60.0)
+        for _ in range(3):
+            ctrl.step_measurements(meas)
+        assert (np.abs(ctrl.integral).max() > 0) == grows
+        assert np.abs(ctrl.wheel_torque).max() <= limit * (1 + 1e-12)
