@@ -22,7 +22,8 @@ def main(argv=None):
     from sat_sim.stereo_analysis import analyse_stereo_bag, format_stereo_summary, is_stereo_bag
     try:
         s = analyse_bag(a.bag, a.out, plots=not a.no_plots)
-        stereo = analyse_stereo_bag(a.bag) if is_stereo_bag(a.bag) else None
+        stereo = analyse_stereo_bag(a.bag, out_dir=a.out, plots=not a.no_plots) \
+            if is_stereo_bag(a.bag) else None
     except BagError as e:
         print(f"analyze_bag: error: {e}", file=sys.stderr)
         return 2

@@ -424,7 +424,7 @@ def main(argv=None):
     if planner:   # the stereo pair: pointing, line miss, wheel margins, verdict
         try:
             from .stereo_analysis import analyse_stereo_bag, format_stereo_summary
-            summary["stereo"] = analyse_stereo_bag(result["bag"])
+            summary["stereo"] = analyse_stereo_bag(result["bag"], plots=True)
             analysis_text += "\n" + format_stereo_summary(summary["stereo"])
         except Exception as e:  # noqa: BLE001
             analysis_text += f"\n  stereo analysis: failed ({type(e).__name__}: {e})"

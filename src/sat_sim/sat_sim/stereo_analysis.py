@@ -184,8 +184,11 @@ def program_demand(program, truth, J, A, h0_body, n_rad_s, t_s):
     return h_w @ P.T, -tau @ P.T
 
 
-def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M):
-    """The stereo analysis of a bag (see the module docstring); returns a JSON-ready dict."""
+def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M, out_dir=None, plots=False):
+    """The stereo analysis of a bag (see the module docstring); returns a JSON-ready dict.
+    With `plots`, writes stereo_miss.png (miss per line), stereo_pointing.png (pointing error
+    over the images) and stereo_wheels.png (wheel momenta and torques against their limits) to
+    `out_dir` (default: the folder holding the bag)."""
     from stereo_planner.attitude import body_quaternion
     from stereo_planner.verification import (great_circle_distance_m, ground_points_from_state,
                                              strip_line_centres)
@@ -212,6 +215,7 @@ def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M):
     to_planner = _rz(-raan)
     centres, _ = strip_line_centres(plan.task, plan.images[0].t_s.size, plan.options.centre_mode)
     images = []
+    series = []
     covered = True
     for i, im in enumerate(plan.images):
         t_lines = t0 + im.t_s
@@ -241,8 +245,13 @@ def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M):
                    lines_off_earth=int(np.sum(~fin)),
                    lines_within_limit=int(np.sum(miss <= miss_limit_m)))
         images.append(rep)
+        series.append((t_lines, err, miss))
     out["images"] = images
     out["wheels"] = _wheel_report(d, dyn, ctl, truth, plan, t0)
+    if plots:
+        import os
+        folder = out_dir or os.path.dirname(os.path.abspath(str(path)).rstrip(os.sep))
+        out["plots"] = _plots(folder, series, d, dyn, miss_limit_m)
     if not covered:
         out.update(acquired=False, reason="the run ends before the images (or starts after them)")
     else:
@@ -344,3 +353,54 @@ def format_stereo_summary(s):
     lines.append(f"  stereo pair {'ACQUIRED' if s.get('acquired') else 'NOT ACQUIRED'} "
                  f"(criterion: every line's miss <= {s['miss_limit_m']:.0f} m): {s.get('reason', '')}")
     return "\n".join(lines)
+
+
+def _plots(folder, series, d, dyn, miss_limit_m):
+    import os
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    os.makedirs(folder, exist_ok=True)
+    files = []
+
+    def save(fig, name):
+        f = os.path.join(folder, name)
+        fig.tight_layout()
+        fig.savefig(f, dpi=90)
+        plt.close(fig)
+        files.append(f)
+    if series:
+        fig, ax = plt.subplots(figsize=(9, 3.5))
+        for i, (_, _, miss) in enumerate(series):
+            ax.semilogy(np.arange(1, miss.size + 1), np.maximum(miss, 1e-3), lw=0.7, label=f"image {i + 1}")
+        ax.axhline(miss_limit_m, color="k", ls="--", lw=0.6)
+        ax.set_xlabel("line")
+        ax.set_ylabel("ground miss [m]")
+        ax.legend(loc="upper right")
+        save(fig, "stereo_miss.png")
+        fig, ax = plt.subplots(figsize=(9, 3.5))
+        for i, (t, err, _) in enumerate(series):
+            ax.semilogy(t, np.maximum(np.degrees(err), 1e-7), lw=0.7, label=f"image {i + 1}")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("pointing error [deg]")
+        ax.legend(loc="upper right")
+        save(fig, "stereo_pointing.png")
+    ws = _wheel_set(dyn)
+    if ws is not None and "wheel_speed" in d:
+        A, Is, u_max, h_max = ws
+        truth = d["truth"]
+        w = np.array([np.interp(d["wheel_t"], truth["t_s"], truth["omega"][:, j]) for j in range(3)]).T
+        h = Is * (w @ A + d["wheel_speed"])
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+        for j in range(h.shape[1]):
+            a1.plot(d["wheel_t"], h[:, j], lw=0.7, label=f"wheel_{j}")
+            a2.plot(d["wheel_t"], d["wheel_applied"][:, j], lw=0.7)
+        for ax, lim in ((a1, h_max), (a2, u_max)):
+            ax.axhline(lim, color="k", ls="--", lw=0.6)
+            ax.axhline(-lim, color="k", ls="--", lw=0.6)
+        a1.set_ylabel("momentum [N m s]")
+        a2.set_ylabel("applied torque [N m]")
+        a2.set_xlabel("t [s]")
+        a1.legend(loc="upper right")
+        save(fig, "stereo_wheels.png")
+    return files

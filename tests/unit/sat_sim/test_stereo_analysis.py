@@ -4,6 +4,7 @@ line attitudes (optionally times a known constant rotation), wheel speeds chosen
 have known peaks."""
 import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -136,8 +137,11 @@ def write_bag(path, plan, step, extra=Rotation.identity(), h_peak=(1.2, 0.9, 0.6
 def test_truth_on_the_program_acquires_the_pair(tmp_path, plan):
     path = str(tmp_path / "bag")
     write_bag(path, *plan)
-    s = analyse_stereo_bag(path)
+    s = analyse_stereo_bag(path, out_dir=str(tmp_path / "out"), plots=True)
     assert s["acquired"], s["reason"]
+    assert sorted(os.path.basename(f) for f in s["plots"]) == [
+        "stereo_miss.png", "stereo_pointing.png", "stereo_wheels.png"]
+    assert all(os.path.getsize(f) > 1000 for f in s["plots"])
     for im in s["images"]:
         assert im["covered"] and im["lines"] == 5500 and im["lines_within_limit"] == 5500
         assert im["pointing_error_deg"]["max"] < 1e-5
