@@ -90,6 +90,7 @@ class ControllerNode(SimNode):
             self.count_fault("timeline:rejected_invalid")
             return
         self.law.set_imaging(windows)
+        self.get_logger().info("stereo image windows: " + ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in windows))
 
     def on_input(self, topic, msg):
         values, frame = DECODE[topic](msg)
