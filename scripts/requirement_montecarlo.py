@@ -20,9 +20,10 @@ every control tick: acquisition (all |angles| <= 5 deg, all |rates rel. orbital|
 from then to the end) within 250 min, and the steady-state window (A-13: 250 min to the end)
 within the same limits.
 
---controller momentum_bias (issue 7): the same runs with a pitch momentum-bias wheel
-(wheels.configuration pitch_bias, wheel at rest at separation) and the momentum_bias controller
-(sat_controller.momentum_bias); the report adds the wheel momentum and torque peaks.
+--controller momentum_bias (issue 7): the same runs from the `momentum_bias` scenario (the
+default spacecraft with a pitch momentum-bias wheel, at rest at separation, and the
+momentum_bias controller, sat_controller.momentum_bias); the report adds the wheel momentum and
+torque peaks (before and in the window).
 
 Outputs in --out: montecarlo.json (configuration, success rate with Wilson and Clopper-Pearson
 95 % intervals, acquisition-time distribution, 3-sigma errors per axis), runs.csv (one row per
@@ -69,10 +70,9 @@ def scenario(a):
     over = [("run.orbits", float(a.orbits))]
     if a.disturbance == "physical":
         over += [("aerodynamic.model", "physical"), ("solar.model", "physical")]
-    if a.controller == "momentum_bias":
-        over += [("wheels.configuration", "pitch_bias"), ("controller:mode", "momentum_bias")]
     over += parse_overrides(a.set)
-    res = resolve_scenario(os.path.join(root, "ros_ws", "scenarios", "default.yaml"), over)
+    name = "momentum_bias" if a.controller == "momentum_bias" else "default"
+    res = resolve_scenario(os.path.join(root, "ros_ws", "scenarios", f"{name}.yaml"), over)
     merged = {}
     for n in ("recorder", "controller", "sensors", "environment", "dynamics"):
         merged.update(res[n])

@@ -51,8 +51,8 @@ DECODE = {"/sensors/magnetometer": _magnetometer, "/sensors/gyro": _gyro,
 
 
 class ControllerNode(SimNode):
-    def __init__(self):
-        super().__init__("controller", SHARED.merged(CONTROLLER))
+    def __init__(self, **node_kwargs):
+        super().__init__("controller", SHARED.merged(CONTROLLER), **node_kwargs)
         from sat_dynamics.wheels import WheelSet
         self.law = make_controller(self.params, 1)
         self.wheels = WheelSet.from_parameters(self.params)

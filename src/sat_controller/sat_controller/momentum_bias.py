@@ -81,11 +81,11 @@ class MomentumBiasController:
                        "/sensors/orbit", "/sensors/wheels")
 
     def target_momentum(self, q_bo, n):
-        """H* in body axes: (J0 n + h0) along the orbit normal Y0 [N m s], (N, 3)."""
+        """(H*, Y) in body axes: H* = (J0 n + h0) Y [N m s], Y the orbit normal Y0, (N, 3) each."""
         y = np.zeros((len(n), 3))
         y[:, 1] = 1.0
         yb = quat_rotate_inverse(q_bo, y).reshape(-1, 3)
-        return np.einsum("ij,nj->ni", self.J0, yb * n[:, None]) + self.h0 * yb
+        return np.einsum("ij,nj->ni", self.J0, yb * n[:, None]) + self.h0 * yb, yb
 
     def _switch(self, ratio, angle, w_rel, tilt):
         p = self.p
@@ -112,8 +112,7 @@ class MomentumBiasController:
         n, _ = orbit_rate_and_u(meas["orbit_position"], meas["orbit_velocity"])
         a, angle = attitude_error(q)
         w_rel = relative_rate(w, q, n)
-        H_star = self.target_momentum(q, n)
-        Y = H_star / np.linalg.norm(H_star, axis=1, keepdims=True)     # orbit normal, body axes
+        H_star, Y = self.target_momentum(q, n)
         ax = self.wheels.axes[:, 0]
         cos_tilt = Y @ ax
         dH = (np.einsum("ij,nj->ni", self.J0, w_rel) + (h[:, 0] - self.h0)[:, None] * ax
@@ -134,5 +133,6 @@ class MomentumBiasController:
         u_pitch = Iy * self.kd * (w_rel[:, 1] - r_cmd)
         u_spin = -(h[:, 0] - self.h0) / self.p["bias.spinup_time_s"]
         self.wheel_torque = np.where(speed_loop, u_spin, u_pitch)[:, None]
-        self.last = {"dH": dH, "ratio": ratio, "angle": angle, "w_rel": w_rel, "tilt": tilt}
+        self.last = {"dH": dH, "ratio": ratio, "angle": angle, "w_rel": w_rel, "tilt": tilt,
+                     "torque_demand": T_des}
         return m

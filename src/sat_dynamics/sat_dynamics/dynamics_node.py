@@ -38,8 +38,8 @@ COMMANDS = ("/actuators/dipole_cmd", WHEEL_CMD)   # 'zero' timeout policy applie
 
 
 class DynamicsNode(SimNode):
-    def __init__(self):
-        super().__init__("dynamics", SHARED.merged(DYNAMICS), cross_check)
+    def __init__(self, **node_kwargs):
+        super().__init__("dynamics", SHARED.merged(DYNAMICS), cross_check, **node_kwargs)
         p = self.params
         self.plant = build_plant(p, [p["seed"]], gravity_gradient=p["gravity_gradient"])
         self.q, self.w = initial_state(p, self.plant)

@@ -20,8 +20,8 @@ JointState = msg_class("sensor_msgs/msg/JointState")
 
 
 class SensorsNode(SimNode):
-    def __init__(self):
-        super().__init__("sensors", SHARED.merged(SENSORS), cross_check)
+    def __init__(self, **node_kwargs):
+        super().__init__("sensors", SHARED.merged(SENSORS), cross_check, **node_kwargs)
         self.suite = SensorSuite.from_parameters(self.params, [self.params["seed"]])
         from sat_dynamics.wheels import WheelSet
         self.wheels = WheelSet.from_parameters(self.params)

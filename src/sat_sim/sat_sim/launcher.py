@@ -349,7 +349,25 @@ def summarize(result, scenario):
     s["input_gaps"] = dyn.get("input_gaps", [])
     s["injected_faults"] = result.get("injected_faults", [])
     s["missing_stats"] = sorted(set(result.get("expected_stats", [])) - set(stats))
+    if counts.get("/truth/wheels"):
+        s["wheels"] = wheel_summary(result["bag"], truth)
     return s
+
+
+def wheel_summary(bag, truth):
+    """Peaks of the wheel speed, spin momentum and applied torque from /truth/wheels, against
+    the limits of the run's parameters (from the recorded provenance)."""
+    from sat_dynamics.wheels import WheelSet
+    from . import bag as B
+    t, speed, applied = B.joint_arrays(bag, "/truth/wheels")
+    prov = B.strings(bag, "/satsim/provenance")
+    W = WheelSet.from_parameters(prov[0]["parameters"]["dynamics"])
+    n = min(len(t), len(truth["omega"]))
+    h = W.momentum(speed[:n], truth["omega"][:n])
+    return {"configuration": W.configuration, "max_speed_rad_s": np.abs(speed).max(0).tolist(),
+            "max_momentum_Nms": np.abs(h).max(0).tolist(), "final_momentum_Nms": h[-1].tolist(),
+            "max_torque_Nm": np.abs(applied).max(0).tolist(),
+            "limits": {"max_momentum_Nms": float(W.max_momentum[0]), "max_torque_Nm": float(W.max_torque[0])}}
 
 
 def main(argv=None):
@@ -445,6 +463,11 @@ def print_summary(s):
         print(f"  injected: {f['action']} {f['node']} at tick {f['at_tick']}")
     if s.get("missing_stats"):
         print(f"  no exit stats from: {', '.join(s['missing_stats'])}")
+    if s.get("wheels"):
+        w = s["wheels"]
+        print(f"  wheels ({w['configuration']}): max |h| = {', '.join(f'{x:.3f}' for x in w['max_momentum_Nms'])} N m s "
+              f"(limit {w['limits']['max_momentum_Nms']}), final h = {', '.join(f'{x:.3f}' for x in w['final_momentum_Nms'])} N m s, "
+              f"max |u| = {', '.join(f'{x:.2e}' for x in w['max_torque_Nm'])} N m (limit {w['limits']['max_torque_Nm']})")
     print(f"  bag: {s['bag']}")
 
 

@@ -100,3 +100,24 @@ def test_smoke_initial_state_from_the_seed_stream(smoke):
         assert got == pytest.approx(w.tolist(), rel=1e-12)
         assert abs(got[0]) <= 4 and abs(got[1]) <= 4 and abs(got[2]) <= 2
         assert float(r["tau_s"]) == pytest.approx(tau, rel=1e-12)
+
+
+def test_smoke_momentum_bias_wheel(tmp_path):
+    """Issue 7: the wheel scenario of the Monte Carlo (pitch bias wheel + momentum_bias
+    controller) on seed 4 (acquires in about 75 min) over 1.3 orbits, judged from 90 min: it
+    passes, the wheel spun up to about h0 and stayed inside its limits, the report has the
+    wheel peaks."""
+    env = dict(os.environ, SATSIM_ENV_READY="1", SATSIM_VENV=sys.prefix)
+    cmd = [sys.executable, SCRIPT, "-n", "1", "--orbits", "1.3", "--seed", "4", "--disturbance",
+           "constant", "--controller", "momentum_bias", "--window-start-s", "5400", "--out", str(tmp_path)]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    s = json.load(open(tmp_path / "montecarlo.json"))
+    assert s["config"]["controller"] == "momentum_bias"
+    assert s["passed"] == 1, s["reasons"]
+    w = s["wheels"]
+    h0 = w["limits"]["bias_momentum_Nms"]
+    assert 0.9 * h0 < w["momentum_peak_Nms"]["window_max"] < 1.2 * h0
+    assert w["momentum_peak_Nms"]["before_window_max"] <= w["limits"]["max_momentum_Nms"]
+    assert w["torque_peak_Nm"]["before_window_max"] <= w["limits"]["max_torque_Nm"] + 1e-15
+    assert "wheel |h| peak" in r.stdout

@@ -1,0 +1,79 @@
+"""Issue 7: the wheel subscriptions of dynamics, sensors and controller (a pyramid4 set) never
+raise on fuzzed JointState messages (any length, NaN/Inf, any stamp), and the dynamics' wheel
+command checks are counted: wrong length, non-finite, stale."""
+import os
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+import rclpy
+from rclpy.parameter import Parameter
+
+SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
+                   st.sampled_from([0.0, 1.0, -1.0, 1e300]))
+WHEELS = [Parameter("wheels.configuration", value="pyramid4")]
+
+
+@pytest.fixture(scope="module")
+def nodes(tmp_path_factory):
+    os.environ["ROS_DOMAIN_ID"] = "96"
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ.setdefault("ROS_LOG_DIR", str(tmp_path_factory.mktemp("roslog")))
+    rclpy.init()
+    from sat_controller.controller_node import ControllerNode
+    from sat_dynamics.dynamics_node import DynamicsNode
+    from sat_sensors.sensors_node import SensorsNode
+    made = [SensorsNode(parameter_overrides=WHEELS),
+            ControllerNode(parameter_overrides=WHEELS + [Parameter("mode", value="auto")]),
+            DynamicsNode(parameter_overrides=WHEELS)]
+    yield {n.get_name(): n for n in made}
+    for n in made:
+        n.destroy_node()
+    rclpy.try_shutdown()
+
+
+def joint_subscription(node):
+    subs = [s for s in node.subscriptions if s.msg_type.__name__ == "JointState"]
+    assert len(subs) == 1
+    return subs[0]
+
+
+def joint(sec, effort=(), velocity=()):
+    from sensor_msgs.msg import JointState
+    m = JointState()
+    m.header.stamp.sec = sec
+    m.header.frame_id = "body"
+    m.effort = list(effort)
+    m.velocity = list(velocity)
+    return m
+
+
+@pytest.mark.parametrize("name", ["sensors", "controller", "dynamics"])
+@given(data=st.data())
+@SETTINGS
+def test_wheel_callbacks_never_raise(nodes, name, data):
+    node = nodes[name]
+    sub = joint_subscription(node)
+    n = data.draw(st.integers(0, 6))
+    m = joint(data.draw(st.integers(0, 100)), [data.draw(FLOATS) for _ in range(n)],
+              [data.draw(FLOATS) for _ in range(n)])
+    before = sum(node.published.values()) + sum(node.faults.values())
+    sub.callback(m)
+    assert sum(node.published.values()) + sum(node.faults.values()) >= before
+
+
+def test_dynamics_wheel_command_checks_are_counted(nodes):
+    dyn = nodes["dynamics"]
+    assert "/actuators/wheel_torque_cmd" in dyn.inputs and dyn.wheels.n == 4
+    cb = joint_subscription(dyn).callback
+    f = dict(dyn.faults)
+    cb(joint(200, [0.0, 0.0, 0.0]))
+    cb(joint(201, [0.0, float("nan"), 0.0, 0.0]))
+    dyn.k = 300
+    cb(joint(202, [0.0] * 4))
+    cb(joint(301, [0.001, 0.0, 0.0, -0.002]))
+    key = "/actuators/wheel_torque_cmd:rejected_"
+    for kind in ("size", "nonfinite", "stale"):
+        assert dyn.faults.get(key + kind, 0) == f.get(key + kind, 0) + 1, kind
+    assert list(dyn.pending["/actuators/wheel_torque_cmd"][301]) == [0.001, 0.0, 0.0, -0.002]
