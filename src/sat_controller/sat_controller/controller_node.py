@@ -75,7 +75,7 @@ class ControllerNode(SimNode):
     def on_program(self, msg):
         try:
             self.law.set_program_msg(msg)
-        except (ValueError, AttributeError, IndexError) as exc:
+        except (ValueError, AttributeError, IndexError, TypeError) as exc:
             self.count_fault("program:rejected_invalid")
             self.get_logger().warning(f"stereo program rejected: {exc}")
             return
