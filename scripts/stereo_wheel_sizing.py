@@ -8,7 +8,9 @@ Prints, for a scenario with a stereo_planner section (default: stereo): the reta
 body torque J_y alpha and momentum J_y w_peak about pitch, then flies the program in-process
 (the same models as the DDS graph, bit-identical) for each wheel configuration and control
 tick asked for, and prints the peak wheel momentum and torque per wheel against the limits, the
-pointing error during each image and the pair verdict of the bag analysis' criterion."""
+pointing error during each image. With --monte-carlo N: N runs of the scenario with the Table 2
+spreads of the plant and environment drawn uniformly (inertia +-10 %, aero/solar +-20 %) in one
+batch, each judged by the bag analysis' own metrics (line miss from the truth, 1 km criterion)."""
 import argparse  # noqa: E402
 import math  # noqa: E402
 
@@ -19,6 +21,8 @@ def main(argv=None):
     ap.add_argument("--configurations", default="orthogonal3,pyramid4")
     ap.add_argument("--ticks", default="0.2,1.0", help="control periods to fly [s]")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    ap.add_argument("--monte-carlo", type=int, default=0, metavar="N",
+                    help="also fly N runs with the Table 2 plant/environment spreads")
     a = ap.parse_args(argv)
     import numpy as np
     from sat_common.parameters import ParameterError
@@ -92,7 +96,42 @@ def main(argv=None):
                   f"{np.array2string(u_pk, precision=4):34s}  {e[0]:.5f} / {e[1]:.5f}")
     print("(error = principal angle of the measured attitude against the reference at the ticks; "
           "sensors as in the scenario)")
+    if a.monte_carlo > 0:
+        monte_carlo(a.monte_carlo, params, planner, plan, t0)
     return 0
+
+
+def monte_carlo(n, params, planner, plan, t0):
+    import numpy as np
+    from sat_sim.driver import InProcessDriver
+    from sat_sim.stereo_analysis import MISS_LIMIT_M, image_metrics
+    from sat_sim.stereo_program import attach_stereo_program
+    p = params([("plant.inertia_spread_distribution", "uniform"),
+                ("environment:aerodynamic.spread_distribution", "uniform"),
+                ("environment:solar.spread_distribution", "uniform")])
+    seeds = list(range(p["seed"], p["seed"] + n))
+    d = InProcessDriver(p, seeds)
+    attach_stereo_program(d.controller, planner)
+    rec = d.run()
+    h = np.abs(rec["wheel_momentum"]).max(axis=(1, 2))
+    u = np.abs(rec["wheel_torque_cmd"]).max(axis=(1, 2))
+    miss = np.zeros((n, 2))
+    err = np.zeros((n, 2))
+    for i in range(n):
+        truth = {k: rec[k][i] for k in ("q", "omega", "r_eci", "v_body")}
+        truth["t_s"] = rec["t_s"]
+        images, _, _ = image_metrics(plan, t0, truth, math.radians(p["orbit.raan_deg"]))
+        miss[i] = [im["miss_m"]["max"] if im["lines_off_earth"] == 0 else np.inf for im in images]
+        err[i] = [im["pointing_error_deg"]["max"] for im in images]
+    ok = np.all(miss <= MISS_LIMIT_M, axis=1)
+    print(f"Monte Carlo, {n} runs (seeds {seeds[0]}..{seeds[-1]}; inertia, aero, solar spreads uniform; "
+          f"wheels {p['wheels.configuration']}, tick {p['time.control_period_s']} s):")
+    for k in range(2):
+        print(f"  image {k + 1}: max line miss median {np.median(miss[:, k]):.1f} m, worst {miss[:, k].max():.1f} m; "
+              f"max pointing error median {np.median(err[:, k]):.5f} deg, worst {err[:, k].max():.5f} deg")
+    print(f"  wheels: peak |h| worst {h.max():.4f} N m s (limit {p['wheels.max_momentum_Nms']}), "
+          f"peak |u| worst {u.max():.4f} N m (limit {p['wheels.max_torque_Nm']})")
+    print(f"  pair acquired (every line within {MISS_LIMIT_M:.0f} m) in {int(ok.sum())}/{n} runs")
 
 
 if __name__ == "__main__":

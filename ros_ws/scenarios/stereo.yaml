@@ -45,7 +45,7 @@ controller:
   ros__parameters:
     mode: wheel_track
     wheel_track:
-      bandwidth_rad_s: 0.5                  # w_n T = 0.1 at 5 Hz
+      bandwidth_rad_s: 1.0                  # w_n T = 0.2 at 5 Hz; settles the retarget fast
       damping: 0.9
       integral_time_s: 60.0                 # removes the ~1e-5 N m body-magnetism offset
       dump_gain_per_s: 0.002

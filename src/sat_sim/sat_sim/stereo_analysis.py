@@ -184,35 +184,14 @@ def program_demand(program, truth, J, A, h0_body, n_rad_s, t_s):
     return h_w @ P.T, -tau @ P.T
 
 
-def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M, out_dir=None, plots=False):
-    """The stereo analysis of a bag (see the module docstring); returns a JSON-ready dict.
-    With `plots`, writes stereo_miss.png (miss per line), stereo_pointing.png (pointing error
-    over the images) and stereo_wheels.png (wheel momenta and torques against their limits) to
-    `out_dir` (default: the folder holding the bag)."""
+def image_metrics(plan, t0, truth, raan_rad, miss_limit_m=MISS_LIMIT_M):
+    """Per image: pointing error, boresight error and ground miss of every line from a truth
+    time series (dict t_s, r_eci, q body->ECI, omega, v_body: /truth/odom or the in-process
+    driver's record). Returns (per-image dicts, [(t_lines, error [rad], miss [m])], covered)."""
     from stereo_planner.attitude import body_quaternion
     from stereo_planner.verification import (great_circle_distance_m, ground_points_from_state,
                                              strip_line_centres)
-    d = read_stereo_bag(path)
-    prov = d["provenance"].get("parameters", {})
-    if "stereo_planner" not in prov:
-        raise BagError(f"{path}: the provenance has no stereo_planner parameters")
-    dyn = prov.get("dynamics", {})
-    ctl = prov.get("controller", {})
-    plan, t0 = _plan_from_parameters(prov["stereo_planner"])
-    tl = d["timeline"]
-    out = {"bag": str(path), "miss_limit_m": miss_limit_m, "feasible": bool(tl.get("feasible")),
-           "timeline": {k: tl.get(k) for k in ("t_n1", "t_k1", "t_n2", "t_k2", "slew_duration_s")}}
-    if plan.timeline is None or not plan.feasibility.feasible:
-        out.update(acquired=False, reason=f"plan infeasible: {plan.feasibility.reason}")
-        return out
-    ptl = plan.timeline
-    for k in ("t_n1", "t_k1", "t_n2", "t_k2"):
-        if tl.get(k) is None or abs(t0 + getattr(ptl, k + "_s") - tl[k]) > 1e-6:
-            raise BagError(f"{path}: the recorded timeline does not match the recorded planner "
-                           f"parameters ({k})")
-    truth = d["truth"]
-    raan = np.radians(dyn.get("orbit.raan_deg", 0.0))
-    to_planner = _rz(-raan)
+    to_planner = _rz(-raan_rad)
     centres, _ = strip_line_centres(plan.task, plan.images[0].t_s.size, plan.options.centre_mode)
     images = []
     series = []
@@ -246,6 +225,35 @@ def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M, out_dir=None, plots=Fals
                    lines_within_limit=int(np.sum(miss <= miss_limit_m)))
         images.append(rep)
         series.append((t_lines, err, miss))
+    return images, series, covered
+
+
+def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M, out_dir=None, plots=False):
+    """The stereo analysis of a bag (see the module docstring); returns a JSON-ready dict.
+    With `plots`, writes stereo_miss.png (miss per line), stereo_pointing.png (pointing error
+    over the images) and stereo_wheels.png (wheel momenta and torques against their limits) to
+    `out_dir` (default: the folder holding the bag)."""
+    d = read_stereo_bag(path)
+    prov = d["provenance"].get("parameters", {})
+    if "stereo_planner" not in prov:
+        raise BagError(f"{path}: the provenance has no stereo_planner parameters")
+    dyn = prov.get("dynamics", {})
+    ctl = prov.get("controller", {})
+    plan, t0 = _plan_from_parameters(prov["stereo_planner"])
+    tl = d["timeline"]
+    out = {"bag": str(path), "miss_limit_m": miss_limit_m, "feasible": bool(tl.get("feasible")),
+           "timeline": {k: tl.get(k) for k in ("t_n1", "t_k1", "t_n2", "t_k2", "slew_duration_s")}}
+    if plan.timeline is None or not plan.feasibility.feasible:
+        out.update(acquired=False, reason=f"plan infeasible: {plan.feasibility.reason}")
+        return out
+    ptl = plan.timeline
+    for k in ("t_n1", "t_k1", "t_n2", "t_k2"):
+        if tl.get(k) is None or abs(t0 + getattr(ptl, k + "_s") - tl[k]) > 1e-6:
+            raise BagError(f"{path}: the recorded timeline does not match the recorded planner "
+                           f"parameters ({k})")
+    truth = d["truth"]
+    images, series, covered = image_metrics(plan, t0, truth, np.radians(dyn.get("orbit.raan_deg", 0.0)),
+                                            miss_limit_m)
     out["images"] = images
     out["wheels"] = _wheel_report(d, dyn, ctl, truth, plan, t0)
     if plots:
