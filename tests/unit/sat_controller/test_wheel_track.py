@@ -241,7 +241,7 @@ def test_wheel_track_without_three_axis_wheels_is_a_parameter_error():
         scenario_params("stereo", [("wheels.configuration", "pitch_bias")])
     p = scenario_params("stereo")
     ctrl = WheelTrackController.from_parameters(p, 2)
-    assert ctrl.A.shape == (3, 3) and ctrl.T == 0.2 and ctrl.wn == 0.5 and ctrl.Ti == 60.0
+    assert ctrl.A.shape == (3, 3) and ctrl.T == 0.2 and ctrl.wn == 1.0 and ctrl.Ti == 60.0
     with pytest.raises(ParameterError):
         WheelTrackController.from_parameters(dict(p, **{"wheels.configuration": "none"}), 1)
 
