@@ -104,8 +104,9 @@ DYNAMICS = ParameterSchema("dynamics", [
     Param("lockstep.enabled", True, "wait for every actuator command of a tick before integrating"),
     Param("lockstep.timeout_s", 30.0, "wall-clock wait for a tick's inputs before holding the last "
           "valid ones (counted, reported)", "s", positive),
-    Param("lockstep.timeout_policy", "hold", "dipole applied when a tick's command is missing "
-          "after the timeout: hold the last valid command, or zero", choices=("hold", "zero")),
+    Param("lockstep.timeout_policy", "hold", "dipole (and wheel torque) applied when a tick's "
+          "command is missing after the timeout: hold the last valid command, or zero",
+          choices=("hold", "zero")),
     Param("lockstep.degraded_wait_s", 0.05, "after a timeout an input counts as lost: each tick "
           "waits only this long for it, and lockstep resumes as soon as it answers again", "s",
           positive),
@@ -115,7 +116,8 @@ DYNAMICS = ParameterSchema("dynamics", [
     Param("lockstep.wait_topics", "", "JSON {topic: [min_publishers, min_subscribers]} to wait for "
           "before the first tick (set by the launcher)"),
     Param("lockstep.input_topics", ["/actuators/dipole_cmd", "/environment/torque/held"],
-          "topics whose message for tick k must arrive before integrating past tick k"),
+          "topics whose message for tick k must arrive before integrating past tick k "
+          "(/actuators/wheel_torque_cmd is added when wheels exist)"),
     Param("progress_file", "", "if set, the current tick is written there every 50 ticks (the "
           "launcher's fault injection and monitoring read it)"),
     Param("free_run.real_time_factor", 0.0, "pace of the free-running mode (0 = as fast as possible)",

@@ -77,3 +77,19 @@ def test_dynamics_wheel_command_checks_are_counted(nodes):
     for kind in ("size", "nonfinite", "stale"):
         assert dyn.faults.get(key + kind, 0) == f.get(key + kind, 0) + 1, kind
     assert list(dyn.pending["/actuators/wheel_torque_cmd"][301]) == [0.001, 0.0, 0.0, -0.002]
+
+
+def test_dynamics_holds_the_last_valid_wheel_command(nodes):
+    """Policy 'hold' (default): a tick without a wheel command uses the last valid one."""
+    import numpy as np
+    dyn = nodes["dynamics"]
+    W = "/actuators/wheel_torque_cmd"
+    dyn.k = 400
+    for t in dyn.inputs:
+        dyn.pending[t][400] = np.array([1e-3, 2e-3, 3e-3, 4e-3]) if t == W else np.zeros(3)
+    assert list(dyn.take_inputs()[W]) == [1e-3, 2e-3, 3e-3, 4e-3]
+    dyn.k = 401
+    for t in dyn.inputs:
+        if t != W:
+            dyn.pending[t][401] = np.zeros(3)
+    assert list(dyn.take_inputs()[W]) == [1e-3, 2e-3, 3e-3, 4e-3]
