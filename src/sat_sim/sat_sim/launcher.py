@@ -50,6 +50,14 @@ GRAPH = {
 }
 
 
+# ... and, when the spacecraft has wheels (wheels.configuration != none):
+WHEEL_GRAPH = {
+    "/truth/wheels": ("dynamics", ["sensors", "recorder"]),
+    "/sensors/wheels": ("sensors", ["controller", "recorder"]),
+    "/actuators/wheel_torque_cmd": ("controller", ["dynamics", "recorder"]),
+}
+
+
 EXTRA_NODE_COMMANDS = {"stereo_planner": "planner_node"}
 
 
@@ -197,12 +205,22 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     sections = {n: dict(v) for n, v in resolved.items()}
     for n in sections:
         sections[n]["use_sim_time"] = n != "dynamics"
+    from sat_dynamics.wheels import WheelSet
+    has_wheels = WheelSet.from_parameters(resolved["dynamics"]).n > 0
     if not controller_cmd:   # our controller subscribes to what its mode needs
         from sat_controller.attitude_control import controller_inputs as mode_inputs
-        controller_inputs = tuple(mode_inputs(resolved["controller"]))
+        from sat_controller.wheel_control import controller_inputs_with_wheels
+        controller_inputs = controller_inputs_with_wheels(
+            resolved["controller"], mode_inputs(resolved["controller"]))
+    full_graph = dict(GRAPH, **(WHEEL_GRAPH if has_wheels else {}))
     graph = {t: (pub, [x for x in subs if x != "controller" or t in controller_inputs])
-             for t, (pub, subs) in GRAPH.items()}
+             for t, (pub, subs) in full_graph.items()}
     wait = {t: [1, len(subs)] for t, (pub, subs) in graph.items()}
+    if not controller_cmd and resolved["controller"]["mode"] == "wheel_track" and \
+            any(n == "stereo_planner" for n, _ in extra_nodes):
+        # the tracking controller must hold the (latched) program before the first tick
+        rec = set(t for t in resolved["recorder"]["topics"] if t) or set(default_topics())
+        wait["/stereo/program"] = [1, 1 + ("/stereo/program" in rec)]
     sections["dynamics"]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
     progress_file = os.path.join(run_dir, "logs", "dynamics.tick")
     sections["dynamics"]["progress_file"] = progress_file
@@ -336,7 +354,25 @@ def summarize(result, scenario):
     s["input_gaps"] = dyn.get("input_gaps", [])
     s["injected_faults"] = result.get("injected_faults", [])
     s["missing_stats"] = sorted(set(result.get("expected_stats", [])) - set(stats))
+    if counts.get("/truth/wheels"):
+        s["wheels"] = wheel_summary(result["bag"], truth)
     return s
+
+
+def wheel_summary(bag, truth):
+    """Peaks of the wheel speed, spin momentum and applied torque from /truth/wheels, against
+    the limits of the run's parameters (from the recorded provenance)."""
+    from sat_dynamics.wheels import WheelSet
+    from . import bag as B
+    t, speed, applied = B.joint_arrays(bag, "/truth/wheels")
+    prov = B.strings(bag, "/satsim/provenance")
+    W = WheelSet.from_parameters(prov[0]["parameters"]["dynamics"])
+    n = min(len(t), len(truth["omega"]))
+    h = W.momentum(speed[:n], truth["omega"][:n])
+    return {"configuration": W.configuration, "max_speed_rad_s": np.abs(speed).max(0).tolist(),
+            "max_momentum_Nms": np.abs(h).max(0).tolist(), "final_momentum_Nms": h[-1].tolist(),
+            "max_torque_Nm": np.abs(applied).max(0).tolist(),
+            "limits": {"max_momentum_Nms": float(W.max_momentum[0]), "max_torque_Nm": float(W.max_torque[0])}}
 
 
 def main(argv=None):
@@ -403,6 +439,13 @@ def main(argv=None):
         analysis_text = format_summary(summary["analysis"])
     except Exception as e:  # noqa: BLE001 - the run and its bag stand; report the analysis failure
         analysis_text = f"  analysis: failed ({type(e).__name__}: {e})"
+    if planner:   # the stereo pair: pointing, line miss, wheel margins, verdict
+        try:
+            from .stereo_analysis import analyse_stereo_bag, format_stereo_summary
+            summary["stereo"] = analyse_stereo_bag(result["bag"], plots=True)
+            analysis_text += "\n" + format_stereo_summary(summary["stereo"])
+        except Exception as e:  # noqa: BLE001
+            analysis_text += f"\n  stereo analysis: failed ({type(e).__name__}: {e})"
     with open(os.path.join(run_dir, "summary.json"), "w", encoding="utf-8") as f:
         json.dump(summary, f, indent=1, default=str)
     if a.json:
@@ -432,6 +475,11 @@ def print_summary(s):
         print(f"  injected: {f['action']} {f['node']} at tick {f['at_tick']}")
     if s.get("missing_stats"):
         print(f"  no exit stats from: {', '.join(s['missing_stats'])}")
+    if s.get("wheels"):
+        w = s["wheels"]
+        print(f"  wheels ({w['configuration']}): max |h| = {', '.join(f'{x:.3f}' for x in w['max_momentum_Nms'])} N m s "
+              f"(limit {w['limits']['max_momentum_Nms']}), final h = {', '.join(f'{x:.3f}' for x in w['final_momentum_Nms'])} N m s, "
+              f"max |u| = {', '.join(f'{x:.2e}' for x in w['max_torque_Nm'])} N m (limit {w['limits']['max_torque_Nm']})")
     print(f"  bag: {s['bag']}")
 
 
