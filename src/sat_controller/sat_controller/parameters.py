@@ -4,7 +4,8 @@ from sat_common.parameters import Param, ParameterSchema, length, non_negative, 
 CONTROLLER = ParameterSchema("controller", [
     Param("mode", "bdot", "control law: bdot (reference B-dot only), paper (the paper's law "
           "[A, eq. (14)-(15)] in three axes), auto (detumble -> acquire -> hold); with wheels "
-          "(sat_controller.wheel_control): momentum_bias (pitch bias wheel + magnetorquers), wheel_track (three-axis wheel tracking)",
+          "(sat_controller.wheel_control): momentum_bias (pitch bias wheel + magnetorquers), "
+          "wheel_track (three-axis wheel tracking)",
           choices=("bdot", "paper", "auto", "momentum_bias", "wheel_track")),
     Param("bdot.gain_Am2_s_per_T", 1.0e7, "B-dot gain k (reference value)", "A m^2 s/T", positive),
     Param("dipole_limit_Am2", 10.0, "magnetorquer limit per axis [A, sec. 10.2]", "A m^2", positive),
