@@ -17,3 +17,15 @@ def scenario_params(name, overrides=(), node=None):
     for n in ("recorder", "controller", "sensors", "environment", "dynamics"):
         merged.update(res[n])
     return merged
+
+
+_HELD_DOMAINS = []
+
+
+def reserve_test_domain():
+    """A ROS domain id reserved (flock, `sat_sim.domain`) until this test process ends, so test
+    graphs never meet each other nor the graphs of another suite running on the machine."""
+    from sat_sim.domain import reserve_domain_id
+    r = reserve_domain_id()
+    _HELD_DOMAINS.append(r)
+    return r.domain_id

@@ -1,5 +1,4 @@
 """Integration helpers: run real node processes over real DDS, one ROS_DOMAIN_ID per graph."""
-import itertools
 import os
 import re
 import subprocess
@@ -9,19 +8,15 @@ import pytest
 
 from satsim_testing import SCENARIOS
 
-_IDS = itertools.count(20 + os.getpid() % 40)
-
-
-def next_domain_id():
-    return 1 + next(_IDS) % 100
-
-
 @pytest.fixture
 def dds_env(tmp_path, monkeypatch):
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(next_domain_id()))
+    from sat_sim.domain import reserve_domain_id
+    reservation = reserve_domain_id()
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(reservation.domain_id))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "roslog"))
-    return tmp_path
+    yield tmp_path
+    reservation.release()
 
 
 def run_dds(run_dir, scenario, overrides=(), **kw):

@@ -11,12 +11,13 @@ from scipy.spatial.transform import Rotation
 from integration.conftest import run_dds
 from sat_sim import bag as B
 from sat_sim.launcher import detumble_summary, summarize
+from satsim_testing import reserve_test_domain
 
 
 @pytest.fixture(scope="module")
 def reference_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("ref")
-    os.environ["ROS_DOMAIN_ID"] = "77"
+    os.environ["ROS_DOMAIN_ID"] = str(reserve_test_domain())
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     resolved, result = run_dds(d / "run", "reference_bdot")
     return resolved, result

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import yaml
 
-from satsim_testing import ROOT
+from satsim_testing import ROOT, reserve_test_domain
 from integration.conftest import run_dds
 from sat_sim import bag as B
 
@@ -30,7 +30,7 @@ def test_replayed_sensor_data_reproduces_the_commands(dds_env):
     pfile = dds_env / "replay_params.yaml"
     pfile.write_text(yaml.safe_dump(params))
     env = dict(os.environ)
-    env["ROS_DOMAIN_ID"] = str(int(env["ROS_DOMAIN_ID"]) % 100 + 1)   # a fresh graph
+    env["ROS_DOMAIN_ID"] = str(reserve_test_domain())   # a fresh graph
     bindir = os.path.dirname(sys.executable)
     args = ["--ros-args", "--params-file", str(pfile)]
     log = open(dds_env / "replay.log", "wb")

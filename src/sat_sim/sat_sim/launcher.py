@@ -9,13 +9,13 @@ import signal
 import subprocess
 import sys
 import time
-import zlib
 
 import numpy as np
 
 from sat_common.interface import TOPIC_BY_NAME
 from sat_common.parameters import ParameterError, dump_parameter_file
 
+from .domain import reserve_domain_id
 from .recorder_node import default_topics
 from .scenario import parse_overrides, planner_section, resolve_scenario, scenario_path
 
@@ -84,9 +84,12 @@ def versions():
 
 
 def pick_domain_id():
+    """(domain id, reservation): the caller's ROS_DOMAIN_ID if set (their choice), else a domain
+    reserved for this run's lifetime (`sat_sim.domain`), so concurrent runs never meet."""
     if os.environ.get("ROS_DOMAIN_ID"):
-        return int(os.environ["ROS_DOMAIN_ID"])
-    return 1 + zlib.crc32(f"{os.getpid()}-{time.time()}".encode()) % 100
+        return int(os.environ["ROS_DOMAIN_ID"]), None
+    r = reserve_domain_id()
+    return r.domain_id, r
 
 
 class Graph:
@@ -249,7 +252,8 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", fastdds_profile())
-    env["ROS_DOMAIN_ID"] = str(pick_domain_id())
+    domain_id, reservation = pick_domain_id()
+    env["ROS_DOMAIN_ID"] = str(domain_id)
     env.setdefault("ROS_LOG_DIR", os.path.join(run_dir, "logs", "ros"))
     env["PYTHONUNBUFFERED"] = "1"
     ros_args = ["--ros-args", "--params-file", params_file]
@@ -299,6 +303,8 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
         # anything else (a caller's timeout, a bug): never leave processes behind
         g.stop_all(["dynamics"] + order[1:] + ["recorder"])
         g.clean_shared_memory()
+        if reservation is not None:
+            reservation.release()
         raise
     wall = time.monotonic() - t0
     if failed or interrupted:
@@ -313,6 +319,8 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
         pass
     g.stop_all(["recorder"])
     g.clean_shared_memory()
+    if reservation is not None:
+        reservation.release()
     codes = {n: p.returncode for n, p in g.procs.items()}
     errors = {n: g.error_line(n) for n, c in codes.items() if c not in (0, None)}
     return {"expected_stats": expect, "wall_s": wall, "exit_codes": codes, "errors": errors, "bag": bag, "failed": failed,

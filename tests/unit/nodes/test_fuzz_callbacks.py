@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 import rclpy
 from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
+from satsim_testing import reserve_test_domain
 
 SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
@@ -20,7 +21,7 @@ FRAMES = st.sampled_from(["eci", "body", "orbital", "", "map"])
 
 @pytest.fixture(scope="module")
 def nodes(tmp_path_factory):
-    os.environ["ROS_DOMAIN_ID"] = "97"
+    os.environ["ROS_DOMAIN_ID"] = str(reserve_test_domain())
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.setdefault("ROS_LOG_DIR", str(tmp_path_factory.mktemp("roslog")))
     rclpy.init()

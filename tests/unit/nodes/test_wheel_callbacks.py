@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 import rclpy
 from rclpy.parameter import Parameter
+from satsim_testing import reserve_test_domain
 
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
@@ -17,7 +18,7 @@ WHEELS = [Parameter("wheels.configuration", value="pyramid4")]
 
 @pytest.fixture(scope="module")
 def nodes(tmp_path_factory):
-    os.environ["ROS_DOMAIN_ID"] = "96"
+    os.environ["ROS_DOMAIN_ID"] = str(reserve_test_domain())
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.setdefault("ROS_LOG_DIR", str(tmp_path_factory.mktemp("roslog")))
     rclpy.init()
