@@ -32,6 +32,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 AXES = ("roll", "pitch", "yaw")
+PHYSICAL_RAAN_DEG = 337.5   # ascending node at 10:30 local time at the default scenario's epoch
 
 
 def parse_args(argv):
@@ -61,7 +62,11 @@ def scenario(a):
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     over = [("run.orbits", float(a.orbits))]
     if a.disturbance == "physical":
-        over += [("aerodynamic.model", "physical"), ("solar.model", "physical")]
+        # the geometry for the physical model: sun-synchronous, ascending node at 10:30
+        # local time; at the scenario's 12:00 UTC equinox epoch the Sun is near RA 0, so the
+        # node's local time is 12 h + RAAN / 15 deg/h -> RAAN 337.5 deg (--set overrides it)
+        over += [("aerodynamic.model", "physical"), ("solar.model", "physical"),
+                 ("orbit.raan_deg", PHYSICAL_RAAN_DEG)]
     over += parse_overrides(a.set)
     res = resolve_scenario(os.path.join(root, "ros_ws", "scenarios", "default.yaml"), over)
     merged = {}
@@ -86,7 +91,7 @@ def run_chunk(p, seeds, window_start_s):
     from sat_controller.attitude_control import make_controller
     from sat_dynamics.attitude import orbital_frame, quat_from_matrix, quat_multiply
     from sat_dynamics.environment import orbit_state
-    from sat_sim.analysis import attitude_errors, evaluate
+    from sat_sim.analysis import REQUIREMENT, attitude_errors, evaluate
     from sat_sim.driver import InProcessDriver
 
     d = InProcessDriver(dict(p, mode="bdot"), seeds)  # plant, env, sensors (controller below)
@@ -118,6 +123,11 @@ def run_chunk(p, seeds, window_start_s):
     for i, s in enumerate(seeds):
         e = evaluate(t, ang[i].astype(float), rat[i].astype(float),
                      np.stack([wn[i].astype(float), 0 * t, 0 * t], 1), window_start_s=window_start_s)
+        ok = np.all(np.abs(ang[i]) <= REQUIREMENT["angle_deg"], 1) & \
+            np.all(np.abs(rat[i]) <= REQUIREMENT["rate_deg_s"], 1)
+        first = np.nonzero(ok)[0]
+        e.update(first_box_entry_s=float(t[first[0]]) if len(first) else None,
+                 box_fraction_after_entry=float(ok[first[0]:].mean()) if len(first) else 0.0)
         e.update(seed=int(s), tau_s=float(tau[i]), u0_deg=float(np.degrees(plant.orbit[i, 4]) % 360),
                  q0_body_to_orbital=[float(x) for x in draws[i][1]],
                  omega0_deg_s=[float(x) for x in np.degrees(draws[i][2])],
@@ -133,13 +143,20 @@ def summarise(runs, a, p, wall_s):
     acq = np.array([r["acquisition_time_s"] if r["acquisition_time_s"] is not None else np.nan for r in runs])
     det = np.array([r["detumble_time_s"] if r["detumble_time_s"] is not None else np.nan for r in runs])
     got = acq[np.isfinite(acq)]
+    first = np.array([r["first_box_entry_s"] if r.get("first_box_entry_s") is not None else np.nan for r in runs])
+    fg = first[np.isfinite(first)]
+    entry = {"entered": int(len(fg)), "within_250_min": int(np.sum(fg <= REQUIREMENT["acquisition_s"])),
+             "median_box_fraction_after_entry": float(np.median([r.get("box_fraction_after_entry", 0.0) for r in runs]))}
+    if len(fg):
+        entry.update({f"p{q}_min": float(np.percentile(fg, q) / 60) for q in (0, 5, 25, 50, 75, 95, 100)})
     dist = {"acquired_for_good": int(len(got)), "never": int(n - len(got)),
             "within_250_min": int(np.sum(got <= REQUIREMENT["acquisition_s"]))}
     if len(got):
         dist.update({f"p{q}_min": float(np.percentile(got, q) / 60) for q in (0, 5, 25, 50, 75, 95, 100)})
     s = {"runs": n, "passed": k, "success_rate": k / n,
          "ci95_wilson": wilson_interval(k, n), "ci95_clopper_pearson": clopper_pearson_interval(k, n),
-         "acquisition_time": dist,
+         "acquisition_time": dist, "first_box_entry": entry,
+         "ci95_first_entry_within_250_min_wilson": wilson_interval(entry["within_250_min"], n),
          "detumble_time_min": {f"p{q}": float(np.nanpercentile(det, q) / 60) for q in (0, 50, 95, 100)}
          if np.isfinite(det).any() else None,
          "reasons": {x: sum(r["reason"] == x for r in runs) for x in sorted(set(r["reason"] for r in runs))},
@@ -147,6 +164,7 @@ def summarise(runs, a, p, wall_s):
          "config": {"orbits": a.orbits, "seed": a.seed, "seeds": [a.seed, a.seed + n - 1],
                     "disturbance": a.disturbance, "chunk": a.chunk, "window_start_s": runs[0]["window"][0],
                     "aerodynamic.model": p["aerodynamic.model"], "solar.model": p["solar.model"],
+                    "orbit.raan_deg": p["orbit.raan_deg"],
                     "overrides": a.set, "requirement": REQUIREMENT},
          "wall_s": wall_s}
     win = [r for r in runs if "angle_deg" in r]
@@ -175,7 +193,7 @@ def write_outputs(out, s, runs):
              "png": os.path.join(out, "montecarlo.png")}
     with open(files["json"], "w", encoding="utf-8") as f:
         json.dump(s, f, indent=1)
-    cols = ["seed", "passed", "reason", "detumble_time_s", "acquisition_time_s", "tau_s", "u0_deg", "final_mode"]
+    cols = ["seed", "passed", "reason", "detumble_time_s", "acquisition_time_s", "first_box_entry_s", "tau_s", "u0_deg", "final_mode"]
     cols += [f"omega0_{a}_deg_s" for a in "xyz"]
     cols += [f"{k}_{st}_{ax}" for k in ("angle_deg", "rate_deg_s") for st in ("max_abs", "three_sigma") for ax in AXES]
     with open(files["csv"], "w", newline="", encoding="utf-8") as f:
@@ -183,7 +201,7 @@ def write_outputs(out, s, runs):
         w.writerow(cols)
         for r in runs:
             row = [r["seed"], int(bool(r["passed"])), r["reason"], r["detumble_time_s"], r["acquisition_time_s"],
-                   r["tau_s"], r["u0_deg"], r["final_mode"]] + r["omega0_deg_s"]
+                   r["first_box_entry_s"], r["tau_s"], r["u0_deg"], r["final_mode"]] + r["omega0_deg_s"]
             for k in ("angle_deg", "rate_deg_s"):
                 for st in ("max_abs", "three_sigma"):
                     row += r[k][st] if k in r else [""] * 3
@@ -229,6 +247,12 @@ def format_report(s):
                  + f"; {d['within_250_min']} within 250 min, {d['never']} never")
     else:
         L.append(f"  acquisition time: no run acquired for good ({d['never']} never)")
+    e = s["first_box_entry"]
+    L.append(f"  first entry into the box (+-5 deg, +-0.01 deg/s): {e['entered']}/{s['runs']} runs, "
+             f"{e['within_250_min']} within 250 min (Wilson 95 % "
+             + "[{:.1f}, {:.1f}] %)".format(*[100 * x for x in s["ci95_first_entry_within_250_min_wilson"]])
+             + (" ; entry time [min] p5 {p5_min:.0f}, median {p50_min:.0f}, p95 {p95_min:.0f}".format(**e) if "p50_min" in e else "")
+             + f"; median fraction of ticks in the box after entry {e['median_box_fraction_after_entry']:.2f}")
     if s.get("detumble_time_min"):
         L.append("  detumbling (|omega| < 0.5 deg/s for good) [min]: min {p0:.0f}, median {p50:.0f}, "
                  "p95 {p95:.0f}, max {p100:.0f}".format(**s["detumble_time_min"]))

@@ -72,6 +72,19 @@ def attitude_error(q_body_to_orbital):
     return a, ang
 
 
+def acquisition_torque(a, w_rel, J, kp_s2, kd_s):
+    """Desired torque of the nonlinear quaternion PD of the acquisition (body axes) [N m]:
+    T = -J (omega^2 a + 2 zeta omega w_rel), a = 2 sign(q_w) q_v the attitude error of the
+    shortest rotation (bounded, |a| <= 2) and w_rel the rate relative to the orbital frame. With
+    m = B x T / |B|^2 and a gain low against the field's sweep rate (omega of the order of the
+    orbit rate) the orbit-averaged closed loop is almost globally stable [Lovera & Astolfi 2004,
+    "Spacecraft attitude control using magnetic actuators", Automatica 40; the paper's law
+    A eq. (14)-(15) is the same structure with gains about 17x the orbit rate, which pump the
+    rate along B]."""
+    Jd = np.asarray(J, dtype=float)
+    return -(np.einsum("ij,nj->ni", Jd, kp_s2 * a + kd_s * w_rel))
+
+
 def orbit_rate_and_u(r_eci, v_eci):
     """Mean motion |r x v| / |r|^2 [rad/s] and argument of latitude u [rad] from the onboard orbit
     knowledge (A-9)."""
@@ -383,6 +396,7 @@ class AttitudeController:
         self.mode = np.full(n_runs, start, dtype=int)
         self._prevB = None
         self._timer = np.zeros(n_runs)  # time the current switch condition has held [s]
+        self.pull_in = np.zeros(n_runs, dtype=bool)  # acquisition: LQR pull-in (else PD capture)
         self.last = {}
 
     @property
@@ -417,6 +431,33 @@ class AttitudeController:
         self._timer = np.where(new != m, 0.0, self._timer)
         self.mode = new
 
+    def _acquire_dipole(self, B, a, angle, w_rel, n, u, t_s):
+        """Acquisition in two stages per run, with hysteresis on the principal angle:
+        capture (`acquire.law: pd`): the nonlinear quaternion PD `acquisition_torque` through
+        m = B x T / |B|^2, scaled to the limit (direction kept); pull-in, once the angle is
+        below `acquire.pull_in_angle_deg` and |w_rel| below `acquire.pull_in_rate_deg_s`
+        (back to capture beyond 1.5x the angle): the time-varying LQR of the acquisition
+        weights on the error clamped to `acquire.error_limit_deg` (saturation-aware: the LQR
+        never sees an error beyond its linear range, so it approaches at a bounded rate)."""
+        p = self.p
+        if p["acquire.law"] == "lqr":
+            return self.acquire.dipole(B, np.concatenate([a, w_rel], axis=1), u, t_s, self.offset)
+        enter = (angle < p["acquire.pull_in_angle_deg"] * DEG) & \
+            (np.linalg.norm(w_rel, axis=-1) < p["acquire.pull_in_rate_deg_s"] * DEG)
+        leave = angle > 1.5 * p["acquire.pull_in_angle_deg"] * DEG
+        self.pull_in = np.where(self.mode == ACQUIRE, (self.pull_in | enter) & ~leave, False)
+        kp = (p["acquire.stiffness_per_orbit_rate2"] * n * n)[:, None]
+        kd = (p["acquire.damping_per_orbit_rate"] * n)[:, None]
+        m_pd = saturate_dipole(dipole_for_torque(B, acquisition_torque(a, w_rel, self.J, kp, kd)),
+                               p["acquire.dipole_limit_Am2"], "scale")
+        if not self.pull_in.any():
+            return m_pd
+        lim = p["acquire.error_limit_deg"] * DEG
+        na = np.linalg.norm(a, axis=-1, keepdims=True)
+        a_c = a * np.minimum(1.0, lim / np.where(na > 0, na, 1.0))
+        m_lqr = self.acquire.dipole(B, np.concatenate([a_c, w_rel], axis=1), u, t_s, self.offset)
+        return np.where(self.pull_in[:, None], m_lqr, m_pd)
+
     def step_measurements(self, meas):
         return self.step(meas)
 
@@ -442,7 +483,8 @@ class AttitudeController:
         d_hat = self.estimator.d
         ff = dipole_for_torque(B, -d_hat) if self.p["estimator.feed_forward"] else np.zeros_like(B)
         if (mode == ACQUIRE).any():
-            m_a = self.acquire.dipole(B, x, u, t_s, self.offset) + ff * self.p["acquire.feed_forward_fraction"]
+            m_a = self._acquire_dipole(B, a, angle, w_rel, n, u, t_s)
+            m_a = m_a + ff * self.p["acquire.feed_forward_fraction"]
             m = np.where((mode == ACQUIRE)[:, None], m_a, m)
         if (mode == HOLD).any():
             m_h = self.hold.dipole(B, x, u, t_s, self.offset) + ff

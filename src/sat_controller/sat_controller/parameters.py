@@ -11,10 +11,10 @@ CONTROLLER = ParameterSchema("controller", [
           choices=("clip", "scale")),
     # auto: detumble
     Param("detumble.gain_Am2_s_per_T", 1.0e8, "B-dot gain of the detumble mode", "A m^2 s/T", positive),
-    Param("detumble.exit_rate_deg_s", 0.3, "detumble -> acquire when |omega| stays below this",
+    Param("detumble.exit_rate_deg_s", 1.0, "detumble -> acquire when |omega| stays below this",
           "deg/s", positive),
-    Param("detumble.dwell_s", 300.0, "how long the exit condition must hold", "s", non_negative),
-    Param("detumble.enter_rate_deg_s", 1.0, "acquire/hold -> detumble when |omega_rel| exceeds this",
+    Param("detumble.dwell_s", 60.0, "how long the exit condition must hold", "s", non_negative),
+    Param("detumble.enter_rate_deg_s", 2.0, "acquire/hold -> detumble when |omega_rel| exceeds this",
           "deg/s", positive),
     Param("lqr.kind", "timevarying", "LQR gain: P(t) of the finite-horizon Riccati equation along "
           "the predicted field of the nominal orbit (timevarying), the orbit-periodic P(u) of the "
@@ -22,23 +22,34 @@ CONTROLLER = ParameterSchema("controller", [
           choices=("timevarying", "periodic", "averaged")),
     Param("lqr.horizon_orbits", 3.0, "horizon beyond the end of the run of the timevarying design",
           "orbits", positive),
-    # auto: acquisition (low-gain periodic LQR)
-    Param("acquire.lqr_angle_deg", 30.0, "Bryson angle scale of Q in acquisition", "deg", positive),
+    # auto: acquisition
+    Param("acquire.law", "pd", "acquisition law: nonlinear quaternion PD on the rate relative to "
+          "the orbital frame (pd) or the low-gain time-varying LQR (lqr)", choices=("pd", "lqr")),
+    Param("acquire.stiffness_per_orbit_rate2", 0.5, "PD stiffness kp = c n^2 J", "-", non_negative),
+    Param("acquire.damping_per_orbit_rate", 3.0, "PD damping kd = c n J", "-", non_negative),
+    Param("acquire.pull_in_angle_deg", 20.0, "capture -> LQR pull-in below this principal angle",
+          "deg", positive),
+    Param("acquire.pull_in_rate_deg_s", 0.03, "... and below this |omega_rel|", "deg/s", positive),
+    Param("acquire.error_limit_deg", 10.0, "attitude error clamp of the pull-in LQR", "deg",
+          positive),
+    Param("acquire.dipole_limit_Am2", 10.0, "dipole scale limit of the PD (direction kept)",
+          "A m^2", positive),
+    Param("acquire.lqr_angle_deg", 10.0, "Bryson angle scale of Q in acquisition", "deg", positive),
     Param("acquire.lqr_rate_deg_s", 0.05, "Bryson rate scale of Q in acquisition", "deg/s", positive),
-    Param("acquire.lqr_dipole_Am2", 3.0, "Bryson dipole scale of R in acquisition", "A m^2", positive),
-    Param("acquire.feed_forward_fraction", 0.0, "fraction of the disturbance estimate fed forward "
+    Param("acquire.lqr_dipole_Am2", 0.5, "Bryson dipole scale of R in acquisition", "A m^2", positive),
+    Param("acquire.feed_forward_fraction", 1.0, "fraction of the disturbance estimate fed forward "
           "in acquisition", "-", non_negative),
     # auto: hold (high-gain periodic LQR)
     Param("hold.lqr_angle_deg", 3.0, "Bryson angle scale of Q in hold", "deg", positive),
     Param("hold.lqr_rate_deg_s", 0.02, "Bryson rate scale of Q in hold", "deg/s", positive),
-    Param("hold.lqr_dipole_Am2", 5.0, "Bryson dipole scale of R in hold", "A m^2", positive),
-    Param("hold.enter_angle_deg", 4.0, "acquire -> hold when the principal angle stays below this",
+    Param("hold.lqr_dipole_Am2", 0.15, "Bryson dipole scale of R in hold", "A m^2", positive),
+    Param("hold.enter_angle_deg", 5.0, "acquire -> hold when the principal angle stays below this",
           "deg", positive),
     Param("hold.enter_rate_deg_s", 0.01, "... and |omega_rel| stays below this", "deg/s", positive),
     Param("hold.dwell_s", 120.0, "how long the hold entry condition must hold", "s", non_negative),
-    Param("hold.exit_angle_deg", 12.0, "hold -> acquire when the principal angle exceeds this",
+    Param("hold.exit_angle_deg", 25.0, "hold -> acquire when the principal angle exceeds this",
           "deg", positive),
-    Param("hold.exit_rate_deg_s", 0.08, "hold -> acquire when |omega_rel| exceeds this", "deg/s",
+    Param("hold.exit_rate_deg_s", 0.1, "hold -> acquire when |omega_rel| exceeds this", "deg/s",
           positive),
     # disturbance estimate and body-magnetism compensation
     Param("estimator.tau_s", 600.0, "low-pass time constant of the disturbance-torque estimate",

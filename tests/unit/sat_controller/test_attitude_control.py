@@ -6,7 +6,8 @@ import pytest
 
 from satsim_testing import scenario_params
 from sat_controller.attitude_control import (ACQUIRE, DETUMBLE, HOLD, AttitudeController,
-                                             DisturbanceEstimator, dipole_for_torque,
+                                             DisturbanceEstimator, acquisition_torque,
+                                             attitude_error, dipole_for_torque,
                                              linear_model, residual_compensation, make_controller)
 from sat_controller.bdot import BdotController, bdot_dipole, saturate_dipole
 from sat_dynamics.environment import body_magnetism_torque
@@ -103,7 +104,10 @@ def test_estimator_recovers_a_constant_torque():
 
 
 def test_mode_switching_with_hysteresis():
-    p = params(**{"detumble.dwell_s": 3.0, "hold.dwell_s": 2.0})
+    p = params(**{"detumble.dwell_s": 3.0, "hold.dwell_s": 2.0, "detumble.exit_rate_deg_s": 0.3,
+                  "detumble.enter_rate_deg_s": 1.0, "hold.enter_angle_deg": 4.0,
+                  "hold.enter_rate_deg_s": 0.01, "hold.exit_angle_deg": 12.0,
+                  "hold.exit_rate_deg_s": 0.08})
     c = AttitudeController(p, 1)
     D = math.radians
     seq = [(D(2.0), D(2.0), 1.0, DETUMBLE),   # fast: stay
@@ -131,3 +135,91 @@ def test_factory_keeps_reference_bdot():
     assert np.array_equal(c.step_measurements(meas), ref.step(B))
     B2 = B * 1.01
     assert np.array_equal(c.step_measurements({"magnetometer": B2}), ref.step(B2))
+
+
+def test_capture_with_damping_only_dissipates_the_relative_energy():
+    """kp = 0: the capture law is a pure damper of the rate relative to the orbital frame; the
+    torque it produces (the part of -kd J w_rel perpendicular to B, scaled to the limit) does
+    negative work on w_rel, so it can only lower the Jacobi integral of the relative motion
+    (kinetic energy relative to the rotating orbital frame + gravity-gradient potential)."""
+    J = np.diag([14.151, 15.2, 12.454])
+    B = RNG.normal(size=(300, 3)) * 3e-5
+    w_rel = RNG.normal(size=(300, 3)) * 0.02
+    a = RNG.normal(size=(300, 3))
+    T = acquisition_torque(a, w_rel, J, 0.0, 3.0 * math.radians(0.0612))
+    m = saturate_dipole(dipole_for_torque(B, T), 10.0, "scale")
+    power = np.sum(cross(m, B) * w_rel, axis=1)
+    assert np.all(power <= 0.0) and np.min(power) < 0
+
+
+def test_capture_torque_is_the_perpendicular_part_and_opposes_the_error():
+    J = np.diag([14.151, 15.2, 12.454])
+    n = math.radians(0.0612)
+    B = RNG.normal(size=(100, 3)) * 3e-5
+    a = RNG.normal(size=(100, 3)) * 0.5
+    T = acquisition_torque(a, np.zeros_like(a), J, 0.5 * n * n, 3.0 * n)
+    assert np.allclose(T, -0.5 * n * n * a @ J.T, rtol=1e-14, atol=0)
+    got = cross(dipole_for_torque(B, T), B)
+    assert np.allclose(np.sum(got * B, 1), 0.0, atol=1e-22)
+    # the produced torque has a non-negative component along the demanded one (|T_perp|^2)
+    assert np.all(np.sum(got * T, 1) >= 0.0)
+
+
+def test_attitude_error_takes_the_shortest_rotation():
+    """q and -q are the same attitude: the error vector is the same (sign-corrected)."""
+    q = RNG.normal(size=(50, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    a1, ang1 = attitude_error(q)
+    a2, ang2 = attitude_error(-q)
+    assert np.array_equal(a1, a2) and np.allclose(ang1, ang2)
+    assert np.all(ang1 <= math.pi + 1e-12)
+
+
+def _acquire_inputs(angle_deg, rate_deg_s):
+    ax = np.array([[0.6, 0.0, 0.8]])
+    a = 2.0 * math.sin(math.radians(angle_deg) / 2) * ax
+    w = np.array([[0.0, 0.0, math.radians(rate_deg_s)]])
+    return a, np.array([math.radians(angle_deg)]), w
+
+
+def test_acquisition_capture_and_pull_in_switching_with_hysteresis():
+    p = params(**{"acquire.pull_in_angle_deg": 20.0, "acquire.pull_in_rate_deg_s": 0.03})
+    c = AttitudeController(p, 1)
+    c.mode[:] = ACQUIRE
+    B = np.array([[2e-5, 1e-5, -3e-5]])
+    n = np.array([math.radians(0.0612)])
+    seq = [(40.0, 0.0, False),    # far: capture
+           (15.0, 0.05, False),   # near but too fast: capture
+           (15.0, 0.01, True),    # near and slow: pull-in
+           (28.0, 0.05, True),    # 28 deg < 1.5 x 20 deg: stays in pull-in
+           (31.0, 0.0, False)]    # beyond 30 deg: back to capture
+    for ang, rate, expect in seq:
+        a, angle, w = _acquire_inputs(ang, rate)
+        m = c._acquire_dipole(B, a, angle, w, n, np.zeros(1), 0.0)
+        assert bool(c.pull_in[0]) == expect, (ang, rate)
+        if not expect:   # the capture law, as written
+            kp, kd = p["acquire.stiffness_per_orbit_rate2"] * n[0] ** 2, p["acquire.damping_per_orbit_rate"] * n[0]
+            ref = saturate_dipole(dipole_for_torque(B, acquisition_torque(a, w, c.J, kp, kd)),
+                                  p["acquire.dipole_limit_Am2"], "scale")
+            assert np.array_equal(m, ref)
+    # leaving acquisition resets the stage
+    c.mode[:] = HOLD
+    c._acquire_dipole(B, *_acquire_inputs(5.0, 0.0)[:2], np.zeros((1, 3)), n, np.zeros(1), 0.0)
+    assert not c.pull_in[0]
+
+
+def test_pull_in_lqr_sees_the_clamped_error():
+    p = params(**{"acquire.pull_in_angle_deg": 50.0, "acquire.error_limit_deg": 10.0})
+    c = AttitudeController(p, 1)
+    c.mode[:] = ACQUIRE
+    B = np.array([[2e-5, 1e-5, -3e-5]])
+    n = np.array([math.radians(0.0612)])
+    a, angle, w = _acquire_inputs(40.0, 0.0)
+    m = c._acquire_dipole(B, a, angle, w, n, np.zeros(1), 100.0)
+    assert c.pull_in[0]
+    a_c = a * math.radians(10.0) / np.linalg.norm(a)
+    ref = c.acquire.dipole(B, np.concatenate([a_c, w], 1), np.zeros(1), 100.0)
+    assert np.allclose(m, ref, rtol=1e-14, atol=0)
+    a_big = a * 2.0   # a larger error gives the same command: the LQR never sees beyond 10 deg
+    m2 = c._acquire_dipole(B, a_big, angle, w, n, np.zeros(1), 100.0)
+    assert np.allclose(m2, ref, rtol=1e-14, atol=0)
