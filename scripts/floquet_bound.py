@@ -15,8 +15,11 @@ orbital frame under
   physical: the physical aero and solar models of the environment (calibrated to Table 1)
             evaluated along the orbit with the body in the orbital hold;
 for the feed-forward variants none / estimator (the controller as designed: the low-passed
-torque residual fed forward) / perfect (the disturbance known exactly; only its part along B
-remains). Output: a table on stdout and floquet.json in --out.
+torque residual fed forward) / perfect (the disturbance known exactly and cancelled
+instantaneously; only its part along B remains) / preview (the disturbance known exactly over
+the orbit and fed forward by the LQR tracking solution u = -K x - R^-1 G' g, the adjoint g
+integrated backwards along the predicted field: it can counter the along-B part earlier or
+later while the field sweeps). Output: a table on stdout and floquet.json in --out.
 """
 import argparse  # noqa: E402
 import json  # noqa: E402
@@ -70,7 +73,8 @@ def physical_disturbance(a, t):
 
 def main(argv=None):
     from sat_controller.attitude_control import design_field_orbital, predicted_field_orbital
-    from sat_controller.floquet import VARIANTS, hold_closed_loop, hold_weights, rk4_points, steady_error
+    from sat_controller.floquet import (VARIANTS, hold_closed_loop, hold_weights, rk4_points, steady_error,
+                                        steady_error_preview)
     from sat_dynamics.parameters import TABLE1_AERO_NM, TABLE1_SOLAR_NM
     from sat_dynamics.plant import semi_major_axis_m
     a = parse_args(sys.argv[1:] if argv is None else argv)
@@ -105,6 +109,14 @@ def main(argv=None):
                              "multipliers_abs": np.abs(s["multipliers"]).tolist(),
                              "angle_max_deg": s["angle_max_deg"], "rate_max_deg_s": s["rate_max_deg_s"],
                              "riccati_change_last_orbit": info["riccati_change"]})
+                if var == "none":   # the LQR preview (tracking) feed-forward of the known d(t)
+                    s = steady_error_preview(Ah, info, d, T)
+                    rows.append({"field": fname, "variant": "preview", "disturbance": dname,
+                                 "multiplier_abs_max": s["multipliers_abs_max"],
+                                 "multipliers_abs": np.abs(s["multipliers"]).tolist(),
+                                 "angle_max_deg": s["angle_max_deg"], "rate_max_deg_s": s["rate_max_deg_s"],
+                                 "dipole_ff_max_Am2": s["dipole_ff_max_Am2"],
+                                 "riccati_change_last_orbit": info["riccati_change"]})
     print(f"floquet_bound: scenario {a.scenario}, hold weights {p['hold.lqr_angle_deg']} deg, "
           f"{p['hold.lqr_rate_deg_s']} deg/s, {p['hold.lqr_dipole_Am2']} A m^2, tau {p['estimator.tau_s']} s, "
           f"T = {T:.1f} s, {M} RK4 steps/orbit")
@@ -116,7 +128,7 @@ def main(argv=None):
               + " ".join(f"{x:7.3f}" for x in r["angle_max_deg"]) + "      "
               + " ".join(f"{x:8.5f}" for x in r["rate_max_deg_s"]))
     summary = {}
-    for var in VARIANTS:
+    for var in VARIANTS + ("preview",):
         for dname in dist:
             sel = [r for r in rows if r["variant"] == var and r["disturbance"] == dname and r["field"].startswith("igrf")]
             summary[f"{var}/{dname}"] = {

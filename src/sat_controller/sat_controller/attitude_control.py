@@ -1,12 +1,21 @@
 """Three-axis magnetorquer attitude control with a leading run axis (ROS-agnostic core).
 
-Modes of the `auto` controller (per run, switched with hysteresis):
+Modes of the `auto` controller (per run, switched with hysteresis and dwell times):
 
-- DETUMBLE: B-dot, m = -k dB/dt, saturated by scaling (keeps the direction);
-- ACQUIRE: low-gain orbit-periodic LQR on the bounded quaternion error (captures from any
-  attitude without saturating into divergence);
-- HOLD: high-gain orbit-periodic LQR, plus the on-board disturbance-torque estimate fed forward
-  and the residual-dipole compensation.
+- DETUMBLE: B-dot, m = -k dB/dt, saturated by scaling (keeps the direction), until |omega|
+  stays below `detumble.exit_rate_deg_s` (1 deg/s: the capture law damps the rest);
+- ACQUIRE, two stages (`_acquire_dipole`):
+  capture, a nonlinear quaternion PD on the rate *relative to the orbital frame* (A-1) and the
+  shortest-rotation error, gains of the order of the orbit rate (kp = 1.5 n^2 J, kd = 2 n J,
+  error clamped to 90 deg), m = B x T / |B|^2 scaled to the limit [Lovera & Astolfi 2004: such
+  laws are almost globally stable for small enough gains; with kd only it is a pure damper of
+  the Jacobi integral of the relative motion, which settles in a gravity-gradient equilibrium];
+  pull-in, below 20 deg and 0.03 deg/s: the time-varying LQR of the acquisition weights on the
+  error clamped to 10 deg (saturation-aware: the LQR never sees an error beyond its linear
+  range);
+- HOLD: time-varying LQR (soft weights 3 deg / 0.02 deg/s / 0.15 A m^2: stiffer designs burst
+  to 0.05 deg/s under the aerodynamic torque where the field is near the yaw axis), plus the
+  on-board disturbance-torque estimate fed forward and the residual-dipole compensation.
 
 Every law produces a dipole m [A m^2] in body axes; the torque is m x B [A, eq. (7)].
 
@@ -83,6 +92,12 @@ def acquisition_torque(a, w_rel, J, kp_s2, kd_s):
     rate along B]."""
     Jd = np.asarray(J, dtype=float)
     return -(np.einsum("ij,nj->ni", Jd, kp_s2 * a + kd_s * w_rel))
+
+
+def clamp_norm(v, limit):
+    """v scaled down to |v| <= limit (direction kept), row-wise."""
+    nv = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v * np.minimum(1.0, limit / np.where(nv > 0, nv, 1.0))
 
 
 def orbit_rate_and_u(r_eci, v_eci):
@@ -185,8 +200,12 @@ def predicted_field_orbital(p, t_s):
     from sat_dynamics.attitude import orbital_frame
     from sat_dynamics.environment import magnetic_field_eci, orbit_state
     from sat_dynamics.plant import build_plant
+    import dataclasses
     t = np.asarray(t_s, dtype=float)
-    plant = build_plant(p, np.zeros(len(t), dtype=int))
+    one = build_plant(p, [0])       # the field does not depend on the per-seed inertia draw
+    plant = dataclasses.replace(one, inertia=np.repeat(one.inertia, len(t), 0),
+                                inertia_inv=np.repeat(one.inertia_inv, len(t), 0),
+                                orbit=np.repeat(one.orbit, len(t), 0), field=np.repeat(one.field, len(t), 0))
     plant.orbit[:, 4] = plant.orbit[:, 4] + plant.orbit[:, 1] * t
     plant.field[:, 4] = plant.field[:, 4] + plant.field[:, 3] * t
     plant.field[:, 3] = 0.0
@@ -222,6 +241,39 @@ def timevarying_riccati(A, Jinv, Q, R, B_half, h):
     for k in range(steps, 0, -1):
         P = riccati_backward_step(P, A, Q, S_tab[2 * k], S_tab[2 * k - 1], S_tab[2 * k - 2], h)
         out[k - 1] = P
+    return out
+
+
+def preview_adjoint_table(A, Jinv, R, B_half, P_table, h):
+    """Gamma(t_j) (6x3) at the P(t_j) points: backward RK4 of the adjoint of the LQR tracking
+    (disturbance preview) problem for a disturbance torque d held constant in body axes over the
+    horizon, -Gamma' = (A - S P)' Gamma + P E, Gamma = 0 at the end, S = G R^-1 G', E = [0; J^-1].
+    The optimal input for x' = A x + G m + E d is then m = -R^-1 G' (P x + Gamma d): unlike the
+    instantaneous cancellation B x (-d) / |B|^2 it counters the part of d along B before and
+    after, while the field sweeps (the periodic version is sat_controller.floquet's `preview`).
+    P at the half steps is the mean of its neighbours."""
+    Rinv = np.linalg.inv(R)
+    G = input_matrix(B_half, Jinv)
+    S = G @ Rinv @ np.transpose(G, (0, 2, 1))
+    E = np.zeros((6, 3))
+    E[3:] = Jinv
+    steps = len(P_table) - 1
+    P_half = np.empty((2 * steps + 1, 6, 6))
+    P_half[::2] = P_table
+    P_half[1::2] = 0.5 * (P_table[:-1] + P_table[1:])
+    # dGamma/dt = M(t) Gamma + N(t), M = -(A - S P)', N = -P E, at the half steps (vectorised)
+    M = -np.transpose(A[None] - S[: 2 * steps + 1] @ P_half, (0, 2, 1))
+    N = -(P_half @ E)
+    out = np.zeros((steps + 1, 6, 3))
+    X = np.zeros((6, 3))
+    for k in range(steps, 0, -1):
+        j = 2 * k
+        k1 = M[j] @ X + N[j]
+        k2 = M[j - 1] @ (X - 0.5 * h * k1) + N[j - 1]
+        k3 = M[j - 1] @ (X - 0.5 * h * k2) + N[j - 1]
+        k4 = M[j - 2] @ (X - h * k3) + N[j - 2]
+        X = X - h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        out[k - 1] = X
     return out
 
 
@@ -275,7 +327,7 @@ class PeriodicGain:
     Earth-rotating field)."""
 
     def __init__(self, J, n, incl_rad, r_m, angle_deg, rate_deg_s, dipole_Am2, n_table=360,
-                 kind="periodic", B_table=None, p=None, span_s=None):
+                 kind="periodic", B_table=None, p=None, span_s=None, preview=False):
         self.J = np.asarray(J, dtype=float)
         self.Jinv = np.linalg.inv(self.J)
         self.A = linear_model(self.J, n)
@@ -285,11 +337,14 @@ class PeriodicGain:
         self.incl = incl_rad
         self.r_m = r_m
         self.kind = kind
+        self.preview_table = None
         if kind == "timevarying":
             self.h = 2.0 * math.pi / n / (4 * n_table)  # 4.1 s: RK4-stable for the hold gains
             m = int(math.ceil(span_s / self.h))
             B_half = predicted_field_orbital(p, np.arange(2 * m + 1) * 0.5 * self.h)
             self.table = timevarying_riccati(self.A, self.Jinv, self.Q, self.R, B_half, self.h)
+            self.preview_table = preview_adjoint_table(self.A, self.Jinv, self.R, B_half, self.table,
+                                                       self.h) if preview else None
         elif kind == "periodic":
             if B_table is None:
                 B_table = design_field_orbital(np.arange(4 * n_table) * math.pi / (2 * n_table),
@@ -297,6 +352,24 @@ class PeriodicGain:
             self.table = periodic_riccati(self.A, self.Jinv, self.Q, self.R, n, B_table, n_table)
         else:
             self.table = averaged_riccati(self.A, self.Jinv, self.Q, self.R, n, incl_rad, r_m)[None]
+
+    def _time_index(self, t_s, offset_s, n_runs):
+        if offset_s is None:
+            s = np.full(n_runs, min(t_s / self.h, self.table.shape[0] - 1.0))
+        else:
+            s = np.minimum((t_s + np.asarray(offset_s, dtype=float)) / self.h, self.table.shape[0] - 1.0)
+        i0 = np.minimum(np.floor(s).astype(int), self.table.shape[0] - 2)
+        return i0, (s - i0)[:, None, None]
+
+    def preview_dipole(self, B_T, d_hat_Nm, t_s=0.0, offset_s=None):
+        """Preview feed-forward of the estimated disturbance torque (held constant over the
+        horizon): m_ff = -R^-1 G(B)' Gamma(t) d_hat (see preview_adjoint_table)."""
+        B = np.atleast_2d(B_T)
+        i0, f = self._time_index(t_s, offset_s, len(B))
+        Gam = (1 - f) * self.preview_table[i0] + f * self.preview_table[i0 + 1]
+        G = input_matrix(B, self.Jinv)
+        g = np.einsum("nij,nj->ni", Gam, d_hat_Nm)
+        return -np.einsum("ij,njk,nk->ni", self.Rinv, np.transpose(G, (0, 2, 1)), g)
 
     def P_at(self, u, t_s=0.0, offset_s=None):
         """P(u) (periodic, averaged) or P(t) (timevarying) by linear interpolation, (N, 6, 6).
@@ -384,7 +457,8 @@ class AttitudeController:
             if self.offset is not None:
                 span = span + float(np.max(self.offset, initial=0.0))
             self.hold = PeriodicGain(J0, n, incl, a, p["hold.lqr_angle_deg"], p["hold.lqr_rate_deg_s"],
-                                     p["hold.lqr_dipole_Am2"], kind=kind, B_table=ens, p=p, span_s=span)
+                                     p["hold.lqr_dipole_Am2"], kind=kind, B_table=ens, p=p, span_s=span,
+                                     preview=(p["hold.feed_forward"] == "preview" and kind == "timevarying"))
             self.acquire = PeriodicGain(J0, n, incl, a, p["acquire.lqr_angle_deg"],
                                         p["acquire.lqr_rate_deg_s"], p["acquire.lqr_dipole_Am2"],
                                         kind=kind, B_table=ens, p=p, span_s=span)
@@ -448,13 +522,12 @@ class AttitudeController:
         self.pull_in = np.where(self.mode == ACQUIRE, (self.pull_in | enter) & ~leave, False)
         kp = (p["acquire.stiffness_per_orbit_rate2"] * n * n)[:, None]
         kd = (p["acquire.damping_per_orbit_rate"] * n)[:, None]
-        m_pd = saturate_dipole(dipole_for_torque(B, acquisition_torque(a, w_rel, self.J, kp, kd)),
+        a_cap = clamp_norm(a, p["acquire.capture_error_limit_deg"] * DEG)
+        m_pd = saturate_dipole(dipole_for_torque(B, acquisition_torque(a_cap, w_rel, self.J, kp, kd)),
                                p["acquire.dipole_limit_Am2"], "scale")
         if not self.pull_in.any():
             return m_pd
-        lim = p["acquire.error_limit_deg"] * DEG
-        na = np.linalg.norm(a, axis=-1, keepdims=True)
-        a_c = a * np.minimum(1.0, lim / np.where(na > 0, na, 1.0))
+        a_c = clamp_norm(a, p["acquire.error_limit_deg"] * DEG)
         m_lqr = self.acquire.dipole(B, np.concatenate([a_c, w_rel], axis=1), u, t_s, self.offset)
         return np.where(self.pull_in[:, None], m_lqr, m_pd)
 
@@ -487,7 +560,11 @@ class AttitudeController:
             m_a = m_a + ff * self.p["acquire.feed_forward_fraction"]
             m = np.where((mode == ACQUIRE)[:, None], m_a, m)
         if (mode == HOLD).any():
-            m_h = self.hold.dipole(B, x, u, t_s, self.offset) + ff
+            if self.hold.preview_table is not None and self.p["estimator.feed_forward"]:
+                ff_h = self.hold.preview_dipole(B, d_hat, t_s, self.offset)
+            else:
+                ff_h = ff
+            m_h = self.hold.dipole(B, x, u, t_s, self.offset) + ff_h
             m = np.where((mode == HOLD)[:, None], m_h, m)
         if (mode == PAPER).any():
             t_des = -(self.p["paper.kp_Nm_per_rad"] * a + self.p["paper.kd_Nms_per_rad"] * w_rel)

@@ -18,10 +18,15 @@ predicts is orbit-periodic). Disturbance feed-forward variants:
   none       m = m_LQR                            x' = A_cl x + E d
   perfect    m = m_LQR + B x (-d) / |B|^2         x' = A_cl x + E (b b') d   (only the part of
              d along B is left: the magnetorquers cannot produce it)
-  estimator  the controller as designed: d_hat' = (d - d_hat) / tau (the low-passed torque
-             residual of DisturbanceEstimator) fed forward, m = m_LQR + B x (-d_hat) / |B|^2:
+  estimator  d_hat' = (d - d_hat) / tau (the low-passed torque residual of
+             DisturbanceEstimator) fed forward, m = m_LQR + B x (-d_hat) / |B|^2
+             (hold.feed_forward = instantaneous):
              z = (x, d_hat), z' = [[A_cl, -E Pi(B)], [0, -I/tau]] z + [E; I/tau] d,
              Pi(B) = I - b b'.
+  preview_estimator  the same estimate fed forward by the LQR preview solution for a torque
+             held constant (hold.feed_forward = preview, the default): m = m_LQR - R^-1 G' Gamma
+             d_hat, Gamma the periodic solution of -Gamma' = A_cl' Gamma + P E.
+  (floquet_bound.py adds `preview`: the exact d(t) known over the orbit, preview_feedforward.)
 """
 import math
 
@@ -29,7 +34,7 @@ import numpy as np
 
 from .attitude_control import input_matrix, linear_model, lqr_weights, riccati_backward_step
 
-VARIANTS = ("none", "estimator", "perfect")
+VARIANTS = ("none", "estimator", "perfect", "preview_estimator")
 
 
 # --------------------------------------------------------------------------- generic machinery
@@ -107,7 +112,8 @@ def periodic_riccati_half(A, Jinv, Q, R, B_quarter, T, orbits=10):
 
 def hold_closed_loop(J, n, B_quarter, T, Q, R, variant="estimator", tau_s=600.0, orbits=10):
     """Tables of the linear closed-loop hold over one period: (A_half (2M+1, k, k), D_half
-    (2M+1, k, 3) the disturbance input, info). k = 6 (none, perfect) or 9 (estimator)."""
+    (2M+1, k, 3) the disturbance input, info). k = 6 (none, perfect) or 9 (estimator,
+    preview_estimator)."""
     if variant not in VARIANTS:
         raise ValueError(f"unknown variant {variant!r}")
     J = np.asarray(J, dtype=float)
@@ -123,18 +129,26 @@ def hold_closed_loop(J, n, B_quarter, T, Q, R, variant="estimator", tau_s=600.0,
     b = Bh / np.linalg.norm(Bh, axis=-1, keepdims=True)
     bb = np.einsum("ki,kj->kij", b, b)
     L = len(Bh)
+    info = {"riccati_change": change, "K": K, "P": P_half, "G": G, "Rinv": np.linalg.inv(R), "E": E}
     if variant == "none":
-        return Acl, np.broadcast_to(E, (L, 6, 3)).copy(), {"riccati_change": change, "K": K}
+        return Acl, np.broadcast_to(E, (L, 6, 3)).copy(), info
     if variant == "perfect":
-        return Acl, E[None] @ bb, {"riccati_change": change, "K": K}
+        return Acl, E[None] @ bb, info
     Z = np.zeros((L, 9, 9))
     Z[:, :6, :6] = Acl
-    Z[:, :6, 6:] = -E[None] @ (np.eye(3)[None] - bb)
+    if variant == "preview_estimator":
+        # the controller's hold.feed_forward = preview: m_ff = -R^-1 G' Gamma(t) d_hat, Gamma the
+        # periodic adjoint for a disturbance held constant (columns: unit torques)
+        Gam = np.stack([preview_feedforward(Acl, P_half, G, info["Rinv"], E, np.tile(e, (L, 1)), T)[1]
+                        for e in np.eye(3)], axis=-1)
+        Z[:, :6, 6:] = G @ (-info["Rinv"][None] @ np.transpose(G, (0, 2, 1)) @ Gam)
+    else:
+        Z[:, :6, 6:] = -E[None] @ (np.eye(3)[None] - bb)
     Z[:, 6:, 6:] = -np.eye(3) / tau_s
     D = np.zeros((L, 9, 3))
     D[:, :6] = E
     D[:, 6:] = np.eye(3) / tau_s
-    return Z, D, {"riccati_change": change, "K": K}
+    return Z, D, info
 
 
 def steady_error(A_half, D_half, d_half, T):
@@ -149,6 +163,40 @@ def steady_error(A_half, D_half, d_half, T):
     return {"angle_max_deg": np.abs(ang).max(0).tolist(), "rate_max_deg_s": np.abs(rate).max(0).tolist(),
             "angle_mean_deg": ang.mean(0).tolist(), "multipliers_abs_max": float(np.abs(mu).max()),
             "multipliers": mu, "t": t, "angles_deg": ang, "rates_deg_s": rate}
+
+
+def preview_feedforward(Acl_half, P_half, G_half, Rinv, E, d_half, T):
+    """Optimal feed-forward of a known T-periodic disturbance d(t) for the LQR (the tracking /
+    disturbance-preview solution): u_ff = -R^-1 G(t)' g(t), g the T-periodic solution of the
+    adjoint -g' = (A - G K)' g + P E d, integrated backwards (stable, since A - G K is stable
+    forwards). Unlike the instantaneous cancellation B x (-d) / |B|^2, it can counter the part of
+    d along B earlier or later, while the field sweeps. Returns (u_ff (2M+1, 3) at the half
+    steps, g (2M+1, 6)); the half-step values of g are the mean of the neighbouring RK4 points."""
+    n = Acl_half.shape[-1]
+    Ar = np.ascontiguousarray(np.transpose(Acl_half[::-1], (0, 2, 1)))
+    br = np.einsum("kij,jl,kl->ki", P_half[::-1], E, d_half[::-1])
+    _, Gs = periodic_response(Ar, br, T)          # g at s = k T / M, s = T - t
+    g_full = Gs[::-1]
+    g = np.empty((2 * len(g_full) - 1, n))
+    g[::2] = g_full
+    g[1::2] = 0.5 * (g_full[:-1] + g_full[1:])
+    u = -np.einsum("ij,kjl,kl->ki", Rinv, np.transpose(G_half, (0, 2, 1)), g)
+    return u, g
+
+
+def steady_error_preview(Acl_half, info, d_half, T):
+    """Periodic steady state of the hold with the preview feed-forward of d (known exactly):
+    x' = (A - G K) x + G u_ff + E d. Same dict as steady_error."""
+    u, _ = preview_feedforward(Acl_half, info["P"], info["G"], info["Rinv"], info["E"], d_half, T)
+    b = np.einsum("ij,kj->ki", info["E"], d_half) + np.einsum("kij,kj->ki", info["G"], u)
+    t, X = periodic_response(Acl_half, b, T)
+    mu = multipliers(monodromy(Acl_half, T))
+    ang = np.degrees(X[:, :3])
+    rate = np.degrees(X[:, 3:6])
+    return {"angle_max_deg": np.abs(ang).max(0).tolist(), "rate_max_deg_s": np.abs(rate).max(0).tolist(),
+            "angle_mean_deg": ang.mean(0).tolist(), "multipliers_abs_max": float(np.abs(mu).max()),
+            "multipliers": mu, "t": t, "angles_deg": ang, "rates_deg_s": rate,
+            "dipole_ff_max_Am2": float(np.abs(u).max())}
 
 
 def hold_weights(p):

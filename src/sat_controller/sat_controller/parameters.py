@@ -25,8 +25,10 @@ CONTROLLER = ParameterSchema("controller", [
     # auto: acquisition
     Param("acquire.law", "pd", "acquisition law: nonlinear quaternion PD on the rate relative to "
           "the orbital frame (pd) or the low-gain time-varying LQR (lqr)", choices=("pd", "lqr")),
-    Param("acquire.stiffness_per_orbit_rate2", 0.5, "PD stiffness kp = c n^2 J", "-", non_negative),
-    Param("acquire.damping_per_orbit_rate", 3.0, "PD damping kd = c n J", "-", non_negative),
+    Param("acquire.stiffness_per_orbit_rate2", 1.5, "PD stiffness kp = c n^2 J", "-", non_negative),
+    Param("acquire.damping_per_orbit_rate", 2.0, "PD damping kd = c n J", "-", non_negative),
+    Param("acquire.capture_error_limit_deg", 90.0, "attitude error clamp of the capture PD "
+          "(the approach rate is then at most kp/kd times it)", "deg", positive),
     Param("acquire.pull_in_angle_deg", 20.0, "capture -> LQR pull-in below this principal angle",
           "deg", positive),
     Param("acquire.pull_in_rate_deg_s", 0.03, "... and below this |omega_rel|", "deg/s", positive),
@@ -39,10 +41,15 @@ CONTROLLER = ParameterSchema("controller", [
     Param("acquire.lqr_dipole_Am2", 0.5, "Bryson dipole scale of R in acquisition", "A m^2", positive),
     Param("acquire.feed_forward_fraction", 1.0, "fraction of the disturbance estimate fed forward "
           "in acquisition", "-", non_negative),
-    # auto: hold (high-gain periodic LQR)
+    # auto: hold (time-varying LQR)
     Param("hold.lqr_angle_deg", 3.0, "Bryson angle scale of Q in hold", "deg", positive),
     Param("hold.lqr_rate_deg_s", 0.02, "Bryson rate scale of Q in hold", "deg/s", positive),
     Param("hold.lqr_dipole_Am2", 0.15, "Bryson dipole scale of R in hold", "A m^2", positive),
+    Param("hold.feed_forward", "preview", "how the hold feeds the disturbance estimate forward: "
+          "the LQR preview (tracking) solution along the predicted field, the estimate held "
+          "constant over the horizon (preview; lqr.kind timevarying only), or the instantaneous "
+          "perpendicular cancellation B x (-d) / |B|^2 (instantaneous)",
+          choices=("preview", "instantaneous")),
     Param("hold.enter_angle_deg", 5.0, "acquire -> hold when the principal angle stays below this",
           "deg", positive),
     Param("hold.enter_rate_deg_s", 0.01, "... and |omega_rel| stays below this", "deg/s", positive),

@@ -7,7 +7,7 @@ import pytest
 from satsim_testing import scenario_params
 from sat_controller.attitude_control import (ACQUIRE, DETUMBLE, HOLD, AttitudeController,
                                              DisturbanceEstimator, acquisition_torque,
-                                             attitude_error, dipole_for_torque,
+                                             attitude_error, clamp_norm, dipole_for_torque,
                                              linear_model, residual_compensation, make_controller)
 from sat_controller.bdot import BdotController, bdot_dipole, saturate_dipole
 from sat_dynamics.environment import body_magnetism_torque
@@ -199,9 +199,10 @@ def test_acquisition_capture_and_pull_in_switching_with_hysteresis():
         assert bool(c.pull_in[0]) == expect, (ang, rate)
         if not expect:   # the capture law, as written
             kp, kd = p["acquire.stiffness_per_orbit_rate2"] * n[0] ** 2, p["acquire.damping_per_orbit_rate"] * n[0]
-            ref = saturate_dipole(dipole_for_torque(B, acquisition_torque(a, w, c.J, kp, kd)),
+            a_cap = clamp_norm(a, math.radians(p["acquire.capture_error_limit_deg"]))
+            ref = saturate_dipole(dipole_for_torque(B, acquisition_torque(a_cap, w, c.J, kp, kd)),
                                   p["acquire.dipole_limit_Am2"], "scale")
-            assert np.array_equal(m, ref)
+            assert np.allclose(m, ref, rtol=1e-13, atol=0)
     # leaving acquisition resets the stage
     c.mode[:] = HOLD
     c._acquire_dipole(B, *_acquire_inputs(5.0, 0.0)[:2], np.zeros((1, 3)), n, np.zeros(1), 0.0)
@@ -223,3 +224,48 @@ def test_pull_in_lqr_sees_the_clamped_error():
     a_big = a * 2.0   # a larger error gives the same command: the LQR never sees beyond 10 deg
     m2 = c._acquire_dipole(B, a_big, angle, w, n, np.zeros(1), 100.0)
     assert np.allclose(m2, ref, rtol=1e-14, atol=0)
+
+
+def test_capture_clamps_the_error_but_keeps_its_direction():
+    v = RNG.normal(size=(40, 3))
+    c = clamp_norm(v, 0.5)
+    assert np.all(np.linalg.norm(c, axis=1) <= 0.5 + 1e-15)
+    big = np.linalg.norm(v, axis=1) > 0.5
+    assert np.allclose(np.linalg.norm(c[big], axis=1), 0.5)
+    assert np.array_equal(c[~big], v[~big])
+    assert np.allclose(np.cross(c, v), 0.0, atol=1e-15)
+
+
+def test_preview_adjoint_reaches_the_constant_coefficient_solution():
+    """Constant field, constant P and a stable A - S P: far from the end of the horizon the
+    backward adjoint of the preview problem is the steady solution of 0 = (A - S P)' Gamma + P E
+    (by hand: Gamma = -((A - S P)')^-1 P E), and the feed-forward is -R^-1 G' Gamma d."""
+    from sat_controller.attitude_control import input_matrix, preview_adjoint_table
+    J = np.diag([14.151, 15.2, 12.454])
+    Jinv = np.linalg.inv(J)
+    A = -0.01 * np.eye(6)
+    R = np.eye(3) / 0.15 ** 2
+    steps, h = 4000, 4.0
+    B_half = np.tile([2e-5, -1e-5, 3e-5], (2 * steps + 1, 1))
+    P = np.diag([3.0, 2.0, 1.0, 5e4, 4e4, 3e4])
+    Gam = preview_adjoint_table(A, Jinv, R, B_half, np.tile(P, (steps + 1, 1, 1)), h)
+    G = input_matrix(B_half[:1], Jinv)[0]
+    Acl = A - G @ np.linalg.inv(R) @ G.T @ P
+    assert np.max(np.linalg.eigvals(Acl).real) < 0
+    E = np.zeros((6, 3))
+    E[3:] = Jinv
+    ref = -np.linalg.solve(Acl.T, P @ E)
+    assert np.allclose(Gam[0], ref, rtol=1e-6, atol=1e-12 * np.abs(ref).max())
+    assert np.array_equal(Gam[-1], np.zeros((6, 3)))     # Gamma = 0 at the end of the horizon
+
+
+def test_hold_preview_feed_forward_is_perpendicular_to_the_field():
+    c = AttitudeController(params(), 4)
+    assert c.hold.preview_table is not None
+    B = RNG.normal(size=(4, 3)) * 3e-5
+    d = RNG.normal(size=(4, 3)) * 5e-6
+    m = c.hold.preview_dipole(B, d, 200.0)
+    assert np.allclose(np.sum(m * B, 1), 0.0, atol=1e-12 * np.abs(m).max() * 3e-5)
+    assert np.abs(m).max() > 0
+    off = AttitudeController(params(**{"hold.feed_forward": "instantaneous"}), 1)
+    assert off.hold.preview_table is None

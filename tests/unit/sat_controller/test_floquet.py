@@ -7,7 +7,8 @@ import pytest
 from scipy.linalg import expm
 
 from sat_controller.floquet import (hold_closed_loop, monodromy, multipliers, periodic_response,
-                                    rk4_points, steady_error)
+                                    preview_feedforward, rk4_points, steady_error,
+                                    steady_error_preview)
 
 
 def test_constant_coefficients_monodromy_is_exp_AT():
@@ -95,3 +96,36 @@ def test_hold_tables_structure():
     s_e = steady_error(Ae, De, np.tile([7e-6, 7e-6, 5e-7], (2 * M + 1, 1)), T)
     assert s_p["multipliers_abs_max"] < 1 and s_e["multipliers_abs_max"] < 1
     assert np.allclose(s_e["angle_max_deg"], s_p["angle_max_deg"], rtol=1e-6)
+    # preview of the estimate: the same estimator block, its feed-forward enters through G (so it
+    # is a torque perpendicular to B) and, for a constant d (d_hat -> d), it is the exact-preview
+    # steady state (the `preview` of floquet_bound.py)
+    Av, Dv, info = hold_closed_loop(J, n, Bq, T, Q, R, "preview_estimator", tau_s=600.0, orbits=4)
+    assert np.allclose(Av[:, 6:, 6:], Ae[:, 6:, 6:]) and np.allclose(Dv, De)
+    Jb = np.einsum("ij,kj->ki", J, Bh)
+    assert np.allclose(np.einsum("ki,kij->kj", Jb, Av[:, 3:6, 6:]), 0.0, atol=1e-12 * np.abs(Av[:, 3:6, 6:]).max() * 3e-5 * 15)
+    d = np.tile([7e-6, 7e-6, 5e-7], (2 * M + 1, 1))
+    s_v = steady_error(Av, Dv, d, T)
+    s_x = steady_error_preview(A0, info, d, T)
+    assert s_v["multipliers_abs_max"] < 1
+    assert np.allclose(s_v["angle_max_deg"], s_x["angle_max_deg"], rtol=1e-5)
+
+
+def test_preview_feedforward_constant_scalar_closed_form():
+    """x' = a x + b u + d, LQR u = -(b P / r) x with the scalar ARE 2 a P - b^2 P^2 / r + q = 0;
+    the preview solution for a constant d: 0 = a_cl g + P d -> g = -P d / a_cl, u_ff = -b g / r,
+    and the steady state x = -(b u_ff + d) / a_cl (by hand)."""
+    a, b, q, r, d, T, M = 0.2, 1.5, 4.0, 0.5, 0.7, 10.0, 500
+    P = (a + math.sqrt(a * a + b * b * q / r)) * r / (b * b)
+    assert 2 * a * P - b * b * P * P / r + q == pytest.approx(0.0, abs=1e-12)
+    acl = a - b * b * P / r
+    L = 2 * M + 1
+    Acl = np.full((L, 1, 1), acl)
+    u, g = preview_feedforward(Acl, np.full((L, 1, 1), P), np.full((L, 1, 1), b), np.array([[1 / r]]),
+                               np.array([[1.0]]), np.full((L, 1), d), T)
+    g_ref = -P * d / acl
+    assert np.allclose(g, g_ref, rtol=1e-9)
+    assert np.allclose(u, -b * g_ref / r, rtol=1e-9)
+    _, X = periodic_response(Acl, (d + b * u[:, 0])[:, None], T)
+    assert np.allclose(X, -(b * (-b * g_ref / r) + d) / acl, rtol=1e-9)
+    # the preview reduces the cost-weighted steady error against no feed-forward (-d / a_cl)
+    assert abs(X[0, 0]) < abs(d / acl)

@@ -74,12 +74,21 @@ def test_smoke_outputs(smoke):
     for key in ("angle_deg", "rate_deg_s"):
         assert len(s[key]["pooled_three_sigma"]) == 3
     assert set(s["acquisition_time"]) >= {"acquired_for_good", "never", "within_250_min"}
+    assert set(s["first_box_entry"]) >= {"entered", "within_250_min", "median_box_fraction_after_entry"}
+    assert s["ci95_first_entry_within_250_min_wilson"] == pytest.approx(
+        list(wilson_interval(s["first_box_entry"]["within_250_min"], 5)))
+    assert "first entry into the box" in stdout
     assert (out / "montecarlo.png").stat().st_size > 1000
     assert "95 % CI Wilson" in stdout and "3-sigma" in stdout
     rows = list(csv.DictReader(open(out / "runs.csv")))
     assert [int(r["seed"]) for r in rows] == [7, 8, 9, 10, 11]
     # 3 minutes of tumbling from the R4/R5 envelope: nobody meets the 0.01 deg/s requirement
     assert s["passed"] == 0 and all(r["passed"] == "0" for r in rows)
+    # a run that acquired for good entered the box no later than that
+    for r in rows:
+        if r["acquisition_time_s"]:
+            assert r["first_box_entry_s"] and float(r["first_box_entry_s"]) <= float(r["acquisition_time_s"])
+    assert sum(bool(r["first_box_entry_s"]) for r in rows) == s["first_box_entry"]["entered"]
     # the per-run maxima are what the pooled figures are made of
     mx = np.array([[float(r[f"angle_deg_max_abs_{a}"]) for a in ("roll", "pitch", "yaw")] for r in rows])
     assert s["angle_deg"]["per_run_max_abs_max"] == pytest.approx(mx.max(0).tolist())
@@ -100,3 +109,19 @@ def test_smoke_initial_state_from_the_seed_stream(smoke):
         assert got == pytest.approx(w.tolist(), rel=1e-12)
         assert abs(got[0]) <= 4 and abs(got[1]) <= 4 and abs(got[2]) <= 2
         assert float(r["tau_s"]) == pytest.approx(tau, rel=1e-12)
+
+
+def test_physical_model_flies_the_issue_geometry(tmp_path):
+    """--disturbance physical: physical aero and solar models and the ascending node at 10:30
+    local time (RAAN 337.5 deg at the 12:00 UTC equinox epoch of the default scenario);
+    --set still overrides it."""
+    env = dict(os.environ, SATSIM_ENV_READY="1", SATSIM_VENV=sys.prefix)
+    for extra, raan in (([], 337.5), (["--set", "orbit.raan_deg=10"], 10.0)):
+        out = tmp_path / f"raan{raan}"
+        cmd = [sys.executable, SCRIPT, "-n", "2", "--orbits", "0.01", "--chunk", "2", "--disturbance",
+               "physical", "--window-start-s", "30", "--out", str(out)] + extra
+        r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+        assert r.returncode == 0, r.stderr[-3000:]
+        c = json.load(open(out / "montecarlo.json"))["config"]
+        assert c["aerodynamic.model"] == "physical" and c["solar.model"] == "physical"
+        assert c["orbit.raan_deg"] == raan
