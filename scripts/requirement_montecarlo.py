@@ -33,6 +33,7 @@ import numpy as np  # noqa: E402
 
 AXES = ("roll", "pitch", "yaw")
 PHYSICAL_RAAN_DEG = 337.5   # ascending node at 10:30 local time at the default scenario's epoch
+CONSTANT_RAAN_DEG = 0.0     # the constant-model runs keep the node near local noon
 
 
 def parse_args(argv):
@@ -62,11 +63,16 @@ def scenario(a):
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     over = [("run.orbits", float(a.orbits))]
     if a.disturbance == "physical":
-        # the geometry for the physical model: sun-synchronous, ascending node at 10:30
-        # local time; at the scenario's 12:00 UTC equinox epoch the Sun is near RA 0, so the
-        # node's local time is 12 h + RAAN / 15 deg/h -> RAAN 337.5 deg (--set overrides it)
+        # the geometry for the physical model (the default scenario's): sun-synchronous,
+        # ascending node at 10:30 local time; at the scenario's 12:00 UTC equinox epoch the Sun
+        # is near RA 0, so the node's local time is 12 h + RAAN / 15 deg/h -> RAAN 337.5 deg
         over += [("aerodynamic.model", "physical"), ("solar.model", "physical"),
                  ("orbit.raan_deg", PHYSICAL_RAAN_DEG)]
+    else:
+        # the paper's worst case: Table 1 constant in body axes at the worst signs, node at RAAN 0
+        # (near local noon); --set overrides either
+        over += [("aerodynamic.model", "constant"), ("solar.model", "constant"),
+                 ("orbit.raan_deg", CONSTANT_RAAN_DEG)]
     over += parse_overrides(a.set)
     res = resolve_scenario(os.path.join(root, "ros_ws", "scenarios", "default.yaml"), over)
     merged = {}

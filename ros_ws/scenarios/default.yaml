@@ -3,6 +3,11 @@
 # of the orbital frame on three 10 A m^2 magnetorquers (issue 4; docs/controller.md), 5 orbits.
 # Every disturbance of paper A (1)-(6) on, every Table 2 error drawn uniformly within its bound
 # from the seed, white sensor noise on. Tilted IGRF-2020 dipole rotating with the Earth.
+# Aerodynamic and solar torques: the physical models (issue 4) in the issue's geometry, a
+# sun-synchronous orbit with the ascending node at 10:30 local time (RAAN 337.5 deg at this
+# 12:00 UTC equinox epoch: local time 12 h + RAAN / 15 deg/h). The paper's worst case (Table 1
+# constant in body axes, node near noon): --set aerodynamic.model=constant
+# --set solar.model=constant --set orbit.raan_deg=0.
 /**:
   ros__parameters:
     seed: 1
@@ -13,7 +18,7 @@
     orbit:
       mean_motion_deg_s: 0.0612               # paper A sec. 10.2 (r = 7043 km)
       inclination_deg: 98.0                   # A-10
-      raan_deg: 0.0
+      raan_deg: 337.5                         # ascending node at 10:30 local time (see above)
       argument_of_latitude_deg: 0.0           # A-9: t = 0 at the ascending node
     field:
       model: igrf2020_dipole
@@ -34,8 +39,10 @@ dynamics:
 environment:
   ros__parameters:
     aerodynamic:
+      model: physical                         # flow direction in body axes, density model
       spread_distribution: uniform            # Table 2 #7
     solar:
+      model: physical                         # cannonball torque following the Sun, eclipses
       spread_distribution: uniform            # Table 2 #8
 sensors:
   ros__parameters:

@@ -45,11 +45,12 @@ CONTROLLER = ParameterSchema("controller", [
     Param("hold.lqr_angle_deg", 3.0, "Bryson angle scale of Q in hold", "deg", positive),
     Param("hold.lqr_rate_deg_s", 0.02, "Bryson rate scale of Q in hold", "deg/s", positive),
     Param("hold.lqr_dipole_Am2", 0.15, "Bryson dipole scale of R in hold", "A m^2", positive),
-    Param("hold.feed_forward", "preview", "how the hold feeds the disturbance estimate forward: "
-          "the LQR preview (tracking) solution along the predicted field, the estimate held "
-          "constant over the horizon (preview; lqr.kind timevarying only), or the instantaneous "
-          "perpendicular cancellation B x (-d) / |B|^2 (instantaneous)",
-          choices=("preview", "instantaneous")),
+    Param("hold.feed_forward", "instantaneous", "how the hold feeds the disturbance estimate "
+          "forward: the instantaneous perpendicular cancellation B x (-d) / |B|^2 "
+          "(instantaneous), or the LQR preview (tracking) solution along the predicted field with "
+          "the estimate held constant over the horizon (preview; lqr.kind timevarying only; "
+          "worse in yaw under the physical model, docs/controller.md)",
+          choices=("instantaneous", "preview")),
     Param("hold.enter_angle_deg", 5.0, "acquire -> hold when the principal angle stays below this",
           "deg", positive),
     Param("hold.enter_rate_deg_s", 0.01, "... and |omega_rel| stays below this", "deg/s", positive),

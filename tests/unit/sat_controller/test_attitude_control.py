@@ -260,7 +260,7 @@ def test_preview_adjoint_reaches_the_constant_coefficient_solution():
 
 
 def test_hold_preview_feed_forward_is_perpendicular_to_the_field():
-    c = AttitudeController(params(), 4)
+    c = AttitudeController(params(**{"hold.feed_forward": "preview"}), 4)
     assert c.hold.preview_table is not None
     B = RNG.normal(size=(4, 3)) * 3e-5
     d = RNG.normal(size=(4, 3)) * 5e-6

@@ -21,7 +21,11 @@ def paper_orbit(n_samples=3600):
     p = scenario_params("default", [("field.model", "paper_dipole"), ("earth.rotation", False),
                                     ("plant.inertia_spread_distribution", "none"),
                                     ("aerodynamic.spread_distribution", "none"),
-                                    ("solar.spread_distribution", "none")])
+                                    ("solar.spread_distribution", "none"),
+                                    # the paper's constant models (the default scenario flies
+                                    # the physical ones at the 10:30 node)
+                                    ("aerodynamic.model", "constant"), ("solar.model", "constant"),
+                                    ("orbit.raan_deg", 0.0)])
     plant = build_plant(p, [0])
     ts = np.linspace(0.0, plant.orbital_period_s, n_samples, endpoint=False)
     r, v, B_orb = [], [], []

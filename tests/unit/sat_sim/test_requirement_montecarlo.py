@@ -125,3 +125,9 @@ def test_physical_model_flies_the_issue_geometry(tmp_path):
         c = json.load(open(out / "montecarlo.json"))["config"]
         assert c["aerodynamic.model"] == "physical" and c["solar.model"] == "physical"
         assert c["orbit.raan_deg"] == raan
+    out = tmp_path / "constant"
+    r = subprocess.run([sys.executable, SCRIPT, "-n", "1", "--orbits", "0.005", "--disturbance", "constant",
+                        "--window-start-s", "10", "--out", str(out)], capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    c = json.load(open(out / "montecarlo.json"))["config"]
+    assert c["aerodynamic.model"] == "constant" and c["solar.model"] == "constant" and c["orbit.raan_deg"] == 0.0
