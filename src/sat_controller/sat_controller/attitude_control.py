@@ -83,10 +83,11 @@ def attitude_error(q_body_to_orbital):
 
 def acquisition_torque(a, w_rel, J, kp_s2, kd_s):
     """Desired torque of the nonlinear quaternion PD of the acquisition (body axes) [N m]:
-    T = -J (omega^2 a + 2 zeta omega w_rel), a = 2 sign(q_w) q_v the attitude error of the
-    shortest rotation (bounded, |a| <= 2) and w_rel the rate relative to the orbital frame. With
-    m = B x T / |B|^2 and a gain low against the field's sweep rate (omega of the order of the
-    orbit rate) the orbit-averaged closed loop is almost globally stable [Lovera & Astolfi 2004,
+    T = -J (kp a + kd w_rel) [kp in 1/s^2, kd in 1/s], a = 2 sign(q_w) q_v the attitude error of
+    the shortest rotation (bounded, |a| <= 2; the caller may clamp it) and w_rel the rate
+    relative to the orbital frame. With m = B x T / |B|^2 and gains low against the field's
+    sweep rate (of the order of the orbit rate n) the orbit-averaged closed loop is almost
+    globally stable [Lovera & Astolfi 2004,
     "Spacecraft attitude control using magnetic actuators", Automatica 40; the paper's law
     A eq. (14)-(15) is the same structure with gains about 17x the orbit rate, which pump the
     rate along B]."""
