@@ -16,7 +16,10 @@ def test_ctrl_c_leaves_a_readable_bag(dds_env):
     out = dds_env / "runs"
     proc = subprocess.Popen([os.path.join(ROOT, "scripts", "run_sim.sh"), "--scenario", "reference_bdot",
                              "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True,
+                            # a terminal's Ctrl-C reaches a process whose SIGINT is not ignored; a
+                            # suite started in the background (nohup, `&`) inherits SIG_IGN
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     tick = -1
     while time.monotonic() < deadline and tick < 2000:
