@@ -19,7 +19,9 @@ torque residual fed forward) / perfect (the disturbance known exactly and cancel
 instantaneously; only its part along B remains) / preview (the disturbance known exactly over
 the orbit and fed forward by the LQR tracking solution u = -K x - R^-1 G' g, the adjoint g
 integrated backwards along the predicted field: it can counter the along-B part earlier or
-later while the field sweeps). Output: a table on stdout and floquet.json in --out.
+later while the field sweeps) / model_preview (the preview of the on-board model's prediction,
+the least-squares projection of d(t) onto the regressors of sat_controller.disturbance_model;
+model_preview_err: every coefficient off by --model-error). Output: a table on stdout and floquet.json in --out.
 """
 import argparse  # noqa: E402
 import json  # noqa: E402
@@ -36,6 +38,8 @@ def parse_args(argv):
     ap.add_argument("--longitudes", type=int, default=12, help="node longitudes of the frozen IGRF dipole")
     ap.add_argument("--steps", type=int, default=1440, help="closed-loop RK4 steps per orbit (4.1 s)")
     ap.add_argument("--orbits", type=int, default=10, help="backward Riccati periods")
+    ap.add_argument("--model-error", type=float, default=0.2,
+                    help="relative coefficient error of the model_preview_err variant")
     ap.add_argument("--out", default="out/floquet")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
     return ap.parse_args(argv)
@@ -52,9 +56,11 @@ def params(a, extra=()):
     return merged
 
 
-def physical_disturbance(a, t):
+def physical_disturbance(a, t, with_regressors=False):
     """Aero + solar torque [N m] (len(t), 3) of the physical models (no spread) in the orbital
-    hold along the nominal orbit."""
+    hold along the nominal orbit (and the on-board model's regressors phi (len(t), 5) there,
+    sat_controller.disturbance_model, if with_regressors)."""
+    from sat_controller.disturbance_model import onboard_sun_direction_eci, regressors
     from sat_dynamics.attitude import orbital_frame, quat_from_matrix
     from sat_dynamics.environment import EnvironmentModel, orbit_state
     from sat_dynamics.plant import build_plant
@@ -63,12 +69,14 @@ def physical_disturbance(a, t):
     plant = build_plant(p, [0])
     env = EnvironmentModel.from_parameters(p, plant, [0])
     out = np.zeros((len(t), 3))
+    phi = np.zeros((len(t), 5))
     for k, tk in enumerate(t):
         r, v = orbit_state(plant, tk)
         q = quat_from_matrix(np.transpose(orbital_frame(r, v), (0, 2, 1)))
         e = env.evaluate(tk, r, q)
         out[k] = (e["aerodynamic"] + e["solar_pressure"])[0]
-    return out
+        phi[k] = regressors(r, v, onboard_sun_direction_eci(p["epoch_utc"], tk)[None])[0]
+    return (out, phi) if with_regressors else out
 
 
 def main(argv=None):
@@ -88,8 +96,15 @@ def main(argv=None):
     Q, R = hold_weights(p)
     tq = np.arange(4 * M + 1) * T / (4 * M)
     th = rk4_points(T, M)
-    dist = {"constant": np.tile(TABLE1_AERO_NM + TABLE1_SOLAR_NM, (len(th), 1)),
-            "physical": physical_disturbance(a, th)}
+    d_phys, phi = physical_disturbance(a, th, with_regressors=True)
+    dist = {"constant": np.tile(TABLE1_AERO_NM + TABLE1_SOLAR_NM, (len(th), 1)), "physical": d_phys}
+    # the on-board model's prediction with a converged fit: the least-squares projection of d(t)
+    # onto the regressors (exact for the constant model), and with every coefficient off by
+    # --model-error (the estimate's error)
+    model = {}
+    for dname, d in dist.items():
+        C, *_ = np.linalg.lstsq(phi, d, rcond=None)
+        model[dname] = phi @ C
     fields = {}
     lon0 = p["earth.rotation_angle_at_epoch_deg"]
     for k in range(a.longitudes):
@@ -117,6 +132,14 @@ def main(argv=None):
                                  "angle_max_deg": s["angle_max_deg"], "rate_max_deg_s": s["rate_max_deg_s"],
                                  "dipole_ff_max_Am2": s["dipole_ff_max_Am2"],
                                  "riccati_change_last_orbit": info["riccati_change"]})
+                    for vname, scale in (("model_preview", 1.0), ("model_preview_err", 1.0 + a.model_error)):
+                        s = steady_error_preview(Ah, info, d, T, d_ff_half=scale * model[dname])
+                        rows.append({"field": fname, "variant": vname, "disturbance": dname,
+                                     "multiplier_abs_max": s["multipliers_abs_max"],
+                                     "multipliers_abs": np.abs(s["multipliers"]).tolist(),
+                                     "angle_max_deg": s["angle_max_deg"], "rate_max_deg_s": s["rate_max_deg_s"],
+                                     "dipole_ff_max_Am2": s["dipole_ff_max_Am2"], "model_error": scale - 1.0,
+                                     "riccati_change_last_orbit": info["riccati_change"]})
     print(f"floquet_bound: scenario {a.scenario}, hold weights {p['hold.lqr_angle_deg']} deg, "
           f"{p['hold.lqr_rate_deg_s']} deg/s, {p['hold.lqr_dipole_Am2']} A m^2, tau {p['estimator.tau_s']} s, "
           f"T = {T:.1f} s, {M} RK4 steps/orbit")
@@ -128,7 +151,7 @@ def main(argv=None):
               + " ".join(f"{x:7.3f}" for x in r["angle_max_deg"]) + "      "
               + " ".join(f"{x:8.5f}" for x in r["rate_max_deg_s"]))
     summary = {}
-    for var in VARIANTS + ("preview",):
+    for var in VARIANTS + ("preview", "model_preview", "model_preview_err"):
         for dname in dist:
             sel = [r for r in rows if r["variant"] == var and r["disturbance"] == dname and r["field"].startswith("igrf")]
             summary[f"{var}/{dname}"] = {

@@ -328,7 +328,8 @@ class PeriodicGain:
     Earth-rotating field)."""
 
     def __init__(self, J, n, incl_rad, r_m, angle_deg, rate_deg_s, dipole_Am2, n_table=360,
-                 kind="periodic", B_table=None, p=None, span_s=None, preview=False):
+                 kind="periodic", B_table=None, p=None, span_s=None, preview=False,
+                 model_preview=False):
         self.J = np.asarray(J, dtype=float)
         self.Jinv = np.linalg.inv(self.J)
         self.A = linear_model(self.J, n)
@@ -339,6 +340,7 @@ class PeriodicGain:
         self.r_m = r_m
         self.kind = kind
         self.preview_table = None
+        self.adjoint_M = self.adjoint_N = None
         if kind == "timevarying":
             self.h = 2.0 * math.pi / n / (4 * n_table)  # 4.1 s: RK4-stable for the hold gains
             m = int(math.ceil(span_s / self.h))
@@ -346,6 +348,15 @@ class PeriodicGain:
             self.table = timevarying_riccati(self.A, self.Jinv, self.Q, self.R, B_half, self.h)
             self.preview_table = preview_adjoint_table(self.A, self.Jinv, self.R, B_half, self.table,
                                                        self.h) if preview else None
+            if model_preview:
+                # the adjoint's coefficients at the table points, for the on-board model preview
+                # (sat_controller.disturbance_model.adjoint_along_prediction)
+                G = input_matrix(B_half[::2][: len(self.table)], self.Jinv)
+                S = G @ self.Rinv @ np.transpose(G, (0, 2, 1))
+                self.adjoint_M = -np.transpose(self.A[None] - S @ self.table, (0, 2, 1))
+                E = np.zeros((6, 3))
+                E[3:] = self.Jinv
+                self.adjoint_N = -(self.table @ E)
         elif kind == "periodic":
             if B_table is None:
                 B_table = design_field_orbital(np.arange(4 * n_table) * math.pi / (2 * n_table),
@@ -370,6 +381,12 @@ class PeriodicGain:
         Gam = (1 - f) * self.preview_table[i0] + f * self.preview_table[i0 + 1]
         G = input_matrix(B, self.Jinv)
         g = np.einsum("nij,nj->ni", Gam, d_hat_Nm)
+        return -np.einsum("ij,njk,nk->ni", self.Rinv, np.transpose(G, (0, 2, 1)), g)
+
+    def adjoint_dipole(self, B_T, g):
+        """Preview feed-forward m_ff = -R^-1 G(B)' g of an adjoint g (N, 6) (LQR tracking
+        solution): m_ff = -R^-1 [B x] J^-1 g_w, perpendicular to B when R is isotropic."""
+        G = input_matrix(np.atleast_2d(B_T), self.Jinv)
         return -np.einsum("ij,njk,nk->ni", self.Rinv, np.transpose(G, (0, 2, 1)), g)
 
     def P_at(self, u, t_s=0.0, offset_s=None):
@@ -450,6 +467,9 @@ class AttitudeController:
         n = math.sqrt(p["earth.mu_m3_s2"] / a ** 3)
         incl = math.radians(p["orbit.inclination_deg"])
         self.bdot_gain = p["detumble.gain_Am2_s_per_T"]
+        self.model_preview = (self.law == "auto" and p["hold.feed_forward"] == "model_preview")
+        if self.model_preview and p["lqr.kind"] != "timevarying":
+            raise ValueError("hold.feed_forward: model_preview needs lqr.kind: timevarying")
         if self.law == "auto":
             kind = p["lqr.kind"]
             ens = None
@@ -459,11 +479,19 @@ class AttitudeController:
                 span = span + float(np.max(self.offset, initial=0.0))
             self.hold = PeriodicGain(J0, n, incl, a, p["hold.lqr_angle_deg"], p["hold.lqr_rate_deg_s"],
                                      p["hold.lqr_dipole_Am2"], kind=kind, B_table=ens, p=p, span_s=span,
-                                     preview=(p["hold.feed_forward"] == "preview" and kind == "timevarying"))
+                                     preview=(p["hold.feed_forward"] == "preview" and kind == "timevarying"),
+                                     model_preview=self.model_preview)
             self.acquire = PeriodicGain(J0, n, incl, a, p["acquire.lqr_angle_deg"],
                                         p["acquire.lqr_rate_deg_s"], p["acquire.lqr_dipole_Am2"],
                                         kind=kind, B_table=ens, p=p, span_s=span)
         self.estimator = DisturbanceEstimator(n_runs, J0, self.T, p["estimator.tau_s"])
+        if self.model_preview:
+            from .disturbance_model import DisturbanceModelFit
+            self.fit = DisturbanceModelFit(n_runs, self.T, self.estimator.alpha,
+                                           p["hold.model_preview_fit_tau_s"])
+            self._g = None          # adjoint samples (N, K+1, 6) at table points k0 + 2 j
+            self._g_k0 = None
+            self._g_next_s = -math.inf
         self.comp = p["compensation.enabled"]
         self.m_res = np.asarray(p["compensation.residual_dipole_Am2"], dtype=float)
         self.K_ind = np.reshape(p["compensation.induced_Am2_per_T"], (3, 3)).astype(float)
@@ -532,6 +560,51 @@ class AttitudeController:
         m_lqr = self.acquire.dipole(B, np.concatenate([a_c, w_rel], axis=1), u, t_s, self.offset)
         return np.where(self.pull_in[:, None], m_lqr, m_pd)
 
+    # ---- model-based disturbance preview (hold.feed_forward: model_preview) ----------------
+    def _fit_update(self, q, t_s, meas, d_hat):
+        """Regressors at this tick (Sun in body axes from the attitude measurement) into the
+        least-squares fit of the residual estimate; accumulated in hold only."""
+        from .disturbance_model import onboard_sun_direction_eci, regressors
+        r = np.atleast_2d(meas["orbit_position"]).astype(float)
+        v = np.atleast_2d(meas["orbit_velocity"]).astype(float)
+        s = np.broadcast_to(onboard_sun_direction_eci(self.p["epoch_utc"], t_s), r.shape)
+        phi = regressors(r, v, s)
+        phi[:, 2:] = quat_rotate_inverse(q, np.ascontiguousarray(phi[:, 2:])).reshape(-1, 3)
+        self.fit.update(phi, d_hat, self.mode == HOLD)
+
+    def _design_index(self, t_s):
+        o = np.zeros(self.n_runs) if self.offset is None else self.offset
+        return (t_s + o) / self.hold.h
+
+    def _model_preview_dipole(self, B, ff_instant, t_s, meas):
+        """m_ff = -R^-1 G(B)' g(t), g the adjoint of the LQR tracking problem integrated backwards
+        over `hold.model_preview_horizon_s` along the predicted field and the on-board model
+        prediction of d(t) (sat_controller.disturbance_model), recomputed every
+        `hold.model_preview_period_s`; runs whose fit holds less than
+        `hold.model_preview_min_fit_s` of hold data use the instantaneous feed-forward."""
+        from .disturbance_model import (adjoint_along_prediction, onboard_sun_direction_eci,
+                                        propagate_circular, regressors)
+        p = self.p
+        hold = self.hold
+        if self._g is None or t_s >= self._g_next_s:
+            K = int(math.ceil(p["hold.model_preview_horizon_s"] / (2 * hold.h)))
+            k0 = np.floor(self._design_index(t_s)).astype(int)
+            dt = (k0[:, None] + np.arange(2 * K + 1)[None]) * hold.h - \
+                (self._design_index(t_s) * hold.h)[:, None]
+            r, v = propagate_circular(meas["orbit_position"], meas["orbit_velocity"], dt)
+            sun = onboard_sun_direction_eci(p["epoch_utc"], t_s + dt)
+            d_pred = np.einsum("nij,nlj->nli", self.fit.coefficients(), regressors(r, v, sun))
+            self._g = adjoint_along_prediction(hold.adjoint_M, hold.adjoint_N, k0, d_pred, 2 * hold.h)
+            self._g_k0 = k0
+            self._g_next_s = t_s + p["hold.model_preview_period_s"]
+        s = np.clip((self._design_index(t_s) - self._g_k0) / 2.0, 0.0, self._g.shape[1] - 1.0)
+        j0 = np.minimum(np.floor(s).astype(int), self._g.shape[1] - 2)
+        f = (s - j0)[:, None]
+        rows = np.arange(self.n_runs)
+        g = (1 - f) * self._g[rows, j0] + f * self._g[rows, j0 + 1]
+        ready = self.fit.fitted_s >= p["hold.model_preview_min_fit_s"]
+        return np.where(ready[:, None], hold.adjoint_dipole(B, g), ff_instant)
+
     def step_measurements(self, meas):
         return self.step(meas)
 
@@ -563,6 +636,8 @@ class AttitudeController:
         if (mode == HOLD).any():
             if self.hold.preview_table is not None and self.p["estimator.feed_forward"]:
                 ff_h = self.hold.preview_dipole(B, d_hat, t_s, self.offset)
+            elif self.model_preview and self.p["estimator.feed_forward"]:
+                ff_h = self._model_preview_dipole(B, ff, t_s, meas)
             else:
                 ff_h = ff
             m_h = self.hold.dipole(B, x, u, t_s, self.offset) + ff_h
@@ -570,6 +645,8 @@ class AttitudeController:
         if (mode == PAPER).any():
             t_des = -(self.p["paper.kp_Nm_per_rad"] * a + self.p["paper.kd_Nms_per_rad"] * w_rel)
             m = np.where((mode == PAPER)[:, None], dipole_for_torque(B, t_des), m)
+        if self.model_preview:
+            self._fit_update(q, t_s, meas, d_hat)
         m = saturate_dipole(m + comp, self.limit, self.p["saturation"])
         # modelled torque of the tick starting now, for the estimator's next update
         known = cross(m - comp, B) + gravity_gradient_estimate(q, self.J, n)

@@ -26,7 +26,10 @@ predicts is orbit-periodic). Disturbance feed-forward variants:
   preview_estimator  the same estimate fed forward by the LQR preview solution for a torque
              held constant (hold.feed_forward = preview, the default): m = m_LQR - R^-1 G' Gamma
              d_hat, Gamma the periodic solution of -Gamma' = A_cl' Gamma + P E.
-  (floquet_bound.py adds `preview`: the exact d(t) known over the orbit, preview_feedforward.)
+  (floquet_bound.py adds `preview`: the exact d(t) known over the orbit, preview_feedforward,
+  and `model_preview`: the preview of the on-board model's prediction, the least-squares
+  projection of d(t) onto the regressors of sat_controller.disturbance_model, optionally with
+  a coefficient error: hold.feed_forward = model_preview with a converged fit.)
 """
 import math
 
@@ -184,10 +187,13 @@ def preview_feedforward(Acl_half, P_half, G_half, Rinv, E, d_half, T):
     return u, g
 
 
-def steady_error_preview(Acl_half, info, d_half, T):
-    """Periodic steady state of the hold with the preview feed-forward of d (known exactly):
-    x' = (A - G K) x + G u_ff + E d. Same dict as steady_error."""
-    u, _ = preview_feedforward(Acl_half, info["P"], info["G"], info["Rinv"], info["E"], d_half, T)
+def steady_error_preview(Acl_half, info, d_half, T, d_ff_half=None):
+    """Periodic steady state of the hold with the preview feed-forward of d (known exactly, or
+    of the prediction d_ff_half fed forward instead: hold.feed_forward = model_preview with the
+    on-board model's prediction): x' = (A - G K) x + G u_ff(d_ff) + E d. Same dict as
+    steady_error."""
+    d_ff = d_half if d_ff_half is None else d_ff_half
+    u, _ = preview_feedforward(Acl_half, info["P"], info["G"], info["Rinv"], info["E"], d_ff, T)
     b = np.einsum("ij,kj->ki", info["E"], d_half) + np.einsum("kij,kj->ki", info["G"], u)
     t, X = periodic_response(Acl_half, b, T)
     mu = multipliers(monodromy(Acl_half, T))

@@ -52,8 +52,18 @@ CONTROLLER = ParameterSchema("controller", [
           "forward: the instantaneous perpendicular cancellation B x (-d) / |B|^2 "
           "(instantaneous), or the LQR preview (tracking) solution along the predicted field with "
           "the estimate held constant over the horizon (preview; lqr.kind timevarying only; "
-          "worse in yaw under the physical model, docs/controller.md)",
-          choices=("instantaneous", "preview")),
+          "worse in yaw under the physical model, docs/controller.md), or the LQR preview of the "
+          "on-board model prediction of d(t) (Sun ephemeris, eclipse, density bulge, coefficients "
+          "fitted to the estimate; model_preview, sat_controller.disturbance_model)",
+          choices=("instantaneous", "preview", "model_preview")),
+    Param("hold.model_preview_horizon_s", 6000.0, "model_preview: preview horizon of the adjoint",
+          "s", positive),
+    Param("hold.model_preview_period_s", 300.0, "model_preview: recomputation period of the "
+          "prediction and the adjoint", "s", positive),
+    Param("hold.model_preview_fit_tau_s", 12000.0, "model_preview: forgetting time of the "
+          "least-squares fit of the estimate onto the model's regressors", "s", positive),
+    Param("hold.model_preview_min_fit_s", 3000.0, "model_preview: hold data the fit needs before "
+          "it is used (before: instantaneous feed-forward)", "s", non_negative),
     Param("hold.enter_angle_deg", 5.0, "acquire -> hold when the principal angle stays below this",
           "deg", positive),
     Param("hold.enter_rate_deg_s", 0.01, "... and |omega_rel| stays below this", "deg/s", positive),

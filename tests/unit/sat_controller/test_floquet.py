@@ -129,3 +129,25 @@ def test_preview_feedforward_constant_scalar_closed_form():
     assert np.allclose(X, -(b * (-b * g_ref / r) + d) / acl, rtol=1e-9)
     # the preview reduces the cost-weighted steady error against no feed-forward (-d / a_cl)
     assert abs(X[0, 0]) < abs(d / acl)
+
+
+def test_preview_of_a_prediction_scales_the_feedforward_linearly():
+    """steady_error_preview with d_ff = d is the exact preview; with d_ff = 0 the loop without
+    feed-forward (x = -d / a_cl, by hand); with d_ff = c d the steady state is linear in c (the
+    model_preview variants of floquet_bound.py)."""
+    a, b, q, r, d, T, M = 0.2, 1.5, 4.0, 0.5, 0.7, 10.0, 500
+    P = (a + math.sqrt(a * a + b * b * q / r)) * r / (b * b)
+    acl = a - b * b * P / r
+    L = 2 * M + 1
+    Acl = np.full((L, 1, 1), acl)
+    info = {"P": np.full((L, 1, 1), P), "G": np.full((L, 1, 1), b), "Rinv": np.array([[1 / r]]),
+            "E": np.array([[1.0]])}
+    dd = np.full((L, 1), d)
+    exact = steady_error_preview(Acl, info, dd, T)
+    same = steady_error_preview(Acl, info, dd, T, d_ff_half=dd)
+    none = steady_error_preview(Acl, info, dd, T, d_ff_half=np.zeros_like(dd))
+    half = steady_error_preview(Acl, info, dd, T, d_ff_half=0.5 * dd)
+    assert same["angle_max_deg"] == exact["angle_max_deg"]
+    assert none["angle_max_deg"][0] == pytest.approx(math.degrees(abs(d / acl)), rel=1e-9)
+    x_e, x_0 = exact["angle_mean_deg"][0], none["angle_mean_deg"][0]      # signed
+    assert half["angle_mean_deg"][0] == pytest.approx(0.5 * (x_e + x_0), rel=1e-9)
