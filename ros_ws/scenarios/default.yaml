@@ -66,3 +66,5 @@ controller:
       gain_Am2_s_per_T: 1.0e8
     compensation:
       enabled: true                           # residual + induced dipole of [A, eq. (4)] subtracted
+    hold:
+      feed_forward: model_preview             # LQR preview of the on-board disturbance prediction (docs/controller.md)
