@@ -186,6 +186,12 @@ def run_node(factory, args=None):
                 node.step(executor)
         except (StopRequested, KeyboardInterrupt, ExternalShutdownException):
             pass
+        except RuntimeError:
+            # a stop signal that lands inside a callback the EventsExecutor (C++) is running
+            # comes back through pybind11 as "Unable to convert call argument" instead of
+            # StopRequested; it is still the requested stop, so finish cleanly
+            if not stop_requested():
+                raise
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
         code = getattr(node, "exit_code", 0)

@@ -9,6 +9,7 @@ valid input instead, so the run never deadlocks. Free-running mode paces ticks a
 factor and holds the last valid command.
 """
 import json
+import math
 import os
 import time
 
@@ -90,16 +91,13 @@ class DynamicsNode(SimNode):
             v = msg.wrench.torque if kind == "wrench" else msg.vector
             tick = tick_of_ns(stamp_ns(msg), self.plant.tick_ns)
             if msg.header.frame_id != "body":
-                self.count_fault(f"{topic}:rejected_frame")
-                self.diagnose(f"{topic}: rejected message in frame '{msg.header.frame_id}'")
+                self.reject(f"{topic}:rejected_frame", f"{topic}: rejected message in frame '{msg.header.frame_id}'")
                 return
             if tick is None or tick < self.k:
-                self.count_fault(f"{topic}:rejected_stale")
-                self.diagnose(f"{topic}: rejected stale or off-tick stamp")
+                self.reject(f"{topic}:rejected_stale", f"{topic}: rejected stale or off-tick stamp")
                 return
             if not finite(v.x, v.y, v.z):
-                self.count_fault(f"{topic}:rejected_nonfinite")
-                self.diagnose(f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
+                self.reject(f"{topic}:rejected_nonfinite", f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
                 self.pending[topic][tick] = None   # answered, but invalid: hold the last valid
                 return
             self.pending[topic][tick] = np.array([v.x, v.y, v.z])
@@ -111,16 +109,13 @@ class DynamicsNode(SimNode):
             tick = tick_of_ns(stamp_ns(msg), self.plant.tick_ns)
             effort = list(msg.effort)
             if len(effort) != self.wheels.n:
-                self.count_fault(f"{topic}:rejected_size")
-                self.diagnose(f"{topic}: rejected command with {len(effort)} efforts for {self.wheels.n} wheels")
+                self.reject(f"{topic}:rejected_size", f"{topic}: rejected command with {len(effort)} efforts for {self.wheels.n} wheels")
                 return
             if tick is None or tick < self.k:
-                self.count_fault(f"{topic}:rejected_stale")
-                self.diagnose(f"{topic}: rejected stale or off-tick stamp")
+                self.reject(f"{topic}:rejected_stale", f"{topic}: rejected stale or off-tick stamp")
                 return
             if not finite(*effort):
-                self.count_fault(f"{topic}:rejected_nonfinite")
-                self.diagnose(f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
+                self.reject(f"{topic}:rejected_nonfinite", f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
                 self.pending[topic][tick] = None
                 return
             self.pending[topic][tick] = np.array(effort, dtype=float)
@@ -131,6 +126,15 @@ class DynamicsNode(SimNode):
             self.recorder_tick = int(json.loads(msg.data)["tick"])
         except (ValueError, KeyError, TypeError):
             self.count_fault("recorder_progress:malformed")
+
+    def reject(self, key, text):
+        """Count a rejected input and report it on /diagnostics at its 1st, 10th, 100th ...
+        occurrence: every rejection is counted (node_stats), but a stream of them (e.g. stale
+        commands in free-running mode) does not flood the latched diagnostics history."""
+        self.count_fault(key)
+        n = self.faults[key]
+        if n == 10 ** int(round(math.log10(n))):
+            self.diagnose(text if n == 1 else f"{text} ({n} so far)")
 
     def diagnose(self, text, level=1):
         arr = DiagnosticArray()
