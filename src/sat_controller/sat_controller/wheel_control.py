@@ -48,7 +48,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from sat_dynamics.attitude import cross, quat_multiply, quat_rotate_inverse
-from sat_dynamics.wheels import WheelSet, spin_axes
+from sat_dynamics.wheels import WheelSet
 
 from .attitude_control import gravity_gradient_estimate, orbit_rate_and_u
 from .bdot import saturate_dipole
@@ -92,11 +92,6 @@ def make_wheel_controller(p, n_runs, time_offset_s=None):
 
 
 # --------------------------------------------------------------------------- wheel geometry
-def wheel_axes(configuration, pyramid_elevation_deg=30.0):
-    """Spin axes (3, n_w) in body axes (sat_dynamics.wheels.spin_axes, the plant's geometry)."""
-    return spin_axes(configuration, pyramid_elevation_deg)
-
-
 def distribute_torque(axes, body_torque_Nm, max_torque_Nm=np.inf):
     """Motor torques u (N, n_w) whose reaction -A u is the body torque tau (N, 3): u = -A^+ tau
     (minimum norm for redundant sets), scaled down uniformly (direction kept) so no wheel

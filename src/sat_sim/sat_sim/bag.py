@@ -88,7 +88,12 @@ def vector_arrays(path, topic):
 
 def joint_arrays(path, topic):
     """(t_s (K,), velocity (K, n), effort (K, n)) of a sensor_msgs/JointState topic (wheels)."""
-    msgs = read_messages(path, [topic])[topic]
+    return joint_fields(read_messages(path, [topic])[topic])
+
+
+def joint_fields(msgs):
+    """(t_s, velocity, effort) of already read JointState messages [(t, msg), ...]; a field a
+    message leaves empty is NaN."""
     t = np.array([_stamp(m) for _, m in msgs]) / 1e9
     n = len(msgs[0][1].name) if msgs else 0
     vel = np.array([list(m.velocity) if len(m.velocity) else [np.nan] * n for _, m in msgs]).reshape(-1, n)

@@ -65,11 +65,6 @@ def _rz(angle):
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _joint_arrays(msgs, field):
-    t = np.array([B._stamp(m) for _, m in msgs]) / 1e9
-    return t, np.array([list(getattr(m, field)) for _, m in msgs], dtype=float)
-
-
 def interpolate_truth(truth, t_s):
     """(r_eci (M,3), v_eci (M,3), q body->ECI (M,4)) at times t_s inside the ticks: cubic
     Hermite of the position with the velocity, of the attitude with the body rate."""
@@ -133,10 +128,9 @@ def read_stereo_bag(path):
          "timeline": json.loads(msgs[TIMELINE][-1][1].data),
          "provenance": json.loads(msgs["/satsim/provenance"][-1][1].data)}
     if msgs[TRUTH_WHEELS]:
-        d["wheel_t"], d["wheel_speed"] = _joint_arrays(msgs[TRUTH_WHEELS], "velocity")
-        d["wheel_applied"] = _joint_arrays(msgs[TRUTH_WHEELS], "effort")[1]
+        d["wheel_t"], d["wheel_speed"], d["wheel_applied"] = B.joint_fields(msgs[TRUTH_WHEELS])
     if msgs[WHEEL_CMD]:
-        d["cmd_t"], d["wheel_cmd"] = _joint_arrays(msgs[WHEEL_CMD], "effort")
+        d["cmd_t"], _, d["wheel_cmd"] = B.joint_fields(msgs[WHEEL_CMD])
     return d
 
 

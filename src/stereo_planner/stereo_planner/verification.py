@@ -119,18 +119,28 @@ def strip_line_centres(task, n_lines=None, centre_latitude="track_point"):
     return np.cos(s)[:, None] * c + np.sin(s)[:, None] * d, float(t_z)
 
 
-def boresight_ground_points(task, t_s, pitch_rad, roll_rad, yaw_rad):
-    """Earth-fixed unit vectors where the body -z boresight meets the sphere (NaN if it misses)."""
-    sc = _Scene(task)
+def _planned_attitude(task, t_s, pitch_rad, roll_rad, yaw_rad):
+    """(t, r, v, body_axis) at the planned times: the spacecraft's inertial position and velocity
+    and `body_axis(e)`, the inertial direction of body vector e for the planned angles, built
+    from the orbital frame of r, v (X0 along-track, Y0 = r x v, Z0 zenith) and
+    Rotation.from_euler("YXZ", [pitch, roll, yaw]) (spec B-4); independent of the planner."""
     t = np.asarray(t_s, dtype=float)
-    pos, vel = sc.sc_inertial(t)
+    pos, vel = _Scene(task).sc_inertial(t)
     z0 = _unit(pos)
     y0 = _unit(np.cross(pos, vel))
     x0 = np.cross(y0, z0)
     rot = Rotation.from_euler("YXZ", np.stack(np.broadcast_arrays(pitch_rad, roll_rad, yaw_rad), -1))
-    b_o = rot.apply(np.array([0.0, 0.0, -1.0]))                # boresight in O
-    b_i = b_o[..., :1] * x0 + b_o[..., 1:2] * y0 + b_o[..., 2:] * z0
-    return ground_points_from_state(task, t, pos, b_i)
+
+    def body_axis(e):
+        b = rot.apply(np.asarray(e, dtype=float))
+        return b[..., :1] * x0 + b[..., 1:2] * y0 + b[..., 2:] * z0
+    return t, pos, vel, body_axis
+
+
+def boresight_ground_points(task, t_s, pitch_rad, roll_rad, yaw_rad):
+    """Earth-fixed unit vectors where the body -z boresight meets the sphere (NaN if it misses)."""
+    t, pos, _, body_axis = _planned_attitude(task, t_s, pitch_rad, roll_rad, yaw_rad)
+    return ground_points_from_state(task, t, pos, body_axis([0.0, 0.0, -1.0]))
 
 
 def ground_points_from_state(task, t_s, pos_i, boresight_i):
@@ -200,18 +210,9 @@ def image_motion_angle(task, t_s, pitch_rad, roll_rad, yaw_rad):
     normal), and returns ``atan2(v . y_b, v . x_b)``, 0 for a correct yaw (sign: positive when
     the image runs towards +y_b). Arrays broadcast over the lines.
     """
+    _, pos, vel, body_axis = _planned_attitude(task, t_s, pitch_rad, roll_rad, yaw_rad)
     sc = _Scene(task)
-    t = np.asarray(t_s, dtype=float)
-    pos, vel = sc.sc_inertial(t)
-    z0 = _unit(pos)
-    y0 = _unit(np.cross(pos, vel))
-    x0 = np.cross(y0, z0)
-    rot = Rotation.from_euler("YXZ", np.stack(np.broadcast_arrays(pitch_rad, roll_rad, yaw_rad), -1))
-
-    def body_axis(e):
-        b = rot.apply(np.asarray(e, dtype=float))
-        return b[..., :1] * x0 + b[..., 1:2] * y0 + b[..., 2:] * z0
-
+    y0 = _unit(np.cross(pos, vel))                              # orbit normal (Y0)
     xb, yb, bz = body_axis([1.0, 0.0, 0.0]), body_axis([0.0, 1.0, 0.0]), -body_axis([0.0, 0.0, 1.0])
     pb = np.sum(pos * bz, -1)
     with np.errstate(invalid="ignore"):

@@ -12,8 +12,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from sat_controller.attitude_control import design_field_orbital
-from sat_controller.wheel_control import (AttitudeProgram, WheelTrackController, distribute_torque,
-                                          wheel_axes)
+from sat_controller.wheel_control import AttitudeProgram, WheelTrackController, distribute_torque
+from sat_dynamics.wheels import spin_axes
 
 MU = 3.986004418e14
 R = 6371e3 + 650e3
@@ -125,7 +125,7 @@ def stereo_program():
 # --------------------------------------------------------------------------- distribution
 @pytest.mark.parametrize("config", ["orthogonal3", "pyramid4"])
 def test_distribution_reproduces_the_commanded_body_torque(config):
-    A = wheel_axes(config, 30.0)
+    A = spin_axes(config, 30.0)
     rng = np.random.default_rng(7)
     tau = rng.normal(0.0, 0.01, (50, 3))
     u, scale = distribute_torque(A, tau)
@@ -144,7 +144,7 @@ def test_distribution_reproduces_the_commanded_body_torque(config):
 
 
 def test_pyramid_axes_follow_the_contract():
-    A = wheel_axes("pyramid4", 30.0)
+    A = spin_axes("pyramid4", 30.0)
     assert np.allclose(np.linalg.norm(A, axis=0), 1.0)
     assert np.allclose(np.degrees(np.arcsin(A[2])), 30.0)
     assert np.allclose(np.degrees(np.arctan2(A[1], A[0])) % 360, [45, 135, 225, 315])
@@ -184,7 +184,7 @@ def test_feed_forward_alone_tracks_the_stereo_program(stereo_program, config):
     feed-forward alone flies the lead-in, both images and the 65 deg retarget; with feedback on,
     tighter still; without feed-forward the same PD lags by degrees."""
     t, q, w, dw, imaging = stereo_program
-    axes = wheel_axes(config, 30.0)
+    axes = spin_axes(config, 30.0)
     Is = np.full(axes.shape[1], 0.01)
     results = {}
     for name, kw in (("ff", dict(bandwidth_rad_s=1e-9, dump_gain_per_s=0.0)),
@@ -218,7 +218,7 @@ def test_dumping_reduces_wheel_momentum():
     """Orbital hold with 0.4 N m s of stored wheel momentum: the cross-product law dumps it over
     an orbit (the field turns in body axes, so every direction is perpendicular to B at times);
     with the gain 0 the momentum stays."""
-    axes = wheel_axes("orthogonal3")
+    axes = spin_axes("orthogonal3")
     Is = np.full(3, 0.01)
     h0 = np.array([0.25, -0.2, 0.25])
     period = 2 * math.pi / N_ORB
@@ -255,7 +255,7 @@ def test_invalid_programs_are_rejected(stereo_program):
 
 
 def test_integral_is_frozen_while_the_torque_limit_cuts_in():
-    axes = wheel_axes("orthogonal3")
+    axes = spin_axes("orthogonal3")
     Is = np.full(3, 0.01)
     world = start_in_orbital_hold(0.0, axes, Is, np.zeros(3))
     meas = world.measure(0.0)
