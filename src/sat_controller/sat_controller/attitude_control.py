@@ -4,15 +4,18 @@ Modes of the `auto` controller (per run, switched with hysteresis and dwell time
 
 - DETUMBLE: B-dot, m = -k dB/dt, saturated by scaling (keeps the direction), until |omega|
   stays below `detumble.exit_rate_deg_s` (1 deg/s: the capture law damps the rest);
-- ACQUIRE, two stages (`_acquire_dipole`):
-  capture, a nonlinear quaternion PD on the rate *relative to the orbital frame* (A-1) and the
-  shortest-rotation error, gains of the order of the orbit rate (kp = 1.5 n^2 J, kd = 2 n J,
-  error clamped to 90 deg), m = B x T / |B|^2 scaled to the limit [Lovera & Astolfi 2004: such
-  laws are almost globally stable for small enough gains; with kd only it is a pure damper of
-  the Jacobi integral of the relative motion, which settles in a gravity-gradient equilibrium];
-  pull-in, below 20 deg and 0.03 deg/s: the time-varying LQR of the acquisition weights on the
-  error clamped to 10 deg (saturation-aware: the LQR never sees an error beyond its linear
-  range);
+- ACQUIRE (`_acquire_dipole`), by default (`acquire.law: lqr_orbital`) the time-varying LQR
+  of the acquisition weights evaluated in *orbital* axes (`lqr_dipole_in_orbital_axes`): there
+  the field is the predicted one the Riccati design followed, whatever the attitude, so the gain
+  that anticipates the field's sweep is right from any attitude, not only near the orbital
+  frame; the dipole is scaled to the limit (direction kept). The earlier two-stage law stays
+  selectable (`acquire.law: pd`): capture, a nonlinear quaternion PD on the rate *relative to
+  the orbital frame* (A-1) and the shortest-rotation error, gains of the order of the orbit rate
+  (kp = 1.5 n^2 J, kd = 2 n J, error clamped to 90 deg), m = B x T / |B|^2 scaled to the limit
+  [Lovera & Astolfi 2004: almost globally stable for small enough gains; a projected PD much
+  faster than the field's sweep |b'| rides along b and grows as s'' = |b'|^2 s, so its bandwidth
+  is capped near the orbit rate]; then pull-in, below 20 deg and 0.03 deg/s, the acquisition LQR
+  in body axes on the error clamped to 10 deg;
 - HOLD: time-varying LQR (soft weights 3 deg / 0.02 deg/s / 0.15 A m^2: stiffer designs burst
   to 0.05 deg/s under the aerodynamic torque where the field is near the yaw axis), plus the
   on-board disturbance-torque estimate fed forward and the residual-dipole compensation.
@@ -35,7 +38,7 @@ import math
 
 import numpy as np
 
-from sat_dynamics.attitude import cross, quat_rotate_inverse
+from sat_dynamics.attitude import cross, quat_rotate, quat_rotate_inverse
 from sat_dynamics.constants import PAPER_DIPOLE_SURFACE_T, R_EARTH_M
 from sat_dynamics.plant import semi_major_axis_m
 
@@ -93,6 +96,24 @@ def acquisition_torque(a, w_rel, J, kp_s2, kd_s):
     rate along B]."""
     Jd = np.asarray(J, dtype=float)
     return -(np.einsum("ij,nj->ni", Jd, kp_s2 * a + kd_s * w_rel))
+
+
+def lqr_dipole_in_orbital_axes(gain, q_body_to_orbital, B_T, a, w_rel, u, t_s=0.0, offset_s=None):
+    """Dipole [A m^2] (body axes) of the LQR `gain` (a PeriodicGain) evaluated in *orbital* axes,
+    valid far from the orbital frame. The rotation-vector error a has the same components in body
+    and orbital axes (the axis of a rotation is its own image); the rate relative to the orbital
+    frame and the measured field are rotated to orbital axes, where the field is the predicted
+    one the Riccati design followed whatever the attitude (in body axes it is that field turned
+    by the error, so a body-axes gain anticipates the wrong sweep beyond a few degrees); the
+    orbital-axes dipole is rotated back. The double-integrator part J w' = m x B [A, eq. (7)]
+    keeps its form in any axes (J is nearly isotropic here: the gravity-gradient and gyroscopic
+    terms of the design model are exact only at the orbital frame, and are small). At the
+    orbital frame it is the body-axes law."""
+    q = np.atleast_2d(q_body_to_orbital)
+    w_o = quat_rotate(q, np.atleast_2d(w_rel)).reshape(-1, 3)
+    B_o = quat_rotate(q, np.atleast_2d(B_T)).reshape(-1, 3)
+    m_o = gain.dipole(B_o, np.concatenate([np.atleast_2d(a), w_o], axis=1), u, t_s, offset_s)
+    return quat_rotate_inverse(q, np.ascontiguousarray(m_o)).reshape(-1, 3)
 
 
 def clamp_norm(v, limit):
@@ -534,17 +555,21 @@ class AttitudeController:
         self._timer = np.where(new != m, 0.0, self._timer)
         self.mode = new
 
-    def _acquire_dipole(self, B, a, angle, w_rel, n, u, t_s):
-        """Acquisition in two stages per run, with hysteresis on the principal angle:
-        capture (`acquire.law: pd`): the nonlinear quaternion PD `acquisition_torque` through
-        m = B x T / |B|^2, scaled to the limit (direction kept); pull-in, once the angle is
-        below `acquire.pull_in_angle_deg` and |w_rel| below `acquire.pull_in_rate_deg_s`
-        (back to capture beyond 1.5x the angle): the time-varying LQR of the acquisition
-        weights on the error clamped to `acquire.error_limit_deg` (saturation-aware: the LQR
-        never sees an error beyond its linear range, so it approaches at a bounded rate)."""
+    def _acquire_dipole(self, B, q, a, angle, w_rel, n, u, t_s):
+        """Acquisition dipole (body axes) of `acquire.law`: `lqr_orbital` (default), the
+        acquisition LQR in orbital axes (lqr_dipole_in_orbital_axes) on the unclamped bounded
+        error a = 2 sign(q_w) q_v, scaled to `acquire.dipole_limit_Am2`; `lqr`, the same gain in
+        body axes; `pd`, two stages per run with hysteresis on the principal angle: capture, the
+        nonlinear quaternion PD `acquisition_torque` through m = B x T / |B|^2, scaled to the
+        limit (direction kept); pull-in, once the angle is below `acquire.pull_in_angle_deg`
+        and |w_rel| below `acquire.pull_in_rate_deg_s` (back to capture beyond 1.5x the
+        angle): the body-axes LQR on the error clamped to `acquire.error_limit_deg`."""
         p = self.p
         if p["acquire.law"] == "lqr":
             return self.acquire.dipole(B, np.concatenate([a, w_rel], axis=1), u, t_s, self.offset)
+        if p["acquire.law"] == "lqr_orbital":
+            m = lqr_dipole_in_orbital_axes(self.acquire, q, B, a, w_rel, u, t_s, self.offset)
+            return saturate_dipole(m, p["acquire.dipole_limit_Am2"], "scale")
         enter = (angle < p["acquire.pull_in_angle_deg"] * DEG) & \
             (np.linalg.norm(w_rel, axis=-1) < p["acquire.pull_in_rate_deg_s"] * DEG)
         leave = angle > 1.5 * p["acquire.pull_in_angle_deg"] * DEG
@@ -630,7 +655,7 @@ class AttitudeController:
         d_hat = self.estimator.d
         ff = dipole_for_torque(B, -d_hat) if self.p["estimator.feed_forward"] else np.zeros_like(B)
         if (mode == ACQUIRE).any():
-            m_a = self._acquire_dipole(B, a, angle, w_rel, n, u, t_s)
+            m_a = self._acquire_dipole(B, q, a, angle, w_rel, n, u, t_s)
             m_a = m_a + ff * self.p["acquire.feed_forward_fraction"]
             m = np.where((mode == ACQUIRE)[:, None], m_a, m)
         if (mode == HOLD).any():

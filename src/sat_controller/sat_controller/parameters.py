@@ -26,18 +26,20 @@ CONTROLLER = ParameterSchema("controller", [
     Param("lqr.horizon_orbits", 3.0, "horizon beyond the end of the run of the timevarying design",
           "orbits", positive),
     # auto: acquisition
-    Param("acquire.law", "pd", "acquisition law: nonlinear quaternion PD on the rate relative to "
-          "the orbital frame (pd) or the low-gain time-varying LQR (lqr)", choices=("pd", "lqr")),
-    Param("acquire.stiffness_per_orbit_rate2", 1.5, "PD stiffness kp = c n^2 J", "-", non_negative),
-    Param("acquire.damping_per_orbit_rate", 2.0, "PD damping kd = c n J", "-", non_negative),
-    Param("acquire.capture_error_limit_deg", 90.0, "attitude error clamp of the capture PD "
+    Param("acquire.law", "lqr_orbital", "acquisition law: the time-varying LQR of the acquisition "
+          "weights evaluated in orbital axes (lqr_orbital), the same in body axes (lqr), or the "
+          "capture PD on the rate relative to the orbital frame then the body-axes LQR pull-in (pd)",
+          choices=("lqr_orbital", "pd", "lqr")),
+    Param("acquire.stiffness_per_orbit_rate2", 1.5, "pd: capture stiffness kp = c n^2 J", "-", non_negative),
+    Param("acquire.damping_per_orbit_rate", 2.0, "pd: capture damping kd = c n J", "-", non_negative),
+    Param("acquire.capture_error_limit_deg", 90.0, "pd: attitude error clamp of the capture PD "
           "(the approach rate is then at most kp/kd times it)", "deg", positive),
-    Param("acquire.pull_in_angle_deg", 20.0, "capture -> LQR pull-in below this principal angle",
+    Param("acquire.pull_in_angle_deg", 20.0, "pd: capture -> LQR pull-in below this principal angle",
           "deg", positive),
     Param("acquire.pull_in_rate_deg_s", 0.03, "... and below this |omega_rel|", "deg/s", positive),
-    Param("acquire.error_limit_deg", 10.0, "attitude error clamp of the pull-in LQR", "deg",
+    Param("acquire.error_limit_deg", 10.0, "pd: attitude error clamp of the pull-in LQR", "deg",
           positive),
-    Param("acquire.dipole_limit_Am2", 10.0, "dipole scale limit of the PD (direction kept)",
+    Param("acquire.dipole_limit_Am2", 10.0, "dipole scale limit of the acquisition (direction kept)",
           "A m^2", positive),
     Param("acquire.lqr_angle_deg", 10.0, "Bryson angle scale of Q in acquisition", "deg", positive),
     Param("acquire.lqr_rate_deg_s", 0.05, "Bryson rate scale of Q in acquisition", "deg/s", positive),

@@ -8,10 +8,11 @@ from satsim_testing import scenario_params
 from sat_controller.attitude_control import (ACQUIRE, DETUMBLE, HOLD, AttitudeController,
                                              DisturbanceEstimator, acquisition_torque,
                                              attitude_error, clamp_norm, dipole_for_torque,
-                                             linear_model, residual_compensation, make_controller)
+                                             linear_model, lqr_dipole_in_orbital_axes,
+                                             residual_compensation, make_controller)
 from sat_controller.bdot import BdotController, bdot_dipole, saturate_dipole
 from sat_dynamics.environment import body_magnetism_torque
-from sat_dynamics.attitude import cross
+from sat_dynamics.attitude import cross, quat_from_rotvec, quat_rotate, quat_rotate_inverse
 
 RNG = np.random.default_rng(7)
 
@@ -175,6 +176,9 @@ def test_attitude_error_takes_the_shortest_rotation():
     assert np.all(ang1 <= math.pi + 1e-12)
 
 
+Q1 = np.array([[0.0, 0.0, 0.0, 1.0]])   # body = orbital frame (the pd law does not use q)
+
+
 def _acquire_inputs(angle_deg, rate_deg_s):
     ax = np.array([[0.6, 0.0, 0.8]])
     a = 2.0 * math.sin(math.radians(angle_deg) / 2) * ax
@@ -183,7 +187,7 @@ def _acquire_inputs(angle_deg, rate_deg_s):
 
 
 def test_acquisition_capture_and_pull_in_switching_with_hysteresis():
-    p = params(**{"acquire.pull_in_angle_deg": 20.0, "acquire.pull_in_rate_deg_s": 0.03})
+    p = params(**{"acquire.law": "pd", "acquire.pull_in_angle_deg": 20.0, "acquire.pull_in_rate_deg_s": 0.03})
     c = AttitudeController(p, 1)
     c.mode[:] = ACQUIRE
     B = np.array([[2e-5, 1e-5, -3e-5]])
@@ -195,7 +199,7 @@ def test_acquisition_capture_and_pull_in_switching_with_hysteresis():
            (31.0, 0.0, False)]    # beyond 30 deg: back to capture
     for ang, rate, expect in seq:
         a, angle, w = _acquire_inputs(ang, rate)
-        m = c._acquire_dipole(B, a, angle, w, n, np.zeros(1), 0.0)
+        m = c._acquire_dipole(B, Q1, a, angle, w, n, np.zeros(1), 0.0)
         assert bool(c.pull_in[0]) == expect, (ang, rate)
         if not expect:   # the capture law, as written
             kp, kd = p["acquire.stiffness_per_orbit_rate2"] * n[0] ** 2, p["acquire.damping_per_orbit_rate"] * n[0]
@@ -205,24 +209,24 @@ def test_acquisition_capture_and_pull_in_switching_with_hysteresis():
             assert np.allclose(m, ref, rtol=1e-13, atol=0)
     # leaving acquisition resets the stage
     c.mode[:] = HOLD
-    c._acquire_dipole(B, *_acquire_inputs(5.0, 0.0)[:2], np.zeros((1, 3)), n, np.zeros(1), 0.0)
+    c._acquire_dipole(B, Q1, *_acquire_inputs(5.0, 0.0)[:2], np.zeros((1, 3)), n, np.zeros(1), 0.0)
     assert not c.pull_in[0]
 
 
 def test_pull_in_lqr_sees_the_clamped_error():
-    p = params(**{"acquire.pull_in_angle_deg": 50.0, "acquire.error_limit_deg": 10.0})
+    p = params(**{"acquire.law": "pd", "acquire.pull_in_angle_deg": 50.0, "acquire.error_limit_deg": 10.0})
     c = AttitudeController(p, 1)
     c.mode[:] = ACQUIRE
     B = np.array([[2e-5, 1e-5, -3e-5]])
     n = np.array([math.radians(0.0612)])
     a, angle, w = _acquire_inputs(40.0, 0.0)
-    m = c._acquire_dipole(B, a, angle, w, n, np.zeros(1), 100.0)
+    m = c._acquire_dipole(B, Q1, a, angle, w, n, np.zeros(1), 100.0)
     assert c.pull_in[0]
     a_c = a * math.radians(10.0) / np.linalg.norm(a)
     ref = c.acquire.dipole(B, np.concatenate([a_c, w], 1), np.zeros(1), 100.0)
     assert np.allclose(m, ref, rtol=1e-14, atol=0)
     a_big = a * 2.0   # a larger error gives the same command: the LQR never sees beyond 10 deg
-    m2 = c._acquire_dipole(B, a_big, angle, w, n, np.zeros(1), 100.0)
+    m2 = c._acquire_dipole(B, Q1, a_big, angle, w, n, np.zeros(1), 100.0)
     assert np.allclose(m2, ref, rtol=1e-14, atol=0)
 
 
@@ -269,3 +273,59 @@ def test_hold_preview_feed_forward_is_perpendicular_to_the_field():
     assert np.abs(m).max() > 0
     off = AttitudeController(params(**{"hold.feed_forward": "instantaneous"}), 1)
     assert off.hold.preview_table is None
+
+
+def _random_attitudes(k, max_angle_rad):
+    axis = RNG.normal(size=(k, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    return quat_from_rotvec(axis * RNG.uniform(0.0, max_angle_rad, (k, 1))), axis
+
+
+def test_rotation_vector_error_has_the_same_components_in_body_and_orbital_axes():
+    """What lqr_dipole_in_orbital_axes relies on: a rotation's axis is its own image."""
+    q, _ = _random_attitudes(50, math.pi)
+    a, _ = attitude_error(q)
+    assert np.allclose(quat_rotate(q, a).reshape(-1, 3), a, atol=1e-15)
+
+
+def test_orbital_axes_lqr_is_the_body_axes_lqr_at_the_orbital_frame_and_covariant():
+    c = AttitudeController(params(), 6)
+    B_o = RNG.normal(size=(6, 3)) * 3e-5
+    w_o = RNG.normal(size=(6, 3)) * 2e-4
+    a0 = RNG.normal(size=(6, 3)) * 0.1
+    u = np.zeros(6)
+    ident = np.tile([0.0, 0.0, 0.0, 1.0], (6, 1))
+    m_id = lqr_dipole_in_orbital_axes(c.acquire, ident, B_o, a0, w_o, u, 300.0)
+    assert np.allclose(m_id, c.acquire.dipole(B_o, np.concatenate([a0, w_o], 1), u, 300.0), rtol=1e-14, atol=0)
+    # any attitude: the same orbital-axes state (error, rate, field seen from the orbital frame)
+    # gives the same orbital-axes dipole, hence the same torque in orbital axes; the body-axes
+    # gain at that attitude does not (it reads the field turned by the error)
+    q, _ = _random_attitudes(6, math.pi)
+    a, _ = attitude_error(q)
+    B_b = quat_rotate_inverse(q, B_o).reshape(-1, 3)
+    w_b = quat_rotate_inverse(q, w_o).reshape(-1, 3)
+    m_b = lqr_dipole_in_orbital_axes(c.acquire, q, B_b, a, w_b, u, 300.0)
+    m_ref = c.acquire.dipole(B_o, np.concatenate([a, w_o], 1), u, 300.0)
+    assert np.allclose(quat_rotate(q, m_b).reshape(-1, 3), m_ref, rtol=1e-12, atol=0)
+    torque_o = quat_rotate(q, cross(m_b, B_b)).reshape(-1, 3)
+    assert np.allclose(torque_o, cross(m_ref, B_o), rtol=1e-11, atol=1e-20)
+    m_body_law = c.acquire.dipole(B_b, np.concatenate([a, w_b], 1), u, 300.0)
+    assert not np.allclose(m_body_law, m_b, rtol=1e-3, atol=0)
+    # the torque it asks for is perpendicular to the field (m perpendicular to B)
+    assert np.allclose(np.sum(m_b * B_b, 1), 0.0, atol=1e-12 * np.abs(m_b).max() * 3e-5)
+
+
+def test_orbital_axes_acquisition_is_scaled_to_the_limit_with_its_direction():
+    p = params(**{"acquire.dipole_limit_Am2": 0.5})
+    c = AttitudeController(p, 8)
+    c.mode[:] = ACQUIRE
+    q, _ = _random_attitudes(8, math.pi)
+    a, angle = attitude_error(q)
+    B = RNG.normal(size=(8, 3)) * 3e-5
+    w = RNG.normal(size=(8, 3)) * 5e-3
+    n = np.full(8, math.radians(0.0612))
+    m = c._acquire_dipole(B, q, a, angle, w, n, np.zeros(8), 50.0)
+    raw = lqr_dipole_in_orbital_axes(c.acquire, q, B, a, w, np.zeros(8), 50.0)
+    assert np.all(np.abs(raw).max(1) > 0.5)        # the case tested: beyond the limit
+    assert np.allclose(np.abs(m).max(1), 0.5)
+    assert np.allclose(np.cross(m, raw), 0.0, atol=1e-12) and np.all(np.sum(m * raw, 1) > 0)
