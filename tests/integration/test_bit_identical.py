@@ -1,4 +1,7 @@
-"""Acceptance 2: the DDS graph and the in-process driver give bit-identical truth (noise on)."""
+"""Acceptance 2: the DDS graph and the in-process driver give bit-identical truth (noise on).
+The run (default scenario, seed 7, 2.4 orbits) goes through every mode of the `auto` controller:
+detumble, the orbital-axes acquisition, the hold, and more than 30 min of the model-preview
+feed-forward (its fit needs 3000 s of hold data first)."""
 import numpy as np
 
 from satsim_testing import scenario_params
@@ -7,15 +10,26 @@ from sat_sim import bag as B
 from sat_sim.driver import InProcessDriver
 from sat_sim.launcher import summarize
 
-OVERRIDES = [("run.orbits", 1.0), ("seed", 7)]
+OVERRIDES = [("run.orbits", 2.4), ("seed", 7)]
 
 
 def test_dds_and_in_process_truth_are_bit_identical(dds_env):
     resolved, result = run_dds(dds_env / "run", "default", OVERRIDES)
     assert resolved["sensors"]["magnetometer.noise_std_T"] > 0       # noise is on
     truth = B.truth_arrays(result["bag"])
-    ref = InProcessDriver(scenario_params("default", OVERRIDES), [7]).run()
-    assert len(truth["t_s"]) == ref["q"].shape[1] > 5800
+    p = scenario_params("default", OVERRIDES)
+    drv = InProcessDriver(p, [7])
+    ready = []
+
+    def observe(k, t_s, *_):
+        c = drv.controller
+        if not ready and c.model_preview and c.fit.fitted_s[0] >= p["hold.model_preview_min_fit_s"]:
+            ready.append(t_s)
+
+    ref = drv.run(observer=observe)
+    assert len(truth["t_s"]) == ref["q"].shape[1] > 14000
+    # the compared run covers the model-preview branch of the hold for > 30 min
+    assert ready and ref["t_s"][-1] - ready[0] > 1800.0, ready
     assert np.array_equal(truth["t_s"], ref["t_s"])
     for key in ("q", "omega", "r_eci", "v_body"):
         assert np.array_equal(truth[key], ref[key][0]), key
@@ -23,6 +37,8 @@ def test_dds_and_in_process_truth_are_bit_identical(dds_env):
     assert np.array_equal(mag, ref["magnetometer"][0])
     _, dip = B.vector_arrays(result["bag"], "/actuators/dipole_cmd")
     assert np.array_equal(dip, ref["dipole"][0])
+    modes = [m.data for _, m in B.read_messages(result["bag"], ["/controller/mode"])["/controller/mode"]]
+    assert {"detumble", "acquire", "hold"} <= set(modes) and modes[-1] == "hold"
     s = summarize(result, "default")
     assert s["lockstep_timeouts"] == 0 and s["messages_lost"] == {}
     # and the seed matters: another seed gives another run
