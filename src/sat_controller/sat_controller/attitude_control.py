@@ -3,7 +3,7 @@
 Modes of the `auto` controller (per run, switched with hysteresis and dwell times):
 
 - DETUMBLE: B-dot, m = -k dB/dt, saturated by scaling (keeps the direction), until |omega|
-  stays below `detumble.exit_rate_deg_s` (1 deg/s: the capture law damps the rest);
+  stays below `detumble.exit_rate_deg_s` (1 deg/s: the acquisition law damps the rest);
 - ACQUIRE (`_acquire_dipole`), by default (`acquire.law: lqr_orbital`) the time-varying LQR
   of the acquisition weights evaluated in *orbital* axes (`lqr_dipole_in_orbital_axes`): there
   the field is the predicted one the Riccati design followed, whatever the attitude, so the gain
