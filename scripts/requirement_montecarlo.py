@@ -104,7 +104,7 @@ def initial_draws(seed, period_s):
 def run_chunk(p, seeds, window_start_s):
     """Fly `seeds` together; returns one evaluate() dict per run (plus the draws)."""
     from sat_controller.attitude_control import make_controller
-    from sat_dynamics.attitude import orbital_frame, quat_from_matrix, quat_multiply
+    from sat_dynamics.attitude import attitude_from_orbital
     from sat_dynamics.environment import orbit_state
     from sat_sim.analysis import REQUIREMENT, attitude_errors, evaluate
     from sat_sim.driver import InProcessDriver
@@ -117,8 +117,7 @@ def run_chunk(p, seeds, window_start_s):
     plant.orbit[:, 4] += plant.orbit[:, 1] * tau
     plant.field[:, 4] += plant.field[:, 3] * tau
     r, v = orbit_state(plant, 0.0)
-    q_eo = quat_from_matrix(np.transpose(orbital_frame(r, v), (0, 2, 1)))
-    d.q = np.ascontiguousarray(quat_multiply(q_eo, np.array([x[1] for x in draws])), dtype=float)
+    d.q = np.ascontiguousarray(attitude_from_orbital(np.array([x[1] for x in draws]), r, v), dtype=float)
     d.w = np.ascontiguousarray([x[2] for x in draws], dtype=float)
     d.controller = make_controller(p, len(seeds), time_offset_s=tau)
     K = d.n_ticks + 1

@@ -140,6 +140,13 @@ def attitude_to_orbital(q_body_to_eci, r_eci, v_eci):
     return quat_multiply(quat_from_matrix(orbital_frame(r_eci, v_eci)), q_body_to_eci)
 
 
+def attitude_from_orbital(q_body_to_orbital, r_eci, v_eci):
+    """Quaternion body -> ECI (x, y, z, w), shape (N, 4), of an attitude given relative to the
+    orbital frame at (r, v): the inverse of attitude_to_orbital."""
+    q_eo = quat_from_matrix(np.transpose(orbital_frame(r_eci, v_eci), (0, 2, 1)))
+    return quat_multiply(q_eo, q_body_to_orbital)
+
+
 def pitch_roll_yaw(q_body_to_orbital):
     """(pitch, roll, yaw) [rad], shape (N, 3), of the body relative to the orbital frame: pitch
     about Y0, then roll about the new x, then yaw about the new z (A-3; paper B eqs. (48), (52))."""

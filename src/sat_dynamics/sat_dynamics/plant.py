@@ -15,7 +15,7 @@ from sat_common.simtime import seconds_to_ns
 
 from .constants import (IGRF2020_G10_T, IGRF2020_G11_T, IGRF2020_H11_T, PAPER_DIPOLE_SURFACE_T,
                         R_EARTH_M, R_IGRF_M, EARTH_ROTATION_RAD_S)
-from .attitude import orbital_frame, quat_from_matrix, quat_multiply, quat_rotate_inverse
+from .attitude import attitude_from_orbital, quat_rotate_inverse
 from .environment import orbit_state
 from .rigid_body import FIELD_DIPOLE, FIELD_FROZEN_ECI
 from .wheels import WheelSet
@@ -111,9 +111,7 @@ def initial_state(p, plant):
     q0 = np.array(p["initial.quaternion_xyzw"], dtype=float)
     if p["initial.attitude_frame"] == "orbital":
         r, v = orbit_state(plant, 0.0)
-        C_oe = orbital_frame(r, v)
-        q_eo = quat_from_matrix(np.transpose(C_oe, (0, 2, 1)))
-        q = quat_multiply(q_eo, q0)
+        q = attitude_from_orbital(q0, r, v)
     else:
         q = np.tile(q0, (n, 1))
     w = np.tile(np.radians(p["initial.omega_deg_s"]), (n, 1))

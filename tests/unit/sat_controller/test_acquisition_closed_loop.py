@@ -11,7 +11,7 @@ import numpy as np
 
 from satsim_testing import scenario_params
 from sat_controller.attitude_control import HOLD
-from sat_dynamics.attitude import orbital_frame, quat_from_matrix, quat_multiply
+from sat_dynamics.attitude import attitude_from_orbital
 from sat_dynamics.environment import orbit_state
 from sat_sim.analysis import attitude_errors
 from sat_sim.driver import InProcessDriver
@@ -30,8 +30,7 @@ def fly(law, minutes, angle_deg=150.0):
     half = math.radians(angle_deg) / 2
     q_bo = np.c_[axes * math.sin(half), np.full(n, math.cos(half))]
     r, v = orbit_state(d.plant, 0.0)
-    q_eo = quat_from_matrix(np.transpose(orbital_frame(r, v), (0, 2, 1)))
-    d.q = np.ascontiguousarray(quat_multiply(q_eo, q_bo), dtype=float)
+    d.q = np.ascontiguousarray(attitude_from_orbital(q_bo, r, v), dtype=float)
     d.w = np.ascontiguousarray(np.tile(np.radians([0.05, 0.11, -0.03]), (n, 1)), dtype=float)
     first_hold = np.full(n, np.nan)
     worst = np.zeros(n)
