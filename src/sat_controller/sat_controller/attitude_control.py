@@ -473,8 +473,9 @@ class AttitudeController:
     def __init__(self, p, n_runs, time_offset_s=None):
         """`time_offset_s` (n_runs,) [s], optional: run i separates time_offset_s[i] after the
         scenario's epoch (orbit phase u0 + n offset, Earth angle + w_E offset); the time-varying
-        design is then made along the field from the epoch over the longest offset + the run and
-        each run reads it from its own offset (the requirement Monte Carlo's random orbit
+        design is then made along the field from the epoch over the run plus the longest offset
+        rounded up to whole orbits (so a run's result does not depend on the other runs stepped
+        with it) and each run reads it from its own offset (the requirement Monte Carlo's random orbit
         phase). None: every run at the epoch (the node, the scenario as written)."""
         self.p = p
         self.offset = None if time_offset_s is None else np.asarray(time_offset_s, dtype=float)
@@ -497,7 +498,11 @@ class AttitudeController:
             from sat_dynamics.plant import build_plant, duration_s
             span = duration_s(p, build_plant(p, [0])) + p["lqr.horizon_orbits"] * 2 * math.pi / n
             if self.offset is not None:
-                span = span + float(np.max(self.offset, initial=0.0))
+                # whole orbits, so that the design (and every run's result) does not depend on
+                # which other runs share the controller: offsets within one orbit all give the
+                # same table
+                period = 2 * math.pi / n
+                span = span + period * math.ceil(float(np.max(self.offset, initial=0.0)) / period)
             self.hold = PeriodicGain(J0, n, incl, a, p["hold.lqr_angle_deg"], p["hold.lqr_rate_deg_s"],
                                      p["hold.lqr_dipole_Am2"], kind=kind, B_table=ens, p=p, span_s=span,
                                      preview=(p["hold.feed_forward"] == "preview" and kind == "timevarying"),

@@ -329,3 +329,18 @@ def test_orbital_axes_acquisition_is_scaled_to_the_limit_with_its_direction():
     assert np.all(np.abs(raw).max(1) > 0.5)        # the case tested: beyond the limit
     assert np.allclose(np.abs(m).max(1), 0.5)
     assert np.allclose(np.cross(m, raw), 0.0, atol=1e-12) and np.all(np.sum(m * raw, 1) > 0)
+
+
+def test_time_varying_design_does_not_depend_on_the_other_runs_offsets():
+    """A Monte Carlo run's result must not depend on which runs share its chunk: offsets within
+    the same orbit give the same Riccati tables."""
+    p = params()
+    period = 360.0 / p["orbit.mean_motion_deg_s"]        # 5882 s
+    assert 5000.0 < period < 7000.0
+    a = AttitudeController(p, 2, time_offset_s=np.array([100.0, 200.0]))
+    b = AttitudeController(p, 2, time_offset_s=np.array([100.0, 5000.0]))
+    assert a.hold.table.shape == b.hold.table.shape
+    assert np.array_equal(a.hold.table, b.hold.table) and np.array_equal(a.acquire.table, b.acquire.table)
+    # a second orbit of offsets extends the design by one orbit
+    c = AttitudeController(p, 2, time_offset_s=np.array([100.0, 7000.0]))
+    assert c.hold.table.shape[0] > a.hold.table.shape[0]
