@@ -144,6 +144,19 @@ def relative_rate(gyro, q_body_to_orbital, n_rad_s):
     return np.atleast_2d(gyro) - quat_rotate_inverse(q_body_to_orbital, y).reshape(-1, 3)
 
 
+def measured_relative_state(meas):
+    """The controller's view of a tick's sensor samples (the dict the node and the driver pass):
+    field B [T], gyro rate w [rad/s], attitude q body->orbital, (N, 3) / (N, 4); orbit rate n
+    [rad/s] and argument of latitude u [rad] (N,); bounded error a and principal angle [rad];
+    rate relative to the orbital frame w_rel [rad/s] (body axes)."""
+    B = np.atleast_2d(meas["magnetometer"]).astype(float)
+    w = np.atleast_2d(meas["gyro"]).astype(float)
+    q = np.atleast_2d(meas["attitude"]).astype(float)
+    n, u = orbit_rate_and_u(meas["orbit_position"], meas["orbit_velocity"])
+    a, angle = attitude_error(q)
+    return B, w, q, n, u, a, angle, relative_rate(w, q, n)
+
+
 def gravity_gradient_estimate(q_body_to_orbital, J, n_rad_s):
     """3 n^2 z_b x (J z_b), z_b the zenith in body axes [A, eq. (2)] (circular orbit)."""
     z = np.zeros((len(n_rad_s), 3))
@@ -640,12 +653,7 @@ class AttitudeController:
 
     def step(self, meas):
         t_s = float(meas.get("t_s", 0.0))
-        B = np.atleast_2d(meas["magnetometer"]).astype(float)
-        w = np.atleast_2d(meas["gyro"]).astype(float)
-        q = np.atleast_2d(meas["attitude"]).astype(float)
-        n, u = orbit_rate_and_u(meas["orbit_position"], meas["orbit_velocity"])
-        a, angle = attitude_error(q)
-        w_rel = relative_rate(w, q, n)
+        B, w, q, n, u, a, angle, w_rel = measured_relative_state(meas)
         if self.law == "auto":
             self._switch(np.linalg.norm(w, axis=-1), np.linalg.norm(w_rel, axis=-1), angle)
         mode = self.mode

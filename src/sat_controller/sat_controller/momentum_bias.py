@@ -41,8 +41,8 @@ import numpy as np
 from sat_dynamics.attitude import cross, quat_rotate_inverse
 from sat_dynamics.wheels import WheelSet
 
-from .attitude_control import (ACQUIRE, DETUMBLE, HOLD, MODE_NAMES, attitude_error, dipole_for_torque,
-                               orbit_rate_and_u, relative_rate, residual_compensation)
+from .attitude_control import (ACQUIRE, DETUMBLE, HOLD, MODE_NAMES, dipole_for_torque,
+                               measured_relative_state, residual_compensation)
 from .bdot import saturate_dipole
 
 DEG = math.pi / 180.0
@@ -105,13 +105,8 @@ class MomentumBiasController:
         self.mode = new
 
     def step_measurements(self, meas):
-        B = np.atleast_2d(meas["magnetometer"]).astype(float)
-        w = np.atleast_2d(meas["gyro"]).astype(float)
-        q = np.atleast_2d(meas["attitude"]).astype(float)
+        B, w, q, n, _, a, angle, w_rel = measured_relative_state(meas)
         h = np.atleast_2d(meas["wheel_momentum"]).astype(float)
-        n, _ = orbit_rate_and_u(meas["orbit_position"], meas["orbit_velocity"])
-        a, angle = attitude_error(q)
-        w_rel = relative_rate(w, q, n)
         H_star, Y = self.target_momentum(q, n)
         ax = self.wheels.axes[:, 0]
         cos_tilt = Y @ ax
