@@ -20,8 +20,8 @@ AXES = np.array([[0.48, -0.6, 0.64], [1, 0, 0], [0, 1, 0], [0, 0, 1], [-0.6, 0.0
 
 
 def fly(law, minutes, angle_deg=150.0):
-    """(time of the first hold [s] or None, max |angle| after it [deg], final max |angle| [deg],
-    final max |rate rel. orbital| [deg/s]) per run."""
+    """(time of the first hold [s] or nan, final max |angle| [deg], final max |rate rel.
+    orbital| [deg/s]) per run."""
     n = len(AXES)
     seeds = list(range(3, 3 + n))
     p = scenario_params("default", [("run.duration_s", minutes * 60.0), ("acquire.law", law)])
@@ -33,22 +33,19 @@ def fly(law, minutes, angle_deg=150.0):
     d.q = np.ascontiguousarray(attitude_from_orbital(q_bo, r, v), dtype=float)
     d.w = np.ascontiguousarray(np.tile(np.radians([0.05, 0.11, -0.03]), (n, 1)), dtype=float)
     first_hold = np.full(n, np.nan)
-    worst = np.zeros(n)
     last = [None]
 
     def observe(k, t_s, r, v_body, env, meas, m):
         a, rate = attitude_errors(r, d.q, d.w, v_body)
         last[0] = (np.abs(a).max(1), np.abs(rate).max(1))
         first_hold[np.isnan(first_hold) & (d.controller.mode == HOLD)] = t_s
-        after = ~np.isnan(first_hold)
-        worst[after] = np.maximum(worst[after], last[0][0][after])
 
     d.run(record=False, observer=observe)
-    return first_hold, worst, last[0][0], last[0][1]
+    return first_hold, last[0][0], last[0][1]
 
 
 def test_orbital_axes_acquisition_reaches_the_hold_from_150_deg():
-    t_hold, _, angle_end, rate_end = fly("lqr_orbital", 125.0)
+    t_hold, angle_end, rate_end = fly("lqr_orbital", 125.0)
     assert np.all(t_hold < 125 * 60.0), t_hold / 60
     assert np.all(angle_end < 5.0) and np.all(rate_end < 0.01), (angle_end, rate_end)
 

@@ -278,12 +278,12 @@ def test_hold_preview_feed_forward_is_perpendicular_to_the_field():
 def _random_attitudes(k, max_angle_rad):
     axis = RNG.normal(size=(k, 3))
     axis /= np.linalg.norm(axis, axis=1, keepdims=True)
-    return quat_from_rotvec(axis * RNG.uniform(0.0, max_angle_rad, (k, 1))), axis
+    return quat_from_rotvec(axis * RNG.uniform(0.0, max_angle_rad, (k, 1)))
 
 
 def test_rotation_vector_error_has_the_same_components_in_body_and_orbital_axes():
     """What lqr_dipole_in_orbital_axes relies on: a rotation's axis is its own image."""
-    q, _ = _random_attitudes(50, math.pi)
+    q = _random_attitudes(50, math.pi)
     a, _ = attitude_error(q)
     assert np.allclose(quat_rotate(q, a).reshape(-1, 3), a, atol=1e-15)
 
@@ -300,7 +300,7 @@ def test_orbital_axes_lqr_is_the_body_axes_lqr_at_the_orbital_frame_and_covarian
     # any attitude: the same orbital-axes state (error, rate, field seen from the orbital frame)
     # gives the same orbital-axes dipole, hence the same torque in orbital axes; the body-axes
     # gain at that attitude does not (it reads the field turned by the error)
-    q, _ = _random_attitudes(6, math.pi)
+    q = _random_attitudes(6, math.pi)
     a, _ = attitude_error(q)
     B_b = quat_rotate_inverse(q, B_o).reshape(-1, 3)
     w_b = quat_rotate_inverse(q, w_o).reshape(-1, 3)
@@ -319,7 +319,7 @@ def test_orbital_axes_acquisition_is_scaled_to_the_limit_with_its_direction():
     p = params(**{"acquire.dipole_limit_Am2": 0.5})
     c = AttitudeController(p, 8)
     c.mode[:] = ACQUIRE
-    q, _ = _random_attitudes(8, math.pi)
+    q = _random_attitudes(8, math.pi)
     a, angle = attitude_error(q)
     B = RNG.normal(size=(8, 3)) * 3e-5
     w = RNG.normal(size=(8, 3)) * 5e-3
