@@ -622,8 +622,8 @@ class AttitudeController:
     def _model_preview_dipole(self, B, ff_instant, t_s, meas):
         """m_ff = -R^-1 G(B)' g(t), g the adjoint of the LQR tracking problem integrated backwards
         over `hold.model_preview_horizon_s` along the predicted field and the on-board model
-        prediction of d(t) (sat_controller.disturbance_model), recomputed every
-        `hold.model_preview_period_s`; runs whose fit holds less than
+        prediction of d(t) (sat_controller.disturbance_model), recomputed at the multiples of
+        `hold.model_preview_period_s` of the run time (and at the first call); runs whose fit holds less than
         `hold.model_preview_min_fit_s` of hold data use the instantaneous feed-forward."""
         from .disturbance_model import (adjoint_along_prediction, onboard_sun_direction_eci,
                                         propagate_circular, regressors)
@@ -639,7 +639,11 @@ class AttitudeController:
             d_pred = np.einsum("nij,nlj->nli", self.fit.coefficients(), regressors(r, v, sun))
             self._g = adjoint_along_prediction(hold.adjoint_M, hold.adjoint_N, k0, d_pred, 2 * hold.h)
             self._g_k0 = k0
-            self._g_next_s = t_s + p["hold.model_preview_period_s"]
+            # on a fixed time grid, not from the first call (the first tick any run of the
+            # batch is in hold), so that no run's result depends on the other runs stepped with
+            # it; a run uses g only once its fit is ready, well after its first grid point
+            period = p["hold.model_preview_period_s"]
+            self._g_next_s = (math.floor(t_s / period) + 1.0) * period
         s = np.clip((self._design_index(t_s) - self._g_k0) / 2.0, 0.0, self._g.shape[1] - 1.0)
         j0 = np.minimum(np.floor(s).astype(int), self._g.shape[1] - 2)
         f = (s - j0)[:, None]

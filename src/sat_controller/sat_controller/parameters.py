@@ -60,8 +60,8 @@ CONTROLLER = ParameterSchema("controller", [
           choices=("instantaneous", "preview", "model_preview")),
     Param("hold.model_preview_horizon_s", 6000.0, "model_preview: preview horizon of the adjoint",
           "s", positive),
-    Param("hold.model_preview_period_s", 300.0, "model_preview: recomputation period of the "
-          "prediction and the adjoint", "s", positive),
+    Param("hold.model_preview_period_s", 300.0, "model_preview: the prediction and the adjoint "
+          "are recomputed at the multiples of this run time", "s", positive),
     Param("hold.model_preview_fit_tau_s", 12000.0, "model_preview: forgetting time of the "
           "least-squares fit of the estimate onto the model's regressors", "s", positive),
     Param("hold.model_preview_min_fit_s", 3000.0, "model_preview: hold data the fit needs before "

@@ -344,3 +344,37 @@ def test_time_varying_design_does_not_depend_on_the_other_runs_offsets():
     # a second orbit of offsets extends the design by one orbit
     c = AttitudeController(p, 2, time_offset_s=np.array([100.0, 7000.0]))
     assert c.hold.table.shape[0] > a.hold.table.shape[0]
+
+
+def _synthetic_measurements(t_s, k):
+    """A plausible tick near the orbital hold for run k (circular polar orbit, a field rotating
+    twice per orbit, small attitude wobble): what the sensors node would publish."""
+    n = math.radians(0.0612)
+    u = n * t_s + 0.3 * k
+    r = 7.043e6 * np.array([math.cos(u), 0.0, math.sin(u)])
+    v = 7.043e6 * n * np.array([-math.sin(u), 0.0, math.cos(u)])
+    half = 0.5 * math.radians(2.0 + k) * math.sin(3 * n * t_s)
+    q = np.array([math.sin(half) * 0.6, 0.0, math.sin(half) * 0.8, math.cos(half)])
+    B = 3e-5 * np.array([math.cos(2 * u), 0.3, math.sin(2 * u)])
+    w = np.array([1e-5 * math.cos(n * t_s), n, 2e-5])
+    return dict(t_s=t_s, magnetometer=B, gyro=w, attitude=q, orbit_position=r, orbit_velocity=v)
+
+
+def test_a_runs_commands_do_not_depend_on_the_other_runs_of_its_batch():
+    """Run x alone and run x beside run y (which is in hold from the start) get bit-identical
+    dipoles through detumble, acquisition, hold and the model-preview feed-forward: the preview
+    is recomputed on a fixed time grid, not from the first tick any run of the batch is in hold."""
+    p = params(**{"run.duration_s": 2400.0, "hold.feed_forward": "model_preview",
+                  "hold.model_preview_min_fit_s": 600.0})
+    alone = AttitudeController(p, 1)
+    pair = AttitudeController(p, 2)
+    pair.mode[0] = HOLD
+    seen_ready = False
+    for t in np.arange(0.0, 1500.0, 1.0):
+        mx = _synthetic_measurements(t, 1)
+        my = _synthetic_measurements(t, 0)
+        m1 = alone.step({k: (np.atleast_1d(v)[None] if k != "t_s" else v) for k, v in mx.items()})
+        m2 = pair.step({k: (np.stack([my[k], mx[k]]) if k != "t_s" else t) for k in mx})
+        assert np.array_equal(m1[0], m2[1]), t
+        seen_ready |= bool(alone.mode[0] == HOLD and alone.fit.fitted_s[0] >= 600.0)
+    assert seen_ready and pair.mode[0] == HOLD      # the case covered the preview branch
