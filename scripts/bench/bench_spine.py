@@ -75,15 +75,15 @@ def bench_held_torques():
     dq, dw, dtq = 0.0, 0.0, 0.0
     for k in range(held.n_ticks):
         _, _, _, env, _, m = held.tick_io(k)
-        propagate(held.q, held.w, k * S, S, held.plant, m, env["held"])
+        propagate(held.q, held.w, k * S, S, held.plant, m.dipole, env.held)
         _, _, _, env_f, _, m_f = fine.tick_io(k)
         for j in range(S):
             t_s = ((k * S + j) * fine.plant.dt_ns) / 1e9
             from sat_dynamics.environment import orbit_state
             r, _ = orbit_state(fine.plant, t_s)
-            tq = fine.env.evaluate(t_s, r, fine.q)["held"] if j else env_f["held"]
-            dtq = max(dtq, float(np.abs(tq - env_f["held"]).max()))
-            propagate(fine.q, fine.w, k * S + j, 1, fine.plant, m_f, tq)
+            tq = fine.env.evaluate(t_s, r, fine.q).held if j else env_f.held
+            dtq = max(dtq, float(np.abs(tq - env_f.held).max()))
+            propagate(fine.q, fine.w, k * S + j, 1, fine.plant, m_f.dipole, tq)
         dw = max(dw, float(np.abs(held.w - fine.w).max()))
         dq = max(dq, float(np.degrees(2 * np.arccos(min(1.0, abs(np.sum(held.q * fine.q)))))))
     print(f"holding body-magnetism + aero + solar torques over the 1 s tick vs every 0.1 s step, "

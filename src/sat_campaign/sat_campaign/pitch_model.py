@@ -91,8 +91,8 @@ class PitchOptions:
                 raise ValueError(f"pitch option {k}={getattr(self, k)!r}: choose from {', '.join(allowed)}")
         if not self.dt_s > 0 or not self.orbits > 0 or self.window_start_s < 0:
             raise ValueError("pitch options: dt_s and orbits must be > 0, window_start_s >= 0")
-        # the physical ranges of the three-axis parameters (sat_dynamics.parameters)
-        from sat_dynamics.parameters import MAX_DURATION_S, MAX_ORBITS, STEP_RANGE_S
+        # the physical ranges of the three-axis parameters (sat_common.shared_parameters)
+        from sat_common.shared_parameters import MAX_DURATION_S, MAX_ORBITS, STEP_RANGE_S
         if not STEP_RANGE_S[0] <= self.dt_s <= STEP_RANGE_S[1]:
             raise ValueError(f"pitch options: dt_s must be in [{STEP_RANGE_S[0]:g}, {STEP_RANGE_S[1]:g}] s")
         if not self.orbits <= MAX_ORBITS or not self.window_start_s <= MAX_DURATION_S:

@@ -12,7 +12,7 @@ import numpy as np
 
 from sat_common.node_support import SimNode, finite, msg_class, run_node, set_stamp, stamp_ns
 
-from sat_dynamics.parameters import SHARED
+from sat_common.shared_parameters import SHARED
 
 from .attitude_control import MODE_NAMES, controller_inputs, make_controller
 from .parameters import CONTROLLER

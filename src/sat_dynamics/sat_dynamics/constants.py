@@ -1,5 +1,5 @@
 """Physical constants (SI). Values the papers print are kept beside the reference values."""
-MU_EARTH_M3_S2 = 3.986004418e14        # reference (Basilisk) value; paper A prints 0.3986e15
+from sat_common.constants import MU_EARTH_M3_S2  # noqa: F401 (the shared schema's default)
 MU_EARTH_PAPER_M3_S2 = 0.3986e15       # [A, sec. 4.2]
 R_EARTH_M = 6371.0e3                   # [A] A-8, [B]
 R_IGRF_M = 6371.2e3                    # IGRF reference radius

@@ -8,10 +8,10 @@ command, held environment torque) and, when wheels exist, on /actuators/wheel_to
 valid input instead, so the run never deadlocks. Free-running mode paces ticks at a real-time
 factor and holds the last valid command.
 
-The plant owns the actuator limits: each commanded dipole axis is clipped to
-`plant.magnetorquer_max_dipole_Am2` (sat_dynamics.plant.saturate_commanded_dipole, the same
-function as the in-process driver's), counted per axis in the exit stats and reported on
-/diagnostics. If the state ever becomes non-finite (an integration that diverged) the node logs
+The plant owns the actuator limits and the step: sat_dynamics.plant.Plant.step, the same step
+as the in-process driver's, clips each commanded dipole axis to
+`plant.magnetorquer_max_dipole_Am2` (counted per axis in the exit stats and reported on
+/diagnostics), limits the wheel torques and integrates the tick. If the state ever becomes non-finite (an integration that diverged) the node logs
 one line, publishes nothing more and exits with EXIT_NONFINITE_STATE, so the bag closes.
 """
 import json
@@ -22,22 +22,21 @@ import time
 
 import numpy as np
 
+from sat_common.codecs import joint_state_msg, truth_odometry_msg, vector3_array, wrench_torque_array
 from sat_common.interface import NODE_EXIT_NONFINITE_STATE
 from sat_common.node_support import (SimNode, finite, msg_class, run_node, set_stamp, stamp_ns)
+from sat_common.records import Command
+from sat_common.shared_parameters import SHARED
 from sat_common.simtime import stamp_from_ns, tick_of_ns
 
 from .environment import orbit_state
-from .parameters import DYNAMICS, SHARED, cross_check
-from .plant import (build_plant, initial_state, n_ticks, nonfinite_runs, odometry_fields,
-                    saturate_commanded_dipole)
-from .rigid_body import propagate
+from .parameters import DYNAMICS, cross_check
+from .plant import build_plant, initial_state, n_ticks, odometry_fields
 
 Clock = msg_class("rosgraph_msgs/msg/Clock")
-Odometry = msg_class("nav_msgs/msg/Odometry")
 DiagnosticArray = msg_class("diagnostic_msgs/msg/DiagnosticArray")
 DiagnosticStatus = msg_class("diagnostic_msgs/msg/DiagnosticStatus")
 KeyValue = msg_class("diagnostic_msgs/msg/KeyValue")
-JointState = msg_class("sensor_msgs/msg/JointState")
 
 WHEEL_CMD = "/actuators/wheel_torque_cmd"
 INPUT_KIND = {"/actuators/dipole_cmd": "vector", "/environment/torque/held": "wrench",
@@ -99,8 +98,9 @@ class DynamicsNode(SimNode):
         if kind == "joint":
             return self._joint_cb(topic)
 
+        decode = wrench_torque_array if kind == "wrench" else vector3_array
+
         def cb(msg):
-            v = msg.wrench.torque if kind == "wrench" else msg.vector
             tick = tick_of_ns(stamp_ns(msg), self.plant.tick_ns)
             if msg.header.frame_id != "body":
                 self.reject(f"{topic}:rejected_frame", f"{topic}: rejected message in frame '{msg.header.frame_id}'")
@@ -108,11 +108,12 @@ class DynamicsNode(SimNode):
             if tick is None or tick < self.k:
                 self.reject(f"{topic}:rejected_stale", f"{topic}: rejected stale or off-tick stamp")
                 return
-            if not finite(v.x, v.y, v.z):
+            v = decode(msg)
+            if not finite(*v):
                 self.reject(f"{topic}:rejected_nonfinite", f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
                 self.pending[topic][tick] = None   # answered, but invalid: hold the last valid
                 return
-            self.pending[topic][tick] = np.array([v.x, v.y, v.z])
+            self.pending[topic][tick] = v
         return cb
 
     def _joint_cb(self, topic):
@@ -186,23 +187,11 @@ class DynamicsNode(SimNode):
         clock = Clock()
         clock.clock.sec, clock.clock.nanosec = stamp_from_ns(t_ns)
         self.publish("/clock", clock)
-        odom = Odometry()
-        set_stamp(odom.header, t_ns, "eci")
-        odom.child_frame_id = "body"
-        pp, o, tw = odom.pose.pose.position, odom.pose.pose.orientation, odom.twist.twist
-        pp.x, pp.y, pp.z = (float(x) for x in r[0])
-        o.x, o.y, o.z, o.w = (float(x) for x in q[0])
-        tw.angular.x, tw.angular.y, tw.angular.z = (float(x) for x in w[0])
-        tw.linear.x, tw.linear.y, tw.linear.z = (float(x) for x in vb[0])
-        self.publish("/truth/odom", odom)
+        self.publish("/truth/odom", truth_odometry_msg(t_ns, r[0], q[0], w[0], vb[0]))
         if self.wheels.n:
-            js = JointState()
-            set_stamp(js.header, t_ns, "body")
-            js.name = self.wheels.names
-            js.position = [0.0] * self.wheels.n
-            js.velocity = [float(x) for x in self.wheels.speed(self.h_wheels, self.w)[0]]
-            js.effort = [float(x) for x in self.wheel_torque[0]]
-            self.publish("/truth/wheels", js)
+            self.publish("/truth/wheels", joint_state_msg(
+                t_ns, self.wheels.names, position=np.zeros(self.wheels.n),
+                velocity=self.wheels.speed(self.h_wheels, self.w)[0], effort=self.wheel_torque[0]))
 
     def recorder_blocks(self):
         """Back-pressure: the recorder is alive and too far behind."""
@@ -297,23 +286,19 @@ class DynamicsNode(SimNode):
                     executor.spin_once(timeout_sec=max(0.0, min(target - time.monotonic(), 0.05)))
             executor.spin_once(timeout_sec=0.0)
         vals = self.take_inputs()
-        dipole, saturated = saturate_commanded_dipole(
-            vals.get("/actuators/dipole_cmd", np.zeros(3)).reshape(1, 3), self.plant.max_dipole_Am2)
+        cmd = Command(dipole=vals.get("/actuators/dipole_cmd", np.zeros(3)).reshape(1, 3),
+                      wheel_torque=(vals.get(WHEEL_CMD, np.zeros(self.wheels.n)).reshape(1, -1)
+                                    if self.wheels.n else None))
+        held = vals.get("/environment/torque/held", np.zeros(3)).reshape(1, 3)
+        step = self.plant.step(self.k, self.q, self.w, self.h_wheels, cmd, held)
+        saturated = step.actuation.dipole_saturated
         if saturated.any():
             self.dipole_saturations += saturated[0]
             self.reject("/actuators/dipole_cmd:saturated", f"/actuators/dipole_cmd: command beyond "
                         f"the magnetorquer limit at tick {self.k}; clipped per axis to "
                         f"{self.plant.max_dipole_Am2.tolist()} A m^2")
-        held = vals.get("/environment/torque/held", np.zeros(3)).reshape(1, 3)
-        S = self.plant.steps_per_tick
-        if self.wheels.n:
-            cmd = vals.get(WHEEL_CMD, np.zeros(self.wheels.n)).reshape(1, -1)
-            self.wheel_torque = self.wheels.applied_torque(cmd, self.h_wheels, self.plant.tick_ns / 1e9)
-            propagate(self.q, self.w, self.k * S, S, self.plant, dipole, held,
-                      wheel_torque_Nm=self.wheel_torque, h_wheels=self.h_wheels)
-        else:
-            propagate(self.q, self.w, self.k * S, S, self.plant, dipole, held)
-        if nonfinite_runs(self.q, self.w, self.h_wheels).size:
+        self.wheel_torque = step.actuation.wheel_torque
+        if step.nonfinite.size:
             t_s = (self.k + 1) * self.plant.tick_ns / 1e9
             text = (f"state non-finite at t = {t_s:g} s (tick {self.k + 1}): the integration "
                     "diverged (step too long for the rates?); run stopped, nothing after tick "

@@ -11,6 +11,7 @@ import numpy as np
 from numba import njit
 
 from sat_common.random_streams import bounded_draw, stream_rng
+from sat_common.records import Environment
 
 from . import kernels as K
 from .atmosphere import flow_velocity_eci
@@ -318,7 +319,8 @@ class EnvironmentModel:
         return model
 
     def evaluate(self, t_s, r_eci, q_body_to_eci):
-        """Field and torques of every run at a tick: dict of (N, 3) arrays (T, N m)."""
+        """Field and torques of every run at a tick (sat_common.records.Environment: (N, 3)
+        arrays [T], [N m]); r_eci (N, 3) [m], q_body_to_eci (N, 4) the truth of the tick."""
         plant = self.plant
         n = plant.n_runs
         B_eci = magnetic_field_eci(plant, t_s, r_eci)
@@ -347,6 +349,6 @@ class EnvironmentModel:
         held = bm + aero + solar
         if not plant.gravity_gradient:
             gg = zero
-        return {"field_eci": B_eci, "field_body": B_body, "gravity_gradient": gg,
-                "body_magnetism": bm, "aerodynamic": aero, "solar_pressure": solar,
-                "held": held, "total": held + gg}
+        return Environment(field_eci=B_eci, field_body=B_body, gravity_gradient=gg,
+                           body_magnetism=bm, aerodynamic=aero, solar_pressure=solar,
+                           held=held, total=held + gg)

@@ -6,9 +6,15 @@ the integration step, and in `trajectory.mode: table` the per-run trajectory tab
 (sat_dynamics.trajectory) the propagator and the environment interpolate instead. The same
 construction serves the dynamics node, the environment node, the in-process driver and the batch
 driver.
+
+`Plant.step` is the one tick of the truth both drivers integrate (the dynamics node and the
+in-process driver): the actuator limits (`Plant.actuate`: the magnetorquers' per-axis dipole
+limit, the wheels' torque and momentum limits) and the RK4 propagation of [t_k, t_k+1)
+(sat_dynamics.rigid_body.propagate), then the finiteness check of the new state.
 """
 from dataclasses import dataclass
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -19,8 +25,28 @@ from .analytic_models import (field_model, mean_motion_rad_s, orbit_elements,  #
                               semi_major_axis_m)
 from .attitude import attitude_from_orbital, quat_rotate_inverse
 from .environment import orbit_state
+from .rigid_body import propagate
 from .trajectory import PERIODS, build_trajectory, orbital_period_s, provider_name
 from .wheels import WheelSet
+
+
+class Actuation(NamedTuple):
+    """What the actuators apply over a tick for a command (`Plant.actuate`).
+
+    dipole (N, 3) [A m^2]: the magnetorquer dipole after the per-axis limit;
+    dipole_saturated (N, 3) bool: the axes the limit clipped (a limit event each);
+    wheel_torque (N, n_w) [N m]: the motor torques after the torque and momentum limits
+    (n_w = 0 without wheels)."""
+    dipole: np.ndarray
+    dipole_saturated: np.ndarray
+    wheel_torque: np.ndarray
+
+
+class StepResult(NamedTuple):
+    """One integrated tick (`Plant.step`): the actuation applied over it and the runs whose new
+    state is not finite (indices (M,), empty when all are: the caller stops the others)."""
+    actuation: Actuation
+    nonfinite: np.ndarray
 
 
 @dataclass
@@ -55,6 +81,36 @@ class Plant:
         if self.period_s is not None:
             return self.period_s
         return 2.0 * math.pi / self.orbit[0, 1]
+
+    def actuate(self, command, h_wheels):
+        """The actuators' output over a tick for `command` (a sat_common.records.Command:
+        dipole (N, 3) [A m^2], wheel_torque (N, n_w) [N m] or None for zero) with the wheels at
+        spin momenta h_wheels (N, n_w) [N m s]: the dipole clipped per axis to max_dipole_Am2
+        (`saturate_commanded_dipole`), the wheel torques limited by `WheelSet.applied_torque`
+        over the control period. Returns an `Actuation`; changes no state."""
+        dipole, saturated = saturate_commanded_dipole(command.dipole, self.max_dipole_Am2)
+        h_wheels = np.asarray(h_wheels)
+        if self.wheels.n:
+            cmd = (np.zeros_like(h_wheels) if command.wheel_torque is None
+                   else np.asarray(command.wheel_torque, dtype=float).reshape(h_wheels.shape))
+            wheel_torque = self.wheels.applied_torque(cmd, h_wheels, self.tick_ns / 1e9)
+        else:
+            wheel_torque = np.zeros_like(h_wheels)
+        return Actuation(dipole, saturated, wheel_torque)
+
+    def step(self, k, q, w, h_wheels, command, torque_held_Nm):
+        """Integrate tick k, [t_k, t_k+1), of every run in place: q (N, 4) body -> ECI, w (N, 3)
+        [rad/s], h_wheels (N, n_w) [N m s] (n_w = 0: the rigid body) under `command` (a
+        sat_common.records.Command) as the actuators apply it (`actuate`) and the held
+        environment torques torque_held_Nm (N, 3) [N m] (zero-order hold over the tick; the
+        gravity gradient is evaluated at every RK4 stage, sat_dynamics.rigid_body.propagate).
+        Returns a `StepResult`: the applied actuation (its saturated axes are the tick's limit
+        events, the caller counts them) and the runs whose state became non-finite."""
+        act = self.actuate(command, h_wheels)
+        S = self.steps_per_tick
+        propagate(q, w, k * S, S, self, act.dipole, torque_held_Nm,
+                  wheel_torque_Nm=act.wheel_torque, h_wheels=h_wheels)
+        return StepResult(act, nonfinite_runs(q, w, h_wheels))
 
 
 MAX_DIPOLE_DEFAULT_AM2 = (10.0, 10.0, 10.0)   # [A, sec. 10.2], as controller.dipole_limit_Am2

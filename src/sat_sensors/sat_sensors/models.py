@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from sat_common.random_streams import bounded_draw, stream_rng
+from sat_common.records import Measurements
 from sat_dynamics.attitude import (attitude_to_orbital, cross, quat_from_rotvec, quat_multiply,
                                    quat_rotate)
 
@@ -109,8 +110,8 @@ class SensorSuite:
         return speed + np.stack([g.standard_normal(speed.shape[1]) for g in self.wheel_rngs]) * self.wheel_noise
 
     def measure(self, field_body_T, q_body_to_eci, omega_body, r_eci, v_eci, t_s=None):
-        """All measurements of one tick, from the truth as the messages carry it. Returns a dict:
-        magnetometer (N,3) [T], gyro (N,3) [rad/s], attitude (N,4) body->orbital quaternion,
+        """All measurements of one tick, from the truth as the messages carry it. Returns a
+        sat_common.records.Measurements: magnetometer (N,3) [T], gyro (N,3) [rad/s], attitude (N,4) body->orbital quaternion,
         orbit_position (N,3) [m], orbit_velocity (N,3) [m/s], and the orbit estimate's error
         against the truth orbit_position_error (N,3) [m], orbit_velocity_error (N,3) [m/s].
         t_s [s since the epoch]: needed by the sgp4 orbit knowledge."""
@@ -134,10 +135,10 @@ class SensorSuite:
             if t_s is None or runs is not None:
                 raise ValueError("orbit_knowledge.model sgp4: measure() needs the time t_s, per tick")
             r_est, v_est = self.onboard_orbit.state(t_s)
-        return {"magnetometer": mag, "gyro": gyro, "attitude": q_bo,
-                "orbit_position": r_est, "orbit_velocity": v_est,
-                "orbit_position_error": r_est - np.reshape(r_eci, (-1, 3)),
-                "orbit_velocity_error": v_est - np.reshape(v_eci, (-1, 3))}
+        return Measurements(magnetometer=mag, gyro=gyro, attitude=q_bo, orbit_position=r_est,
+                            orbit_velocity=v_est, t_s=t_s,
+                            orbit_position_error=r_est - np.reshape(r_eci, (-1, 3)),
+                            orbit_velocity_error=v_est - np.reshape(v_eci, (-1, 3)))
 
 
 def orbit_knowledge(r_eci, v_eci, dr_m, di_rad):

@@ -1,7 +1,6 @@
 """Parameter schema of the sensors node (Table 2 errors #1-#5 of paper A)."""
 from sat_common.parameters import Param, ParameterSchema, length, non_negative
-
-DISTRIBUTIONS = ("uniform", "gaussian", "max", "none")
+from sat_common.shared_parameters import DISTRIBUTIONS
 
 SENSORS = ParameterSchema("sensors", [
     Param("magnetometer.scale_error_bound", [0.1, 0.1, 0.1],

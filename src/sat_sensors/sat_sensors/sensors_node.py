@@ -4,33 +4,17 @@ Publishes tick k once it holds /truth/odom, the true field (and the true wheel s
 Thin: the error models are sat_sensors.models."""
 import numpy as np
 
-from sat_common.node_support import SimNode, finite, msg_class, run_node, set_stamp, stamp_ns
+from sat_common.codecs import (eci_odometry_msg, gyro_msg, joint_state_msg, magnetic_field_array,
+                               magnetic_field_msg, odometry_arrays, odometry_is_valid,
+                               quaternion_stamped_msg)
+from sat_common.node_support import SimNode, finite, run_node, stamp_ns
+from sat_common.shared_parameters import SHARED
 from sat_common.simtime import ns_to_seconds
 from sat_dynamics.attitude import quat_rotate
-from sat_dynamics.environment_node import odometry_arrays, odometry_is_valid
-from sat_dynamics.parameters import SHARED, cross_check
+from sat_dynamics.parameters import cross_check
 
 from .models import SensorSuite
 from .parameters import SENSORS
-
-MagneticField = msg_class("sensor_msgs/msg/MagneticField")
-Imu = msg_class("sensor_msgs/msg/Imu")
-QuaternionStamped = msg_class("geometry_msgs/msg/QuaternionStamped")
-Odometry = msg_class("nav_msgs/msg/Odometry")
-JointState = msg_class("sensor_msgs/msg/JointState")
-
-
-def _eci_odometry(t_ns, r, v):
-    """Odometry in frame eci: pose.position r [m], twist.linear v [m/s], identity orientation."""
-    orb = Odometry()
-    set_stamp(orb.header, t_ns, "eci")
-    orb.child_frame_id = "eci"
-    pos = orb.pose.pose.position
-    pos.x, pos.y, pos.z = (float(x) for x in r)
-    orb.pose.pose.orientation.w = 1.0
-    lin = orb.twist.twist.linear
-    lin.x, lin.y, lin.z = (float(x) for x in v)
-    return orb
 
 
 def _cross_check(p):
@@ -80,11 +64,11 @@ class SensorsNode(SimNode):
         self.try_publish(stamp_ns(msg))
 
     def on_field(self, msg):
-        f = msg.magnetic_field
-        if msg.header.frame_id != "body" or not finite(f.x, f.y, f.z):
+        B = magnetic_field_array(msg)
+        if msg.header.frame_id != "body" or not finite(*B[0]):
             self.count_fault("magnetic_field:rejected_invalid")
             return
-        self.field[stamp_ns(msg)] = np.array([[f.x, f.y, f.z]])
+        self.field[stamp_ns(msg)] = B
         self.try_publish(stamp_ns(msg))
 
     def try_publish(self, t_ns):
@@ -105,30 +89,16 @@ class SensorsNode(SimNode):
             for old in [k for k in d if k < t_ns]:
                 del d[old]
         m = self.suite.measure(B, q, w, r, quat_rotate(q, vb).reshape(-1, 3), t_s=ns_to_seconds(t_ns))
-        mag = MagneticField()
-        set_stamp(mag.header, t_ns, "body")
-        mag.magnetic_field.x, mag.magnetic_field.y, mag.magnetic_field.z = (float(x) for x in m["magnetometer"][0])
-        self.publish("/sensors/magnetometer", mag)
-        imu = Imu()
-        set_stamp(imu.header, t_ns, "body")
-        imu.orientation_covariance[0] = -1.0
-        imu.linear_acceleration_covariance[0] = -1.0
-        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = (float(x) for x in m["gyro"][0])
-        self.publish("/sensors/gyro", imu)
-        att = QuaternionStamped()
-        set_stamp(att.header, t_ns, "orbital")
-        att.quaternion.x, att.quaternion.y, att.quaternion.z, att.quaternion.w = (float(x) for x in m["attitude"][0])
-        self.publish("/sensors/attitude", att)
-        self.publish("/sensors/orbit", _eci_odometry(t_ns, m["orbit_position"][0], m["orbit_velocity"][0]))
+        self.publish("/sensors/magnetometer", magnetic_field_msg(t_ns, "body", m.magnetometer[0]))
+        self.publish("/sensors/gyro", gyro_msg(t_ns, m.gyro[0]))
+        self.publish("/sensors/attitude", quaternion_stamped_msg(t_ns, "orbital", m.attitude[0]))
+        self.publish("/sensors/orbit", eci_odometry_msg(t_ns, m.orbit_position[0], m.orbit_velocity[0]))
         if self.publish_error:
-            self.publish("/sensors/orbit_error", _eci_odometry(t_ns, m["orbit_position_error"][0],
-                                                               m["orbit_velocity_error"][0]))
+            self.publish("/sensors/orbit_error", eci_odometry_msg(t_ns, m.orbit_position_error[0],
+                                                                  m.orbit_velocity_error[0]))
         if self.wheels.n:
-            js = JointState()
-            set_stamp(js.header, t_ns, "body")
-            js.name = self.wheels.names
-            js.velocity = [float(x) for x in self.suite.tachometer(speed)[0]]
-            self.publish("/sensors/wheels", js)
+            self.publish("/sensors/wheels", joint_state_msg(t_ns, self.wheels.names,
+                                                            velocity=self.suite.tachometer(speed)[0]))
 
 
 def main(args=None):

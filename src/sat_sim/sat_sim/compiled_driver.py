@@ -180,7 +180,7 @@ def run_compiled(driver, record=True, record_every=1, on_block=None):
     plant, sensors, ctl = driver.plant, driver.sensors, driver.controller
     n, k_last = plant.n_runs, driver.n_ticks
     env0 = driver.env.evaluate(0.0, orbit_state(plant, 0.0)[0], driver.q)
-    held = np.ascontiguousarray(env0["held"], dtype=np.float64)   # constant: checked above
+    held = np.ascontiguousarray(env0.held, dtype=np.float64)   # constant: checked above
     nb = block_ticks(n)
     if on_block is not None:
         record_every, rows = 1, nb
@@ -247,8 +247,8 @@ def _assemble(driver, rec, noise_rec, env0, rows, record_every):
     out = dict(rec)
     out["t_s"] = tick_times(driver.plant, range(0, rows * record_every, record_every))
     for key in ("gyro", "attitude", "orbit_position", "orbit_velocity"):
-        out[key] = meas[key].reshape(n, rows, -1)
-    const = {key: np.broadcast_to(env0[key][:, None, :], (n, rows, 3)).copy()
+        out[key] = getattr(meas, key).reshape(n, rows, -1)
+    const = {key: np.broadcast_to(getattr(env0, key)[:, None, :], (n, rows, 3)).copy()
              for key in ("held", "aerodynamic", "solar_pressure", "body_magnetism")}
     out.update(const)
     out["mode"] = np.broadcast_to(driver.controller.mode[:, None], (n, rows)).copy()

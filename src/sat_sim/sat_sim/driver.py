@@ -2,24 +2,23 @@
 the same hold semantics, without DDS. Runs have a leading axis, so this is also the batch driver.
 
 Tick k (t_k = k T):  truth(t_k) -> environment(t_k) -> sensors(t_k) -> controller(t_k)
--> integrate [t_k, t_k+1) with the tick's dipole as limited by the plant's magnetorquers
-(sat_dynamics.plant.saturate_commanded_dipole, as the dynamics node) and held environment
-torques (and, with wheels, the tick's motor torques as limited by the plant,
-sat_dynamics.wheels.WheelSet.applied_torque). A state that becomes non-finite stops the run
-(NonFiniteState), as it stops the dynamics node.
+-> integrate [t_k, t_k+1) with the tick's command as the plant's actuators apply it and the held
+environment torques: sat_dynamics.plant.Plant.step, the same step as the dynamics node's (the
+magnetorquer dipole limit, the wheels' torque and momentum limits, the RK4 propagation). A
+state that becomes non-finite stops the run (NonFiniteState), as it stops the dynamics node.
 Quantities cross between models exactly as the messages carry them (e.g. the sensors get the
-orbital velocity back from body axes, as a subscriber of /truth/odom must).
+orbital velocity back from body axes, as a subscriber of /truth/odom must), in the typed tick
+records of sat_common.records (Environment, Measurements, Command).
 """
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from sat_common.records import Command
 from sat_controller.attitude_control import make_controller
 from sat_dynamics.attitude import quat_rotate
 from sat_dynamics.environment import EnvironmentModel, orbit_state
-from sat_dynamics.plant import (build_plant, initial_state, n_ticks, nonfinite_runs,
-                                odometry_fields, saturate_commanded_dipole)
-from sat_dynamics.rigid_body import propagate
+from sat_dynamics.plant import build_plant, initial_state, n_ticks, nonfinite_runs, odometry_fields
 from sat_sensors.models import SensorSuite
 
 DEG = np.pi / 180.0
@@ -113,25 +112,27 @@ class InProcessDriver:
 
     def tick_io(self, k):
         """Evaluate truth -> environment -> sensors -> controller at tick k; returns the values
-        the messages of tick k carry."""
+        the messages of tick k carry: (t_s, r_eci (N, 3) [m], v_body (N, 3) [m/s],
+        Environment, Measurements, Command) (sat_common.records)."""
         plant = self.plant
         t_s = (k * plant.tick_ns) / 1e9
         r, q, w, v_body = odometry_fields(self.q, self.w, *orbit_state(plant, t_s))
         env = self.env.evaluate(t_s, r, q)
-        meas = self.sensors.measure(env["field_body"], q, w, r, quat_rotate(q, v_body).reshape(-1, 3),
+        meas = self.sensors.measure(env.field_body, q, w, r, quat_rotate(q, v_body).reshape(-1, 3),
                                     t_s=t_s)
-        meas["t_s"] = t_s
         if self.wheels.n:
             speed = self.sensors.tachometer(self.wheels.speed(self.h_wheels, w))
-            meas["wheel_speed"] = speed
-            meas["wheel_momentum"] = self.wheels.momentum(speed, meas["gyro"])
+            meas = meas.replace(wheel_speed=speed,
+                                wheel_momentum=self.wheels.momentum(speed, meas.gyro))
         m = self.controller.step_measurements(meas)
-        return t_s, r, v_body, env, meas, m
+        cmd = Command(dipole=m, wheel_torque=self.wheel_command() if self.wheels.n else None,
+                      mode=self.controller.mode.copy())
+        return t_s, r, v_body, env, meas, cmd
 
     def run(self, record=True, record_every=1, observer=None, compiled=None):
         """Run all ticks; returns a dict of stacked per-tick arrays (axis 0 = run, 1 = tick).
 
-        `observer(k, t_s, r, v_body, env, meas, dipole)` is called at every tick, with the
+        `observer(k, t_s, r, v_body, env, meas, command)` is called at every tick, with the
         state at t_k in `self.q`, `self.w`, before integrating [t_k, t_k+1) (campaigns compute
         their metrics with it). The tick order is written here and, for the B-dot scenarios,
         in its compiled form (sat_sim.compiled_driver._bdot_ticks; tests/unit/sat_sim/
@@ -151,36 +152,34 @@ class InProcessDriver:
         elif compiled:
             raise ValueError("the compiled tick loop takes no observer")
         rec = TickRecord()
-        S = self.plant.steps_per_tick
+        plant = self.plant
         for k in range(self.n_ticks + 1):
-            t_s, r, v_body, env, meas, m = self.tick_io(k)
+            t_s, r, v_body, env, meas, cmd = self.tick_io(k)
             if observer is not None:
-                observer(k, t_s, r, v_body, env, meas, m)
-            applied, saturated = saturate_commanded_dipole(m, self.plant.max_dipole_Am2)
-            if record and k % record_every == 0:
+                observer(k, t_s, r, v_body, env, meas, cmd)
+            recording = record and k % record_every == 0
+            if recording:     # the truth at t_k, before the step integrates it in place
                 rec.add(t_s=t_s, q=self.q, omega=self.w, r_eci=r, v_body=v_body,
-                        field_body=env["field_body"], field_eci=env["field_eci"],
-                        gravity_gradient=env["gravity_gradient"], held=env["held"],
-                        magnetometer=meas["magnetometer"], gyro=meas["gyro"],
-                        attitude=meas["attitude"], dipole=m, dipole_applied=applied,
-                        mode=self.controller.mode.copy(),
-                        orbit_position=meas["orbit_position"], orbit_velocity=meas["orbit_velocity"],
-                        aerodynamic=env["aerodynamic"], solar_pressure=env["solar_pressure"],
-                        body_magnetism=env["body_magnetism"])
+                        field_body=env.field_body, field_eci=env.field_eci,
+                        gravity_gradient=env.gravity_gradient, held=env.held,
+                        magnetometer=meas.magnetometer, gyro=meas.gyro,
+                        attitude=meas.attitude, dipole=cmd.dipole, mode=cmd.mode,
+                        orbit_position=meas.orbit_position, orbit_velocity=meas.orbit_velocity,
+                        aerodynamic=env.aerodynamic, solar_pressure=env.solar_pressure,
+                        body_magnetism=env.body_magnetism)
                 if self.wheels.n:
                     rec.add(wheel_momentum=self.h_wheels, wheel_speed_truth=self.wheels.speed(self.h_wheels, self.w),
-                            wheel_speed=meas["wheel_speed"], wheel_torque_cmd=self.wheel_command(),
+                            wheel_speed=meas.wheel_speed, wheel_torque_cmd=cmd.wheel_torque,
                             wheel_torque_applied_prev=self.wheel_torque)
-            if k == self.n_ticks:
+            if k == self.n_ticks:     # the last tick is evaluated, not integrated
+                if recording:
+                    rec.add(dipole_applied=plant.actuate(cmd, self.h_wheels).dipole)
                 break
-            self.dipole_saturations += saturated
-            if self.wheels.n:
-                self.wheel_torque = self.wheels.applied_torque(self.wheel_command(), self.h_wheels,
-                                                               self.plant.tick_ns / 1e9)
-                propagate(self.q, self.w, k * S, S, self.plant, applied, env["held"],
-                          wheel_torque_Nm=self.wheel_torque, h_wheels=self.h_wheels)
-            else:
-                propagate(self.q, self.w, k * S, S, self.plant, applied, env["held"])
-            if nonfinite_runs(self.q, self.w, self.h_wheels).size:
+            step = plant.step(k, self.q, self.w, self.h_wheels, cmd, env.held)
+            if recording:
+                rec.add(dipole_applied=step.actuation.dipole)
+            self.dipole_saturations += step.actuation.dipole_saturated
+            self.wheel_torque = step.actuation.wheel_torque
+            if step.nonfinite.size:
                 raise nonfinite_state(self, k)
         return rec.arrays() if record else None

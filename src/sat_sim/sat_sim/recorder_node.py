@@ -18,7 +18,7 @@ from sat_common.interface import META_TOPICS, STREAM, TOPIC_BY_NAME, TOPICS
 from sat_common.node_support import SimNode, msg_class, run_node
 from sat_common.parameters import ParameterError
 from sat_common.simtime import ns_from_stamp, tick_of_ns
-from sat_dynamics.parameters import SHARED
+from sat_common.shared_parameters import SHARED
 
 from .schemas import RECORDER
 

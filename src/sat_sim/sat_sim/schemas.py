@@ -1,7 +1,8 @@
 """All node schemas of the standard graph, by node name (the launcher validates against these)."""
 from sat_common.parameters import Param, ParameterSchema, positive
+from sat_common.shared_parameters import SHARED
 from sat_controller.parameters import CONTROLLER
-from sat_dynamics.parameters import DYNAMICS, ENVIRONMENT, SHARED, cross_check
+from sat_dynamics.parameters import DYNAMICS, ENVIRONMENT, cross_check
 from sat_sensors.parameters import SENSORS
 
 RECORDER = ParameterSchema("recorder", [

@@ -137,7 +137,7 @@ def read_stereo_bag(path):
 def _wheel_set(dyn):
     """(axes (3, n_w), spin inertia (n_w,), max torque, max momentum) or None (no wheels), from
     the recorded dynamics parameters (the plant's WheelSet; defaults for absent names)."""
-    from sat_dynamics.parameters import SHARED
+    from sat_common.shared_parameters import SHARED
     from sat_dynamics.wheels import WheelSet
     p = SHARED.defaults()
     p.update({k: v for k, v in dyn.items() if k in SHARED})
