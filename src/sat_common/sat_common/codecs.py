@@ -22,6 +22,13 @@ WrenchStamped = msg_class("geometry_msgs/msg/WrenchStamped")
 MIN_RADIUS_M = 6.0e6      # below the Earth's surface: not a physical orbit
 
 
+def _stamped(cls, t_ns, frame_id):
+    """A message of class `cls` with its header stamped t_ns [ns] in frame_id."""
+    msg = cls()
+    set_stamp(msg.header, t_ns, frame_id)
+    return msg
+
+
 def _xyz(v):
     """Three floats of a (3,) or (1, 3) array."""
     x, y, z = (float(c) for c in np.ravel(v))
@@ -33,8 +40,7 @@ def truth_odometry_msg(t_ns, r_eci_m, q_body_to_eci, omega_body_rad_s, v_body_m_
     """/truth/odom of one run: pose.position r_eci [m], pose.orientation q body -> ECI
     (x, y, z, w), twist.angular omega in body axes [rad/s], twist.linear the orbital velocity in
     body axes [m/s] (sat_dynamics.plant.odometry_fields)."""
-    odom = Odometry()
-    set_stamp(odom.header, t_ns, "eci")
+    odom = _stamped(Odometry, t_ns, "eci")
     odom.child_frame_id = "body"
     pp, o, tw = odom.pose.pose.position, odom.pose.pose.orientation, odom.twist.twist
     pp.x, pp.y, pp.z = _xyz(r_eci_m)
@@ -68,8 +74,7 @@ def odometry_is_valid(msg):
 # --- /sensors/orbit, /sensors/orbit_error (nav_msgs/Odometry, frame eci) ----------------------
 def eci_odometry_msg(t_ns, r_m, v_m_s):
     """Odometry in frame eci: pose.position r [m], twist.linear v [m/s], identity orientation."""
-    orb = Odometry()
-    set_stamp(orb.header, t_ns, "eci")
+    orb = _stamped(Odometry, t_ns, "eci")
     orb.child_frame_id = "eci"
     pos = orb.pose.pose.position
     pos.x, pos.y, pos.z = _xyz(r_m)
@@ -82,8 +87,7 @@ def eci_odometry_msg(t_ns, r_m, v_m_s):
 # --- vectors: fields, torques, commands ------------------------------------------------------
 def magnetic_field_msg(t_ns, frame_id, field_T):
     """sensor_msgs/MagneticField of one field vector [T] (the true field, the magnetometer)."""
-    msg = MagneticField()
-    set_stamp(msg.header, t_ns, frame_id)
+    msg = _stamped(MagneticField, t_ns, frame_id)
     f = msg.magnetic_field
     f.x, f.y, f.z = _xyz(field_T)
     return msg
@@ -97,16 +101,14 @@ def magnetic_field_array(msg):
 
 def vector3_stamped_msg(t_ns, frame_id, vector):
     """geometry_msgs/Vector3Stamped of one vector (the ECI field [T], a dipole [A m^2])."""
-    msg = Vector3Stamped()
-    set_stamp(msg.header, t_ns, frame_id)
+    msg = _stamped(Vector3Stamped, t_ns, frame_id)
     msg.vector.x, msg.vector.y, msg.vector.z = _xyz(vector)
     return msg
 
 
 def wrench_torque_msg(t_ns, frame_id, torque_Nm):
     """geometry_msgs/WrenchStamped carrying a torque [N m] (force zero)."""
-    msg = WrenchStamped()
-    set_stamp(msg.header, t_ns, frame_id)
+    msg = _stamped(WrenchStamped, t_ns, frame_id)
     t = msg.wrench.torque
     t.x, t.y, t.z = _xyz(torque_Nm)
     return msg
@@ -128,8 +130,7 @@ def wrench_torque_array(msg):
 def gyro_msg(t_ns, omega_rad_s):
     """sensor_msgs/Imu of a gyro sample [rad/s] in body axes; orientation and acceleration
     marked absent (covariance[0] = -1, REP 145)."""
-    imu = Imu()
-    set_stamp(imu.header, t_ns, "body")
+    imu = _stamped(Imu, t_ns, "body")
     imu.orientation_covariance[0] = -1.0
     imu.linear_acceleration_covariance[0] = -1.0
     av = imu.angular_velocity
@@ -139,8 +140,7 @@ def gyro_msg(t_ns, omega_rad_s):
 
 def quaternion_stamped_msg(t_ns, frame_id, q_xyzw):
     """geometry_msgs/QuaternionStamped of a quaternion (x, y, z, w)."""
-    msg = QuaternionStamped()
-    set_stamp(msg.header, t_ns, frame_id)
+    msg = _stamped(QuaternionStamped, t_ns, frame_id)
     q = msg.quaternion
     q.x, q.y, q.z, q.w = (float(c) for c in np.ravel(q_xyzw))
     return msg
@@ -150,8 +150,7 @@ def quaternion_stamped_msg(t_ns, frame_id, q_xyzw):
 def joint_state_msg(t_ns, names, velocity=None, effort=None, position=None):
     """sensor_msgs/JointState in frame body: velocity [rad/s] and effort [N m] per wheel (a
     field given as None is left empty)."""
-    js = JointState()
-    set_stamp(js.header, t_ns, "body")
+    js = _stamped(JointState, t_ns, "body")
     js.name = list(names)
     if position is not None:
         js.position = [float(x) for x in np.ravel(position)]
