@@ -13,7 +13,7 @@ A tick k (t_k = k T) carries three bundles between the models, in the in-process
 Every array has a leading run axis N (one row per run; the nodes fly N = 1). The field names are
 the keys of the dicts these bundles were before (and of the recorded arrays), so a consumer that
 indexes them by name (`meas["magnetometer"]`, `meas.get("t_s", 0.0)`, `"wheel_momentum" in meas`,
-as the controllers' `step_measurements` do) reads a record unchanged: `TickRecord` gives that
+as the controllers' `step_measurements` do) reads a record unchanged: `NamedRecord` gives that
 mapping access, an absent optional field (None) is a missing key.
 
 Plain dataclasses of numpy arrays, no rclpy and no project import: every package (the cores, both
@@ -24,7 +24,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 
-class TickRecord:
+class NamedRecord:
     """Read access by field name for the consumers that index today's dicts: r[key], r.get(key),
     key in r, r.keys(), and `as_dict()`. A field holding None counts as absent."""
 
@@ -57,7 +57,7 @@ class TickRecord:
 
 
 @dataclass(eq=False)
-class Environment(TickRecord):
+class Environment(NamedRecord):
     """The environment at a tick, body axes unless named otherwise, each (N, 3).
 
     field_eci [T]: true geomagnetic field in ECI; field_body [T]: the same in body axes;
@@ -76,7 +76,7 @@ class Environment(TickRecord):
 
 
 @dataclass(eq=False)
-class Measurements(TickRecord):
+class Measurements(NamedRecord):
     """The sensors' samples of one tick, as the sensor messages carry them.
 
     magnetometer (N, 3) [T] body axes; gyro (N, 3) [rad/s] body rate; attitude (N, 4) the
@@ -100,7 +100,7 @@ class Measurements(TickRecord):
 
 
 @dataclass(eq=False)
-class Command(TickRecord):
+class Command(NamedRecord):
     """The controller's command for [t_k, t_k+1), before the plant's limits.
 
     dipole (N, 3) [A m^2] the magnetorquer dipole in body axes; wheel_torque (N, n_w) [N m] the
