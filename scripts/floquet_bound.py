@@ -57,7 +57,8 @@ def physical_disturbance(a, t, with_regressors=False):
     """Aero + solar torque [N m] (len(t), 3) of the physical models (no spread) in the orbital
     hold along the nominal orbit (and the on-board model's regressors phi (len(t), 5) there,
     sat_controller.disturbance_model, if with_regressors)."""
-    from sat_controller.disturbance_model import onboard_sun_direction_eci, regressors
+    from sat_controller.disturbance_model import regressors
+    from sat_dynamics.environment import sun_direction_eci
     from sat_dynamics.attitude import orbital_frame, quat_from_matrix
     from sat_dynamics.environment import EnvironmentModel, orbit_state
     from sat_dynamics.plant import build_plant
@@ -72,12 +73,13 @@ def physical_disturbance(a, t, with_regressors=False):
         q = quat_from_matrix(np.transpose(orbital_frame(r, v), (0, 2, 1)))
         e = env.evaluate(tk, r, q)
         out[k] = (e["aerodynamic"] + e["solar_pressure"])[0]
-        phi[k] = regressors(r, v, onboard_sun_direction_eci(p["epoch_utc"], tk)[None])[0]
+        phi[k] = regressors(r, v, sun_direction_eci(p["epoch_utc"], tk)[None])[0]
     return (out, phi) if with_regressors else out
 
 
 def main(argv=None):
-    from sat_controller.attitude_control import design_field_orbital, predicted_field_orbital
+    from sat_controller.lqr_design import design_field_orbital
+    from sat_controller.onboard import predicted_field_orbital
     from sat_controller.floquet import (VARIANTS, hold_closed_loop, hold_weights, rk4_points, steady_error,
                                         steady_error_preview)
     from sat_dynamics.parameters import TABLE1_AERO_NM, TABLE1_SOLAR_NM

@@ -196,7 +196,7 @@ def run_chunk(p, seeds, window_start_s, spread_days=0.0):
     """Fly `seeds` together; returns one evaluate() dict per run (plus the draws). Analytic
     mode: the papers' orbit phase by shifting the plant's elements in place (bit-identical to
     before); table mode: per-run epochs (run_parameters)."""
-    from sat_controller.attitude_control import make_controller
+    from sat_controller.factory import make_controller
     from sat_dynamics.attitude import attitude_from_orbital
     from sat_dynamics.environment import orbit_state
     from sat_sim.analysis import REQUIREMENT, attitude_errors, evaluate

@@ -30,7 +30,7 @@ def main(argv=None):
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     from sat_common.parameters import ParameterError
-    from sat_controller.attitude_control import predicted_field_orbital
+    from sat_controller.onboard import predicted_field_orbital
     from sat_dynamics.parameters import TABLE1_AERO_NM, TABLE1_SOLAR_NM
     from sat_dynamics.plant import build_plant
     from sat_sim.scenario import merged_node_parameters, parse_overrides, resolve_scenario, scenario_path

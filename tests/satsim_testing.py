@@ -2,6 +2,8 @@
 loaded last): paths, the Basilisk reference data file, scenario resolution."""
 import os
 
+from sat_controller.protocol import ControllerBase
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIOS = os.path.join(ROOT, "ros_ws", "scenarios")
 REFERENCE_CSV = os.path.join(ROOT, "tests", "data", "basilisk_bdot_trajectory_dt0.1.csv")
@@ -75,14 +77,17 @@ def astropy_transform(r_m, v_m_s, source, target, time):
     return r, (None if v_m_s is None else out.velocity.d_xyz.to_value(u.m / u.s).T)
 
 
-class ConstantDipoleController:
+class ConstantDipoleController(ControllerBase):
     """An in-process stand-in for a third-party controller that commands the same dipole
-    (3,) [A m^2] at every tick, whatever it measures (the plant's limits are tested with it)."""
+    (3,) [A m^2] at every tick, whatever it measures (the plant's limits are tested with it);
+    a sat_controller.protocol.Controller (no wheel, no program)."""
 
     required_inputs = ("/sensors/magnetometer",)
+    mode_names = {4: "bdot"}
 
     def __init__(self, n_runs, dipole_Am2):
         import numpy as np
+        self.n_runs = n_runs
         self._m = np.tile(np.asarray(dipole_Am2, dtype=float), (n_runs, 1))
         self.mode = np.full(n_runs, 4, dtype=int)
 

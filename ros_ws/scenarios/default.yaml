@@ -59,7 +59,7 @@ sensors:
       error_distribution: uniform             # Table 2 #1, #2
 controller:
   ros__parameters:
-    mode: auto                                # detumble -> acquire -> hold (sat_controller.attitude_control)
+    mode: auto                                # detumble -> acquire -> hold (sat_controller.attitude_controller)
     dipole_limit_Am2: 10.0
     saturation: scale                         # keeps the torque direction
     detumble:

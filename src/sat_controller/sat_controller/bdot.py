@@ -1,6 +1,9 @@
 """B-dot detumbling law and magnetorquer saturation, with a leading run axis."""
 import numpy as np
 
+from .magnetic_laws import BDOT, MODE_NAMES
+from .protocol import ControllerBase
+
 
 def bdot_dipole(B_now_T, B_prev_T, dt_s, gain_Am2_s_per_T):
     """m = -k (B_k - B_{k-1}) / dt [A m^2]: opposes the change of the body-frame field, which
@@ -20,9 +23,12 @@ def saturate_dipole(m_Am2, limit_Am2, mode="clip"):
     raise ValueError(f"unknown saturation mode {mode!r}")
 
 
-class BdotController:
+class BdotController(ControllerBase):
     """Stateful B-dot over N runs: zero dipole at the first sample (no previous field), then
-    m_k = sat(-k (B_k - B_{k-1}) / T) held over [t_k, t_k + T)."""
+    m_k = sat(-k (B_k - B_{k-1}) / T) held over [t_k, t_k + T). A `Controller`
+    (sat_controller.protocol): it drives no wheel and follows no attitude program."""
+
+    mode_names = MODE_NAMES
 
     def __init__(self, n_runs, period_s, gain, limit, saturation="clip"):
         self.period_s = period_s
@@ -49,11 +55,12 @@ class BdotController:
 
     @property
     def mode(self):
-        """Mode code of every run (4 = bdot, as in sat_controller.attitude_control)."""
-        return np.full(self.n_runs, 4, dtype=int)
+        """Mode code of every run (BDOT = 4, sat_controller.magnetic_laws)."""
+        return np.full(self.n_runs, BDOT, dtype=int)
 
     def step_measurements(self, meas):
-        """The common controller interface: the tick's measurement dict -> dipole (N, 3)."""
+        """The `Controller` tick (sat_controller.protocol): the tick's measurement dict ->
+        dipole (N, 3) [A m^2]."""
         return self.step(meas["magnetometer"])
 
     @classmethod

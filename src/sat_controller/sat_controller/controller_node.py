@@ -1,20 +1,24 @@
 """Controller node: publishes the dipole command of each tick on /actuators/dipole_cmd (stamped
 with the tick it answers, frame body, A m^2) and the mode on /controller/mode.
 
-Thin: the laws and the mode logic are sat_controller.attitude_control (the same factory the
-in-process driver uses). Only sensor topics as inputs. Per tick it waits until it holds every
+Thin: the law comes from sat_controller.factory (the same factory the in-process driver uses),
+a sat_controller.protocol.Controller. Only sensor topics as inputs. Per tick it waits until it holds every
 input its law needs (`mode: bdot` needs the magnetometer only; the three-axis modes need
 magnetometer, gyro, attitude and orbit; with wheels also the gyro and /sensors/wheels), then
 computes and publishes. `mode: wheel_track` also subscribes to /stereo/program and
 /stereo/timeline (latched, TRANSIENT_LOCAL: a late joiner gets them) and tracks the program. With wheels it publishes /actuators/wheel_torque_cmd (JointState,
 effort per wheel) every tick, zeros if the law drives no wheel (the dynamics waits for it)."""
+import json
+
 import numpy as np
 
 from sat_common.node_support import SimNode, finite, msg_class, run_node, set_stamp, stamp_ns
-
+from sat_common.parameters import ParameterError
 from sat_dynamics.parameters import SHARED
+from sat_dynamics.wheels import WheelSet
 
-from .attitude_control import MODE_NAMES, controller_inputs, make_controller
+from .factory import controller_inputs, make_controller
+from .onboard import check_onboard_parameters
 from .parameters import CONTROLLER
 from .wheel_control import WHEEL_INPUT, controller_inputs_with_wheels
 
@@ -53,8 +57,6 @@ DECODE = {"/sensors/magnetometer": _magnetometer, "/sensors/gyro": _gyro,
 
 def _cross_check(p):
     """The on-board models' checks (an unusable on-board TLE or field epoch: one line, exit 2)."""
-    from sat_common.parameters import ParameterError
-    from .onboard import check_onboard_parameters
     msg = check_onboard_parameters(p)
     if msg:
         raise ParameterError(msg)
@@ -63,7 +65,6 @@ def _cross_check(p):
 class ControllerNode(SimNode):
     def __init__(self, **node_kwargs):
         super().__init__("controller", SHARED.merged(CONTROLLER), _cross_check, **node_kwargs)
-        from sat_dynamics.wheels import WheelSet
         self.law = make_controller(self.params, 1)
         self.wheels = WheelSet.from_parameters(self.params)
         self.inputs = controller_inputs_with_wheels(self.params, controller_inputs(self.params))
@@ -77,7 +78,7 @@ class ControllerNode(SimNode):
         # message, so the other readers are announced (and matched) before it
         for topic in sorted(self.inputs, key=lambda t: t == "/sensors/magnetometer"):
             self.make_subscription(topic, lambda msg, t=topic: self.on_input(t, msg))
-        if hasattr(self.law, "set_program_msg"):   # wheel_track: the stereo program (latched)
+        if self.law.follows_program:   # wheel_track: the stereo program (latched)
             self.make_subscription("/stereo/program", self.on_program)
             self.make_subscription("/stereo/timeline", self.on_timeline)
 
@@ -91,7 +92,6 @@ class ControllerNode(SimNode):
         self.get_logger().info(f"tracking the stereo program: {len(msg.points)} points")
 
     def on_timeline(self, msg):
-        import json
         try:
             tl = json.loads(msg.data)
             windows = [(float(tl["t_n1"]), float(tl["t_k1"])), (float(tl["t_n2"]), float(tl["t_k2"]))]
@@ -138,15 +138,14 @@ class ControllerNode(SimNode):
         cmd.vector.x, cmd.vector.y, cmd.vector.z = float(m[0]), float(m[1]), float(m[2])
         self.publish("/actuators/dipole_cmd", cmd)
         if self.wheels.n:
-            u = getattr(self.law, "wheel_torque", None)
+            u = self.law.wheel_torque
             js = JointState()
             set_stamp(js.header, t_ns, "body")
             js.name = self.wheels.names
             js.effort = ([0.0] * self.wheels.n if u is None
                          else [float(x) for x in np.asarray(u, dtype=float).reshape(-1)])
             self.publish("/actuators/wheel_torque_cmd", js)
-        names = getattr(self.law, "mode_names", MODE_NAMES)
-        self.publish("/controller/mode", String(data=names[int(self.law.mode[0])]))
+        self.publish("/controller/mode", String(data=self.law.mode_names[int(self.law.mode[0])]))
 
 
 def main(args=None):

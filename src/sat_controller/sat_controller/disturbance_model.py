@@ -5,9 +5,10 @@ The controller knows the time (the tick's t_s since the scenario's epoch), the o
 orbit-knowledge message r, v), its attitude measurement and the low-passed torque residual of
 `DisturbanceEstimator`. From these it predicts d(t) over the horizon with its own models:
 
-- the Sun direction: `onboard_sun_direction_eci`, a copy of the low-precision analytic
-  ephemeris (Astronomical Almanac) that the environment uses (sat_dynamics.environment
-  .sun_direction_eci); the copy keeps the controller free of the environment's internals;
+- the Sun direction: the low-precision analytic ephemeris (Astronomical Almanac, about
+  0.01 deg) of the papers' environment, sat_dynamics.environment.sun_direction_eci, a pure
+  function of the epoch and the time that the spacecraft can carry (one implementation for the
+  truth and the on-board model);
 - the orbit: circular propagation of the measured r, v in their plane (A-9);
 - the orbital frame (A-7): Z0 along r, Y0 along r x v, X0 = Y0 x Z0;
 - the cylindrical Earth shadow (radius 6371 km, as the environment's model);
@@ -26,7 +27,6 @@ passed through the same filter and C is fitted by exponentially weighted (forget
 (there the body is near the orbital frame and the constant-in-body model applies). The
 prediction over the horizon assumes the hold (body axes = orbital axes).
 """
-import datetime
 import math
 
 import numpy as np
@@ -34,20 +34,6 @@ import numpy as np
 N_REGRESSORS = 5
 SHADOW_RADIUS_M = 6371.0e3
 BULGE_LAG_RAD = math.radians(30.0)
-
-
-def onboard_sun_direction_eci(epoch_utc, t_s):
-    """Copy, on board, of the environment's analytic solar ephemeris (sat_dynamics.environment
-    .sun_direction_eci; Astronomical Almanac low precision, about 0.01 deg): unit vector
-    Earth -> Sun in ECI at t_s [s] after epoch_utc, shape (..., 3)."""
-    e = datetime.datetime.fromisoformat(str(epoch_utc).replace("Z", "+00:00"))
-    j2000 = datetime.datetime(2000, 1, 1, 12, tzinfo=datetime.timezone.utc)
-    d = (e - j2000).total_seconds() / 86400.0 + np.asarray(t_s, dtype=float) / 86400.0
-    L = np.radians(280.460 + 0.9856474 * d)
-    g = np.radians(357.528 + 0.9856003 * d)
-    lam = L + np.radians(1.915) * np.sin(g) + np.radians(0.020) * np.sin(2 * g)
-    eps = np.radians(23.439 - 4.0e-7 * d)
-    return np.stack([np.cos(lam), np.cos(eps) * np.sin(lam), np.sin(eps) * np.sin(lam)], -1)
 
 
 def propagate_circular(r_eci, v_eci, dt_s):

@@ -8,9 +8,9 @@ Generic machinery (tables sampled at the half steps of a fixed-step RK4 over one
                                     x(0) = (I - Phi(T))^-1 x_p(T), x_p from x_p(0) = 0
 A_half: (2M+1, n, n) at t = j T / (2M), j = 0..2M; b_half: (2M+1, n). RK4 step T/M.
 
-The hold (sat_controller.attitude_control): state x = (a, w_rel), a the small rotation body ->
-orbital frame (= roll, pitch, yaw for small angles), w_rel the rate relative to the orbital frame
-(body axes); x' = A x + G(B) m + E d with A from `linear_model` (gravity gradient, gyroscopic),
+The hold (sat_controller.attitude_controller, designed by sat_controller.lqr_design): state
+x = (a, w_rel), a the small rotation body -> orbital frame (= roll, pitch, yaw for small angles),
+w_rel the rate relative to the orbital frame (body axes); x' = A x + G(B) m + E d with A from `linear_model` (gravity gradient, gyroscopic),
 G(B) = [0; J^-1 (-[B x])], E = [0; J^-1], d the disturbance torque. The LQR gain
 m = -R^-1 G(B)' P(t) x with P(t) the periodic solution of the Riccati equation along the
 periodic field (what the controller's time-varying design converges to when the field it
@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from .attitude_control import input_matrix, linear_model, lqr_weights, riccati_backward_step
+from .lqr_design import input_matrix, linear_model, lqr_weights, riccati_backward_step
 
 VARIANTS = ("none", "estimator", "perfect", "preview_estimator")
 

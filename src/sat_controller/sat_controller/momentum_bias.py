@@ -25,7 +25,7 @@ knowledge for the mean motion n, wheel momentum h from the tachometer and the gy
   (the y component of the bounded error 2 sign(q_w) q_v), kp = wp^2, kd = 2 zeta wp;
   body J w_dot = ... - a u, so w_rel,y' = -kd w_rel,y - kp theta in the linear region.
 
-Modes (codes as sat_controller.attitude_control, plus ALIGN = 5): DETUMBLE (0) -> ALIGN (5)
+Modes (codes as sat_controller.magnetic_laws, plus ALIGN = 5): DETUMBLE (0) -> ALIGN (5)
 once |H - H*| / |H*| < bias.acquire_ratio for bias.dwell_s (back when it exceeds
 bias.detumble_ratio); ALIGN -> ACQUIRE (1, the wheel takes the pitch) once the wheel axis is
 within bias.pitch_capture_deg of the orbit normal and the roll/yaw rates relative to the
@@ -41,15 +41,19 @@ import numpy as np
 from sat_dynamics.attitude import cross, quat_rotate_inverse
 from sat_dynamics.wheels import WheelSet
 
-from .attitude_control import (ACQUIRE, DETUMBLE, HOLD, MODE_NAMES, dipole_for_torque,
-                               measured_relative_state, residual_compensation)
 from .bdot import saturate_dipole
+from .magnetic_laws import (ACQUIRE, DETUMBLE, HOLD, MODE_NAMES, dipole_for_torque,
+                            measured_relative_state, residual_compensation)
+from .protocol import ControllerBase
 
 DEG = math.pi / 180.0
 ALIGN = 5
 
 
-class MomentumBiasController:
+class MomentumBiasController(ControllerBase):
+    """`momentum_bias` for N runs (see the module): a `Controller` (sat_controller.protocol)
+    that sets `wheel_torque` (N, 1) [N m] every step and follows no attitude program."""
+
     mode_names = {**MODE_NAMES, ALIGN: "align"}
 
     def __init__(self, p, n_runs):

@@ -6,7 +6,8 @@ satellite carries; the truth runs the full models). Two choices, controller para
 
 - `onboard.orbit_model`
     - `elements` (default): the scenario's mean circular-orbit elements [A, eq. (10), A-9]
-      (sat_dynamics.analytic_models.orbit_elements), the papers' on-board orbit;
+      (sat_dynamics.analytic_models.orbit_elements through
+      sat_dynamics.trajectory.circular_orbit_provider), the papers' on-board orbit;
     - `tle`: SGP4 of an on-board TLE (`onboard.tle_line1/2`; empty: the scenario's truth TLE
       `orbit.tle_line1/2`), TEME converted to the GCRS (sat_dynamics.orbits.tle_state_gcrs).
 - `onboard.field_model`
@@ -27,9 +28,13 @@ import math
 
 import numpy as np
 
-from sat_dynamics.analytic_models import field_model, orbit_elements
+from sat_dynamics.analytic_models import mean_motion_rad_s
 from sat_dynamics.attitude import orbital_frame
-from sat_dynamics.environment import circular_orbit_states, dipole_field_eci
+from sat_dynamics.constants import EARTH_ROTATION_RAD_S
+from sat_dynamics.geomagnetic import field_earth_fixed_T
+from sat_dynamics.orbits import Tle, check_tle_epoch, tle_state_gcrs
+from sat_dynamics.timescales import Epoch
+from sat_dynamics.trajectory import circular_orbit_provider, dipole_field_provider, epoch_offset_s
 
 ORBIT_MODELS = ("elements", "tle")
 FIELD_MODELS = ("dipole", "igrf14", "wmm2025")
@@ -37,7 +42,6 @@ DIPOLE_FIELD_MODELS = ("paper_dipole", "igrf2020_dipole", "frozen_eci")
 
 
 def _epoch(p):
-    from sat_dynamics.timescales import Epoch
     return Epoch.from_iso(p["epoch_utc"])
 
 
@@ -46,7 +50,6 @@ def carried_tle(p, prefix="onboard", selector="onboard.orbit_model: tle"):
     scenario's truth TLE `orbit.tle_line1/2` (the controller's `onboard.*`, the sensors'
     `orbit_knowledge.*`). Raises ValueError (one line) when there is none or it does not parse
     (sat_dynamics.orbits.Tle.parse names the problem)."""
-    from sat_dynamics.orbits import Tle
     l1, l2 = p.get(f"{prefix}.tle_line1", ""), p.get(f"{prefix}.tle_line2", "")
     where = f"{prefix}.tle_line1/2"
     if not (l1 or l2):
@@ -68,15 +71,13 @@ def onboard_tle(p):
 
 def predicted_orbit_eci(p, t_s):
     """On-board orbit: inertial position [m] and velocity [m/s] (M, 3) at times t_s (M,) [s
-    after the epoch]. `elements`: the nominal circular orbit in one batch (argument of latitude
-    u0 + n t per row); `tle`: SGP4 of the on-board TLE in the GCRS."""
+    after the epoch]. `elements`: the nominal circular orbit of the scenario's mean elements
+    (sat_dynamics.trajectory.circular_orbit_provider, argument of latitude u0 + n t); `tle`:
+    SGP4 of the on-board TLE in the GCRS."""
     t = np.asarray(t_s, dtype=float)
     if p.get("onboard.orbit_model", "elements") == "tle":
-        from sat_dynamics.orbits import tle_state_gcrs
         return tle_state_gcrs(onboard_tle(p), _epoch(p), t, p.get("earth.dut1_s", 0.0))
-    orbit = np.repeat(orbit_elements(p)[None], len(t), 0)
-    orbit[:, 4] = orbit[:, 4] + orbit[:, 1] * t
-    return circular_orbit_states(orbit, 0.0)
+    return circular_orbit_provider(p, p["epoch_utc"], t)
 
 
 def _dipole_parameters(p):
@@ -106,12 +107,12 @@ def gcrs_to_earth_fixed(p, t_s):
 def predicted_field_eci(p, t_s, r_eci_m):
     """On-board field model [T] (M, 3) in inertial axes at positions r_eci_m (M, 3) and times
     t_s (M,). `dipole`: the scenario's dipole (`field.model`) rotated with the Earth from the
-    epoch's rotation angle; `igrf14` / `wmm2025`: the main field at the Earth-fixed position
+    epoch's rotation angle (sat_dynamics.trajectory.dipole_field_provider); `igrf14` /
+    `wmm2025`: the main field at the Earth-fixed position
     (sat_dynamics.geomagnetic.field_earth_fixed_T) rotated back to the inertial axes."""
     t = np.asarray(t_s, dtype=float)
     model = p.get("onboard.field_model", "dipole")
     if model != "dipole":
-        from sat_dynamics.geomagnetic import field_earth_fixed_T
         c2t = gcrs_to_earth_fixed(p, t)
         r = np.reshape(np.asarray(r_eci_m, dtype=float), (-1, 3))
         r_ef = np.einsum("mij,mj->mi", c2t, r)
@@ -119,11 +120,7 @@ def predicted_field_eci(p, t_s, r_eci_m):
         b_ef = field_earth_fixed_T(r_ef, years, model, field_degree(p))
         return np.einsum("mji,mj->mi", c2t, np.reshape(b_ef, (-1, 3)))
     q = _dipole_parameters(p)
-    fm = field_model(q)
-    field = np.repeat(fm.row()[None], len(t), 0)
-    field[:, 4] = field[:, 4] + field[:, 3] * t
-    field[:, 3] = 0.0
-    return dipole_field_eci(field, 0.0, r_eci_m, fm.r_ref_m, fm.mode)
+    return dipole_field_provider(q, q["epoch_utc"], t, r_eci_m)
 
 
 def predicted_field_orbital(p, t_s):
@@ -139,9 +136,6 @@ def parameters_at_epoch(p, epoch_utc):
     epoch replaced, and the papers' analytic models (the mean elements' argument of latitude,
     the typed Earth rotation angle) advanced by the offset, as the truth's analytic providers do
     (sat_dynamics.trajectory.epoch_offset_s): what the spacecraft is told at its own epoch."""
-    from sat_dynamics.analytic_models import mean_motion_rad_s
-    from sat_dynamics.constants import EARTH_ROTATION_RAD_S
-    from sat_dynamics.trajectory import epoch_offset_s
     dt = epoch_offset_s(p, epoch_utc)
     q = dict(p, epoch_utc=str(epoch_utc))
     q["orbit.argument_of_latitude_deg"] = (p["orbit.argument_of_latitude_deg"]
@@ -159,7 +153,6 @@ def check_onboard_parameters(p):
     reported before the run."""
     try:
         if p.get("onboard.orbit_model", "elements") == "tle":
-            from sat_dynamics.orbits import check_tle_epoch
             check_tle_epoch(onboard_tle(p), _epoch(p))
         if p.get("onboard.field_model", "dipole") != "dipole":
             predicted_field_orbital(p, np.zeros(1))

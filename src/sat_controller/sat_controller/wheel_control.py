@@ -3,11 +3,11 @@
 `wheel_track` (below) and the plumbing every controller needs when the spacecraft has wheels
 (inputs, wheel command).
 
-Interface (sat_sim.driver, controller_node): `step_measurements(meas)` returns the dipole (N, 3)
-[A m^2] and sets `wheel_torque` (N, n_w) [N m], the motor torque command of the tick; `meas`
-carries, when wheels exist, "wheel_speed" (N, n_w) [rad/s, relative to the body] and
-"wheel_momentum" (N, n_w) [N m s] (from the tachometers and the gyro,
-sat_dynamics.wheels.WheelSet.momentum).
+Interface (sat_sim.driver, controller_node; sat_controller.protocol.Controller):
+`step_measurements(meas)` returns the dipole (N, 3) [A m^2] and sets `wheel_torque` (N, n_w)
+[N m], the motor torque command of the tick; `meas` carries, when wheels exist, "wheel_speed"
+(N, n_w) [rad/s, relative to the body] and "wheel_momentum" (N, n_w) [N m s] (from the
+tachometers and the gyro, sat_dynamics.wheels.WheelSet.momentum).
 
 `wheel_track`: three-axis reaction-wheel tracking of an attitude program, with magnetorquer
 momentum dumping.
@@ -47,11 +47,13 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from sat_common.parameters import ParameterError
 from sat_dynamics.attitude import cross, quat_multiply, quat_rotate_inverse
 from sat_dynamics.wheels import WheelSet
 
-from .attitude_control import gravity_gradient_estimate, orbit_rate_and_u
 from .bdot import saturate_dipole
+from .magnetic_laws import gravity_gradient_estimate, orbit_rate_and_u
+from .protocol import ControllerBase
 
 WHEEL_HOLD, WHEEL_LEAD_IN, WHEEL_PROGRAM, WHEEL_LEAD_OUT = 10, 11, 12, 13
 WHEEL_MODE_NAMES = {WHEEL_HOLD: "wheel_hold", WHEEL_LEAD_IN: "wheel_lead_in",
@@ -80,15 +82,6 @@ def check_wheel_track(p):
         return ("parameter 'mode': wheel_track needs wheels spanning three axes "
                 f"(wheels.configuration orthogonal3 or pyramid4, got {ws.configuration})")
     return None
-
-
-def make_wheel_controller(p, n_runs, time_offset_s=None):
-    if p["mode"] == "momentum_bias":
-        from .momentum_bias import MomentumBiasController
-        return MomentumBiasController(p, n_runs)
-    if p["mode"] == "wheel_track":
-        return WheelTrackController.from_parameters(p, n_runs)
-    raise ValueError(f"controller mode {p['mode']!r} is not a wheel mode")
 
 
 # --------------------------------------------------------------------------- wheel geometry
@@ -237,14 +230,16 @@ class AttitudeProgram:
 
 
 # --------------------------------------------------------------------------- the controller
-class WheelTrackController:
+class WheelTrackController(ControllerBase):
     """`wheel_track` for N runs (one program shared by all runs). `step_measurements(meas)` takes
     magnetometer, gyro, attitude (body -> orbital), orbit_position/velocity and wheel_speed
     (N, n_w) [rad/s relative to the body]; returns the dipole (N, 3) [A m^2] and sets
-    `wheel_torque` (N, n_w) [N m] (the contract's driver interface)."""
+    `wheel_torque` (N, n_w) [N m] (the `Controller` protocol, sat_controller.protocol; it
+    follows the stereo program: `set_program_msg`, `set_imaging`)."""
 
     mode_names = WHEEL_MODE_NAMES
     required_inputs = WHEEL_TRACK_INPUTS
+    follows_program = True
 
     def __init__(self, n_runs, J, axes, spin_inertia, max_torque_Nm, period_s,
                  bandwidth_rad_s=0.25, damping=0.9, integral_time_s=0.0, dump_gain_per_s=0.002,
@@ -274,7 +269,6 @@ class WheelTrackController:
 
     @classmethod
     def from_parameters(cls, p, n_runs):
-        from sat_common.parameters import ParameterError
         msg = check_wheel_track(dict(p, mode="wheel_track"))
         if msg:
             raise ParameterError(msg)

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sat_controller.attitude_control import make_controller
+from sat_controller.factory import make_controller
 from sat_dynamics.attitude import quat_rotate
 from sat_dynamics.environment import EnvironmentModel, orbit_state
 from sat_dynamics.plant import (build_plant, initial_state, n_ticks, nonfinite_runs,
@@ -106,7 +106,7 @@ class InProcessDriver:
 
     def wheel_command(self):
         """The controller's wheel torque command of the tick (zeros if it drives no wheel)."""
-        cmd = getattr(self.controller, "wheel_torque", None)
+        cmd = self.controller.wheel_torque      # None: the law drives no wheel
         if cmd is None:
             return np.zeros_like(self.h_wheels)
         return np.asarray(cmd, dtype=float).reshape(self.h_wheels.shape)

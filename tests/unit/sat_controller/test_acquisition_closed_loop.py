@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from satsim_testing import scenario_params
-from sat_controller.attitude_control import HOLD
+from sat_controller.magnetic_laws import HOLD
 from sat_dynamics.attitude import attitude_from_orbital
 from sat_dynamics.environment import orbit_state
 from sat_sim.analysis import attitude_errors

@@ -6,10 +6,11 @@ import math
 import numpy as np
 
 from satsim_testing import scenario_params
-from sat_controller.attitude_control import HOLD, AttitudeController, input_matrix, linear_model
+from sat_controller.attitude_controller import AttitudeController
 from sat_controller.disturbance_model import (DisturbanceModelFit, adjoint_along_prediction,
-                                              onboard_sun_direction_eci, propagate_circular,
-                                              regressors)
+                                              propagate_circular, regressors)
+from sat_controller.lqr_design import input_matrix, linear_model
+from sat_controller.magnetic_laws import HOLD
 from sat_dynamics.attitude import orbital_frame, quat_from_matrix
 from sat_dynamics.environment import EnvironmentModel, orbit_state, sun_direction_eci
 from sat_dynamics.plant import build_plant
@@ -21,12 +22,6 @@ def physical_params(**kw):
     ov = [("aerodynamic.model", "physical"), ("solar.model", "physical"),
           ("aerodynamic.spread_distribution", "none"), ("solar.spread_distribution", "none")]
     return scenario_params("default", ov + list(kw.items()), node="environment")
-
-
-def test_onboard_ephemeris_copy_matches_the_environment():
-    t = np.linspace(0.0, 3e6, 17)
-    assert np.allclose(onboard_sun_direction_eci("2026-03-20T12:00:00Z", t),
-                       sun_direction_eci("2026-03-20T12:00:00Z", t), atol=1e-14)
 
 
 def test_circular_propagation_follows_the_orbit():
@@ -58,7 +53,7 @@ def test_regressors_span_the_physical_torques_along_the_hold():
         q = quat_from_matrix(np.transpose(orbital_frame(r, v), (0, 2, 1)))
         e = env.evaluate(tk, r, q)
         d[k] = (e["aerodynamic"] + e["solar_pressure"])[0]
-        phi[k] = regressors(r, v, onboard_sun_direction_eci(p["epoch_utc"], tk)[None])[0]
+        phi[k] = regressors(r, v, sun_direction_eci(p["epoch_utc"], tk)[None])[0]
         lit.append(phi[k, 2:].any())
     assert 0 < sum(lit) < len(ts)                       # the case has an eclipse
     C, *_ = np.linalg.lstsq(phi, d, rcond=None)
@@ -119,7 +114,7 @@ def test_model_preview_opposes_a_known_torque_and_is_perpendicular_to_the_field(
     c.fit.rhs[0, 0] = d0                                  # C = [d0, 0, 0, 0, 0]
     c.fit.fitted_s[:] = 1e9
     plant = build_plant(scenario_params("default", node="environment"), [0])
-    from sat_controller.attitude_control import predicted_field_orbital
+    from sat_controller.onboard import predicted_field_orbital
     ts = np.arange(0.0, plant.orbital_period_s, 20.0)
     B_orb = predicted_field_orbital(p, ts)
     torque = np.zeros(3)

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from satsim_testing import scenario_params
-from sat_controller.attitude_control import ACQUIRE, DETUMBLE, HOLD, make_controller
+from sat_controller.factory import make_controller
+from sat_controller.magnetic_laws import ACQUIRE, DETUMBLE, HOLD
 from sat_controller.momentum_bias import ALIGN
 from sat_dynamics.attitude import quat_from_rotvec, quat_rotate_inverse
 

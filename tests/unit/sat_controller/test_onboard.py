@@ -120,7 +120,7 @@ def test_bad_onboard_input_is_one_line():
 def test_per_run_designs_are_each_runs_own():
     """AttitudeController with run_parameters: each run's gain table is the one a controller of
     that run alone designs (bit for bit), whichever runs share the batch."""
-    from sat_controller.attitude_control import AttitudeController
+    from sat_controller.attitude_controller import AttitudeController
     p = dict(scenario_params("default"), **{"run.duration_s": 600.0, "lqr.horizon_orbits": 0.3})
     runs = [onboard.parameters_at_epoch(p, e) for e in ("2026-03-20T12:00:00Z", "2026-04-02T03:00:00Z",
                                                         "2026-03-20T12:00:00Z")]

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sat_controller.attitude_control import design_field_orbital
+from sat_controller.lqr_design import design_field_orbital
 from sat_controller.wheel_control import AttitudeProgram, WheelTrackController, distribute_torque
 from sat_dynamics.wheels import spin_axes
 

@@ -5,11 +5,12 @@ import numpy as np
 import pytest
 
 from satsim_testing import scenario_params
-from sat_controller.attitude_control import (ACQUIRE, DETUMBLE, HOLD, AttitudeController,
-                                             DisturbanceEstimator, acquisition_torque,
-                                             attitude_error, clamp_norm, dipole_for_torque,
-                                             linear_model, lqr_dipole_in_orbital_axes,
-                                             residual_compensation, make_controller)
+from sat_controller.attitude_controller import AttitudeController, DisturbanceEstimator
+from sat_controller.factory import make_controller
+from sat_controller.lqr_design import linear_model
+from sat_controller.magnetic_laws import (ACQUIRE, DETUMBLE, HOLD, acquisition_torque,
+                                          attitude_error, clamp_norm, dipole_for_torque,
+                                          lqr_dipole_in_orbital_axes, residual_compensation)
 from sat_controller.bdot import BdotController, bdot_dipole, saturate_dipole
 from sat_dynamics.environment import body_magnetism_torque
 from sat_dynamics.attitude import cross, quat_from_rotvec, quat_rotate, quat_rotate_inverse
@@ -244,7 +245,7 @@ def test_preview_adjoint_reaches_the_constant_coefficient_solution():
     """Constant field, constant P and a stable A - S P: far from the end of the horizon the
     backward adjoint of the preview problem is the steady solution of 0 = (A - S P)' Gamma + P E
     (by hand: Gamma = -((A - S P)')^-1 P E), and the feed-forward is -R^-1 G' Gamma d."""
-    from sat_controller.attitude_control import input_matrix, preview_adjoint_table
+    from sat_controller.lqr_design import input_matrix, preview_adjoint_table
     J = np.diag([14.151, 15.2, 12.454])
     Jinv = np.linalg.inv(J)
     A = -0.01 * np.eye(6)
