@@ -42,7 +42,7 @@ from .disturbance_model import (DisturbanceModelFit, adjoint_along_prediction,
                                 propagate_circular, regressors)
 from .lqr_design import PeriodicGain
 from .magnetic_laws import (ACQUIRE, ALL_INPUTS, BDOT, DEG, DETUMBLE, HOLD, MODE_NAMES, PAPER,
-                            acquisition_torque, attitude_error, clamp_norm, dipole_for_torque,
+                            acquisition_torque, clamp_norm, dipole_for_torque,
                             gravity_gradient_estimate, lqr_dipole_in_orbital_axes,
                             measured_relative_state, residual_compensation)
 from .protocol import ControllerBase
