@@ -28,7 +28,20 @@ def _as2d(a, width):
 
 
 def quat_rotate(q_xyzw, v):
-    """Rotate body vectors into the frame q maps to: v' = q v q*. Shapes (N,4),(N,3) or (4,),(3,)."""
+    """Rotate vectors by quaternions: v' = q v q*.
+
+    Parameters
+    ----------
+    q_xyzw : array_like, shape (N, 4) or (4,)
+        Unit quaternions, scalar last; q maps body components to the target frame (e.g. ECI).
+    v : array_like, shape (N, 3) or (3,)
+        Vectors in body components (any unit). N = 1 broadcasts against the other argument.
+
+    Returns
+    -------
+    ndarray, shape (N, 3) or (3,)
+        The vectors in the target frame's components, same unit; (3,) for single inputs.
+    """
     q, single = _as2d(q_xyzw, 4)
     v2, _ = _as2d(v, 3)
     out = np.empty((max(len(q), len(v2)), 3))
@@ -38,7 +51,20 @@ def quat_rotate(q_xyzw, v):
 
 
 def quat_rotate_inverse(q_xyzw, v):
-    """Inverse rotation: v_body = q* v q."""
+    """Rotate vectors by the inverse quaternions: v_body = q* v q.
+
+    Parameters
+    ----------
+    q_xyzw : array_like, shape (N, 4) or (4,)
+        Unit quaternions, scalar last, mapping body components to the target frame.
+    v : array_like, shape (N, 3) or (3,)
+        Vectors in the target frame's components (any unit).
+
+    Returns
+    -------
+    ndarray, shape (N, 3) or (3,)
+        The vectors in body components, same unit; (3,) for single inputs.
+    """
     q, single = _as2d(q_xyzw, 4)
     v2, _ = _as2d(v, 3)
     out = np.empty((max(len(q), len(v2)), 3))
@@ -56,7 +82,18 @@ def _cross_batch(a, b, out):
 
 
 def cross(a, b):
-    """Row-wise cross product of (N, 3) arrays (broadcasting N = 1); fast for small N."""
+    """Row-wise cross product a x b (the numba kernel; fast for small N).
+
+    Parameters
+    ----------
+    a, b : array_like, shape (N, 3) or (3,)
+        Vectors; a row count of 1 broadcasts against the other argument.
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        a x b, in the product of the inputs' units.
+    """
     a2 = np.ascontiguousarray(np.atleast_2d(a), dtype=np.float64)
     b2 = np.ascontiguousarray(np.atleast_2d(b), dtype=np.float64)
     out = np.empty((max(a2.shape[0], b2.shape[0]), 3))
@@ -78,7 +115,18 @@ def _qmul_batch(a, b, out):
 
 
 def quat_multiply(a_xyzw, b_xyzw):
-    """Hamilton product a * b (rotation b first, then a), scalar-last, shape (N, 4)."""
+    """Hamilton product a * b of scalar-last quaternions (rotation b first, then a).
+
+    Parameters
+    ----------
+    a_xyzw, b_xyzw : array_like, shape (N, 4) or (4,)
+        Quaternions (x, y, z, w); a row count of 1 broadcasts.
+
+    Returns
+    -------
+    ndarray, shape (N, 4)
+        The product, scalar last.
+    """
     a2 = np.ascontiguousarray(np.atleast_2d(a_xyzw), dtype=np.float64)
     b2 = np.ascontiguousarray(np.atleast_2d(b_xyzw), dtype=np.float64)
     out = np.empty((max(a2.shape[0], b2.shape[0]), 4))
@@ -107,7 +155,18 @@ def _qfrommat_batch(C, out):
 
 
 def quat_from_matrix(C):
-    """Quaternion (x, y, z, w) of rotation matrices (N, 3, 3) (Shepperd's method)."""
+    """Quaternions of rotation matrices (Shepperd's method).
+
+    Parameters
+    ----------
+    C : array_like, shape (N, 3, 3) or (3, 3)
+        Proper rotation matrices.
+
+    Returns
+    -------
+    ndarray, shape (N, 4)
+        Unit quaternions (x, y, z, w) of the same rotations.
+    """
     C2 = np.ascontiguousarray(np.reshape(C, (-1, 3, 3)), dtype=np.float64)
     out = np.empty((C2.shape[0], 4))
     _qfrommat_batch(C2, out)
@@ -115,7 +174,18 @@ def quat_from_matrix(C):
 
 
 def quat_from_rotvec(v):
-    """Quaternion of rotation vectors (N, 3) [rad]."""
+    """Quaternions of rotation vectors (axis times angle).
+
+    Parameters
+    ----------
+    v : array_like, shape (N, 3) or (3,)
+        Rotation vectors [rad].
+
+    Returns
+    -------
+    ndarray, shape (N, 4)
+        Unit quaternions (x, y, z, w); a series expansion is used below 1e-8 rad.
+    """
     v = np.atleast_2d(np.asarray(v, dtype=np.float64))
     ang = np.sqrt(np.sum(v * v, axis=-1))
     small = ang < 1e-8
@@ -124,9 +194,22 @@ def quat_from_rotvec(v):
 
 
 def orbital_frame(r_eci, v_eci):
-    """Rows X0, Y0, Z0 of the orbital frame in ECI, shape (..., 3, 3): Z0 along r (zenith), Y0
-    along r x v (orbit normal), X0 = Y0 x Z0 (along-track) [A, sec. 3, A-2]. The matrix maps ECI
-    components to orbital components."""
+    """Orbital frame (OSK) of paper A at the given orbit states [A, sec. 3, A-2].
+
+    Z0 along r (zenith), Y0 along r x v (orbit normal), X0 = Y0 x Z0 (along-track).
+
+    Parameters
+    ----------
+    r_eci : array_like, shape (N, 3) or (3,)
+        Position in ECI [m].
+    v_eci : array_like, shape (N, 3) or (3,)
+        Velocity in ECI [m/s].
+
+    Returns
+    -------
+    ndarray, shape (N, 3, 3)
+        Rows X0, Y0, Z0 in ECI components: the matrix maps ECI components to orbital components.
+    """
     r = np.atleast_2d(np.asarray(r_eci, dtype=float))
     z = r / np.sqrt(np.sum(r * r, axis=-1))[:, None]
     y = cross(r, v_eci)
@@ -136,25 +219,87 @@ def orbital_frame(r_eci, v_eci):
 
 
 def attitude_to_orbital(q_body_to_eci, r_eci, v_eci):
-    """Quaternion body -> orbital frame (x, y, z, w), shape (N, 4)."""
+    """Attitude of the body relative to the orbital frame (A-2).
+
+    Parameters
+    ----------
+    q_body_to_eci : array_like, shape (N, 4)
+        Quaternions body -> ECI (x, y, z, w).
+    r_eci : array_like, shape (N, 3)
+        Position in ECI [m].
+    v_eci : array_like, shape (N, 3)
+        Velocity in ECI [m/s].
+
+    Returns
+    -------
+    ndarray, shape (N, 4)
+        Quaternions body -> orbital frame (x, y, z, w).
+    """
     return quat_multiply(quat_from_matrix(orbital_frame(r_eci, v_eci)), q_body_to_eci)
 
 
 def attitude_from_orbital(q_body_to_orbital, r_eci, v_eci):
-    """Quaternion body -> ECI (x, y, z, w), shape (N, 4), of an attitude given relative to the
-    orbital frame at (r, v): the inverse of attitude_to_orbital."""
+    """Attitude body -> ECI of an attitude given relative to the orbital frame (inverse of
+    `attitude_to_orbital`).
+
+    Parameters
+    ----------
+    q_body_to_orbital : array_like, shape (N, 4)
+        Quaternions body -> orbital frame (x, y, z, w).
+    r_eci : array_like, shape (N, 3)
+        Position in ECI [m].
+    v_eci : array_like, shape (N, 3)
+        Velocity in ECI [m/s].
+
+    Returns
+    -------
+    ndarray, shape (N, 4)
+        Quaternions body -> ECI (x, y, z, w).
+    """
     q_eo = quat_from_matrix(np.transpose(orbital_frame(r_eci, v_eci), (0, 2, 1)))
     return quat_multiply(q_eo, q_body_to_orbital)
 
 
 def pitch_roll_yaw(q_body_to_orbital):
-    """(pitch, roll, yaw) [rad], shape (N, 3), of the body relative to the orbital frame: pitch
-    about Y0, then roll about the new x, then yaw about the new z (A-3; paper B eqs. (48), (52))."""
+    """Pitch, roll and yaw of the body relative to the orbital frame (A-3).
+
+    Pitch about Y0, then roll about the new x, then yaw about the new z (intrinsic Y-X-Z, the
+    sequence of paper B's (48) and (52)).
+
+    Parameters
+    ----------
+    q_body_to_orbital : array_like, shape (N, 4)
+        Quaternions body -> orbital frame (x, y, z, w).
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        (pitch, roll, yaw) [rad].
+    """
     return Rotation.from_quat(q_body_to_orbital).as_euler("YXZ")
 
 
 def relative_rate_body(omega_bn_b, q_body_to_eci, r_eci, v_eci):
-    """omega of the body relative to the orbital frame, body axes [rad/s] (A-1)."""
+    """Angular velocity of the body relative to the orbital frame, in body axes (A-1).
+
+    omega_rel = omega - q* (n Y0) q, with n = |r x v| / |r|^2 the orbital frame's rate about Y0.
+
+    Parameters
+    ----------
+    omega_bn_b : array_like, shape (N, 3)
+        Inertial angular velocity of the body, body axes [rad/s].
+    q_body_to_eci : array_like, shape (N, 4)
+        Quaternions body -> ECI (x, y, z, w).
+    r_eci : array_like, shape (N, 3)
+        Position in ECI [m].
+    v_eci : array_like, shape (N, 3)
+        Velocity in ECI [m/s].
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Relative angular velocity, body axes [rad/s].
+    """
     h = cross(r_eci, v_eci)
     n = np.linalg.norm(h, axis=-1, keepdims=True) / np.sum(np.asarray(r_eci) ** 2, axis=-1, keepdims=True)
     y0 = h / np.linalg.norm(h, axis=-1, keepdims=True)

@@ -45,8 +45,22 @@ def _gg_batch(r_body, J, mu, out):
 
 
 def circular_orbit_states(orbit, t_s):
-    """ECI position [m] and velocity [m/s] (M, 3) at t_s of the circular orbits `orbit` (M, 5)
-    (rows: a [m], n [rad/s], i, RAAN, u0 [rad]; kernels.circular_orbit)."""
+    """Positions and velocities on circular orbits at one time (`kernels.circular_orbit`) [A, eq. (10), A-9].
+
+    Parameters
+    ----------
+    orbit : ndarray, shape (M, 5)
+        Rows (a [m], n [rad/s], i [rad], RAAN [rad], u0 [rad]).
+    t_s : float
+        Time since the epoch [s].
+
+    Returns
+    -------
+    r : ndarray, shape (M, 3)
+        Position in ECI [m].
+    v : ndarray, shape (M, 3)
+        Velocity in ECI [m/s].
+    """
     r = np.empty((orbit.shape[0], 3))
     v = np.empty((orbit.shape[0], 3))
     _orbit_batch(float(t_s), orbit, r, v)
@@ -54,8 +68,27 @@ def circular_orbit_states(orbit, t_s):
 
 
 def dipole_field_eci(field, t_s, r_eci, r_ref_m, mode):
-    """kernels.field_eci [T] (M, 3) at positions r_eci (M, 3) and t_s of the field models
-    `field` (M, 5) (rows: dipole or frozen vector [T], Earth rate [rad/s], angle at epoch [rad])."""
+    """Analytic geomagnetic field in ECI (`kernels.field_eci`) for M field models.
+
+    Parameters
+    ----------
+    field : ndarray, shape (M, 5)
+        Rows (dipole in the Earth-fixed frame or frozen ECI vector [T] (3 values), Earth rate
+        [rad/s], Earth rotation angle at the epoch [rad]).
+    t_s : float
+        Time since the epoch [s].
+    r_eci : array_like, shape (M, 3)
+        Positions in ECI [m].
+    r_ref_m : float
+        Reference radius of the dipole [m].
+    mode : int
+        `rigid_body.FIELD_DIPOLE` or `rigid_body.FIELD_FROZEN_ECI`.
+
+    Returns
+    -------
+    ndarray, shape (M, 3)
+        Field in ECI [T].
+    """
     out = np.empty((field.shape[0], 3))
     _field_batch(float(t_s), np.ascontiguousarray(r_eci, dtype=float), field, float(r_ref_m),
                  int(mode), out)
@@ -63,25 +96,70 @@ def dipole_field_eci(field, t_s, r_eci, r_ref_m, mode):
 
 
 def orbit_state(plant, t_s):
-    """ECI position [m] and velocity [m/s] of every run at time t_s, shapes (N, 3): the
-    circular orbit, or the trajectory table's cubic Hermite interpolation in table mode."""
+    """Orbit state of every run at one time: the circular orbit, or the trajectory table's cubic
+    Hermite interpolation in table mode.
+
+    Parameters
+    ----------
+    plant : sat_dynamics.plant.Plant
+        The runs' plant (its `orbit` rows or its `trajectory`).
+    t_s : float
+        Time since the epoch [s].
+
+    Returns
+    -------
+    r : ndarray, shape (N, 3)
+        Position in ECI [m].
+    v : ndarray, shape (N, 3)
+        Velocity in ECI [m/s].
+    """
     if plant.trajectory is not None:
         return plant.trajectory.state(t_s)
     return circular_orbit_states(plant.orbit, t_s)
 
 
 def magnetic_field_eci(plant, t_s, r_eci):
-    """Geomagnetic field in ECI [T] at positions r_eci (N, 3) and time t_s ([A, eq. (10)] for the
-    paper dipole, IGRF-2020 degree-1 tilted dipole for the reference). In table mode: the
-    tabulated field along each run's truth orbit at t_s (r_eci, the truth position of the tick,
-    is then not used)."""
+    """Geomagnetic field in ECI of every run at one time.
+
+    The paper's dipole [A, eq. (10)] or the IGRF-2020 degree-1 tilted dipole of the reference; in
+    table mode the tabulated field along each run's truth orbit (`r_eci` is then not used).
+
+    Parameters
+    ----------
+    plant : sat_dynamics.plant.Plant
+        The runs' plant (field rows, reference radius and mode, or trajectory).
+    t_s : float
+        Time since the epoch [s].
+    r_eci : array_like, shape (N, 3)
+        Positions in ECI [m].
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Field in ECI [T].
+    """
     if plant.trajectory is not None:
         return plant.trajectory.field_eci(t_s)
     return dipole_field_eci(plant.field, t_s, r_eci, plant.r_ref_m, plant.field_mode)
 
 
 def gravity_gradient_torque(r_body_m, inertia_kg_m2, mu_m3_s2):
-    """(3 mu / r^5) r_b x (J r_b) [N m] [A, eq. (2)]; r_body (N, 3), inertia (N, 3, 3)."""
+    """Gravity-gradient torque (3 mu / r^5) r_b x (J r_b), the vector form [A, eq. (2)] (A-4).
+
+    Parameters
+    ----------
+    r_body_m : array_like, shape (N, 3) or (3,)
+        Position of the spacecraft from the Earth's centre, body axes [m].
+    inertia_kg_m2 : array_like, shape (N, 3, 3) or (3, 3)
+        Inertia tensor about the centre of mass, body axes [kg m^2].
+    mu_m3_s2 : float
+        Gravitational parameter [m^3/s^2].
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Torque, body axes [N m].
+    """
     r = np.ascontiguousarray(np.atleast_2d(r_body_m), dtype=float)
     J = np.ascontiguousarray(np.broadcast_to(inertia_kg_m2, (r.shape[0], 3, 3)), dtype=float)
     out = np.empty_like(r)
@@ -90,16 +168,51 @@ def gravity_gradient_torque(r_body_m, inertia_kg_m2, mu_m3_s2):
 
 
 def body_magnetism_torque(residual_dipole_Am2, induced_Am2_per_T, B_body_T):
-    """(m + K B) x B [N m] [A, eq. (4)]; m (..., 3), K (..., 3, 3), B (..., 3)."""
+    """Torque of the body's own magnetism, (m + K B) x B [A, eq. (4)] (units A-5).
+
+    Parameters
+    ----------
+    residual_dipole_Am2 : array_like, shape (..., 3)
+        Residual dipole m, body axes [A m^2].
+    induced_Am2_per_T : array_like, shape (..., 3, 3)
+        Induced-magnetism matrix K [A m^2/T].
+    B_body_T : array_like, shape (..., 3)
+        Geomagnetic field, body axes [T].
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Torque, body axes [N m] (the broadcast shape of m and B).
+    """
     B = np.asarray(B_body_T, dtype=float)
     moment = np.asarray(residual_dipole_Am2) + np.einsum("...ij,...j->...i", induced_Am2_per_T, B)
     return cross(moment.reshape(-1, 3), B.reshape(-1, 3)).reshape(np.broadcast_shapes(moment.shape, B.shape))
 
 
 def coefficient_torque(moment_coeff, force_coeff, cm_offset_m, area_m2, length_m, pressure_N_m2):
-    """(m + (r / l) x c) A l q [N m], the common form of the aerodynamic (5) and solar (6)
-    torques, with r = -cm_offset (centre of mass -> design-frame origin) and q the dynamic or
-    light pressure [N/m^2] (A-6: SI units give N m)."""
+    """Coefficient torque (m + (r / l) x c) A l q, the common form of the aerodynamic [A, eq. (5)] and
+    solar-pressure [A, eq. (6)] torques (A-6: SI units give N m).
+
+    Parameters
+    ----------
+    moment_coeff : array_like, shape (N, 3) or (3,)
+        Moment coefficients m_a or m_C (dimensionless).
+    force_coeff : array_like, shape (N, 3) or (3,)
+        Force coefficients c_a or c_C (dimensionless).
+    cm_offset_m : array_like, shape (N, 3) or (3,)
+        Centre of mass in the design frame [m]; r = -cm_offset (centre of mass -> design origin).
+    area_m2 : float
+        Characteristic area A_k [m^2].
+    length_m : float
+        Characteristic length l_k [m].
+    pressure_N_m2 : float or array_like, shape (N,)
+        Dynamic pressure rho V^2 / 2 or light pressure q_S [N/m^2].
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Torque, body axes [N m].
+    """
     r = -np.asarray(cm_offset_m, dtype=float)
     m = np.asarray(moment_coeff, dtype=float)
     c = np.asarray(force_coeff, dtype=float)
@@ -108,8 +221,22 @@ def coefficient_torque(moment_coeff, force_coeff, cm_offset_m, area_m2, length_m
 
 
 def sun_direction_eci(epoch_utc, t_s):
-    """Unit vector Earth -> Sun in ECI (mean equator and equinox of date), low-precision analytic
-    ephemeris of the Astronomical Almanac (about 0.01 deg); t_s scalar or (M,)."""
+    """Unit vector Earth -> Sun in ECI (mean equator and equinox of date).
+
+    The low-precision analytic ephemeris of the Astronomical Almanac (about 0.01 deg).
+
+    Parameters
+    ----------
+    epoch_utc : str
+        Epoch of t = 0, ISO 8601 UTC (a trailing "Z" is accepted).
+    t_s : float or array_like, shape (M,)
+        Time since the epoch [s].
+
+    Returns
+    -------
+    ndarray, shape (3,) or (M, 3)
+        Sun direction, ECI (dimensionless).
+    """
     import datetime
     e = datetime.datetime.fromisoformat(str(epoch_utc).replace("Z", "+00:00"))
     j2000 = datetime.datetime(2000, 1, 1, 12, tzinfo=datetime.timezone.utc)
@@ -122,7 +249,22 @@ def sun_direction_eci(epoch_utc, t_s):
 
 
 def sunlit(r_eci, sun_eci, radius_m=6371.0e3):
-    """1 in sunlight, 0 in the Earth's cylindrical shadow, (N,)."""
+    """Sunlight indicator in the Earth's cylindrical shadow model.
+
+    Parameters
+    ----------
+    r_eci : array_like, shape (N, 3) or (3,)
+        Spacecraft positions in ECI [m].
+    sun_eci : array_like, shape (N, 3) or (3,)
+        Unit vectors Earth -> Sun in ECI.
+    radius_m : float, optional
+        Radius of the shadow cylinder [m] (default R_E = 6371 km).
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        1.0 in sunlight, 0.0 in shadow.
+    """
     r = np.atleast_2d(r_eci)
     s = np.atleast_2d(sun_eci)
     along = np.sum(r * s, -1)
@@ -131,9 +273,33 @@ def sunlit(r_eci, sun_eci, radius_m=6371.0e3):
 
 
 def density_kg_m3(r_eci, sun_eci, rho_ref, h_ref_m, scale_height_m, diurnal, radius_m=6371.0e3):
-    """Exponential atmosphere rho_ref exp(-(h - h_ref)/H) with a diurnal bulge
-    (1 + diurnal cos psi), psi the angle between r and the bulge axis (the Sun direction turned
-    30 deg east, i.e. the 14:00 local-time maximum)."""
+    """Exponential atmosphere with a diurnal bulge.
+
+    rho = rho_ref exp(-(h - h_ref) / H) (1 + diurnal cos psi), psi the angle between r and the
+    bulge axis (the Sun direction turned 30 deg east: the 14:00 local-time maximum).
+
+    Parameters
+    ----------
+    r_eci : array_like, shape (N, 3) or (3,)
+        Positions in ECI [m].
+    sun_eci : array_like, shape (N, 3) or (3,)
+        Unit vectors Earth -> Sun in ECI.
+    rho_ref : float or array_like, shape (N,)
+        Density at the reference altitude [kg/m^3].
+    h_ref_m : float
+        Reference altitude [m].
+    scale_height_m : float
+        Scale height H [m].
+    diurnal : float
+        Relative amplitude of the bulge (dimensionless).
+    radius_m : float, optional
+        Earth radius for the altitude [m] (default 6371 km).
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Density [kg/m^3].
+    """
     r = np.atleast_2d(r_eci)
     rn = np.linalg.norm(r, axis=-1)
     c, sn = math.cos(math.radians(30.0)), math.sin(math.radians(30.0))
@@ -144,7 +310,24 @@ def density_kg_m3(r_eci, sun_eci, rho_ref, h_ref_m, scale_height_m, diurnal, rad
 
 
 def flow_body(q_body_to_eci, r_eci, v_eci, earth_rate):
-    """Velocity relative to the co-rotating atmosphere in body axes [m/s], (N, 3)."""
+    """Velocity of the spacecraft relative to the co-rotating atmosphere, in body axes.
+
+    Parameters
+    ----------
+    q_body_to_eci : array_like, shape (N, 4)
+        Quaternions body -> ECI (x, y, z, w).
+    r_eci : array_like, shape (N, 3)
+        Position in ECI [m].
+    v_eci : array_like, shape (N, 3)
+        Velocity in ECI [m/s].
+    earth_rate : float
+        Rotation rate of the atmosphere about the ECI z axis [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Relative velocity, body axes [m/s].
+    """
     v_rel = flow_velocity_eci(r_eci, v_eci, earth_rate)
     return quat_rotate_inverse(q_body_to_eci, v_rel).reshape(-1, 3)
 

@@ -16,12 +16,37 @@ JIT = dict(cache=True, nogil=True, fastmath=False)
 
 @njit(**JIT)
 def cross(ax, ay, az, bx, by, bz):
+    """Cross product a x b of two vectors given as scalars.
+
+    Parameters
+    ----------
+    ax, ay, az, bx, by, bz : float
+        Components of a and b (any units).
+
+    Returns
+    -------
+    tuple of float
+        (x, y, z) of a x b.
+    """
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
 @njit(**JIT)
 def rotate_body_to_eci(qx, qy, qz, qw, vx, vy, vz):
-    """v_eci = R(q) v_body for a unit quaternion."""
+    """Rotate a body vector into ECI: v_eci = R(q) v_body.
+
+    Parameters
+    ----------
+    qx, qy, qz, qw : float
+        Unit quaternion body -> ECI, scalar last.
+    vx, vy, vz : float
+        Vector in body axes (any unit).
+
+    Returns
+    -------
+    tuple of float
+        (x, y, z) of the vector in ECI, same unit.
+    """
     # t = 2 q_v x v ; v' = v + w t + q_v x t
     tx, ty, tz = cross(qx, qy, qz, vx, vy, vz)
     tx *= 2.0
@@ -33,13 +58,43 @@ def rotate_body_to_eci(qx, qy, qz, qw, vx, vy, vz):
 
 @njit(**JIT)
 def rotate_eci_to_body(qx, qy, qz, qw, vx, vy, vz):
-    """v_body = R(q)^T v_eci for a unit quaternion."""
+    """Rotate an ECI vector into body axes: v_body = R(q)^T v_eci.
+
+    Parameters
+    ----------
+    qx, qy, qz, qw : float
+        Unit quaternion body -> ECI, scalar last.
+    vx, vy, vz : float
+        Vector in ECI (any unit).
+
+    Returns
+    -------
+    tuple of float
+        (x, y, z) of the vector in body axes, same unit.
+    """
     return rotate_body_to_eci(-qx, -qy, -qz, qw, vx, vy, vz)
 
 
 @njit(**JIT)
 def circular_orbit(t_s, a_m, n_rad_s, incl_rad, raan_rad, u0_rad):
-    """ECI position [m] and velocity [m/s] on a circular orbit, u = u0 + n t [A, eq. (10), A-9]."""
+    """Position and velocity on a circular orbit, u = u0 + n t [A, eq. (10), A-9].
+
+    Parameters
+    ----------
+    t_s : float
+        Time since the epoch [s].
+    a_m : float
+        Orbit radius [m].
+    n_rad_s : float
+        Mean motion [rad/s].
+    incl_rad, raan_rad, u0_rad : float
+        Inclination, right ascension of the ascending node, argument of latitude at t = 0 [rad].
+
+    Returns
+    -------
+    tuple of float
+        (rx, ry, rz) [m] and (vx, vy, vz) [m/s] in ECI.
+    """
     u = u0_rad + n_rad_s * t_s
     cu = math.cos(u)
     su = math.sin(u)
@@ -57,9 +112,25 @@ def circular_orbit(t_s, a_m, n_rad_s, incl_rad, raan_rad, u0_rad):
 
 @njit(**JIT)
 def dipole_field(rx, ry, rz, mx, my, mz, r_ref_m):
-    """Centred dipole B(r) = (R^3/|r|^5) (3 (m.r) r - |r|^2 m) [T]; m is the dipole vector in
-    tesla at the reference radius, in the same frame as r (IGRF degree 1; [A, eq. (10)] is
-    m = (0, 0, -B0))."""
+    """Field of a centred dipole, B(r) = (R^3 / |r|^5) (3 (m . r) r - |r|^2 m).
+
+    m is given as the field in tesla at the reference radius R, in the frame of r (IGRF degree 1;
+    the paper's axial dipole [A, eq. (10)] is m = (0, 0, -B0), A-7).
+
+    Parameters
+    ----------
+    rx, ry, rz : float
+        Position [m].
+    mx, my, mz : float
+        Dipole vector at the reference radius [T].
+    r_ref_m : float
+        Reference radius R [m].
+
+    Returns
+    -------
+    tuple of float
+        (Bx, By, Bz) in the frame of r [T].
+    """
     r2 = rx * rx + ry * ry + rz * rz
     rn = math.sqrt(r2)
     f = r_ref_m ** 3 / (r2 * r2 * rn)
@@ -69,9 +140,34 @@ def dipole_field(rx, ry, rz, mx, my, mz, r_ref_m):
 
 @njit(**JIT)
 def field_eci(t_s, rx, ry, rz, f0, f1, f2, earth_rate, earth_angle0, r_ref_m, mode):
-    """Geomagnetic field in ECI [T]. mode 0: dipole (f0..f2 = dipole in the Earth-fixed frame),
-    rotated with the Earth by angle earth_angle0 + earth_rate t; mode 1: constant ECI vector
-    (f0..f2 = B_eci), used by tests ("field frozen in ECI")."""
+    """Analytic geomagnetic field in ECI.
+
+    Mode 0: the dipole (f0, f1, f2) fixed in the Earth, rotated by the angle
+    earth_angle0 + earth_rate t about z; mode 1: the constant ECI vector (f0, f1, f2) (tests:
+    "field frozen in ECI").
+
+    Parameters
+    ----------
+    t_s : float
+        Time since the epoch [s].
+    rx, ry, rz : float
+        Position in ECI [m].
+    f0, f1, f2 : float
+        Earth-fixed dipole at the reference radius (mode 0) or ECI field (mode 1) [T].
+    earth_rate : float
+        Earth rotation rate [rad/s].
+    earth_angle0 : float
+        Earth rotation angle at the epoch [rad].
+    r_ref_m : float
+        Reference radius of the dipole [m].
+    mode : int
+        0 dipole, 1 frozen ECI vector.
+
+    Returns
+    -------
+    tuple of float
+        (Bx, By, Bz) in ECI [T].
+    """
     if mode == 1:
         return f0, f1, f2
     th = earth_angle0 + earth_rate * t_s
@@ -84,8 +180,23 @@ def field_eci(t_s, rx, ry, rz, f0, f1, f2, earth_rate, earth_angle0, r_ref_m, mo
 
 @njit(**JIT)
 def gravity_gradient(rbx, rby, rbz, J, mu):
-    """Gravity-gradient torque (3 mu / r^5) r_b x (J r_b) [N m], r_b = position in body axes
-    [A, eq. (2)] (the vector form; (3) prints the opposite sign, A-4)."""
+    """Gravity-gradient torque (3 mu / r^5) r_b x (J r_b), the vector form [A, eq. (2)] (the printed
+    components (3) have the opposite sign, A-4).
+
+    Parameters
+    ----------
+    rbx, rby, rbz : float
+        Position of the spacecraft from the Earth's centre, body axes [m].
+    J : ndarray, shape (3, 3)
+        Inertia tensor, body axes [kg m^2].
+    mu : float
+        Gravitational parameter [m^3/s^2].
+
+    Returns
+    -------
+    tuple of float
+        (Tx, Ty, Tz) body axes [N m].
+    """
     r2 = rbx * rbx + rby * rby + rbz * rbz
     rn = math.sqrt(r2)
     jx = J[0, 0] * rbx + J[0, 1] * rby + J[0, 2] * rbz
@@ -98,7 +209,25 @@ def gravity_gradient(rbx, rby, rbz, J, mu):
 
 @njit(**JIT)
 def attitude_rates(qx, qy, qz, qw, wx, wy, wz, tx, ty, tz, J, Jinv):
-    """Time derivatives of (q, omega): q_dot = 1/2 q (x) (omega, 0), J omega_dot = T - omega x J omega."""
+    """Time derivatives of the rigid-body state: q_dot = q (x) (omega, 0) / 2 and
+    J omega_dot = T - omega x J omega.
+
+    Parameters
+    ----------
+    qx, qy, qz, qw : float
+        Quaternion body -> ECI, scalar last.
+    wx, wy, wz : float
+        Inertial angular velocity, body axes [rad/s].
+    tx, ty, tz : float
+        Total external torque, body axes [N m].
+    J, Jinv : ndarray, shape (3, 3)
+        Inertia tensor [kg m^2] and its inverse.
+
+    Returns
+    -------
+    tuple of float
+        (dqx, dqy, dqz, dqw) [1/s] and (dwx, dwy, dwz) [rad/s^2].
+    """
     dqx = 0.5 * (qw * wx + qy * wz - qz * wy)
     dqy = 0.5 * (qw * wy + qz * wx - qx * wz)
     dqz = 0.5 * (qw * wz + qx * wy - qy * wx)
@@ -118,10 +247,39 @@ def attitude_rates(qx, qy, qz, qw, wx, wy, wz, tx, ty, tz, J, Jinv):
 
 @njit(**JIT)
 def gyrostat_rates(qx, qy, qz, qw, wx, wy, wz, tx, ty, tz, J, Jinv, A, Is, c, h, u, dh):
-    """Time derivatives of a gyrostat (body + wheels on fixed axes, sat_dynamics.wheels):
-    q_dot = 1/2 q (x) (omega, 0), h_dot_i = u_i - c Omega_i (written into dh),
-    J omega_dot = T - omega x (J omega + A h) - A h_dot, Omega_i = h_i / Is_i - a_i . omega.
-    A: (3, n_w) spin axes, body axes; J excludes the wheels' axial inertia (it is in h)."""
+    """Time derivatives of a gyrostat: the body with wheels on fixed axes (`sat_dynamics.wheels`).
+
+    q_dot = q (x) (omega, 0) / 2; h_dot_i = u_i - c Omega_i with Omega_i = h_i / Is_i - a_i . omega;
+    J omega_dot = T - omega x (J omega + A h) - A h_dot.
+
+    Parameters
+    ----------
+    qx, qy, qz, qw : float
+        Quaternion body -> ECI, scalar last.
+    wx, wy, wz : float
+        Inertial angular velocity of the body, body axes [rad/s].
+    tx, ty, tz : float
+        External torque, body axes [N m].
+    J, Jinv : ndarray, shape (3, 3)
+        Inertia tensor without the wheels' axial inertia [kg m^2] and its inverse.
+    A : ndarray, shape (3, n_w)
+        Wheel spin axes, body axes (unit columns).
+    Is : ndarray, shape (n_w,)
+        Axial inertia of each wheel [kg m^2].
+    c : float
+        Viscous bearing friction coefficient [N m s/rad].
+    h : ndarray, shape (n_w,)
+        Wheel axial angular momenta [N m s].
+    u : ndarray, shape (n_w,)
+        Motor torques [N m].
+    dh : ndarray, shape (n_w,)
+        Output: h_dot [N m], written in place.
+
+    Returns
+    -------
+    tuple of float
+        (dqx, dqy, dqz, dqw) [1/s] and (dwx, dwy, dwz) [rad/s^2]; h_dot is in `dh`.
+    """
     dqx = 0.5 * (qw * wx + qy * wz - qz * wy)
     dqy = 0.5 * (qw * wy + qz * wx - qx * wz)
     dqz = 0.5 * (qw * wz + qx * wy - qy * wx)
@@ -186,10 +344,30 @@ def _hermite_sum(r, v, row, k, w0, w1, w2, w3):
 
 @njit(**JIT)
 def hermite_position(r, v, row, t_s, h_s):
-    """Position [m] at t from the cubic Hermite interpolant of the position nodes r and their
-    derivatives v (U, M, 3): p(s) = h00 r_k + h10 h v_k + h01 r_k+1 + h11 h v_k+1 with
-    h00 = 2s^3 - 3s^2 + 1, h10 = s^3 - 2s^2 + s, h01 = -2s^3 + 3s^2, h11 = s^3 - s^2.
-    Error <= h^4 max|d4r/dt4| / 384."""
+    """Position from the cubic Hermite interpolant of a trajectory table.
+
+    p(s) = h00 r_k + h10 h v_k + h01 r_k+1 + h11 h v_k+1, s = (t - t_k) / h, with h00 = 2s^3 -
+    3s^2 + 1, h10 = s^3 - 2s^2 + s, h01 = -2s^3 + 3s^2, h11 = s^3 - s^2; error <= h^4
+    max|d4r/dt4| / 384.
+
+    Parameters
+    ----------
+    r : ndarray, shape (U, M, 3)
+        Position nodes [m] at t_j = j h.
+    v : ndarray, shape (U, M, 3)
+        Velocity nodes [m/s].
+    row : int
+        Table row of the run.
+    t_s : float
+        Time [s], inside the table.
+    h_s : float
+        Node spacing [s].
+
+    Returns
+    -------
+    tuple of float
+        (x, y, z) [m].
+    """
     k, s = _interval(t_s, h_s, r.shape[1])
     s2 = s * s
     s3 = s2 * s
@@ -199,8 +377,26 @@ def hermite_position(r, v, row, t_s, h_s):
 
 @njit(**JIT)
 def hermite_state(r, v, row, t_s, h_s):
-    """Position [m] (`hermite_position`) and velocity [m/s], the interpolant's time derivative
-    (error O(h^3))."""
+    """Position (`hermite_position`) and velocity, the interpolant's time derivative (error O(h^3)).
+
+    Parameters
+    ----------
+    r : ndarray, shape (U, M, 3)
+        Position nodes [m].
+    v : ndarray, shape (U, M, 3)
+        Velocity nodes [m/s].
+    row : int
+        Table row of the run.
+    t_s : float
+        Time [s], inside the table.
+    h_s : float
+        Node spacing [s].
+
+    Returns
+    -------
+    tuple of float
+        (x, y, z) [m] and (vx, vy, vz) [m/s].
+    """
     x, y, z = hermite_position(r, v, row, t_s, h_s)
     k, s = _interval(t_s, h_s, r.shape[1])
     s2 = s * s
@@ -228,8 +424,26 @@ def _lagrange_weights(t_s, h_s, n_nodes):
 
 @njit(**JIT)
 def lagrange_vector(tab, row, t_s, h_s):
-    """4-point (cubic Lagrange) interpolation of a vector channel tab (U, M, 3) at t; error
-    <= (9/384) h^4 max|f''''| inside the table."""
+    """4-point cubic Lagrange interpolation of a vector channel of a trajectory table.
+
+    Error <= (9/384) h^4 max|f''''| inside the table.
+
+    Parameters
+    ----------
+    tab : ndarray, shape (U, M, 3)
+        Channel nodes at t_j = j h (any unit).
+    row : int
+        Table row of the run.
+    t_s : float
+        Time [s], inside the table.
+    h_s : float
+        Node spacing [s].
+
+    Returns
+    -------
+    tuple of float
+        The three interpolated components, unit of `tab`.
+    """
     j0, w = _lagrange_weights(t_s, h_s, tab.shape[1])
     a, b, c, d = tab[row, j0], tab[row, j0 + 1], tab[row, j0 + 2], tab[row, j0 + 3]
     return (w[0] * a[0] + w[1] * b[0] + w[2] * c[0] + w[3] * d[0],
@@ -239,7 +453,24 @@ def lagrange_vector(tab, row, t_s, h_s):
 
 @njit(**JIT)
 def lagrange_scalar(tab, row, t_s, h_s):
-    """`lagrange_vector` for a scalar channel tab (U, M)."""
+    """`lagrange_vector` for a scalar channel.
+
+    Parameters
+    ----------
+    tab : ndarray, shape (U, M)
+        Channel nodes at t_j = j h (any unit).
+    row : int
+        Table row of the run.
+    t_s : float
+        Time [s], inside the table.
+    h_s : float
+        Node spacing [s].
+
+    Returns
+    -------
+    float
+        The interpolated value, unit of `tab`.
+    """
     j0, w = _lagrange_weights(t_s, h_s, tab.shape[1])
     return (w[0] * tab[row, j0] + w[1] * tab[row, j0 + 1] + w[2] * tab[row, j0 + 2]
             + w[3] * tab[row, j0 + 3])
