@@ -12,7 +12,18 @@ __all__ = ["body_quaternion", "body_rate", "body_acceleration"]
 
 
 def body_quaternion(angles_rad):
-    """Quaternions (x, y, z, w) of ``R_OB`` for rows of (pitch, roll, yaw) [rad]; shape (..., 4)."""
+    """Attitude body -> orbital frame of programmed angles, ``R_OB = Ry(pitch) Rx(roll) Rz(yaw)`` (B-4).
+
+    Parameters
+    ----------
+    angles_rad : array_like, shape (..., 3)
+        Rows (pitch, roll, yaw) [rad].
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Quaternions (x, y, z, w) of R_OB.
+    """
     a = np.asarray(angles_rad, dtype=float)
     return Rotation.from_euler("YXZ", a.reshape(-1, 3)).as_quat().reshape(a.shape[:-1] + (4,))
 
@@ -27,10 +38,22 @@ def _columns(roll, yaw):
 
 
 def body_rate(angles_rad, rates_rad_s):
-    """Angular velocity of the body relative to the orbital frame, body axes [rad/s].
+    """Angular velocity of the body relative to the orbital frame, in body axes, from the angle rates.
 
-    ``w = pitch' (sy cr, cy cr, -sr) + roll' (cy, -sy, 0) + yaw' (0, 0, 1)`` for the Y-X-Z
-    sequence (r = roll, y = yaw).
+    ``w = pitch' (sy cr, cy cr, -sr) + roll' (cy, -sy, 0) + yaw' (0, 0, 1)`` for the Y-X-Z sequence
+    (r = roll, y = yaw).
+
+    Parameters
+    ----------
+    angles_rad : array_like, shape (..., 3)
+        (pitch, roll, yaw) [rad].
+    rates_rad_s : array_like, shape (..., 3)
+        Their time derivatives [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Relative angular velocity, body axes [rad/s].
     """
     ang = np.asarray(angles_rad, dtype=float)
     d = np.asarray(rates_rad_s, dtype=float)
@@ -41,10 +64,24 @@ def body_rate(angles_rad, rates_rad_s):
 
 
 def body_acceleration(angles_rad, rates_rad_s, accels_rad_s2):
-    """Angular acceleration of the body relative to the orbital frame, body axes [rad/s^2].
+    """Angular acceleration of the body relative to the orbital frame, in body axes.
 
-    Time derivative of :func:`body_rate` (the body-axis derivative, which equals the
-    orbital-frame one since it is taken of the relative rate itself).
+    The time derivative of `body_rate` (the body-axis derivative, which equals the orbital-frame
+    one since it is taken of the relative rate itself).
+
+    Parameters
+    ----------
+    angles_rad : array_like, shape (..., 3)
+        (pitch, roll, yaw) [rad].
+    rates_rad_s : array_like, shape (..., 3)
+        Their first time derivatives [rad/s].
+    accels_rad_s2 : array_like, shape (..., 3)
+        Their second time derivatives [rad/s^2].
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Relative angular acceleration, body axes [rad/s^2].
     """
     ang = np.asarray(angles_rad, dtype=float)
     d = np.asarray(rates_rad_s, dtype=float)

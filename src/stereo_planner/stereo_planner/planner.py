@@ -229,7 +229,21 @@ class OrbitPass:
 
 
 def orbit_pass(task: StereoTask, options: PlannerOptions = PlannerOptions()) -> OrbitPass:
-    """Evaluate (2)-(9) and (12) for ``task`` [B, eq. (2)-(9), (12)]."""
+    """Pass quantities of a task that do not depend on the strip length [B, eq. (2)-(9), (12)].
+
+    Parameters
+    ----------
+    task : StereoTask
+        The imaging task (SI units).
+    options : PlannerOptions, optional
+        Method and reconstruction choices (they select u_z and the ground speed, B-5).
+
+    Returns
+    -------
+    OrbitPass
+        r (3), du (5), omega (4), u_z (2) or its abeam generalisation, A_d (7), V_c (8) or the exact
+        speed (B-5), t_z (9) and P (12).
+    """
     r = task.radius_m
     du = float(g.orbital_rate(r, task.mu_m3_s2))
     wz = task.earth_rate_rad_s if task.earth_rotation else 0.0
@@ -248,11 +262,30 @@ def orbit_pass(task: StereoTask, options: PlannerOptions = PlannerOptions()) -> 
 
 def pitch_retarget_angle(length_m, ground_speed_m_s, radius_m, table: RetargetTable,
                          earth_radius_m=EARTH_RADIUS_M, n_grid: int = 256):
-    """x: root of (11), the nominal look angle; the pitch retarget is by 2x [B, eq. (11)], B-6.
+    """Look angle x, the root of [B, eq. (11)]; the pitch retarget is by 2x (B-6).
 
     Solves ``(-L_u + 2 R_Z gamma(x)) / V_c - W(2x) = 0`` for the smallest root x in
-    ``(0, min(q_max / 2, horizon)]`` (``q_max`` = largest table angle). Vectorised over
-    ``length_m`` and ``ground_speed_m_s``; NaN where there is no root (strip too long).
+    ``(0, min(q_max / 2, horizon)]`` (``q_max`` = largest table angle), by a grid scan and bisection.
+
+    Parameters
+    ----------
+    length_m : array_like
+        Strip length L_u [m].
+    ground_speed_m_s : array_like
+        Ground speed V_c [m/s]; broadcasts with `length_m`.
+    radius_m : float
+        Orbit radius r [m].
+    table : RetargetTable
+        Retarget capability W.
+    earth_radius_m : float, optional
+        R_Z [m].
+    n_grid : int, optional
+        Points of the scan that brackets the root.
+
+    Returns
+    -------
+    ndarray or float
+        x [rad]; NaN where there is no root (the strip is too long).
     """
     lu = np.asarray(length_m, dtype=float)
     vc = np.asarray(ground_speed_m_s, dtype=float)
@@ -283,8 +316,24 @@ def pitch_retarget_angle(length_m, ground_speed_m_s, radius_m, table: RetargetTa
 def stereo_pair_timeline(length_m, ground_speed_m_s, t_z_s, look_angle_rad, table: RetargetTable):
     """Timeline of the pair [B, eq. (10), (13)-(20)], vectorised.
 
-    Returns ``(dt_image, T_2, t_s, t_n1, t_k1, t_n2, t_k2)``: image duration L_u / V_c (10),
-    retarget time W(2x) (14), total time 2 dt + T_2 (16) and the start/end times (17)-(20).
+    Parameters
+    ----------
+    length_m : array_like
+        Strip length L_u [m].
+    ground_speed_m_s : array_like
+        Ground speed V_c [m/s].
+    t_z_s : float
+        Time of closest approach t_z (9) [s].
+    look_angle_rad : array_like
+        Look angle x, root of (11) [rad].
+    table : RetargetTable
+        Retarget capability W.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(dt_image, T_2, t_s, t_n1, t_k1, t_n2, t_k2)`` [s]: image duration L_u / V_c (10), retarget
+        time W(2x) (14), total time 2 dt + T_2 (16) and the start/end times (17)-(20).
     """
     dt = np.asarray(length_m, dtype=float) / ground_speed_m_s
     t2 = table(2.0 * np.asarray(look_angle_rad))
@@ -302,13 +351,32 @@ def _arg_lat(task, op, options, t):
 
 def line_attitudes(task: StereoTask, options: PlannerOptions, op: OrbitPass, length_m, dt_image_s,
                    total_s, line_index, image: int) -> dict:
-    """Programmed angles of lines ``line_index`` (1-based) of image ``image`` (0 or 1).
+    """Programmed angles of lines of one image.
 
-    Coordinate chain [B, eq. (21)-(47)] with the time base of ``options.timeline`` (B-7) and
-    U(t) of ``options.u_mode`` (B-2); pitch (48), roll (52), ground-point rates (49)-(51) (B-9)
-    and yaw (B-10). ``length_m``, ``dt_image_s``, ``total_s`` broadcast against ``line_index``.
-    Returns a dict of arrays: ``t_view_s`` (46), ``t_ground_s``, ``pitch_rad``, ``roll_rad``,
-    ``yaw_rad``, ``look_O_m`` (43), ``ground_G_m`` (36), ``sc_latitude_rad`` (45).
+    Coordinate chain [B, eq. (21)-(47)] with the time base of ``options.timeline`` (B-7) and U(t) of
+    ``options.u_mode`` (B-2); pitch (48), roll (52), ground-point rates (49)-(51) (B-9) and yaw (B-10).
+
+    Parameters
+    ----------
+    task : StereoTask
+        The imaging task.
+    options : PlannerOptions
+        Method and reconstruction choices.
+    op : OrbitPass
+        Pass quantities of `task` (`orbit_pass`).
+    length_m, dt_image_s, total_s : array_like
+        L_u [m], image duration [s] and total time t_s [s]; broadcast against `line_index`.
+    line_index : array_like of int
+        Line numbers n, 1-based.
+    image : {0, 1}
+        Image j (0 first, 1 second).
+
+    Returns
+    -------
+    dict of ndarray
+        ``t_view_s`` (46) [s], ``t_ground_s`` [s], ``pitch_rad``, ``roll_rad``, ``yaw_rad`` [rad],
+        ``look_O_m`` (43) shape (..., 3) [m], ``ground_G_m`` (36) shape (..., 3) [m],
+        ``sc_latitude_rad`` (45) [rad].
     """
     r, re = op.radius_m, task.earth_radius_m
     inc = task.inclination_rad
@@ -377,10 +445,28 @@ class Feasibility:
 
 def retarget_feasibility(table: RetargetTable, options: PlannerOptions, t2_s, d_pitch, d_roll,
                          d_yaw, eigen_angle):
-    """Vectorised retarget checks (B-16); returns ``(ok, code)`` arrays.
+    """Vectorised retarget checks of the plan verdict (B-16).
 
-    Codes: 0 feasible; 2 pitch swing beyond the table; 4 roll/yaw change not achievable in T_2
-    ("channels"); 5 eigen-axis rotation not achievable in T_2 ("eigen_axis").
+    Parameters
+    ----------
+    table : RetargetTable
+        Retarget capability W.
+    options : PlannerOptions
+        ``retarget_criterion`` and ``retarget_tolerance`` are used.
+    t2_s : array_like
+        Retarget time T_2 [s].
+    d_pitch, d_roll, d_yaw : array_like
+        Angle changes between the end of image 1 and the start of image 2 [rad].
+    eigen_angle : array_like
+        Angle of the single rotation between the two attitudes [rad].
+
+    Returns
+    -------
+    ok : ndarray of bool
+        True where the retarget is feasible.
+    code : ndarray of int
+        0 feasible; 2 pitch swing beyond the table; 4 roll/yaw change not achievable in T_2
+        ("channels"); 5 eigen-axis rotation not achievable in T_2 ("eigen_axis").
     """
     qmax = table.max_angle_rad
     slack = 1.0 + options.retarget_tolerance
@@ -412,10 +498,20 @@ _REASONS = {
 
 
 def look_angle(pitch_rad, roll_rad):
-    """Total off-nadir angle of the boresight, ``arccos(cos(pitch) cos(roll))`` [rad].
+    """Total off-nadir angle of the boresight, ``arccos(cos(pitch) cos(roll))``.
 
-    With the section 4 sequence the boresight in O is ``(-cos(roll) sin(pitch), sin(roll),
+    With the sequence of B-4 the boresight in O is ``(-cos(roll) sin(pitch), sin(roll),
     -cos(roll) cos(pitch))``; its angle from the nadir -Z does not depend on yaw.
+
+    Parameters
+    ----------
+    pitch_rad, roll_rad : array_like
+        Programmed pitch and roll [rad].
+
+    Returns
+    -------
+    ndarray
+        Off-nadir angle [rad].
     """
     return np.arccos(np.clip(np.cos(pitch_rad) * np.cos(roll_rad), -1.0, 1.0))
 
@@ -618,10 +714,29 @@ def _default_table():
 
 def plan_stereo_pair(task: StereoTask, options: PlannerOptions | None = None,
                      table: RetargetTable | None = None) -> StereoPlan:
-    """Plan the stereo pair of ``task`` (algorithm of spec section 5.9).
+    """Plan the stereo pair of a task (the consolidated algorithm of paper B, (1)-(77)).
 
-    Never raises for a valid but infeasible task: the returned plan carries the verdict and
-    reason. Raises :class:`~stereo_planner.errors.StereoInputError` for invalid input.
+    Never raises for a valid but infeasible task: the returned plan carries the verdict and reason.
+
+    Parameters
+    ----------
+    task : StereoTask
+        The imaging task.
+    options : PlannerOptions, optional
+        Method and reconstruction choices (default: the reconstructions, B-n).
+    table : RetargetTable, optional
+        Retarget capability W (default: `bang_bang_retarget_table`, B-3).
+
+    Returns
+    -------
+    StereoPlan
+        Feasibility, timeline, the per-line programme of both images and the retarget slew
+        (grid (56) with t_n2 appended, B-12; end rates by one-sided differences, B-13).
+
+    Raises
+    ------
+    StereoInputError
+        For invalid input.
     """
     options = PlannerOptions() if options is None else options
     table = _default_table() if table is None else table
@@ -692,10 +807,23 @@ def plan_stereo_pair(task: StereoTask, options: PlannerOptions | None = None,
 
 
 def sample_program(plan: StereoPlan, step_s: float = 1.0) -> Program:
-    """Sample the whole pass [t_n1, t_k2] every ``step_s`` (t_k2 appended).
+    """Sample the whole pass [t_n1, t_k2] of a plan at a fixed step (t_k2 appended).
 
-    Images: line values interpolated linearly in time (held beyond the last line); retarget:
-    the two-segment profile (59)-(77) evaluated at the sample times.
+    Images: line values interpolated linearly in time (held beyond the last line); retarget: the
+    two-segment profile (59)-(77) at the sample times.
+
+    Parameters
+    ----------
+    plan : StereoPlan
+        A plan with a timeline.
+    step_s : float, optional
+        Sample step [s], > 0.
+
+    Returns
+    -------
+    Program
+        Times [s], angles [rad], rates [rad/s], accelerations [rad/s^2] (columns pitch, roll, yaw)
+        and the phase of each sample (0 image 1, 1 retarget, 2 image 2).
     """
     step = _finite("step_s", step_s)
     if step <= 0.0:

@@ -127,8 +127,21 @@ def bang_bang_retarget_table(ref_angle_rad: float = math.radians(70.0), ref_time
 
     A bang-bang slew with constant acceleration magnitude alpha over two equal halves takes
     ``t(q) = 2 sqrt(q / alpha)``; alpha is chosen so that ``ref_angle_rad`` takes ``ref_time_s``
-    (paper: 70 deg in 45 s, alpha = 0.13827 deg/s^2), hence ``t(q) = ref_time_s sqrt(q/ref_angle)``.
-    Tabulated at ``angles_rad`` (default 0, 1, 2, 5, 10, 15 ... 70 deg scaled to the reference).
+    (paper: 70 deg in 45 s, alpha = 0.13827 deg/s^2), hence ``t(q) = ref_time_s sqrt(q / ref_angle)``.
+
+    Parameters
+    ----------
+    ref_angle_rad : float, optional
+        Reference retarget angle [rad] (default 70 deg).
+    ref_time_s : float, optional
+        Its retarget time [s] (default 45 s).
+    angles_rad : array_like, optional
+        Table angles [rad]; default 0, 1, 2, 5, 10, 15 ... 70 deg scaled to the reference angle.
+
+    Returns
+    -------
+    RetargetTable
+        The table W of [B, eq. (1)].
     """
     if not (math.isfinite(ref_angle_rad) and ref_angle_rad > 0.0):
         raise StereoInputError(f"retarget reference angle must be > 0 rad (got {ref_angle_rad!r})")
@@ -144,8 +157,22 @@ def bang_bang_retarget_table(ref_angle_rad: float = math.radians(70.0), ref_time
 def slew_accelerations(delta_rad, duration_s, rate_start_rad_s, rate_end_rad_s):
     """Accelerations (a1, a2) of the two-segment retarget [B, eq. (59), (66), (73)], B-15.
 
-    ``a1 = 4 d/T^2 - (w_k + 3 w_n)/T`` on the first half and ``a2 = -4 d/T^2 + (3 w_k + w_n)/T``
-    on the second half meet the end angle ``chi0 + d`` and end rate ``w_k`` exactly.
+    ``a1 = 4 d / T^2 - (w_k + 3 w_n) / T`` on the first half and ``a2 = -4 d / T^2 + (3 w_k + w_n) / T``
+    on the second half meet the end angle ``chi0 + d`` and the end rate ``w_k`` exactly.
+
+    Parameters
+    ----------
+    delta_rad : array_like
+        Angle change d of the channel [rad].
+    duration_s : array_like
+        Retarget duration T = T_2 [s].
+    rate_start_rad_s, rate_end_rad_s : array_like
+        Start rate w_n and end rate w_k [rad/s].
+
+    Returns
+    -------
+    a1, a2 : ndarray
+        Accelerations of the first and the second half [rad/s^2].
     """
     d = np.asarray(delta_rad, dtype=float)
     T = np.asarray(duration_s, dtype=float)
@@ -158,17 +185,30 @@ def slew_accelerations(delta_rad, duration_s, rate_start_rad_s, rate_end_rad_s):
 
 def retarget_slew_profile(t_s, t_start_s, duration_s, angle_start_rad, angle_end_rad,
                           rate_start_rad_s=0.0, rate_end_rad_s=0.0):
-    """Angle, rate and acceleration of the two-segment retarget at times ``t_s``.
+    """Angle, rate and acceleration of the two-segment retarget at given times.
 
     [B, eq. (59)-(63)] for pitch, (66)-(70) roll, (73)-(77) yaw, as reconstructed in B-15: the
     acceleration is ``a1`` for ``t <= t_start + T/2`` and ``a2`` after; angle and rate are
-    continuous at both ends and at the switch. ``t_s`` may be any array; times outside
-    ``[t_start, t_start + T]`` are evaluated on the nearest parabola (extrapolated).
+    continuous at both ends and at the switch. Times outside ``[t_start, t_start + T]`` are
+    evaluated on the nearest parabola (extrapolated).
+
+    Parameters
+    ----------
+    t_s : array_like
+        Evaluation times [s], any shape.
+    t_start_s : float
+        Start of the retarget t_k1 [s].
+    duration_s : float
+        Duration T = T_2 [s], > 0.
+    angle_start_rad, angle_end_rad : float
+        Angle at the end of image 1 and at the start of image 2 [rad].
+    rate_start_rad_s, rate_end_rad_s : float, optional
+        Rates at the two ends [rad/s] (default 0).
 
     Returns
     -------
     angle_rad, rate_rad_s, accel_rad_s2 : ndarray
-        Same shape as ``t_s``.
+        Same shape as ``t_s``; [rad], [rad/s], [rad/s^2].
     """
     t = np.asarray(t_s, dtype=float)
     T = float(duration_s)
