@@ -13,20 +13,62 @@ STREAMS = ("dynamics.plant", "environment.plant", "sensors.bias", "sensors.noise
 
 
 def stream_seed_sequence(seed, stream):
-    """SeedSequence for `stream` of run `seed` (stable across processes and Python versions)."""
+    """SeedSequence of one named stream of a run (stable across processes and Python versions).
+
+    Parameters
+    ----------
+    seed : int
+        Run seed.
+    stream : str
+        Stream name, one of `STREAMS`.
+
+    Returns
+    -------
+    numpy.random.SeedSequence
+        Entropy `seed`, spawn key crc32(`stream`).
+    """
     if stream not in STREAMS:
         raise ValueError(f"unknown random stream {stream!r}")
     return np.random.SeedSequence(entropy=int(seed), spawn_key=(zlib.crc32(stream.encode()),))
 
 
 def stream_rng(seed, stream):
-    """numpy Generator (PCG64) for `stream` of run `seed`."""
+    """Random generator (PCG64) of one named stream of a run.
+
+    Parameters
+    ----------
+    seed : int
+        Run seed.
+    stream : str
+        Stream name, one of `STREAMS`.
+
+    Returns
+    -------
+    numpy.random.Generator
+        The stream's generator.
+    """
     return np.random.Generator(np.random.PCG64(stream_seed_sequence(seed, stream)))
 
 
 def bounded_draw(rng, bound, size, distribution):
-    """Draw errors within +-bound: 'uniform' in [-b, b], 'gaussian' with b = 3 sigma (clipped to
-    +-b), 'max' = +b (worst case), 'none' = 0. Returns an array of `size`."""
+    """Draw errors within +-bound (the Table 2 factors, A-21).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Generator to draw from.
+    bound : array_like
+        Bound b (any unit), broadcast against `size`.
+    size : int or tuple of int
+        Shape of the draw.
+    distribution : {"uniform", "gaussian", "max", "none"}
+        Uniform in [-b, b]; Gaussian with b = 3 sigma, clipped to +-b; +b (worst case); 0.
+
+    Returns
+    -------
+    ndarray, shape `size`
+        The errors, unit of `bound`.
+    """
     bound = np.asarray(bound, dtype=float)
     if distribution == "uniform":
         return rng.uniform(-1.0, 1.0, size) * bound

@@ -14,7 +14,19 @@ from .rigid_body import FIELD_DIPOLE, FIELD_FROZEN_ECI
 
 
 def semi_major_axis_m(p):
-    """a from the altitude (if set) or from the mean motion: a = (mu / n^2)^(1/3)."""
+    """Radius of the scenario's circular orbit: R_E + altitude if an altitude is set, else from the
+    mean motion, a = (mu / n^2)^(1/3) (A-10).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters (`orbit.altitude_m`, `orbit.mean_motion_deg_s`, `earth.mu_m3_s2`).
+
+    Returns
+    -------
+    float
+        a [m].
+    """
     if p["orbit.altitude_m"] > 0:
         return R_EARTH_M + p["orbit.altitude_m"]
     n = math.radians(p["orbit.mean_motion_deg_s"])
@@ -22,13 +34,35 @@ def semi_major_axis_m(p):
 
 
 def mean_motion_rad_s(p):
-    """Mean motion of the scenario's circular orbit n = sqrt(mu / a^3) [rad/s]."""
+    """Mean motion of the scenario's circular orbit, n = sqrt(mu / a^3).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters.
+
+    Returns
+    -------
+    float
+        n [rad/s].
+    """
     return math.sqrt(p["earth.mu_m3_s2"] / semi_major_axis_m(p) ** 3)
 
 
 def orbit_elements(p):
-    """The scenario's mean circular-orbit elements (a [m], n [rad/s], i, RAAN, u0 [rad]) at the
-    epoch: a row of `Plant.orbit` (the arguments of kernels.circular_orbit) [A, eq. (10), A-9]."""
+    """The scenario's mean circular-orbit elements at the epoch [A, eq. (10), A-9].
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters.
+
+    Returns
+    -------
+    ndarray, shape (5,)
+        (a [m], n [rad/s], i [rad], RAAN [rad], u0 [rad]): a row of `Plant.orbit`, the arguments of
+        `kernels.circular_orbit`.
+    """
     return np.array([semi_major_axis_m(p), mean_motion_rad_s(p), math.radians(p["orbit.inclination_deg"]),
                      math.radians(p["orbit.raan_deg"]), math.radians(p["orbit.argument_of_latitude_deg"])])
 
@@ -50,9 +84,20 @@ class FieldModel:
 
 
 def field_model(p):
-    """`FieldModel` of `field.model`: the paper's axial dipole [A, eq. (10)], the IGRF-2020
-    degree-1 tilted dipole (also for igrf14 / wmm2025, whose truth comes from the trajectory
-    table), or a field frozen in ECI (tests)."""
+    """Analytic field model of `field.model`: the paper's axial dipole [A, eq. (10)] (A-7, A-8), the
+    IGRF-2020 degree-1 tilted dipole (also the analytic stand-in for igrf14 / wmm2025, whose truth
+    comes from the trajectory table), or a field frozen in ECI (tests).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters (`field.*`, `earth.rotation`, `earth.rotation_angle_at_epoch_deg`).
+
+    Returns
+    -------
+    FieldModel
+        The arguments of `kernels.field_eci`.
+    """
     model = p["field.model"]
     rate = EARTH_ROTATION_RAD_S if p["earth.rotation"] else 0.0
     angle0 = math.radians(p["earth.rotation_angle_at_epoch_deg"])

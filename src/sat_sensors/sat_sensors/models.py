@@ -141,8 +141,29 @@ class SensorSuite:
 
 
 def orbit_knowledge(r_eci, v_eci, dr_m, di_rad):
-    """Estimated position/velocity: radius error dr along r, inclination error di as a rotation
-    of r and v about the line of nodes (Table 2 #1, #2); speed kept circular for |r| + dr."""
+    """On-board orbit estimate from the truth with the Table 2 orbit errors (#1, #2; A-21).
+
+    The radius error dr scales r along itself; the inclination error di rotates r and v about the
+    line of nodes; the speed is kept circular for |r| + dr.
+
+    Parameters
+    ----------
+    r_eci : array_like, shape (N, 3)
+        True position in ECI [m].
+    v_eci : array_like, shape (N, 3)
+        True velocity in ECI [m/s].
+    dr_m : array_like, shape (N,) or float
+        Radius error [m].
+    di_rad : array_like, shape (N,) or float
+        Inclination error [rad].
+
+    Returns
+    -------
+    r_est : ndarray, shape (N, 3)
+        Estimated position in ECI [m].
+    v_est : ndarray, shape (N, 3)
+        Estimated velocity in ECI [m/s].
+    """
     r = np.atleast_2d(r_eci)
     v = np.atleast_2d(v_eci)
     node = cross([[0.0, 0.0, 1.0]], cross(r, v))
@@ -155,8 +176,20 @@ def orbit_knowledge(r_eci, v_eci, dr_m, di_rad):
 
 
 def knowledge_tle(p):
-    """The TLE the orbit knowledge propagates: `orbit_knowledge.tle_line1/2`, or when both are
-    empty the scenario's truth TLE `orbit.tle_line1/2`; one-line ValueError if none or bad."""
+    """The TLE the SGP4 orbit knowledge propagates.
+
+    Parameters
+    ----------
+    p : dict
+        One run's resolved parameters: `orbit_knowledge.tle_line1/2`, or when both are empty the
+        scenario's truth TLE `orbit.tle_line1/2`.
+
+    Returns
+    -------
+    sat_dynamics.orbits.Tle
+        The carried TLE (`sat_controller.onboard.carried_tle`); a one-line ValueError if there is
+        none or it does not parse.
+    """
     from sat_controller.onboard import carried_tle
     return carried_tle(p, "orbit_knowledge", "orbit_knowledge.model: sgp4")
 
@@ -203,8 +236,19 @@ class OnboardSgp4Orbit:
 
 
 def check_orbit_knowledge_parameters(p):
-    """Cross-parameter check of the sgp4 orbit knowledge (the TLE parses and is within 30 days
-    of the epoch); an error text or None."""
+    """Cross-parameter check of the SGP4 orbit knowledge: the TLE parses and is within 30 days of the
+    epoch.
+
+    Parameters
+    ----------
+    p : dict
+        One run's resolved parameters.
+
+    Returns
+    -------
+    str or None
+        A one-line error text, or None when the parameters are consistent (or the model is not sgp4).
+    """
     if p.get("orbit_knowledge.model", "table2") != "sgp4":
         return None
     try:
