@@ -279,8 +279,20 @@ def geodetic_from_ecef(r_ecef_m):
 
 
 def ecef_from_geodetic(lat_rad, lon_rad, h_m):
-    """Earth-fixed position [m], (M, 3), of WGS-84 geodetic latitude, longitude [rad] and
-    height [m] (the inverse of :func:`geodetic_from_ecef`)."""
+    """Earth-fixed position of WGS-84 geodetic coordinates (the inverse of :func:`geodetic_from_ecef`).
+
+    Parameters
+    ----------
+    lat_rad, lon_rad : array_like, shape (M,)
+        Geodetic latitude and longitude [rad].
+    h_m : array_like, shape (M,)
+        Height above the ellipsoid [m].
+
+    Returns
+    -------
+    ndarray, shape (M, 3)
+        Earth-fixed position [m].
+    """
     lat = np.atleast_1d(np.asarray(lat_rad, dtype=np.float64))
     lon = np.atleast_1d(np.asarray(lon_rad, dtype=np.float64))
     h = np.atleast_1d(np.asarray(h_m, dtype=np.float64))
@@ -291,7 +303,7 @@ def ecef_from_geodetic(lat_rad, lon_rad, h_m):
 
 
 def flow_velocity_eci(r_eci, v_eci, earth_rate_rad_s=WGS84_EARTH_RATE_RAD_S):
-    """Spacecraft velocity relative to the co-rotating atmosphere, v - omega_E x r [m/s], (N, 3).
+    """Spacecraft velocity relative to the co-rotating atmosphere, v - omega_E x r.
 
     The atmosphere turns rigidly with the Earth about the inertial z axis (the pole offset of the
     ITRS from GCRS z, under 0.5 deg over 2000-2050, changes |v_rel| by under 5 m/s in LEO; winds
@@ -299,9 +311,14 @@ def flow_velocity_eci(r_eci, v_eci, earth_rate_rad_s=WGS84_EARTH_RATE_RAD_S):
 
     Parameters
     ----------
-    r_eci, v_eci : array_like (N, 3)
+    r_eci, v_eci : array_like, shape (N, 3)
         Inertial position [m] and velocity [m/s].
     earth_rate_rad_s : float
         Earth rotation rate [rad/s]; 0 gives the inertial velocity.
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Relative velocity, inertial axes [m/s].
     """
     return np.atleast_2d(v_eci) - cross(np.array([[0.0, 0.0, earth_rate_rad_s]]), np.atleast_2d(r_eci))

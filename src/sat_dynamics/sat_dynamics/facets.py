@@ -231,8 +231,20 @@ def aerodynamic_force_torque(facets, v_rel_body_m_s, density_kg_m3):
 
 
 def solar_pressure_N_m2(sun_distance_m, lit_fraction=1.0):
-    """Light pressure at the spacecraft [N/m^2]: 4.56e-6 (1 AU / d)^2 times the lit fraction
-    (0 in umbra, 1 in full sunlight, in between in penumbra)."""
+    """Light pressure at the spacecraft: 4.56e-6 N/m^2 (1 AU / d)^2 times the lit fraction.
+
+    Parameters
+    ----------
+    sun_distance_m : array_like
+        Distance spacecraft - Sun [m].
+    lit_fraction : array_like, optional
+        Visible fraction of the solar disc (0 umbra, 1 full sunlight, between in penumbra).
+
+    Returns
+    -------
+    ndarray or float
+        Pressure [N/m^2].
+    """
     d = np.asarray(sun_distance_m, dtype=np.float64)
     return SOLAR_PRESSURE_1AU_N_M2 * (AU_M / d) ** 2 * np.asarray(lit_fraction, dtype=np.float64)
 
@@ -299,10 +311,22 @@ def default_papers_geometry(wing_span_m=1.2, wing_areal_density_kg_m2=1.5,
     * the centre of mass sits ``cm_offset_m`` from the box centre (a non-uniform internal layout,
       e.g. the camera low in the box): the lever of every centre of pressure, r_i = c_i - offset.
 
+    Parameters
+    ----------
+    wing_span_m : float, optional
+        Span of each wing [m].
+    wing_areal_density_kg_m2 : float, optional
+        Areal density of the wings [kg/m^2].
+    cm_offset_m : sequence of float, optional
+        Centre of mass from the box centre, body axes [m] (3 values).
+    details : bool, optional
+        Also return the derived masses and dimensions.
+
     Returns
     -------
-    Facets (10 plates: 6 box faces, 2 x 2 wing sides), or (Facets, dict of the derived masses and
-    dimensions) with ``details=True``.
+    Facets or tuple
+        The 10 plates (6 box faces, 2 x 2 wing sides), or (Facets, dict of the derived masses and
+        dimensions) with ``details=True``.
     """
     d = np.asarray(cm_offset_m, dtype=np.float64)
     span, rho_w = float(wing_span_m), float(wing_areal_density_kg_m2)

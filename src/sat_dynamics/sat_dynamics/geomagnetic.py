@@ -320,8 +320,18 @@ def _check_years(table, years):
 
 
 def model_validity(model):
-    """(first, last) decimal year a model is valid for: igrf14 (1900.0, 2030.0), wmm2025
-    (2025.0, 2030.0)."""
+    """Validity interval of a geomagnetic model.
+
+    Parameters
+    ----------
+    model : {"igrf14", "wmm2025"}
+        Model name.
+
+    Returns
+    -------
+    tuple of float
+        (first, last) decimal year: igrf14 (1900.0, 2030.0), wmm2025 (2025.0, 2030.0).
+    """
     t = _table(model)
     return t.valid_from, t.valid_to
 

@@ -214,8 +214,20 @@ def _propagate_gyrostat(q, w, hw, step0, n_steps, dt_ns, dipole, torque_held, wh
 
 
 def trajectory_arguments(plant):
-    """The propagators' trajectory arguments (rows, tab_r, tab_v, tab_b, node_s) of `plant`:
-    None (numba compiles the analytic loop, the code before tables) without a trajectory table."""
+    """The propagators' trajectory-table arguments of a plant.
+
+    Parameters
+    ----------
+    plant : sat_dynamics.plant.Plant
+        The runs' plant.
+
+    Returns
+    -------
+    tuple
+        (rows, tab_r, tab_v, tab_b, node_s): the table row of each run (N,), position (U, M, 3) [m],
+        velocity (U, M, 3) [m/s] and field (U, M, 3) [T] nodes and the node step [s]; four None and
+        1.0 without a trajectory table (numba then compiles the analytic loop).
+    """
     traj = plant.trajectory
     if traj is None:
         return None, None, None, None, 1.0
@@ -226,13 +238,31 @@ def propagate(q, w, step0, n_steps, plant, dipole_Am2, torque_held_Nm, wheel_tor
               h_wheels=None, wheels=None):
     """Advance attitudes in place by `n_steps` RK4 steps starting at global step `step0`.
 
-    q: (N, 4) body->ECI quaternions (x, y, z, w); w: (N, 3) omega_BN_B [rad/s];
-    plant: a `Plant` (inertia, orbit, field or trajectory table, step); dipole_Am2,
-    torque_held_Nm: (N, 3), held.
-    Wheels (sat_dynamics.wheels): h_wheels (N, n_w) spin momenta, advanced in place, and
-    wheel_torque_Nm (N, n_w) the applied (already limited, `WheelSet.applied_torque`) motor
-    torques held over the call; `wheels` the WheelSet (default `plant.wheels`). With no wheels
-    (None or n_w = 0) this is the rigid-body path, bit-identical to before wheels existed.
+    With no wheels (None or n_w = 0) this is the rigid-body path, bit-identical to before wheels
+    existed.
+
+    Parameters
+    ----------
+    q : ndarray, shape (N, 4)
+        Quaternions body -> ECI (x, y, z, w), advanced in place.
+    w : ndarray, shape (N, 3)
+        Inertial angular velocity omega_BN_B, body axes [rad/s], advanced in place.
+    step0 : int
+        Global index of the first step (time = step index times the plant's step).
+    n_steps : int
+        Number of RK4 steps.
+    plant : sat_dynamics.plant.Plant
+        Inertia, orbit, field or trajectory table, step.
+    dipole_Am2 : ndarray, shape (N, 3)
+        Magnetorquer dipole, body axes [A m^2], held over the call.
+    torque_held_Nm : ndarray, shape (N, 3)
+        Environment torque, body axes [N m], held over the call.
+    wheel_torque_Nm : ndarray, shape (N, n_w), optional
+        Applied (already limited, `WheelSet.applied_torque`) motor torques [N m], held.
+    h_wheels : ndarray, shape (N, n_w), optional
+        Wheel spin momenta [N m s], advanced in place.
+    wheels : sat_dynamics.wheels.WheelSet, optional
+        The wheel set (default `plant.wheels`).
     """
     wheels = plant.wheels if wheels is None else wheels
     table = trajectory_arguments(plant)

@@ -249,6 +249,8 @@ def check_rotation_angle(epoch, angle_deg, tolerance_deg=0.01, dut1_s=0.0):
         358.034161 deg there (3.9e-5 deg difference); the Earth rotation angle (ERA, which
         omits the equinox's accumulated precession) is 0.336 deg away. The default 0.01 deg
         accepts the typed value and any |DUT1| <= 0.9 s (0.0038 deg) and rejects ERA for GMST.
+    dut1_s : float
+        UT1 - UTC at the epoch [s].
 
     Returns
     -------

@@ -35,7 +35,20 @@ CONFIGURATIONS = ("none", "pitch_bias", "orthogonal3", "pyramid4")
 
 
 def spin_axes(configuration, pyramid_elevation_deg=30.0):
-    """(3, n_w) unit spin axes in body axes of a configuration."""
+    """Unit spin axes of a wheel configuration, in body axes.
+
+    Parameters
+    ----------
+    configuration : {"none", "pitch_bias", "orthogonal3", "pyramid4"}
+        Wheel configuration (`wheels.configuration`).
+    pyramid_elevation_deg : float, optional
+        Elevation of the pyramid's axes above the body x-y plane [deg].
+
+    Returns
+    -------
+    ndarray, shape (3, n_w)
+        Spin axes as columns (n_w = 0, 1, 3 or 4).
+    """
     if configuration == "none":
         return np.zeros((3, 0))
     if configuration == "pitch_bias":
@@ -113,7 +126,18 @@ class WheelSet:
 
 
 def check_wheel_parameters(p):
-    """Cross-parameter checks; returns an error text or None."""
+    """Cross-parameter checks of the wheel parameters.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters (`wheels.*`).
+
+    Returns
+    -------
+    str or None
+        A one-line error text, or None when consistent.
+    """
     n = spin_axes(p["wheels.configuration"], p["wheels.pyramid_elevation_deg"]).shape[1]
     h0 = p["wheels.initial_momentum_Nms"]
     if n and len(h0) not in (1, n):
