@@ -51,8 +51,23 @@ def scenario_tle(line1, line2):
 
 
 def earth_fixed_matrices(p, epoch_utc, t_s):
-    """GCRS -> ITRS matrices C (M, 3, 3) at t_s after epoch_utc: `Epoch.gcrs_to_itrs` with
-    `earth.dut1_s`, or the identity for every t when `earth.rotation` is false (ITRS = GCRS)."""
+    """GCRS -> ITRS rotation matrices at times after the run's epoch: `Epoch.gcrs_to_itrs` with
+    `earth.dut1_s`, or the identity for every t when `earth.rotation` is false (ITRS = GCRS).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+
+    Returns
+    -------
+    ndarray, shape (M, 3, 3)
+        C with r_itrs = C r_gcrs.
+    """
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     if not p["earth.rotation"]:
         return np.broadcast_to(np.eye(3), (len(t), 3, 3))
@@ -69,8 +84,19 @@ def _rotate_back(c, b):
 
 def space_weather(p):
     """`atmosphere.SpaceWeather` of the scenario: `space_weather.preset` solar_min | moderate |
-    solar_max (ECSS-E-ST-10-04C long-term levels), `indices` (space_weather.f107_sfu,
-    f107a_sfu, ap), or `file` (the daily CSV `space_weather.file`)."""
+    solar_max (ECSS-E-ST-10-04C long-term levels), `indices` (space_weather.f107_sfu, f107a_sfu,
+    ap), or `file` (the daily CSV `space_weather.file`).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+
+    Returns
+    -------
+    atmosphere.SpaceWeather
+        The space weather passed to NRLMSIS.
+    """
     kind = p["space_weather.preset"]
     if kind == "indices":
         return SpaceWeather(p["space_weather.f107_sfu"], p["space_weather.f107a_sfu"],
@@ -102,15 +128,45 @@ def _offset_s(p, epoch_utc):
 
 def tle_orbit_provider(p, epoch_utc, t_s):
     """SGP4 of `orbit.tle_line1/2` converted to the GCRS (`orbits.tle_state_gcrs`, DUT1 =
-    `earth.dut1_s`) at t_s after the run's epoch."""
+    `earth.dut1_s`) at times after the run's epoch.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+
+    Returns
+    -------
+    r : ndarray, shape (M, 3)
+        Position in GCRS [m].
+    v : ndarray, shape (M, 3)
+        Velocity in GCRS [m/s].
+    """
     tle = scenario_tle(p["orbit.tle_line1"], p["orbit.tle_line2"])
     return tle_state_gcrs(tle, _epoch(epoch_utc), t_s, p["earth.dut1_s"])
 
 
 def initial_state_gcrs(p):
-    """The osculating GCRS state at the scenario's epoch: `orbit.state_gcrs` (x, y, z [m],
-    vx, vy, vz [m/s]) or `orbit.state_elements` (a [m], e, i, RAAN, argument of periapsis,
-    true anomaly [deg]) by `orbit.state_form`."""
+    """The osculating GCRS state at the scenario's epoch: `orbit.state_gcrs` (x, y, z [m], vx, vy,
+    vz [m/s]) or `orbit.state_elements` (a [m], e, i, RAAN, argument of periapsis, true anomaly
+    [deg]) by `orbit.state_form`.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+
+    Returns
+    -------
+    r : ndarray, shape (3,)
+        Position, GCRS [m].
+    v : ndarray, shape (3,)
+        Velocity, GCRS [m/s].
+    """
     if p["orbit.state_form"] == "cartesian":
         s = np.asarray(p["orbit.state_gcrs"], dtype=float)
         return s[:3].copy(), s[3:].copy()
@@ -120,11 +176,28 @@ def initial_state_gcrs(p):
 
 
 def state_vector_orbit_provider(p, epoch_utc, t_s):
-    """`orbits.propagate_numerical` of the scenario's initial state with point mass + J2..J_n
-    (`orbit.zonal_degree` 0, 2, 3, 4; EGM2008 J, mu = earth.mu_m3_s2) and, with `orbit.drag`,
-    the cannonball drag of `orbit.drag_cd/area_m2/mass_kg` in the selected atmosphere (the
-    density provider of `atmosphere.model`, one point per call). The state is given at the
-    scenario's epoch; a later run epoch propagates it there first."""
+    """Numerical propagation (`orbits.propagate_numerical`) of the scenario's initial state with point
+    mass + J2..J_n (`orbit.zonal_degree` 0, 2, 3, 4; EGM2008 J, mu = earth.mu_m3_s2) and, with
+    `orbit.drag`, the cannonball drag of `orbit.drag_cd/area_m2/mass_kg` in the selected
+    atmosphere. The state is given at the scenario's epoch; a later run epoch propagates it there
+    first.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+
+    Returns
+    -------
+    r : ndarray, shape (M, 3)
+        Position in GCRS [m].
+    v : ndarray, shape (M, 3)
+        Velocity in GCRS [m/s].
+    """
     r0, v0 = initial_state_gcrs(p)
     tau = _offset_s(p, epoch_utc)
     if tau < 0:
@@ -145,13 +218,35 @@ def state_vector_orbit_provider(p, epoch_utc, t_s):
 
 
 def tle_period_s(p):
-    """Orbital period of the TLE's (Kozai) mean motion [s]."""
+    """Orbital period of the TLE's (Kozai) mean motion.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+
+    Returns
+    -------
+    float
+        Period [s].
+    """
     tle = scenario_tle(p["orbit.tle_line1"], p["orbit.tle_line2"])
     return 2.0 * math.pi / (tle.satrec.no_kozai / 60.0)
 
 
 def state_vector_period_s(p):
-    """Keplerian period of the initial osculating semi-major axis [s]."""
+    """Keplerian period of the initial osculating semi-major axis.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+
+    Returns
+    -------
+    float
+        Period [s].
+    """
     r, v = initial_state_gcrs(p)
     a = float(state_to_elements(r, v, p["earth.mu_m3_s2"])[0])
     return 2.0 * math.pi * math.sqrt(a ** 3 / p["earth.mu_m3_s2"])
@@ -159,9 +254,26 @@ def state_vector_period_s(p):
 
 # ------------------------------------------------------------------------------------- field
 def model_field_provider(p, epoch_utc, t_s, r_eci_m):
-    """IGRF-14 or WMM-2025 (`field.model`; `field.degree`, 0 = the model's full degree) at the
-    ITRS position C(t) r of each node and the UTC decimal year of t, rotated back to the GCRS:
-    B_gcrs = C^T B_itrs (`geomagnetic.field_earth_fixed_T`)."""
+    """IGRF-14 or WMM-2025 (`field.model`; `field.degree`, 0 = the model's full degree) at the ITRS
+    position C(t) r of each node and the UTC decimal year of t, rotated back to the GCRS:
+    B_gcrs = C^T B_itrs (`geomagnetic.field_earth_fixed_T`).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+    r_eci_m : array_like, shape (M, 3)
+        Positions in ECI (GCRS) at those times [m].
+
+    Returns
+    -------
+    ndarray, shape (M, 3)
+        Field, GCRS [T].
+    """
     c = earth_fixed_matrices(p, epoch_utc, t_s)
     year = _epoch(epoch_utc).decimal_year(np.asarray(t_s, dtype=float))
     degree = p["field.degree"] or None
@@ -171,21 +283,68 @@ def model_field_provider(p, epoch_utc, t_s, r_eci_m):
 
 # ------------------------------------------------------------------------------- sun, shadow
 def erfa_sun_provider(p, epoch_utc, t_s):
-    """Geocentric Sun in the GCRS [m] (`sun.sun_position_gcrs_m`, ERFA epv00 + aberration) at
-    the TT of each node."""
+    """Geocentric Sun in the GCRS (`sun.sun_position_gcrs_m`, ERFA epv00 + aberration) at the TT of
+    each node.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+
+    Returns
+    -------
+    ndarray, shape (M, 3)
+        Sun position, GCRS [m].
+    """
     return sun_position_gcrs_m(*_epoch(epoch_utc).jd_tt(np.asarray(t_s, dtype=float)))
 
 
 def conical_shadow_provider(p, r_eci_m, sun_eci_m):
-    """Illuminated fraction of the conical shadow with penumbra (`sun.illuminated_fraction`)."""
+    """Illuminated fraction of the conical shadow with penumbra (`sun.illuminated_fraction`).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    r_eci_m : array_like, shape (M, 3)
+        Positions in ECI (GCRS) at those times [m].
+    sun_eci_m : array_like, shape (M, 3)
+        Sun positions, GCRS [m].
+
+    Returns
+    -------
+    ndarray, shape (M,)
+        Visible fraction of the solar disc, 0..1.
+    """
     return illuminated_fraction(np.reshape(r_eci_m, (-1, 3)), np.reshape(sun_eci_m, (-1, 3)))
 
 
 # ----------------------------------------------------------------------------------- density
 def nrlmsis_density_provider(p, epoch_utc, t_s, r_eci_m):
-    """NRLMSIS 2.1 total mass density (`atmosphere.density_kg_m3`) at the WGS-84 geodetic
-    coordinates of the ITRS position and the UTC of each node, with the scenario's space
-    weather passed explicitly (`space_weather`)."""
+    """NRLMSIS 2.1 total mass density (`atmosphere.density_kg_m3`) at the WGS-84 geodetic coordinates
+    of the ITRS position and the UTC of each node, with the scenario's space weather passed
+    explicitly (`space_weather`).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+    r_eci_m : array_like, shape (M, 3)
+        Positions in ECI (GCRS) at those times [m].
+
+    Returns
+    -------
+    ndarray, shape (M,)
+        Density [kg/m^3].
+    """
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     c = earth_fixed_matrices(p, epoch_utc, t)
     lat, lon, h = geodetic_from_ecef(_rotate(c, r_eci_m))
@@ -203,12 +362,23 @@ def _run_span_s(p):
 
 
 def check_real_world_parameters(p):
-    """One-line error text for the real-world inputs of a resolved parameter set, or None.
+    """Check the real-world inputs of a resolved parameter set.
 
     Checks (issue 14 "Bad input"): the epoch parses; the Earth rotation angle agrees with the
     epoch; a real source needs `trajectory.mode: table`; the TLE parses and its epoch is within
-    `orbit.tle_max_age_days` of the scenario's; the run lies inside the field model's validity;
-    a space-weather file covers every day of the run; the facet geometry is valid."""
+    `orbit.tle_max_age_days` of the scenario's; the run lies inside the field model's validity; a
+    space-weather file covers every day of the run; the facet geometry is valid.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+
+    Returns
+    -------
+    str or None
+        A one-line error text, or None when the inputs are consistent.
+    """
     try:
         return _check(p)
     except ValueError as exc:

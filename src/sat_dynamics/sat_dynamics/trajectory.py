@@ -79,20 +79,61 @@ def _field_times(t_s, r, fld, r_ref_m, mode, out):
 
 # ------------------------------------------------------------------- the analytic providers
 def parse_epoch_utc(epoch_utc):
-    """A timezone-aware datetime of an ISO 8601 UTC epoch ('Z' accepted)."""
+    """A timezone-aware datetime of an ISO 8601 UTC epoch ('Z' accepted; naive means UTC).
+
+    Parameters
+    ----------
+    epoch_utc : str
+        The epoch.
+
+    Returns
+    -------
+    datetime.datetime
+        The epoch, UTC.
+    """
     e = datetime.datetime.fromisoformat(str(epoch_utc).replace("Z", "+00:00"))
     return e if e.tzinfo else e.replace(tzinfo=datetime.timezone.utc)
 
 
 def epoch_offset_s(p, epoch_utc):
-    """Seconds from the scenario's `epoch_utc` to a run's epoch (the analytic models' elements
-    and Earth rotation angle are given at the scenario's epoch)."""
+    """Seconds from the scenario's `epoch_utc` to a run's epoch (the analytic models' elements and
+    Earth rotation angle are given at the scenario's epoch).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+
+    Returns
+    -------
+    float
+        Offset [s].
+    """
     return (parse_epoch_utc(epoch_utc) - parse_epoch_utc(p["epoch_utc"])).total_seconds()
 
 
 def circular_orbit_provider(p, epoch_utc, t_s):
-    """The papers' circular orbit (kernels.circular_orbit of the scenario's mean elements,
-    [A, eq. (10), A-9]) at t_s after the run's epoch."""
+    """The papers' circular orbit (`kernels.circular_orbit` of the scenario's mean elements,
+    [A, eq. (10), A-9]) at times after the run's epoch.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+
+    Returns
+    -------
+    r : ndarray, shape (M, 3)
+        Position in ECI [m].
+    v : ndarray, shape (M, 3)
+        Velocity in ECI [m/s].
+    """
     t = np.asarray(t_s, dtype=float) + epoch_offset_s(p, epoch_utc)
     r = np.empty((len(t), 3))
     v = np.empty((len(t), 3))
@@ -102,7 +143,24 @@ def circular_orbit_provider(p, epoch_utc, t_s):
 
 def dipole_field_provider(p, epoch_utc, t_s, r_eci_m):
     """The scenario's dipole field (`field.model`: paper_dipole [A, eq. (10)], igrf2020_dipole,
-    frozen_eci) through kernels.field_eci, the Earth rotating from the epoch's angle."""
+    frozen_eci) through `kernels.field_eci`, the Earth rotating from the epoch's angle.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+    r_eci_m : array_like, shape (M, 3)
+        Positions in ECI (GCRS) at those times [m].
+
+    Returns
+    -------
+    ndarray, shape (M, 3)
+        Field in ECI [T].
+    """
     fm = field_model(p)
     t = np.asarray(t_s, dtype=float) + epoch_offset_s(p, epoch_utc)
     out = np.empty((len(t), 3))
@@ -111,21 +169,68 @@ def dipole_field_provider(p, epoch_utc, t_s, r_eci_m):
 
 
 def analytic_sun_provider(p, epoch_utc, t_s):
-    """Earth -> Sun position [m]: environment.sun_direction_eci (Astronomical Almanac
-    low-precision ephemeris) times 1 AU (the distance's +-1.7 % annual variation is ignored,
-    as the constant light pressure of [A, sec. 4.5] does)."""
+    """Earth -> Sun position: `environment.sun_direction_eci` (Astronomical Almanac low-precision
+    ephemeris) times 1 AU (the distance's +-1.7 % annual variation is ignored, as the constant
+    light pressure of [A, sec. 4.5] does).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+
+    Returns
+    -------
+    ndarray, shape (M, 3)
+        Sun position in ECI [m].
+    """
     return sun_direction_eci(epoch_utc, np.asarray(t_s, dtype=float)) * AU_M
 
 
 def cylindrical_shadow_provider(p, r_eci_m, sun_eci_m):
-    """environment.sunlit: 1 in sunlight, 0 in the Earth's cylindrical shadow."""
+    """`environment.sunlit`: 1 in sunlight, 0 in the Earth's cylindrical shadow.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    r_eci_m : array_like, shape (M, 3)
+        Positions in ECI (GCRS) at those times [m].
+    sun_eci_m : array_like, shape (M, 3)
+        Sun positions in ECI [m].
+
+    Returns
+    -------
+    ndarray, shape (M,)
+        Lit fraction.
+    """
     s = np.asarray(sun_eci_m, dtype=float)
     return sunlit(r_eci_m, s / np.linalg.norm(s, axis=-1, keepdims=True))
 
 
 def exponential_density_provider(p, epoch_utc, t_s, r_eci_m):
-    """environment.density_kg_m3: exponential atmosphere with the diurnal bulge (the
-    aerodynamic.* parameters of the environment schema)."""
+    """`environment.density_kg_m3`: exponential atmosphere with the diurnal bulge (the
+    `aerodynamic.*` parameters of the environment schema).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epoch_utc : str
+        The run's epoch, ISO 8601 UTC.
+    t_s : array_like, shape (M,)
+        Times after the run's epoch [s].
+    r_eci_m : array_like, shape (M, 3)
+        Positions in ECI (GCRS) at those times [m].
+
+    Returns
+    -------
+    ndarray, shape (M,)
+        Density [kg/m^3].
+    """
     sun = sun_direction_eci(epoch_utc, np.asarray(t_s, dtype=float))
     return density_kg_m3(r_eci_m, sun, p["aerodynamic.density_kg_m3"],
                          p["aerodynamic.reference_altitude_m"], p["aerodynamic.scale_height_m"],
@@ -147,8 +252,19 @@ SELECTORS = {"orbit": ("orbit.source", "circular"), "field": ("field.model", "ig
 
 
 def register_provider(kind, name, fn, parameter=None):
-    """Make `fn` the provider of `kind` when the selecting parameter (SELECTORS[kind][0], or
-    `parameter`, which then becomes the selector) has the value `name`."""
+    """Make `fn` the provider of `kind` when the selecting parameter has the value `name`.
+
+    Parameters
+    ----------
+    kind : str
+        Provider kind, one of `KINDS` ("orbit", "field", "sun", "shadow", "density").
+    name : str
+        Value of the selecting parameter that chooses `fn`.
+    fn : callable
+        The provider (the signature of the kind's analytic provider).
+    parameter : str, optional
+        Parameter that selects the kind's provider from now on (default: SELECTORS[kind][0]).
+    """
     if kind not in PROVIDERS:
         raise ValueError(f"unknown provider kind {kind!r} (known: {', '.join(KINDS)})")
     PROVIDERS[kind][name] = fn
@@ -157,12 +273,39 @@ def register_provider(kind, name, fn, parameter=None):
 
 
 def provider_name(p, kind):
+    """Name of the provider of `kind` that the parameters select.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    kind : str
+        Provider kind.
+
+    Returns
+    -------
+    str
+        Value of the selecting parameter, or the kind's default while it does not exist.
+    """
     param, default = SELECTORS[kind]
     return p.get(param, default)
 
 
 def provider(p, kind):
-    """The registered provider function of `kind` selected by p."""
+    """The registered provider function of `kind` selected by the parameters.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    kind : str
+        Provider kind.
+
+    Returns
+    -------
+    callable
+        The provider; a one-line ValueError when none is registered under that name.
+    """
     name = provider_name(p, kind)
     try:
         return PROVIDERS[kind][name]
@@ -176,9 +319,20 @@ PERIODS = {}
 
 
 def orbital_period_s(p):
-    """The period `run.orbits` counts [s]: of the real orbit's mean motion when the orbit
-    source registered one in PERIODS (the TLE's mean motion, the state vector's osculating
-    semi-major axis), else of the papers' circular orbit (2 pi / n of the mean elements)."""
+    """The period `run.orbits` counts: of the real orbit's mean motion when the orbit source
+    registered one in PERIODS (the TLE's mean motion, the state vector's osculating semi-major
+    axis), else of the papers' circular orbit (2 pi / n of the mean elements).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+
+    Returns
+    -------
+    float
+        Period [s].
+    """
     fn = PERIODS.get(provider_name(p, "orbit")) if "orbit.source" in p else None
     if fn is not None:
         return float(fn(p))
@@ -187,9 +341,20 @@ def orbital_period_s(p):
 
 
 def check_trajectory_parameters(p):
-    """Cross-parameter checks; returns an error text or None. A real orbit source needs the
-    table mode; in the table mode the orbit and field providers must be registered; the
-    real-world inputs (sat_dynamics.real_world.check_real_world_parameters)."""
+    """Cross-parameter checks: a real orbit source needs the table mode; in the table mode the orbit
+    and field providers must be registered; the real-world inputs
+    (`sat_dynamics.real_world.check_real_world_parameters`).
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+
+    Returns
+    -------
+    str or None
+        A one-line error text, or None when consistent.
+    """
     if p.get("orbit.source", "circular") != "circular" and p.get("trajectory.mode") != "table":
         return f"parameter 'orbit.source': {p['orbit.source']} needs trajectory.mode: table"
     from .real_world import check_real_world_parameters
@@ -317,9 +482,25 @@ class Trajectory:
 
 
 def build_trajectory(p, epochs_utc, duration_s, channels=KINDS):
-    """Tables of `channels` (provider kinds; the orbit is always built) for runs with the given
-    epochs (one ISO 8601 UTC string per run), with nodes every `trajectory.node_step_s` from 0 to
-    at least `duration_s` plus the 4-point stencil's two nodes."""
+    """Trajectory tables for runs with the given epochs, with nodes every `trajectory.node_step_s`
+    from 0 to at least `duration_s` plus the 4-point stencil's two nodes.
+
+    Parameters
+    ----------
+    p : dict
+        One scenario's resolved dynamics parameters.
+    epochs_utc : sequence of str
+        One ISO 8601 UTC epoch per run.
+    duration_s : float
+        Time the tables must cover [s].
+    channels : sequence of str, optional
+        Provider kinds to tabulate (the orbit is always built).
+
+    Returns
+    -------
+    Trajectory
+        The tables (one row per distinct epoch).
+    """
     h = float(p["trajectory.node_step_s"])
     m = max(int(math.ceil(duration_s / h - 1e-9)) + 3, 4)
     epochs = tuple(dict.fromkeys(str(e) for e in epochs_utc))
