@@ -127,15 +127,40 @@ class Tle:
 
 
 def tle_epoch(tle):
-    """Epoch (UTC) of a `Tle`, as an `Epoch`."""
+    """Epoch (UTC) of a TLE.
+
+    Parameters
+    ----------
+    tle : Tle
+        Parsed two-line element set.
+
+    Returns
+    -------
+    timescales.Epoch
+        The element set's epoch.
+    """
     return Epoch.from_jd_utc(tle.satrec.jdsatepoch, tle.satrec.jdsatepochF)
 
 
 def check_tle_epoch(tle, epoch, max_days=30.0):
-    """Age of the TLE at the scenario epoch [days] (positive: TLE older than the epoch).
+    """Age of a TLE at the scenario epoch (positive: TLE older than the epoch).
 
-    Raises ValueError (one line) when |age| > max_days: SGP4's error grows by roughly 1-3 km
-    per day away from the element set's epoch in LEO.
+    Raises ValueError (one line) when |age| > max_days: SGP4's error grows by roughly 1-3 km per day
+    away from the element set's epoch in LEO.
+
+    Parameters
+    ----------
+    tle : Tle
+        Parsed two-line element set.
+    epoch : timescales.Epoch or str
+        Scenario epoch (an ISO 8601 string is parsed).
+    max_days : float, optional
+        Largest accepted |age| [days].
+
+    Returns
+    -------
+    float
+        Age [days].
     """
     ep = epoch if isinstance(epoch, Epoch) else Epoch.from_iso(epoch)
     age = ((ep.jd_utc1 - tle.satrec.jdsatepoch) + (ep.jd_utc2 - tle.satrec.jdsatepochF))
@@ -147,11 +172,18 @@ def check_tle_epoch(tle, epoch, max_days=30.0):
 
 
 def sgp4_teme(tle, jd_utc1, jd_utc2):
-    """SGP4 state in TEME at UTC Julian dates jd_utc1 + jd_utc2 (arrays or scalars, broadcast).
+    """SGP4 state in TEME at UTC Julian dates.
+
+    Parameters
+    ----------
+    tle : Tle
+        Parsed two-line element set.
+    jd_utc1, jd_utc2 : array_like
+        Two-part UTC Julian dates (broadcast; jd = jd_utc1 + jd_utc2).
 
     Returns
     -------
-    r_m, v_m_s : ndarray (M, 3)
+    r_m, v_m_s : ndarray, shape (M, 3)
         TEME position [m] and velocity [m/s].
 
     Raises
@@ -172,9 +204,23 @@ def sgp4_teme(tle, jd_utc1, jd_utc2):
 
 
 def tle_state_teme(tle, epoch, t_s):
-    """SGP4 state in TEME at t_s [s] (M,) after the scenario epoch: (r_m (M,3), v_m_s (M,3)).
+    """SGP4 state in TEME at times after the scenario epoch (SGP4 is driven by UTC, the time scale of
+    TLE epochs: the UTC label of epoch + t_s).
 
-    SGP4 is driven by UTC (the time scale of TLE epochs): the UTC label of epoch + t_s."""
+    Parameters
+    ----------
+    tle : Tle
+        Parsed two-line element set.
+    epoch : timescales.Epoch
+        Scenario epoch (t = 0).
+    t_s : array_like, shape (M,)
+        Times after the epoch [s].
+
+    Returns
+    -------
+    r_m, v_m_s : ndarray, shape (M, 3)
+        TEME position [m] and velocity [m/s].
+    """
     u1, u2 = epoch.jd_utc(np.atleast_1d(np.asarray(t_s, dtype=float)))
     return sgp4_teme(tle, u1, u2)
 
@@ -189,8 +235,23 @@ def _r3(angle_rad):
 
 
 def teme_to_gcrs_matrix(epoch, t_s, dut1_s=0.0):
-    """Rotation matrices TEME -> GCRS (M, 3, 3): M = C(t)^T R3(GMST82(UT1)), where C is the
-    GCRS -> ITRS matrix of `Epoch.gcrs_to_itrs` (polar motion zero)."""
+    """Rotation matrices TEME -> GCRS: M = C(t)^T R3(GMST82(UT1)), C the GCRS -> ITRS matrix of
+    `Epoch.gcrs_to_itrs` (polar motion zero).
+
+    Parameters
+    ----------
+    epoch : timescales.Epoch
+        Scenario epoch (t = 0).
+    t_s : array_like, shape (M,)
+        Times after the epoch [s].
+    dut1_s : float, optional
+        UT1 - UTC [s].
+
+    Returns
+    -------
+    ndarray, shape (M, 3, 3)
+        M with r_gcrs = M r_teme.
+    """
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     u1, u2 = epoch.jd_ut1(t, dut1_s)
     teme_to_pef = _r3(erfa.gmst82(u1, u2))
@@ -199,14 +260,31 @@ def teme_to_gcrs_matrix(epoch, t_s, dut1_s=0.0):
 
 
 def teme_to_gcrs(r_teme_m, v_teme_m_s, epoch, t_s, dut1_s=0.0):
-    """TEME state (M, 3) at t_s (M,) -> GCRS state (M, 3) (Vallado's path).
+    """TEME state -> GCRS state (Vallado's path).
 
-    Position: r_gcrs = C^T W^T R3(GMST82) r_teme with W = I (no polar motion). Velocity:
-    TEME -> PEF gives v_pef = R3 v_teme - w x r_pef and ITRS -> GCRS adds it back,
-    v_gcrs = C^T (v_itrs + w x r_itrs), with the same w (the ERA rate): the two Earth-rotation
-    terms cancel identically, so v_gcrs = M v_teme. Neglected: TEME's own slow rotation
-    (precession, 7e-12 rad/s, < 1e-4 m/s in LEO); astropy's finite-difference velocity
-    transform agrees to < 1 mm/s (tests).
+    Position: r_gcrs = C^T W^T R3(GMST82) r_teme with W = I (no polar motion). Velocity: TEME -> PEF
+    gives v_pef = R3 v_teme - w x r_pef and ITRS -> GCRS adds it back, v_gcrs = C^T (v_itrs + w x
+    r_itrs), with the same w (the ERA rate): the two Earth-rotation terms cancel identically, so
+    v_gcrs = M v_teme. Neglected: TEME's own slow rotation (precession, 7e-12 rad/s, < 1e-4 m/s in
+    LEO); astropy's finite-difference velocity transform agrees to < 1 mm/s (tests).
+
+    Parameters
+    ----------
+    r_teme_m : array_like, shape (M, 3)
+        TEME position [m].
+    v_teme_m_s : array_like, shape (M, 3)
+        TEME velocity [m/s].
+    epoch : timescales.Epoch
+        Scenario epoch (t = 0).
+    t_s : array_like, shape (M,)
+        Times after the epoch [s].
+    dut1_s : float, optional
+        UT1 - UTC [s].
+
+    Returns
+    -------
+    r, v : ndarray, shape (M, 3)
+        GCRS position [m] and velocity [m/s].
     """
     m = teme_to_gcrs_matrix(epoch, t_s, dut1_s)
     r = np.einsum("mij,mj->mi", m, np.reshape(r_teme_m, (-1, 3)))
@@ -215,11 +293,22 @@ def teme_to_gcrs(r_teme_m, v_teme_m_s, epoch, t_s, dut1_s=0.0):
 
 
 def tle_state_gcrs(tle, epoch, t_s, dut1_s=0.0):
-    """SGP4 state of a TLE in the GCRS at t_s [s] (M,) after the scenario epoch.
+    """SGP4 state of a TLE in the GCRS at times after the scenario epoch.
+
+    Parameters
+    ----------
+    tle : Tle
+        Parsed two-line element set.
+    epoch : timescales.Epoch
+        Scenario epoch (t = 0).
+    t_s : array_like, shape (M,)
+        Times after the epoch [s].
+    dut1_s : float, optional
+        UT1 - UTC [s].
 
     Returns
     -------
-    r_m, v_m_s : ndarray (M, 3)
+    r_m, v_m_s : ndarray, shape (M, 3)
         GCRS position [m] and velocity [m/s].
     """
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
@@ -228,10 +317,29 @@ def tle_state_gcrs(tle, epoch, t_s, dut1_s=0.0):
 
 
 def gcrs_to_itrs_state(r_gcrs_m, v_gcrs_m_s, epoch, t_s, dut1_s=0.0):
-    """GCRS state (M, 3) -> ITRS (Earth-fixed) state: r = C r_gcrs, v = C v_gcrs - w x r
-    (w = Earth rotation rate about the ITRS z axis; precession-nutation rates neglected,
-    < 1e-6 relative). The ITRS velocity is the flow velocity of a co-rotating atmosphere
-    reversed."""
+    """GCRS state -> ITRS (Earth-fixed) state: r = C r_gcrs, v = C v_gcrs - w x r.
+
+    w is the Earth rotation rate about the ITRS z axis (precession-nutation rates neglected, < 1e-6
+    relative). The ITRS velocity is the flow velocity of a co-rotating atmosphere reversed.
+
+    Parameters
+    ----------
+    r_gcrs_m : array_like, shape (M, 3)
+        GCRS position [m].
+    v_gcrs_m_s : array_like, shape (M, 3)
+        GCRS velocity [m/s].
+    epoch : timescales.Epoch
+        Scenario epoch (t = 0).
+    t_s : array_like, shape (M,)
+        Times after the epoch [s].
+    dut1_s : float, optional
+        UT1 - UTC [s].
+
+    Returns
+    -------
+    r, v : ndarray, shape (M, 3)
+        ITRS position [m] and velocity [m/s].
+    """
     c2t = epoch.gcrs_to_itrs(np.atleast_1d(np.asarray(t_s, dtype=float)), dut1_s)
     r = np.einsum("mij,mj->mi", c2t, np.reshape(r_gcrs_m, (-1, 3)))
     v = np.einsum("mij,mj->mi", c2t, np.reshape(v_gcrs_m_s, (-1, 3)))
@@ -242,17 +350,24 @@ def gcrs_to_itrs_state(r_gcrs_m, v_gcrs_m_s, epoch, t_s, dut1_s=0.0):
 
 # ====================================================================== elements
 def elements_to_state(a_m, e, i_rad, raan_rad, argp_rad, nu_rad, mu):
-    """Classical (osculating) elements -> inertial state; broadcast over the inputs.
+    """Classical (osculating) elements -> inertial state; broadcasts over the inputs.
 
     Parameters
     ----------
-    a_m : semi-major axis [m]; e : eccentricity (< 1); i_rad, raan_rad, argp_rad, nu_rad :
-    inclination, right ascension of the ascending node, argument of periapsis, true anomaly
-    [rad]; mu : gravitational parameter [m^3/s^2].
+    a_m : array_like
+        Semi-major axis [m].
+    e : array_like
+        Eccentricity (< 1).
+    i_rad, raan_rad, argp_rad, nu_rad : array_like
+        Inclination, right ascension of the ascending node, argument of periapsis, true anomaly
+        [rad].
+    mu : float
+        Gravitational parameter [m^3/s^2].
 
     Returns
     -------
-    r_m, v_m_s : ndarray (..., 3)
+    r_m, v_m_s : ndarray, shape (..., 3)
+        Position [m] and velocity [m/s].
     """
     a, e, i, O, w, nu = np.broadcast_arrays(*(np.asarray(x, dtype=float)
                                              for x in (a_m, e, i_rad, raan_rad, argp_rad, nu_rad)))
@@ -269,12 +384,25 @@ def elements_to_state(a_m, e, i_rad, raan_rad, argp_rad, nu_rad, mu):
 
 
 def state_to_elements(r_m, v_m_s, mu):
-    """Inertial state (..., 3) -> osculating elements (a_m, e, i_rad, raan_rad, argp_rad,
-    nu_rad), angles in [0, 2 pi) (i in [0, pi]).
+    """Inertial state -> osculating elements, angles in [0, 2 pi) (i in [0, pi]).
 
-    Conventions at the singularities (as Vallado's rv2coe): circular (e < 1e-11): argp = 0 and
-    nu is the argument of latitude; equatorial (sin i < 1e-11): raan = 0 and argp is the
-    longitude of periapsis (or, if also circular, nu the true longitude).
+    Conventions at the singularities (as Vallado's rv2coe): circular (e < 1e-11): argp = 0 and nu is
+    the argument of latitude; equatorial (sin i < 1e-11): raan = 0 and argp is the longitude of
+    periapsis (or, if also circular, nu the true longitude).
+
+    Parameters
+    ----------
+    r_m : array_like, shape (..., 3)
+        Position [m].
+    v_m_s : array_like, shape (..., 3)
+        Velocity [m/s].
+    mu : float
+        Gravitational parameter [m^3/s^2].
+
+    Returns
+    -------
+    tuple of ndarray, shape (...)
+        (a_m, e, i_rad, raan_rad, argp_rad, nu_rad).
     """
     r = np.asarray(r_m, dtype=float)
     v = np.asarray(v_m_s, dtype=float)
@@ -311,8 +439,26 @@ def state_to_elements(r_m, v_m_s, mu):
 
 # ====================================================================== numerical propagation
 def zonal_potential(r_m, mu, zonal_degree=2, earth_radius_m=EGM2008_RADIUS_M, J=EGM2008_J):
-    """Specific gravitational potential energy V [J/kg] (..., ) at r (..., 3) in a frame whose z
-    is the Earth's rotation axis: V = -mu/r [1 - sum_{n=2}^{N} J_n (R/r)^n P_n(z/r)]."""
+    """Specific gravitational potential energy V = -mu/r [1 - sum_(n=2..N) J_n (R/r)^n P_n(z/r)].
+
+    Parameters
+    ----------
+    r_m : array_like, shape (..., 3)
+        Position in a frame whose z is the Earth's rotation axis [m].
+    mu : float
+        Gravitational parameter [m^3/s^2].
+    zonal_degree : {0, 2, 3, 4}, optional
+        Highest zonal term (0: point mass only).
+    earth_radius_m : float, optional
+        Reference radius R of the J_n [m].
+    J : sequence of float, optional
+        (J2, J3, J4), dimensionless.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        V [J/kg].
+    """
     r = np.asarray(r_m, dtype=float)
     rn = np.linalg.norm(r, axis=-1)
     s = r[..., 2] / rn
@@ -362,7 +508,27 @@ def _gravity(x, y, z, mu, deg, R, J2, J3, J4):
 
 
 def zonal_acceleration(r_m, mu, zonal_degree=2, earth_radius_m=EGM2008_RADIUS_M, J=EGM2008_J):
-    """Gravitational acceleration (point mass + zonal J2..J_zonal_degree) [m/s^2], r (..., 3)."""
+    """Gravitational acceleration, point mass + zonal J2..J_zonal_degree (the gradient of
+    `zonal_potential`).
+
+    Parameters
+    ----------
+    r_m : array_like, shape (..., 3)
+        Position in a frame whose z is the Earth's rotation axis [m].
+    mu : float
+        Gravitational parameter [m^3/s^2].
+    zonal_degree : {0, 2, 3, 4}, optional
+        Highest zonal term (0: point mass only).
+    earth_radius_m : float, optional
+        Reference radius R of the J_n [m].
+    J : sequence of float, optional
+        (J2, J3, J4), dimensionless.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Acceleration [m/s^2].
+    """
     _check_zonal(zonal_degree, J)
     r = np.asarray(r_m, dtype=float)
     JJ = tuple(J) + (0.0,) * 3
@@ -374,16 +540,29 @@ def zonal_acceleration(r_m, mu, zonal_degree=2, earth_radius_m=EGM2008_RADIUS_M,
 
 def cannonball_drag(density_kg_m3, cd, area_m2, mass_kg,
                     earth_rotation_rad_s=EARTH_ROTATION_RATE_RAD_S):
-    """Drag acceleration callable for `propagate_numerical`:
-    a = -1/2 rho Cd A/m |v_rel| v_rel, v_rel = v - w x r (atmosphere co-rotating with the Earth
-    about the inertial z axis).
+    """Drag acceleration callable for `propagate_numerical`.
+
+    a = -1/2 rho Cd A/m |v_rel| v_rel, v_rel = v - w x r (atmosphere co-rotating with the Earth about
+    the inertial z axis).
 
     Parameters
     ----------
     density_kg_m3 : callable (t_s, r_m (3,)) -> float
-        Mass density [kg/m^3] at time t_s [s] and inertial position r (the atmosphere model
-        converts to Earth-fixed coordinates itself).
-    cd : drag coefficient; area_m2 : reference area [m^2]; mass_kg : mass [kg].
+        Mass density [kg/m^3] at time t_s [s] and inertial position r (the atmosphere model converts
+        to Earth-fixed coordinates itself).
+    cd : float
+        Drag coefficient, > 0.
+    area_m2 : float
+        Reference area [m^2], > 0.
+    mass_kg : float
+        Mass [kg], > 0.
+    earth_rotation_rad_s : float, optional
+        Rotation rate of the atmosphere [rad/s].
+
+    Returns
+    -------
+    callable (t_s, r, v) -> ndarray, shape (3,)
+        The drag acceleration [m/s^2] at time t_s [s], inertial position r [m] and velocity v [m/s].
     """
     if not (cd > 0 and area_m2 > 0 and mass_kg > 0):
         raise ValueError(f"drag: cd, area_m2 and mass_kg must be > 0 (got {cd}, {area_m2}, {mass_kg})")
@@ -459,8 +638,29 @@ def _sun_direction_gcrs(epoch, t_s=0.0):
 
 def sso_inclination_rad(a_m, e=0.0, j2=WGS72_J2, earth_radius_m=WGS72_RADIUS_M,
                         mu=398600.8e9, year_days=TROPICAL_YEAR_DAYS):
-    """Inclination for which the first-order J2 node drift
-    dOmega/dt = -3/2 n J2 (R/p)^2 cos i equals +360 deg per tropical year (sun-synchronous)."""
+    """Sun-synchronous inclination: the first-order J2 node drift dOmega/dt = -3/2 n J2 (R/p)^2 cos i
+    equals +360 deg per tropical year.
+
+    Parameters
+    ----------
+    a_m : float
+        Semi-major axis [m].
+    e : float, optional
+        Eccentricity.
+    j2 : float, optional
+        J2 (default WGS-72, SGP4's).
+    earth_radius_m : float, optional
+        Reference radius [m].
+    mu : float, optional
+        Gravitational parameter [m^3/s^2].
+    year_days : float, optional
+        Length of the tropical year [days].
+
+    Returns
+    -------
+    float
+        Inclination [rad]; ValueError when no inclination is sun-synchronous at `a_m`.
+    """
     n = math.sqrt(mu / a_m**3)
     p = a_m * (1.0 - e * e)
     rate = 2.0 * math.pi / (year_days * SECONDS_PER_DAY)
@@ -488,11 +688,17 @@ def make_sso_tle(epoch, altitude_m, ltan_hours, e=0.001, argp_deg=90.0, bstar=1.
         Mean altitude above the equatorial radius [m] (665 km: the papers' 7043 km radius).
     ltan_hours : float
         Local time of the ascending node [h], 0..24.
-    e, argp_deg, bstar : mean eccentricity, argument of perigee [deg] and B* [1/earth radii].
+    e, argp_deg, bstar : float
+        Mean eccentricity, argument of perigee [deg] and B* [1/earth radii].
+    satnum : int
+        Catalogue number of the TLE.
+    intldesg : str
+        International designator (may be empty).
 
     Returns
     -------
     Tle
+        The element set (parsed back, checksums valid).
     """
     ep = epoch if isinstance(epoch, Epoch) else Epoch.from_iso(epoch)
     if not (100e3 <= altitude_m <= 5000e3):
