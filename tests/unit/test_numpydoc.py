@@ -21,10 +21,10 @@ Not covered yet:
   ``sat_dynamics.environment_node``, ``sat_sensors.sensors_node``,
   ``stereo_planner.planner_node``, ``sat_common.interface`` and the packages ``sat_controller``,
   ``sat_sim`` and ``sat_campaign``;
-- not converted yet (time): ``sat_dynamics`` atmosphere, facets, geomagnetic, orbits,
-  parameters, real_world, rigid_body, sun, timescales, trajectory, wheels; ``stereo_planner``
-  maps, verification, plots, report; ``sat_common`` node_support, parameters. Class methods are
-  not checked in any module yet.
+- not converted yet: ``sat_dynamics.parameters``, ``sat_common.parameters`` and
+  ``sat_common.node_support`` (parameter validators and the node base). Class methods are not
+  checked in any module yet; ``sat_sensors.parameters`` and the ``constants``/``errors``
+  modules have no functions.
 """
 import importlib
 import inspect
@@ -37,14 +37,28 @@ CHECKED = (
     "sat_common.random_streams",
     "sat_common.simtime",
     "sat_dynamics.analytic_models",
+    "sat_dynamics.atmosphere",
     "sat_dynamics.attitude",
     "sat_dynamics.environment",
+    "sat_dynamics.facets",
+    "sat_dynamics.geomagnetic",
     "sat_dynamics.kernels",
+    "sat_dynamics.orbits",
+    "sat_dynamics.real_world",
+    "sat_dynamics.rigid_body",
+    "sat_dynamics.sun",
+    "sat_dynamics.timescales",
+    "sat_dynamics.trajectory",
+    "sat_dynamics.wheels",
     "sat_sensors.models",
     "stereo_planner.attitude",
     "stereo_planner.geometry",
+    "stereo_planner.maps",
     "stereo_planner.planner",
+    "stereo_planner.plots",
+    "stereo_planner.report",
     "stereo_planner.retarget",
+    "stereo_planner.verification",
 )
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")
 

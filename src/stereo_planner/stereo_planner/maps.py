@@ -34,10 +34,22 @@ FIG1_LOOK_CONE_RAD = math.radians(40.0)
 
 def fig1_options(base: PlannerOptions | None = None, look_cone_rad: float = FIG1_LOOK_CONE_RAD,
                  centre_latitude: str = "track_point") -> PlannerOptions:
-    """Options of the default Fig. 1 criterion ("look cone"), built on ``base``.
+    """Options of the default Fig. 1 criterion ("look cone", B-16), built on ``base``.
 
-    ``look_cone_rad = inf`` drops the cone (the criterion before issue 3's Q4 investigation,
-    with ``centre_latitude="method"``).
+    Parameters
+    ----------
+    base : PlannerOptions, optional
+        Options to start from (default `PlannerOptions()`).
+    look_cone_rad : float, optional
+        Look cone [rad] (default 40 deg); ``inf`` drops the cone (the criterion before issue 3's Q4
+        investigation, with ``centre_latitude="method"``).
+    centre_latitude : str, optional
+        What delta_z is the latitude of (default "track_point", as (2) reads it).
+
+    Returns
+    -------
+    PlannerOptions
+        ``base`` with the cone and the reading of delta_z replaced.
     """
     base = PlannerOptions() if base is None else base
     return dataclasses.replace(base, max_look_angle_rad=look_cone_rad, centre_latitude=centre_latitude)
@@ -51,11 +63,30 @@ def max_strip_length(task: StereoTask, options: PlannerOptions | None = None,
                      table: RetargetTable | None = None, min_length_m: float = 20e3,
                      max_length_m: float = 650e3, grid_step_m: float = 10e3,
                      tol_m: float = 100.0) -> float:
-    """Largest feasible strip length [m] for ``task`` (its own length is ignored); NaN if none.
+    """Largest feasible strip length for a task (its own length is ignored).
 
-    Feasibility is evaluated for all grid lengths at once (lines 1, 2, m-1, m only), then the
-    bracket after the largest feasible grid point is bisected to ``tol_m``. Default options:
-    :data:`FIG1_OPTIONS`.
+    Feasibility is evaluated for all grid lengths at once (lines 1, 2, m-1, m only), then the bracket
+    after the largest feasible grid point is refined to ``tol_m``.
+
+    Parameters
+    ----------
+    task : StereoTask
+        Orbit, latitude and offset of the strip.
+    options : PlannerOptions, optional
+        Criterion of feasibility (default :data:`FIG1_OPTIONS`, B-16).
+    table : RetargetTable, optional
+        Retarget capability W (default: the B-3 table).
+    min_length_m, max_length_m : float, optional
+        Range of L_u searched [m] (the paper's 20-650 km).
+    grid_step_m : float, optional
+        Step of the first grid [m].
+    tol_m : float, optional
+        Width of the final bracket [m].
+
+    Returns
+    -------
+    float
+        Maximum L_u [m]; NaN if no length in the range is feasible.
     """
     options = FIG1_OPTIONS if options is None else options
     table = bang_bang_retarget_table() if table is None else table
@@ -85,10 +116,27 @@ def max_strip_length(task: StereoTask, options: PlannerOptions | None = None,
 def max_strip_length_map(latitudes_rad, offsets_m, task: StereoTask | None = None,
                          options: PlannerOptions | None = None,
                          table: RetargetTable | None = None, **kw) -> np.ndarray:
-    """Fig. 1: maximum strip length [m], shape (len(offsets_m), len(latitudes_rad)).
+    """Fig. 1: maximum strip length for each offset and latitude.
 
-    ``task`` supplies the orbit (default: the paper's h = 650 km, i = 98 deg, u = 60 deg).
-    Latitudes beyond the orbit's reach give NaN. Default options: :data:`FIG1_OPTIONS`.
+    Parameters
+    ----------
+    latitudes_rad : array_like, shape (L,)
+        Latitudes delta_z [rad]; those beyond the orbit's reach give NaN.
+    offsets_m : array_like, shape (P,)
+        Offsets p [m], + left of the track.
+    task : StereoTask, optional
+        Supplies the orbit (default: the paper's h = 650 km, i = 98 deg, u = 60 deg).
+    options : PlannerOptions, optional
+        Criterion of feasibility (default :data:`FIG1_OPTIONS`, B-16).
+    table : RetargetTable, optional
+        Retarget capability W (default: the B-3 table).
+    **kw
+        Passed to `max_strip_length` (range, grid step, tolerance).
+
+    Returns
+    -------
+    ndarray, shape (P, L)
+        Maximum L_u [m].
     """
     base = StereoTask() if task is None else task
     table = bang_bang_retarget_table() if table is None else table
@@ -107,10 +155,23 @@ def max_strip_length_map(latitudes_rad, offsets_m, task: StereoTask | None = Non
 
 def roll_vs_offset(offsets_m, task: StereoTask | None = None, options: PlannerOptions | None = None,
                    table: RetargetTable | None = None):
-    """Fig. 2: roll [rad] of image 1 and image 2 (centre line) for each offset p.
+    """Fig. 2: roll of image 1 and image 2 (centre line) for each offset p.
 
-    Returns ``(roll_image1, roll_image2)`` arrays (NaN where the plan has no timeline).
-    Default task: L_u = 400 km, latitude 45 deg, the paper's orbit (section 6).
+    Parameters
+    ----------
+    offsets_m : array_like, shape (P,)
+        Offsets p [m], + left of the track.
+    task : StereoTask, optional
+        Default: L_u = 400 km, latitude 45 deg, the paper's orbit.
+    options : PlannerOptions, optional
+        Planner options (default `PlannerOptions()`).
+    table : RetargetTable, optional
+        Retarget capability W (default: the B-3 table).
+
+    Returns
+    -------
+    roll_image1, roll_image2 : ndarray, shape (P,)
+        Roll [rad]; NaN where the plan has no timeline.
     """
     base = StereoTask(length_m=400e3) if task is None else task
     offs = np.atleast_1d(np.asarray(offsets_m, dtype=float))

@@ -18,7 +18,22 @@ def _plt():
 
 
 def plot_program(plan, path, step_s=0.5):
-    """Fig. 3-5 (and the roll/yaw channels): angle, rate, acceleration vs time over the pass."""
+    """Fig. 3-5 (and the roll/yaw channels): angle, rate, acceleration vs time over the pass.
+
+    Parameters
+    ----------
+    plan : StereoPlan
+        A plan with a timeline.
+    path : str or os.PathLike
+        Output PNG file.
+    step_s : float, optional
+        Sample step of the programme [s].
+
+    Returns
+    -------
+    str or os.PathLike
+        ``path``.
+    """
     plt = _plt()
     prog = plan.program(step_s)
     tl = plan.timeline
@@ -47,7 +62,26 @@ def plot_program(plan, path, step_s=0.5):
 
 
 def plot_max_length_map(latitudes_rad, offsets_m, lengths_m, path, criterion=""):
-    """Fig. 1: maximum strip length [km] vs latitude [deg], one curve per offset p [km]."""
+    """Fig. 1: maximum strip length [km] vs latitude [deg], one curve per offset p [km].
+
+    Parameters
+    ----------
+    latitudes_rad : array_like, shape (L,)
+        Latitudes [rad].
+    offsets_m : array_like, shape (P,)
+        Offsets p [m].
+    lengths_m : array_like, shape (P, L)
+        Maximum strip lengths [m] (`maps.max_strip_length_map`).
+    path : str or os.PathLike
+        Output PNG file.
+    criterion : str, optional
+        Text naming the criterion, for the title.
+
+    Returns
+    -------
+    str or os.PathLike
+        ``path``.
+    """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 5))
     for p, row in zip(offsets_m, lengths_m):
@@ -67,7 +101,22 @@ def plot_max_length_map(latitudes_rad, offsets_m, lengths_m, path, criterion="")
 
 
 def plot_roll_vs_offset(offsets_m, roll1_rad, roll2_rad, path):
-    """Fig. 2: roll of image 1 and image 2 [deg] vs offset p [km] (- right, + left of track)."""
+    """Fig. 2: roll of image 1 and image 2 [deg] vs offset p [km] (- right, + left of the track).
+
+    Parameters
+    ----------
+    offsets_m : array_like, shape (P,)
+        Offsets p [m].
+    roll1_rad, roll2_rad : array_like, shape (P,)
+        Roll of the centre line in image 1 and image 2 [rad] (`maps.roll_vs_offset`).
+    path : str or os.PathLike
+        Output PNG file.
+
+    Returns
+    -------
+    str or os.PathLike
+        ``path``.
+    """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 5))
     ax.plot(np.asarray(offsets_m) / 1e3, np.degrees(roll1_rad), label="image 1 (forward look)")

@@ -9,7 +9,18 @@ __all__ = ["plan_table"]
 
 
 def plan_table(plan) -> str:
-    """Human-readable table: task, timeline, per-image angles, slew accelerations, verdict."""
+    """Human-readable table of a plan: task, timeline, per-image angles, slew accelerations, verdict.
+
+    Parameters
+    ----------
+    plan : StereoPlan
+        The plan.
+
+    Returns
+    -------
+    str
+        The table (degrees, km, seconds).
+    """
     t = plan.task
     lines = [
         f"stereo pair plan (paper B), method '{plan.options.method}'",

@@ -88,10 +88,21 @@ def _abeam_centre(sc, t, offset_m):
 def strip_line_centres(task, n_lines=None, centre_latitude="track_point"):
     """Earth-fixed unit vectors of the strip line centres (lines 1..m) and the time t_z.
 
-    ``centre_latitude="track_point"``: the track point T abeam the centre is at delta_z;
-    ``"strip_centre"``: the centre C itself is at delta_z. Returns ``(centres (m, 3), t_z_s)``,
-    t_z = time at which T is the sub-satellite point; NaN centres if C cannot be abeam the
-    descending half of the pass. See the module docstring for the construction.
+    Parameters
+    ----------
+    task : StereoTask
+        The imaging task (orbit, Earth rotation).
+    n_lines : int, optional
+        Number of lines m (default floor(L_u / 100 m)).
+    centre_latitude : {"track_point", "strip_centre"}, optional
+        The track point T abeam the centre is at delta_z, or the centre C itself.
+
+    Returns
+    -------
+    centres : ndarray, shape (m, 3)
+        Unit vectors, Earth-fixed; NaN if C cannot be abeam the descending half of the pass.
+    t_z_s : float
+        Time at which T is the sub-satellite point [s].
     """
     sc = _Scene(task)
     m = int(np.floor(task.length_m / LINE_SPACING_M + 1e-9)) if n_lines is None else n_lines
@@ -138,17 +149,47 @@ def _planned_attitude(task, t_s, pitch_rad, roll_rad, yaw_rad):
 
 
 def boresight_ground_points(task, t_s, pitch_rad, roll_rad, yaw_rad):
-    """Earth-fixed unit vectors where the body -z boresight meets the sphere (NaN if it misses)."""
+    """Where the body -z boresight of the planned attitude meets the sphere.
+
+    Parameters
+    ----------
+    task : StereoTask
+        The imaging task (orbit, Earth rotation).
+    t_s : array_like, shape (K,)
+        Plan times [s].
+    pitch_rad, roll_rad, yaw_rad : array_like, shape (K,)
+        Planned angles [rad] (B-4 sequence).
+
+    Returns
+    -------
+    ndarray, shape (K, 3)
+        Earth-fixed unit vectors; NaN where the boresight misses the Earth.
+    """
     t, pos, _, body_axis = _planned_attitude(task, t_s, pitch_rad, roll_rad, yaw_rad)
     return ground_points_from_state(task, t, pos, body_axis([0.0, 0.0, -1.0]))
 
 
 def ground_points_from_state(task, t_s, pos_i, boresight_i):
-    """Ray cast of :func:`boresight_ground_points` from a given state: spacecraft position
-    ``pos_i`` [m] and unit boresight ``boresight_i`` in the inertial frame I of the module (x to
-    the ascending node at t = 0, z north), at plan times ``t_s``; returns Earth-fixed unit vectors
-    of the near intersection with the sphere (NaN where the ray misses). A simulator's truth
-    state enters here (``sat_sim.stereo_analysis``)."""
+    """Ray cast of :func:`boresight_ground_points` from a given state (a simulator's truth state
+    enters here, `sat_sim.stereo_analysis`).
+
+    Parameters
+    ----------
+    task : StereoTask
+        The imaging task (orbit, Earth rotation).
+    t_s : array_like, shape (K,)
+        Plan times [s].
+    pos_i : array_like, shape (K, 3)
+        Spacecraft position in the module's inertial frame I (x to the ascending node at t = 0,
+        z north) [m].
+    boresight_i : array_like, shape (K, 3)
+        Unit boresight in I.
+
+    Returns
+    -------
+    ndarray, shape (K, 3)
+        Earth-fixed unit vectors of the near intersection with the sphere; NaN where the ray misses.
+    """
     sc = _Scene(task)
     t = np.asarray(t_s, dtype=float)
     pos = np.asarray(pos_i, dtype=float)
@@ -163,7 +204,20 @@ def ground_points_from_state(task, t_s, pos_i, boresight_i):
 
 
 def great_circle_distance_m(task, a, b):
-    """Arc distance [m] on the sphere between unit vectors a and b (inf where NaN)."""
+    """Arc distance on the sphere between unit vectors.
+
+    Parameters
+    ----------
+    task : StereoTask
+        The imaging task (orbit, Earth rotation).
+    a, b : array_like, shape (K, 3)
+        Unit vectors.
+
+    Returns
+    -------
+    ndarray, shape (K,)
+        Distance [m]; inf where either vector is NaN.
+    """
     ang = np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, -1))
     return np.where(np.isnan(ang), np.inf, ang * task.earth_radius_m)
 
@@ -185,7 +239,18 @@ class MissReport:
 
 
 def boresight_miss(plan) -> MissReport:
-    """Miss distance per line of ``plan`` (a feasible or infeasible plan with a timeline)."""
+    """Miss distance of every line of a plan: boresight ground point against the strip line centre.
+
+    Parameters
+    ----------
+    plan : StereoPlan
+        A feasible or infeasible plan with a timeline.
+
+    Returns
+    -------
+    MissReport
+        Miss distances [m] per line of both images and t_z [s].
+    """
     task = plan.task
     if plan.images is None:
         raise ValueError("plan has no images (no root of (11))")
@@ -200,15 +265,28 @@ def boresight_miss(plan) -> MissReport:
 
 
 def image_motion_angle(task, t_s, pitch_rad, roll_rad, yaw_rad):
-    """Angle [rad] of the image motion from the body x axis, at the boresight ground point.
+    """Angle of the image motion from the body x axis, at the boresight ground point.
 
-    A push-broom detector line lies along body y; the yaw of B-10 is meant to make the image of
-    the ground run along body x (perpendicular to the line). This computes, independently of
-    the planner: the boresight ground point G (ray cast as in :func:`boresight_ground_points`),
-    its velocity relative to the spacecraft as seen from a body that holds its attitude in the
-    orbital frame (``w_E x G - v_sc - Omega_O x (G - r_sc)``, Omega_O = n along the orbit
-    normal), and returns ``atan2(v . y_b, v . x_b)``, 0 for a correct yaw (sign: positive when
-    the image runs towards +y_b). Arrays broadcast over the lines.
+    A push-broom detector line lies along body y; the yaw of B-10 is meant to make the image of the
+    ground run along body x (perpendicular to the line). This computes, independently of the
+    planner: the boresight ground point G (ray cast as in :func:`boresight_ground_points`), its
+    velocity relative to the spacecraft as seen from a body that holds its attitude in the orbital
+    frame (``w_E x G - v_sc - Omega_O x (G - r_sc)``, Omega_O = n along the orbit normal), and
+    ``atan2(v . y_b, v . x_b)``.
+
+    Parameters
+    ----------
+    task : StereoTask
+        The imaging task (orbit, Earth rotation).
+    t_s : array_like, shape (K,)
+        Plan times [s].
+    pitch_rad, roll_rad, yaw_rad : array_like, shape (K,)
+        Planned angles [rad] (B-4 sequence).
+
+    Returns
+    -------
+    ndarray, shape (K,)
+        Angle [rad], 0 for a correct yaw (positive when the image runs towards +y_b).
     """
     _, pos, vel, body_axis = _planned_attitude(task, t_s, pitch_rad, roll_rad, yaw_rad)
     sc = _Scene(task)
