@@ -21,10 +21,10 @@ Not covered yet:
   ``sat_dynamics.environment_node``, ``sat_sensors.sensors_node``,
   ``stereo_planner.planner_node``, ``sat_common.interface`` and the packages ``sat_controller``,
   ``sat_sim`` and ``sat_campaign``;
-- not converted yet: ``sat_dynamics.parameters``, ``sat_common.parameters`` and
-  ``sat_common.node_support`` (parameter validators and the node base). Class methods are not
-  checked in any module yet; ``sat_sensors.parameters`` and the ``constants``/``errors``
-  modules have no functions.
+- ``sat_common.node_support`` (the node base): the stereo planner's node moves onto it and the
+  message codecs move into ``sat_common`` (issue 13 item 4), so it is left to that work;
+- class methods are not checked in any module yet; ``sat_sensors.parameters`` and the
+  ``constants``/``errors`` modules have no functions.
 """
 import importlib
 import inspect
@@ -34,6 +34,7 @@ from numpydoc.docscrape import get_doc_object
 from numpydoc.validate import validate
 
 CHECKED = (
+    "sat_common.parameters",
     "sat_common.random_streams",
     "sat_common.simtime",
     "sat_dynamics.analytic_models",
@@ -44,6 +45,7 @@ CHECKED = (
     "sat_dynamics.geomagnetic",
     "sat_dynamics.kernels",
     "sat_dynamics.orbits",
+    "sat_dynamics.parameters",
     "sat_dynamics.real_world",
     "sat_dynamics.rigid_body",
     "sat_dynamics.sun",

@@ -116,20 +116,68 @@ class Param:
 
 # --- reusable checks -----------------------------------------------------------------------
 def positive(v):
+    """Check of a parameter value: > 0.
+
+    Parameters
+    ----------
+    v : float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     return None if v > 0 else "must be > 0"
 
 
 def non_negative(v):
+    """Check of a parameter value: >= 0.
+
+    Parameters
+    ----------
+    v : float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     return None if v >= 0 else "must be >= 0"
 
 
 def length(n):
+    """Check of a list parameter: exactly `n` elements.
+
+    Parameters
+    ----------
+    n : int
+        Required number of elements.
+
+    Returns
+    -------
+    callable (value) -> str or None
+        The check: an error text, or None when the value is valid.
+    """
     def check(v):
         return None if len(v) == n else f"must have {n} elements"
     return check
 
 
 def all_of(*checks):
+    """Check that applies several checks in order and reports the first error.
+
+    Parameters
+    ----------
+    *checks : callable
+        Checks (value) -> str or None.
+
+    Returns
+    -------
+    callable (value) -> str or None
+        The check: an error text, or None when the value is valid.
+    """
     def check(v):
         for c in checks:
             msg = c(v)
@@ -140,6 +188,18 @@ def all_of(*checks):
 
 
 def each_positive(v):
+    """Check of a list parameter: every element > 0.
+
+    Parameters
+    ----------
+    v : sequence of float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     return None if all(x > 0 for x in v) else "every element must be > 0"
 
 
@@ -190,7 +250,20 @@ class ParameterSchema:
 
 
 def flatten(tree, prefix=""):
-    """Flatten nested dicts into dotted names, as ROS 2 does for ros__parameters."""
+    """Flatten nested dicts into dotted names, as ROS 2 does for ros__parameters.
+
+    Parameters
+    ----------
+    tree : dict
+        Nested parameter dict.
+    prefix : str, optional
+        Name prefix of `tree`'s keys.
+
+    Returns
+    -------
+    dict
+        {dotted name: value}.
+    """
     out = {}
     for k, v in tree.items():
         name = f"{prefix}.{k}" if prefix else str(k)
@@ -202,7 +275,19 @@ def flatten(tree, prefix=""):
 
 
 def load_parameter_file(path):
-    """Read a ros__parameters YAML file -> {section: {dotted name: value}}."""
+    """Read a ros__parameters YAML file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The YAML file.
+
+    Returns
+    -------
+    dict
+        {section: {dotted name: value}}; a one-line ParameterError for an unreadable or malformed
+        file.
+    """
     try:
         with open(path, encoding="utf-8") as f:
             doc = yaml.load(f, Loader=_Loader)
@@ -230,7 +315,20 @@ def load_parameter_file(path):
 
 
 def parse_set_option(text):
-    """Parse a --set option 'name=value' (value in YAML syntax) -> (name, value)."""
+    """Parse a --set option 'name=value' (value in YAML syntax).
+
+    Parameters
+    ----------
+    text : str
+        The option's argument.
+
+    Returns
+    -------
+    name : str
+        Parameter name.
+    value : object
+        Its value as YAML parses it; a one-line ParameterError if it does not parse.
+    """
     if "=" not in text:
         raise ParameterError(f"--set expects name=value, got {text!r}")
     name, raw = text.split("=", 1)
@@ -243,7 +341,15 @@ def parse_set_option(text):
 
 
 def dump_parameter_file(sections, path):
-    """Write {node: {dotted name: value}} as a ros__parameters YAML file with explicit types."""
+    """Write parameter sections as a ros__parameters YAML file with explicit types (no aliases).
+
+    Parameters
+    ----------
+    sections : dict
+        {node: {dotted name: value}}.
+    path : str or os.PathLike
+        Output file.
+    """
     doc = {node: {"ros__parameters": dict(sorted(params.items()))} for node, params in sections.items()}
     with open(path, "w", encoding="utf-8") as f:
         yaml.dump(doc, f, Dumper=_NoAliasDumper, sort_keys=False, default_flow_style=None)

@@ -41,12 +41,37 @@ EPOCH_YEARS = (1957, 2100)
 
 
 def in_range(lo, hi):
+    """Check of a number: within [lo, hi].
+
+    Parameters
+    ----------
+    lo, hi : float
+        Bounds (inclusive).
+
+    Returns
+    -------
+    callable (value) -> str or None
+        The check: an error text, or None when the value is valid.
+    """
     def check(v):
         return None if lo <= v <= hi else f"must be in [{lo:g}, {hi:g}]"
     return check
 
 
 def inertia_check(v):
+    """Check of `plant.inertia_kg_m2`: 9 elements (row-major), symmetric, positive definite, principal
+    moments within INERTIA_RANGE_KG_M2.
+
+    Parameters
+    ----------
+    v : sequence of float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     if len(v) != 9:
         return "must have 9 elements (row-major 3x3 tensor)"
     lo, hi = INERTIA_RANGE_KG_M2
@@ -64,6 +89,18 @@ def inertia_check(v):
 
 
 def rate_check(v):
+    """Check of an initial body rate: 3 elements, |omega| <= MAX_INITIAL_RATE_DEG_S.
+
+    Parameters
+    ----------
+    v : sequence of float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     if len(v) != 3:
         return "must have 3 elements"
     ok = max(abs(x) for x in v) <= MAX_INITIAL_RATE_DEG_S and math.hypot(*v) <= MAX_INITIAL_RATE_DEG_S
@@ -71,7 +108,19 @@ def rate_check(v):
 
 
 def epoch_check(v):
-    """ISO 8601 date and time with a time zone ('Z' or +hh:mm), years 1957 .. 2100."""
+    """Check of `epoch_utc`: ISO 8601 date and time with a time zone ('Z' or +hh:mm), years
+    1957 .. 2100.
+
+    Parameters
+    ----------
+    v : str
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     try:
         e = datetime.datetime.fromisoformat(v.replace("Z", "+00:00"))
     except ValueError:
@@ -84,12 +133,36 @@ def epoch_check(v):
 
 
 def unit_quaternion_check(v):
+    """Check of a quaternion parameter: 4 elements (x, y, z, w) of unit norm (to 1e-6).
+
+    Parameters
+    ----------
+    v : sequence of float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     if len(v) != 4:
         return "must have 4 elements (x, y, z, w)"
     return None if abs(np.linalg.norm(v) - 1.0) < 1e-6 else "must be a unit quaternion"
 
 
 def whole_ns(v):
+    """Check of a time step: > 0, within STEP_RANGE_S and a whole number of nanoseconds.
+
+    Parameters
+    ----------
+    v : float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     msg = positive(v) or in_range(*STEP_RANGE_S)(v)
     if msg:
         return msg
@@ -315,7 +388,19 @@ ENVIRONMENT = ParameterSchema("environment", [
 
 
 def cross_check(p):
-    """Checks that involve several parameters; raises ParameterError."""
+    """Checks that involve several parameters (wheels, trajectory and real-world inputs, control period
+    a whole number of integration steps, ...).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters.
+
+    Raises
+    ------
+    ParameterError
+        One line naming the first inconsistency.
+    """
     from .trajectory import check_trajectory_parameters
     from .wheels import check_wheel_parameters
     msg = check_wheel_parameters(p)
