@@ -30,12 +30,37 @@ EPOCH_YEARS = (1957, 2100)
 
 
 def in_range(lo, hi):
+    """Check of a number: within [lo, hi].
+
+    Parameters
+    ----------
+    lo, hi : float
+        Bounds (inclusive).
+
+    Returns
+    -------
+    callable (value) -> str or None
+        The check: an error text, or None when the value is valid.
+    """
     def check(v):
         return None if lo <= v <= hi else f"must be in [{lo:g}, {hi:g}]"
     return check
 
 
 def inertia_check(v):
+    """Check of `plant.inertia_kg_m2`: 9 elements (row-major), symmetric, positive definite, principal
+    moments within INERTIA_RANGE_KG_M2.
+
+    Parameters
+    ----------
+    v : sequence of float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     if len(v) != 9:
         return "must have 9 elements (row-major 3x3 tensor)"
     lo, hi = INERTIA_RANGE_KG_M2
@@ -53,7 +78,19 @@ def inertia_check(v):
 
 
 def epoch_check(v):
-    """ISO 8601 date and time with a time zone ('Z' or +hh:mm), years 1957 .. 2100."""
+    """Check of `epoch_utc`: ISO 8601 date and time with a time zone ('Z' or +hh:mm), years
+    1957 .. 2100.
+
+    Parameters
+    ----------
+    v : str
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     try:
         e = datetime.datetime.fromisoformat(v.replace("Z", "+00:00"))
     except ValueError:
@@ -66,6 +103,18 @@ def epoch_check(v):
 
 
 def whole_ns(v):
+    """Check of a time step: > 0, within STEP_RANGE_S and a whole number of nanoseconds.
+
+    Parameters
+    ----------
+    v : float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     msg = positive(v) or in_range(*STEP_RANGE_S)(v)
     if msg:
         return msg

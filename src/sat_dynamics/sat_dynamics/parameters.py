@@ -33,6 +33,18 @@ MAX_INITIAL_RATE_DEG_S = 1000.0
 
 
 def rate_check(v):
+    """Check of an initial body rate: 3 elements, |omega| <= MAX_INITIAL_RATE_DEG_S.
+
+    Parameters
+    ----------
+    v : sequence of float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     if len(v) != 3:
         return "must have 3 elements"
     ok = max(abs(x) for x in v) <= MAX_INITIAL_RATE_DEG_S and math.hypot(*v) <= MAX_INITIAL_RATE_DEG_S
@@ -41,6 +53,18 @@ def rate_check(v):
 
 
 def unit_quaternion_check(v):
+    """Check of a quaternion parameter: 4 elements (x, y, z, w) of unit norm (to 1e-6).
+
+    Parameters
+    ----------
+    v : sequence of float
+        The parameter's value.
+
+    Returns
+    -------
+    str or None
+        The error text ("must ..."), or None when the value is valid.
+    """
     if len(v) != 4:
         return "must have 4 elements (x, y, z, w)"
     return None if abs(np.linalg.norm(v) - 1.0) < 1e-6 else "must be a unit quaternion"
@@ -147,7 +171,19 @@ ENVIRONMENT = ParameterSchema("environment", [
 
 
 def cross_check(p):
-    """Checks that involve several parameters; raises ParameterError."""
+    """Checks that involve several parameters (wheels, trajectory and real-world inputs, control period
+    a whole number of integration steps, ...).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters.
+
+    Raises
+    ------
+    ParameterError
+        One line naming the first inconsistency.
+    """
     from .trajectory import check_trajectory_parameters
     from .wheels import check_wheel_parameters
     msg = check_wheel_parameters(p)
