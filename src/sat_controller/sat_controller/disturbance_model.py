@@ -9,8 +9,9 @@ orbit-knowledge message r, v), its attitude measurement and the low-passed torqu
   0.01 deg) of the papers' environment, sat_dynamics.environment.sun_direction_eci, a pure
   function of the epoch and the time that the spacecraft can carry (one implementation for the
   truth and the on-board model);
-- the orbit: circular propagation of the measured r, v in their plane (A-9);
-- the orbital frame (A-7): Z0 along r, Y0 along r x v, X0 = Y0 x Z0;
+- the orbit: circular propagation of the measured r, v in their plane (u = u0 + n t, A-9, from
+  the measurement's phase);
+- the orbital frame (A-2): Z0 along r, Y0 along r x v, X0 = Y0 x Z0;
 - the cylindrical Earth shadow (radius 6371 km, as the environment's model);
 - the diurnal density bulge direction (the Sun turned 30 deg east: the 14:00 maximum).
 
@@ -50,7 +51,7 @@ def propagate_circular(r_eci, v_eci, dt_s):
 
 def regressors(r_eci, v_eci, sun_eci, R_body_from_orbital=None):
     """phi (..., 5) = [1, cos psi, lit s_x, lit s_y, lit s_z] (see the module docstring); the Sun
-    direction s in orbital axes (A-7), or in body axes when R_body_from_orbital (..., 3, 3)
+    direction s in orbital axes (A-2), or in body axes when R_body_from_orbital (..., 3, 3)
     (the transpose of the body -> orbital rotation of the attitude measurement) is given."""
     r = np.asarray(r_eci, dtype=float)
     v = np.asarray(v_eci, dtype=float)
