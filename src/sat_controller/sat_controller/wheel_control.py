@@ -56,6 +56,11 @@ from .magnetic_laws import gravity_gradient_estimate, orbit_rate_and_u
 from .protocol import ControllerBase
 
 WHEEL_HOLD, WHEEL_LEAD_IN, WHEEL_PROGRAM, WHEEL_LEAD_OUT = 10, 11, 12, 13
+# bounds of an acceptable program point: far beyond any slew of a small spacecraft (a few deg/s),
+# small enough that the reference's rotation vector over a segment stays finite (a finite but
+# absurd rate such as 1e240 rad/s made the interpolated quaternion overflow to zero norm)
+PROGRAM_RATE_LIMIT_RAD_S = 10.0
+PROGRAM_ACCELERATION_LIMIT_RAD_S2 = 10.0
 WHEEL_MODE_NAMES = {WHEEL_HOLD: "wheel_hold", WHEEL_LEAD_IN: "wheel_lead_in",
                     WHEEL_PROGRAM: "wheel_program", WHEEL_LEAD_OUT: "wheel_lead_out"}
 WHEEL_INPUT = "/sensors/wheels"
@@ -128,6 +133,10 @@ class AttitudeProgram:
         if not all(np.all(np.isfinite(a)) for a in arrays) or q.shape != (self.t.size, 4) \
                 or np.any(np.linalg.norm(q, axis=1) < 0.5):
             raise ValueError("program points must be finite, with unit quaternions")
+        if np.any(np.abs(arrays[2]) > PROGRAM_RATE_LIMIT_RAD_S) or \
+                np.any(np.abs(arrays[3]) > PROGRAM_ACCELERATION_LIMIT_RAD_S2):
+            raise ValueError(f"program rates must be within +-{PROGRAM_RATE_LIMIT_RAD_S:g} rad/s and "
+                             f"accelerations within +-{PROGRAM_ACCELERATION_LIMIT_RAD_S2:g} rad/s^2")
         q /= np.linalg.norm(q, axis=1, keepdims=True)
         for k in range(1, len(q)):                 # one hemisphere: shortest segments
             if np.dot(q[k], q[k - 1]) < 0:

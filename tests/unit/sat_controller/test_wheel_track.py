@@ -249,7 +249,11 @@ def test_wheel_track_without_three_axis_wheels_is_a_parameter_error():
 def test_invalid_programs_are_rejected(stereo_program):
     t, q, w, dw, _ = stereo_program
     for bad in ((np.r_[t[:-1], np.nan], q, w, dw), (t, q * 0.0, w, dw),
-                (t, q, np.where(np.arange(len(t))[:, None] == 3, np.inf, w), dw), (t[::-1], q, w, dw)):
+                (t, q, np.where(np.arange(len(t))[:, None] == 3, np.inf, w), dw), (t[::-1], q, w, dw),
+                # finite but absurd (the hypothesis fuzz of the node's callbacks found 1e240 rad/s
+                # accepted, and the interpolated quaternion then overflowed to zero norm)
+                (t, q, np.where(np.arange(len(t))[:, None] == 3, -1.2e240, w), dw),
+                (t, q, w, np.where(np.arange(len(t))[:, None] == 3, 1e3, dw))):
         with pytest.raises(ValueError):
             AttitudeProgram(*bad)
 
