@@ -20,6 +20,7 @@ import copy
 
 import numpy as np
 
+from sat_common.requirement import REQUIREMENT
 from sat_dynamics.attitude import attitude_to_orbital, pitch_roll_yaw, quat_rotate, relative_rate_body
 
 from .statistics import metric_from_moments
@@ -82,10 +83,12 @@ def merge_drivers(drivers):
 
 class WindowMetrics:
     """Per-run running moments of the six channels over the window, and the detumble and
-    settle times (R3 with R1/R2 limits), updated once per control tick."""
+    settle times (R3 with R1/R2 limits), updated once per control tick. The limits default to
+    the requirement's (sat_common.requirement.REQUIREMENT, [A, sec. 2])."""
 
-    def __init__(self, n_runs, window_start_s, angle_limit_deg=5.0, rate_limit_deg_s=0.01,
-                 detumble_deg_s=0.5):
+    def __init__(self, n_runs, window_start_s, angle_limit_deg=REQUIREMENT["angle_deg"],
+                 rate_limit_deg_s=REQUIREMENT["rate_deg_s"],
+                 detumble_deg_s=REQUIREMENT["detumble_rate_deg_s"]):
         self.window_start_s = window_start_s
         self.limits = (angle_limit_deg, rate_limit_deg_s, detumble_deg_s)
         self.max = np.zeros((n_runs, 6))

@@ -11,6 +11,8 @@ import os
 import sys
 import time
 
+from sat_common.requirement import REQUIREMENT
+
 from . import statistics as st
 
 PROG = "accuracy_campaign"
@@ -35,7 +37,7 @@ def _add_common(ap):
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
-    ap.add_argument("--window-start-s", type=float, default=15000.0, help="steady-state window start (A-13: 250 min)")
+    ap.add_argument("--window-start-s", type=float, default=REQUIREMENT["acquisition_s"], help="steady-state window start (A-13: 250 min)")
     g = ap.add_argument_group("pitch model readings (spec sec. 10.3; defaults = the spec's)")
     g.add_argument("--field-factor", choices=("plus", "minus_as_printed"), default="plus", help="A-15")
     g.add_argument("--gg-sign", choices=("textbook", "as_printed"), default="textbook", help="A-16")

@@ -19,6 +19,7 @@ import os
 import numpy as np
 
 from sat_common.random_streams import bounded_draw, stream_rng
+from sat_common.requirement import REQUIREMENT
 
 from . import factors as F
 from . import pitch_model as pm
@@ -134,7 +135,7 @@ class ThreeAxisModel:
     channels = SIM_CHANNELS
     units = SIM_UNITS
 
-    def __init__(self, params, scenario="default", user_overrides=(), window_start_s=15000.0,
+    def __init__(self, params, scenario="default", user_overrides=(), window_start_s=REQUIREMENT["acquisition_s"],
                  distribution="uniform", merge=True):
         self.params = dict(params)
         self.scenario = scenario

@@ -38,6 +38,8 @@ import math
 import numpy as np
 from numba import njit
 
+from sat_common.requirement import REQUIREMENT
+
 from .factors import PITCH_FACTORS
 
 G0 = 9.80665
@@ -80,7 +82,7 @@ class PitchOptions:
     orbit_error: str = "environment"
     dt_s: float = 0.5
     orbits: float = 10.0
-    window_start_s: float = 15000.0    # 250 min (R3)
+    window_start_s: float = REQUIREMENT["acquisition_s"]    # 250 min (R3)
 
     def check(self):
         choices = {"field_factor": ("plus", "minus_as_printed"), "gg_sign": ("textbook", "as_printed"),

@@ -1,5 +1,6 @@
 """Campaign plots (matplotlib, Agg): error-vs-factor bars of the budget and histograms of the
-Monte Carlo with the quantile, its CI and the budget's D_lim."""
+Monte Carlo with the quantile, its CI and the budget's D_lim; the requirement Monte Carlo's
+acquisition-time and window-error histograms against the requirement."""
 import os
 
 import matplotlib
@@ -7,6 +8,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from sat_common.requirement import REQUIREMENT  # noqa: E402
 
 
 def budget_bars(table, summary, model, out_dir, metric):
@@ -86,3 +89,28 @@ def pitch_trace(t_s, rec, out_dir, title):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def requirement_histograms(runs, s, path, axes=("roll", "pitch", "yaw")):
+    """montecarlo.png of the requirement Monte Carlo (sat_campaign.requirement): the
+    acquisition times [min] of the runs that acquired for good, and each axis' max |angle| [deg]
+    and max |rate| [deg/s] in the window per run, against the requirement's limits."""
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+    acq = [r["acquisition_time_s"] / 60 for r in runs if r["acquisition_time_s"] is not None]
+    ax[0].hist(acq, bins=30, color="C0")
+    ax[0].axvline(REQUIREMENT["acquisition_s"] / 60, color="r", ls="--")
+    ax[0].set_xlabel("acquisition time [min]")
+    ax[0].set_title(f"acquired for good: {len(acq)}/{len(runs)}")
+    for j, (key, lim) in enumerate((("angle_deg", REQUIREMENT["angle_deg"]), ("rate_deg_s", REQUIREMENT["rate_deg_s"]))):
+        v = np.array([r[key]["max_abs"] for r in runs if key in r])
+        if len(v):
+            for i, a in enumerate(axes):
+                ax[j + 1].hist(v[:, i], bins=30, histtype="step", label=a)
+            ax[j + 1].axvline(lim, color="r", ls="--")
+            ax[j + 1].set_xscale("log")
+            ax[j + 1].legend()
+        ax[j + 1].set_xlabel(f"max |{key}| in the window")
+    fig.suptitle(f"success {s['passed']}/{s['runs']} ({s['config']['disturbance']} disturbances)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

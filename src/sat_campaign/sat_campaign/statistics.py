@@ -16,6 +16,10 @@ Definitions (every choice the paper leaves open is a named option):
 - Monte Carlo: empirical p-quantile (p = 0.9973, the two-sided 3-sigma mass) as the order
   statistic x_(k), k = ceil(n p) (inverse of the empirical CDF), with the distribution-free
   order-statistic (binomial) confidence interval [x_(l), x_(u)].
+- Requirement Monte Carlo (`sat_campaign.requirement`): the success rate k/n with its Wilson score
+  and exact Clopper-Pearson 95 % intervals; distribution summaries as numpy's (linearly
+  interpolated) percentiles; the window 3-sigma of the union of all runs' samples
+  (|mean| + 3 std, population std, A-12) pooled from each run's mean, std and sample count.
 """
 import math
 
@@ -151,3 +155,50 @@ def quantile_with_ci(x, p=P_3SIGMA, confidence=0.95):
             "lower": float(xs[l - 1]) if l >= 1 else None, "lower_rank": l,
             "upper": float(xs[u - 1]) if u <= n else None, "upper_rank": u,
             "coverage": cov, "max": float(xs[-1])}
+
+
+def wilson_interval(k, n, confidence=0.95):
+    """Wilson score interval of a binomial proportion k/n: (low, high), both in [0, 1]; the
+    bound is exactly 0 at k = 0 and exactly 1 at k = n."""
+    from scipy.stats import norm
+    if n <= 0:
+        raise ValueError("n must be positive")
+    z = float(norm.ppf(0.5 + confidence / 2.0))
+    p = k / n
+    den = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z / den * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    low = 0.0 if k == 0 else float(max(0.0, centre - half))
+    high = 1.0 if k == n else float(min(1.0, centre + half))
+    return low, high
+
+
+def clopper_pearson_interval(k, n, confidence=0.95):
+    """Exact (Clopper-Pearson) interval of a binomial proportion k/n: (low, high), from the
+    beta quantiles of equal tails."""
+    from scipy.stats import beta
+    if n <= 0:
+        raise ValueError("n must be positive")
+    a = 1.0 - confidence
+    low = 0.0 if k == 0 else float(beta.ppf(a / 2, k, n - k + 1))
+    high = 1.0 if k == n else float(beta.ppf(1 - a / 2, k + 1, n - k))
+    return low, high
+
+
+def pooled_three_sigma(means, stds, counts):
+    """|mean| + 3 std per axis of the union of several runs' samples (A-12), from each run's
+    per-axis mean (R, 3), population std (R, 3) and sample count (R,): (three_sigma (3,),
+    mean (3,), std (3,)), in the unit of the inputs."""
+    m = np.asarray(means, dtype=float)
+    s = np.asarray(stds, dtype=float)
+    c = np.asarray(counts, dtype=float)[:, None]
+    mean = (c * m).sum(0) / c.sum()
+    var = (c * (s * s + m * m)).sum(0) / c.sum() - mean * mean
+    std = np.sqrt(np.maximum(var, 0.0))
+    return np.abs(mean) + 3 * std, mean, std
+
+
+def percentile_table(x, percents, scale=1.0, suffix=""):
+    """{f"p{q}{suffix}": np.percentile(x, q) / scale} for q in `percents` (numpy's linear
+    interpolation), e.g. times in s reported in min with scale=60, suffix="_min"."""
+    return {f"p{q}{suffix}": float(np.percentile(x, q) / scale) for q in percents}

@@ -16,10 +16,9 @@ import numpy as np
 
 from sat_dynamics.attitude import attitude_to_orbital, pitch_roll_yaw, quat_rotate, relative_rate_body
 
-from .bag import BagError, _stamp, read_messages
+from sat_common.requirement import REQUIREMENT
 
-REQUIREMENT = {"angle_deg": 5.0, "rate_deg_s": 0.01, "acquisition_s": 250 * 60.0,
-               "detumble_rate_deg_s": 0.5}
+from .bag import BagError, _stamp, read_messages
 AXES = ("roll", "pitch", "yaw")
 TORQUES = ("/environment/torque/gravity_gradient", "/environment/torque/body_magnetism",
            "/environment/torque/aerodynamic", "/environment/torque/solar_pressure")
@@ -225,42 +224,3 @@ def _plots(out_dir, d, angles, rates, s):
         ax.set_xlabel("t [min]")
         save(fig, "analysis_mode.png")
     return files
-
-
-# --------------------------------------------------------------------------- Monte Carlo helpers
-def wilson_interval(k, n, confidence=0.95):
-    """Wilson score interval of a binomial proportion k/n: (low, high)."""
-    from scipy.stats import norm
-    if n <= 0:
-        raise ValueError("n must be positive")
-    z = float(norm.ppf(0.5 + confidence / 2.0))
-    p = k / n
-    den = 1.0 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z / den * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    low = 0.0 if k == 0 else float(max(0.0, centre - half))
-    high = 1.0 if k == n else float(min(1.0, centre + half))
-    return low, high
-
-
-def clopper_pearson_interval(k, n, confidence=0.95):
-    """Exact (Clopper-Pearson) interval of a binomial proportion k/n: (low, high)."""
-    from scipy.stats import beta
-    if n <= 0:
-        raise ValueError("n must be positive")
-    a = 1.0 - confidence
-    low = 0.0 if k == 0 else float(beta.ppf(a / 2, k, n - k + 1))
-    high = 1.0 if k == n else float(beta.ppf(1 - a / 2, k + 1, n - k))
-    return low, high
-
-
-def pooled_three_sigma(means, stds, counts):
-    """|mean| + 3 std per axis of the union of several runs' samples, from each run's per-axis
-    mean, (population) std and sample count: (three_sigma (3,), mean (3,), std (3,))."""
-    m = np.asarray(means, dtype=float)
-    s = np.asarray(stds, dtype=float)
-    c = np.asarray(counts, dtype=float)[:, None]
-    mean = (c * m).sum(0) / c.sum()
-    var = (c * (s * s + m * m)).sum(0) / c.sum() - mean * mean
-    std = np.sqrt(np.maximum(var, 0.0))
-    return np.abs(mean) + 3 * std, mean, std

@@ -83,3 +83,46 @@ def test_order_statistic_ci_ranks_by_hand():
     assert st.quantile_ci_ranks(1365, st.P_3SIGMA, 0.95)[1] == 1365   # x_(n)
     r = st.quantile_with_ci(np.arange(1.0, 1001.0))
     assert r["quantile"] == 998.0 and r["upper"] is None and r["lower"] is not None
+
+
+# ------------------------------------------- requirement Monte Carlo (sat_campaign.requirement)
+def test_wilson_hand_computed():
+    # 5/10, z = 1.959964: centre (5 + z^2/2)/(10 + z^2) = 0.5,
+    # half = z/(10 + z^2) sqrt(2.5 + z^2/4) = 0.14160097 * 1.86020555 = 0.26340691
+    lo, hi = st.wilson_interval(5, 10)
+    assert lo == pytest.approx(0.2365931, abs=2e-7) and hi == pytest.approx(0.7634069, abs=2e-7)
+    # 0/20: [0, z^2/(20 + z^2)] = [0, 3.8414588/23.8414588]
+    assert st.wilson_interval(0, 300)[0] == 0.0 and st.wilson_interval(0, 300)[1] == pytest.approx(3.8414588 / 303.8414588)
+    lo, hi = st.wilson_interval(0, 20)
+    assert lo == 0.0 and hi == pytest.approx(3.8414588 / 23.8414588, abs=1e-7)
+    # 300/300: [300/(300 + z^2), 1]
+    lo, hi = st.wilson_interval(300, 300)
+    assert lo == pytest.approx(300 / 303.8414588, abs=1e-7) and hi == pytest.approx(1.0)
+
+
+def test_clopper_pearson_hand_computed():
+    # k = 0: upper = 1 - (alpha/2)^(1/n); k = n: lower = (alpha/2)^(1/n)
+    lo, hi = st.clopper_pearson_interval(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(1 - 0.025 ** 0.1, rel=1e-9)       # 0.3084971
+    assert hi == pytest.approx(0.3084971, abs=1e-7)
+    lo, hi = st.clopper_pearson_interval(300, 300)
+    assert hi == 1.0 and lo == pytest.approx(0.025 ** (1 / 300), rel=1e-9)     # 0.9877...
+    # k = 1, n = 2: lower solves 1 - (1-p)^2 = 0.025 -> p = 1 - sqrt(0.975); upper by symmetry
+    lo, hi = st.clopper_pearson_interval(1, 2)
+    assert lo == pytest.approx(1 - np.sqrt(0.975), rel=1e-9)
+    assert hi == pytest.approx(np.sqrt(0.975), rel=1e-9)
+
+
+def test_pooled_three_sigma_hand_computed():
+    # run A samples {1, 3} (mean 2, std 1), run B samples {5, 7} (mean 6, std 1):
+    # union {1, 3, 5, 7}: mean 4, std sqrt(5) -> 4 + 3 sqrt(5)
+    three, mean, std = st.pooled_three_sigma([[2, 0, -2], [6, 0, -6]], [[1, 1, 1], [1, 1, 1]], [2, 2])
+    assert mean == pytest.approx([4, 0, -4]) and std == pytest.approx([np.sqrt(5), 1, np.sqrt(5)])
+    assert three == pytest.approx([4 + 3 * np.sqrt(5), 3, 4 + 3 * np.sqrt(5)])
+
+
+def test_percentile_table_by_hand():
+    # times 0, 60, 120, 180, 240 s in min: 0..4; linear interpolation: p25 = 1, p50 = 2,
+    # p90 at position 0.9 * 4 = 3.6 -> 3.6 min
+    t = st.percentile_table([0.0, 60.0, 120.0, 180.0, 240.0], (0, 25, 50, 90, 100), 60, "_min")
+    assert t == pytest.approx({"p0_min": 0.0, "p25_min": 1.0, "p50_min": 2.0, "p90_min": 3.6, "p100_min": 4.0})

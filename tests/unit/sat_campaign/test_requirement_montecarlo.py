@@ -1,7 +1,8 @@
-"""Requirement Monte Carlo (issue 4, deliverable 5): the binomial confidence intervals on
-hand-computed cases, the pooled 3-sigma on a case computed by hand, and a tiny run of
-scripts/requirement_montecarlo.py (few runs, a fraction of an orbit) whose outputs are checked
-for structure and for consistency with the per-run rows and with the initial-state stream."""
+"""Requirement Monte Carlo (issue 4, deliverable 5; sat_campaign.requirement and its command
+line scripts/requirement_montecarlo.py): tiny runs (few runs, a fraction of an orbit) whose
+outputs are checked for structure and for consistency with the per-run rows and with the
+initial-state stream, and the per-run TLE regeneration. The binomial intervals and the pooled
+3-sigma are tested by hand in test_campaign_statistics.py."""
 import csv
 import json
 import os
@@ -11,45 +12,10 @@ import sys
 import numpy as np
 import pytest
 
-from sat_sim.analysis import clopper_pearson_interval, pooled_three_sigma, wilson_interval
+from sat_campaign.statistics import clopper_pearson_interval, wilson_interval
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 SCRIPT = os.path.join(ROOT, "scripts", "requirement_montecarlo.py")
-
-
-def test_wilson_hand_computed():
-    # 5/10, z = 1.959964: centre (5 + z^2/2)/(10 + z^2) = 0.5,
-    # half = z/(10 + z^2) sqrt(2.5 + z^2/4) = 0.14160097 * 1.86020555 = 0.26340691
-    lo, hi = wilson_interval(5, 10)
-    assert lo == pytest.approx(0.2365931, abs=2e-7) and hi == pytest.approx(0.7634069, abs=2e-7)
-    # 0/20: [0, z^2/(20 + z^2)] = [0, 3.8414588/23.8414588]
-    assert wilson_interval(0, 300)[0] == 0.0 and wilson_interval(0, 300)[1] == pytest.approx(3.8414588 / 303.8414588)
-    lo, hi = wilson_interval(0, 20)
-    assert lo == 0.0 and hi == pytest.approx(3.8414588 / 23.8414588, abs=1e-7)
-    # 300/300: [300/(300 + z^2), 1]
-    lo, hi = wilson_interval(300, 300)
-    assert lo == pytest.approx(300 / 303.8414588, abs=1e-7) and hi == pytest.approx(1.0)
-
-
-def test_clopper_pearson_hand_computed():
-    # k = 0: upper = 1 - (alpha/2)^(1/n); k = n: lower = (alpha/2)^(1/n)
-    lo, hi = clopper_pearson_interval(0, 10)
-    assert lo == 0.0 and hi == pytest.approx(1 - 0.025 ** 0.1, rel=1e-9)       # 0.3084971
-    assert hi == pytest.approx(0.3084971, abs=1e-7)
-    lo, hi = clopper_pearson_interval(300, 300)
-    assert hi == 1.0 and lo == pytest.approx(0.025 ** (1 / 300), rel=1e-9)     # 0.9877...
-    # k = 1, n = 2: lower solves 1 - (1-p)^2 = 0.025 -> p = 1 - sqrt(0.975); upper by symmetry
-    lo, hi = clopper_pearson_interval(1, 2)
-    assert lo == pytest.approx(1 - np.sqrt(0.975), rel=1e-9)
-    assert hi == pytest.approx(np.sqrt(0.975), rel=1e-9)
-
-
-def test_pooled_three_sigma_hand_computed():
-    # run A samples {1, 3} (mean 2, std 1), run B samples {5, 7} (mean 6, std 1):
-    # union {1, 3, 5, 7}: mean 4, std sqrt(5) -> 4 + 3 sqrt(5)
-    three, mean, std = pooled_three_sigma([[2, 0, -2], [6, 0, -6]], [[1, 1, 1], [1, 1, 1]], [2, 2])
-    assert mean == pytest.approx([4, 0, -4]) and std == pytest.approx([np.sqrt(5), 1, np.sqrt(5)])
-    assert three == pytest.approx([4 + 3 * np.sqrt(5), 3, 4 + 3 * np.sqrt(5)])
 
 
 @pytest.fixture(scope="module")
@@ -200,15 +166,11 @@ def test_epoch_spread_needs_the_table_mode(tmp_path):
     assert r.returncode == 2 and "no such scenario" in r.stderr
 
 
-def test_sso_tle_regenerated_per_run_keeps_the_scenario_orbit(monkeypatch):
+def test_sso_tle_regenerated_per_run_keeps_the_scenario_orbit():
     """The per-run TLE of a TLE source: make_sso_tle at the run's TLE epoch with the altitude,
     LTAN, e, argp, B* recovered from the scenario's TLE (inverting make_sso_tle)."""
-    import importlib.util
+    from sat_campaign import requirement as mc
     from sat_dynamics.orbits import make_sso_tle
-    monkeypatch.setenv("SATSIM_ENV_READY", "1")     # the script's bootstrap: no re-exec
-    spec = importlib.util.spec_from_file_location("requirement_montecarlo", SCRIPT)
-    mc = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mc)
     tle = make_sso_tle("2026-03-20T12:00:00Z", 665e3, 10.5)
     alt, ltan, e, argp, bstar = mc.sso_elements_of(tle)
     assert alt == pytest.approx(665e3, abs=1.0) and ltan == pytest.approx(10.5, abs=2e-3)
