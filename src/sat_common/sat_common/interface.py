@@ -21,6 +21,10 @@ LATCHED_MANY = Qos(reliable=True, transient_local=True, depth=50)
 
 @dataclass(frozen=True)
 class Topic:
+    """One topic of the standard graph. The launcher (sat_sim.run_files) derives the graph from
+    these rows: the nodes it starts (the publishers), each node's subscriptions (`subscribers`;
+    the controller's are narrowed to the inputs its mode reads), the start-up wait of the
+    dynamics (`lockstep` topics) and what the recorder records by default (`recorded`)."""
     name: str
     type: str          # ROS type string pkg/msg/Name
     frame: str
@@ -28,16 +32,23 @@ class Topic:
     qos: Qos
     publisher: str     # node name that publishes it in the standard graph
     description: str
+    subscribers: tuple = ()    # nodes of the standard graph subscribing to it, besides the recorder
+    lockstep: bool = False     # in the tick chain: the dynamics waits for its endpoints before tick 0
+    needs_wheels: bool = False  # exists only when the spacecraft has wheels
+    recorded: bool = True      # recorded when the scenario does not list the recorder's topics
 
 
 TOPICS = [
     Topic("/clock", "rosgraph_msgs/msg/Clock", "-", "sim time", STREAM, "dynamics",
-          "sim time, once per control tick"),
+          "sim time, once per control tick",
+          lockstep=True),
     Topic("/truth/odom", "nav_msgs/msg/Odometry", "eci -> body", "m, m/s, rad/s", STREAM, "dynamics",
           "true state at each tick: position ECI, orientation body->ECI, twist in body axes "
-          "(angular = omega_BN_B, linear = orbital velocity in body axes)"),
+          "(angular = omega_BN_B, linear = orbital velocity in body axes)",
+          subscribers=("environment", "sensors"), lockstep=True),
     Topic("/environment/magnetic_field", "sensor_msgs/msg/MagneticField", "body", "T", STREAM,
-          "environment", "true geomagnetic field in body axes at the tick"),
+          "environment", "true geomagnetic field in body axes at the tick",
+          subscribers=("sensors",), lockstep=True),
     Topic("/environment/magnetic_field_eci", "geometry_msgs/msg/Vector3Stamped", "eci", "T", STREAM,
           "environment", "true geomagnetic field in ECI at the tick"),
     Topic("/environment/torque/gravity_gradient", "geometry_msgs/msg/WrenchStamped", "body", "N m",
@@ -50,39 +61,50 @@ TOPICS = [
           STREAM, "environment", "solar radiation pressure torque [A, eq. (6)]"),
     Topic("/environment/torque/held", "geometry_msgs/msg/WrenchStamped", "body", "N m", STREAM,
           "environment", "sum of the torques the integrator holds over the tick "
-          "(body magnetism + aerodynamic + solar); lockstep input of dynamics"),
+          "(body magnetism + aerodynamic + solar); lockstep input of dynamics",
+          subscribers=("dynamics",), lockstep=True),
     Topic("/environment/torque/total", "geometry_msgs/msg/WrenchStamped", "body", "N m", STREAM,
           "environment", "sum of all environment torques [A, eq. (1)] at the tick"),
     Topic("/sensors/magnetometer", "sensor_msgs/msg/MagneticField", "body", "T", STREAM, "sensors",
-          "measured field: (1 + scale error) B + noise"),
+          "measured field: (1 + scale error) B + noise",
+          subscribers=("controller",), lockstep=True),
     Topic("/sensors/gyro", "sensor_msgs/msg/Imu", "body", "rad/s", STREAM, "sensors",
-          "measured omega_BN_B (angular_velocity only; orientation_covariance[0] = -1)"),
+          "measured omega_BN_B (angular_velocity only; orientation_covariance[0] = -1)",
+          subscribers=("controller",), lockstep=True),
     Topic("/sensors/attitude", "geometry_msgs/msg/QuaternionStamped", "orbital", "-", STREAM,
-          "sensors", "attitude determination: rotation body -> orbital frame, with error"),
+          "sensors", "attitude determination: rotation body -> orbital frame, with error",
+          subscribers=("controller",), lockstep=True),
     Topic("/sensors/orbit", "nav_msgs/msg/Odometry", "eci", "m, m/s", STREAM, "sensors",
-          "orbit knowledge: estimated ECI position (pose.position) and ECI velocity (twist.linear)"),
+          "orbit knowledge: estimated ECI position (pose.position) and ECI velocity (twist.linear)",
+          subscribers=("controller",), lockstep=True),
     Topic("/sensors/orbit_error", "nav_msgs/msg/Odometry", "eci", "m, m/s", STREAM, "sensors",
           "orbit knowledge minus truth: position error (pose.position) and velocity error "
           "(twist.linear), published with orbit_knowledge.model sgp4 only"),
     Topic("/actuators/dipole_cmd", "geometry_msgs/msg/Vector3Stamped", "body", "A m^2", STREAM,
-          "controller", "magnetorquer dipole command, stamped with the tick it answers"),
+          "controller", "magnetorquer dipole command, stamped with the tick it answers",
+          subscribers=("dynamics",), lockstep=True),
     Topic("/actuators/wheel_torque_cmd", "sensor_msgs/msg/JointState", "wheel axes", "N m", STREAM,
           "controller", "wheel motor torque command per wheel (effort; name = wheel_0..), stamped "
-          "with the tick it answers; a lockstep input of dynamics when wheels exist"),
+          "with the tick it answers; a lockstep input of dynamics when wheels exist",
+          subscribers=("dynamics",), lockstep=True, needs_wheels=True),
     Topic("/truth/wheels", "sensor_msgs/msg/JointState", "wheel axes", "rad/s, N m", STREAM,
           "dynamics", "true wheel speeds relative to the body at the tick (velocity) and the "
           "motor torques applied over the previous tick after the plant's limits (effort); "
-          "position = 0 (not modelled)"),
+          "position = 0 (not modelled)",
+          subscribers=("sensors",), lockstep=True, needs_wheels=True),
     Topic("/sensors/wheels", "sensor_msgs/msg/JointState", "wheel axes", "rad/s", STREAM, "sensors",
-          "tachometers: measured wheel speeds relative to the body (velocity)"),
+          "tachometers: measured wheel speeds relative to the body (velocity)",
+          subscribers=("controller",), lockstep=True, needs_wheels=True),
     Topic("/controller/mode", "std_msgs/msg/String", "-", "-", STREAM, "controller",
           "controller mode of the tick (detumble, acquire, hold, paper, bdot; wheel_track: "
           "wheel_hold, wheel_lead_in, wheel_program, wheel_lead_out), one per command"),
     Topic("/stereo/program", "trajectory_msgs/msg/MultiDOFJointTrajectory", "orbital", "rad, rad/s, rad/s^2",
           LATCHED, "stereo_planner", "stereo-imaging attitude program relative to the orbital frame "
-          "(paper B); header.stamp = plan t = 0, points by time_from_start"),
+          "(paper B); header.stamp = plan t = 0, points by time_from_start",
+          subscribers=("controller",)),
     Topic("/stereo/timeline", "std_msgs/msg/String", "-", "JSON, s", LATCHED, "stereo_planner",
-          "t_n1, t_k1, t_n2, t_k2 (sim s), slew duration, feasibility"),
+          "t_n1, t_k1, t_n2, t_k2 (sim s), slew duration, feasibility",
+          subscribers=("controller",)),
     Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "-", "-", LATCHED_MANY, "dynamics",
           "lockstep timeouts and rejected commands"),
     Topic("/satsim/provenance", "std_msgs/msg/String", "-", "JSON", LATCHED, "recorder",
@@ -92,10 +114,16 @@ TOPICS = [
     Topic("/satsim/node_stats", "std_msgs/msg/String", "-", "JSON", LATCHED_MANY, "every node",
           "per-topic publish counts and fault counters, sent by each node at exit"),
     Topic("/satsim/recorder_progress", "std_msgs/msg/String", "-", "JSON", STREAM, "recorder",
-          "last tick fully received by the recorder (back-pressure for lockstep)"),
+          "last tick fully received by the recorder (back-pressure for lockstep)",
+          subscribers=("dynamics",), recorded=False),
 ]
 
 TOPIC_BY_NAME = {t.name: t for t in TOPICS}
+
+
+def default_recorded_topics():
+    """The topics the recorder records when the scenario does not list them (`Topic.recorded`)."""
+    return [t.name for t in TOPICS if t.recorded]
 
 # Topics that are bookkeeping, excluded from "simulation data" counts.
 META_TOPICS = ("/satsim/node_stats", "/satsim/recorder_progress")

@@ -1,8 +1,10 @@
-"""Starts the node graph as separate processes (there is no `ros2 launch` here), records the run
-and prints a summary. Used by scripts/run_sim.sh; also a Python API (`run_graph`)."""
+"""Starts the node graph as separate processes (there is no `ros2 launch` here), supervises them
+(stop signals, node deaths, start-up failures, exit codes), records the run and prints a summary.
+Used by scripts/run_sim.sh; also a Python API (`run_graph`). The run's files (graph, parameter
+file, provenance, bag path, node commands) are built by `sat_sim.run_files` before anything
+starts."""
 import argparse
 import datetime
-import importlib.metadata
 import json
 import os
 import re
@@ -16,75 +18,11 @@ import time
 import numpy as np
 
 from sat_common.interface import NODE_EXIT_NONFINITE_STATE, TOPIC_BY_NAME
-from sat_common.parameters import ParameterError, dump_parameter_file
+from sat_common.parameters import ParameterError
 
 from .domain import DomainError, domain_for_run
-from .recorder_node import default_topics
+from .run_files import RECORDER, TICKING_NODE, write_run_files
 from .scenario import parse_overrides, planner_section, resolve_scenario, scenario_path
-
-INTERPRETATIONS = {
-    "A-2": "orbital frame: X0 along-track, Y0 orbit normal, Z0 zenith",
-    "A-3": "attitude angles: pitch about Y0, then roll about x, then yaw about z",
-    "A-4": "gravity-gradient torque from the vector form (2)",
-    "A-5": "1 CGSM = 1e-3 A m^2; 1 CGSM/Oe = 10 A m^2/T",
-    "A-6": "aero/solar torques in SI (N m)",
-    "A-7": "paper dipole: 0.3 Oe equatorial surface field, 79.6 = Oe -> A/m",
-    "A-8": "R_E = 6371 km",
-    "A-9": "u(0) from the scenario (orbit.argument_of_latitude_deg)",
-    "A-10": "inclination from the scenario (default 98 deg)",
-    "A-21": "errors as constant biases/scale factors drawn within their bounds where they act: "
-            "inertia in the plant (dynamics, environment), aero/solar spreads in the environment, "
-            "sensor errors in the sensors, orbit-knowledge errors in the onboard orbit estimate",
-}
-PACKAGES = ("ros-jazzy-rclpy", "numpy", "scipy", "numba", "rosbags", "mcap", "sat_dynamics",
-            "sat_sensors", "sat_controller", "sat_sim", "sat_common")
-
-# Standard graph: who publishes (p) / subscribes (s) what, for the start-up wait of dynamics.
-GRAPH = {
-    "/truth/odom": ("dynamics", ["environment", "sensors", "recorder"]),
-    "/environment/magnetic_field": ("environment", ["sensors", "recorder"]),
-    "/environment/torque/held": ("environment", ["dynamics", "recorder"]),
-    "/sensors/magnetometer": ("sensors", ["controller", "recorder"]),
-    "/sensors/gyro": ("sensors", ["controller", "recorder"]),
-    "/sensors/attitude": ("sensors", ["controller", "recorder"]),
-    "/sensors/orbit": ("sensors", ["controller", "recorder"]),
-    "/actuators/dipole_cmd": ("controller", ["dynamics", "recorder"]),
-    "/clock": ("dynamics", ["recorder"]),
-}
-
-
-# ... and, when the spacecraft has wheels (wheels.configuration != none):
-WHEEL_GRAPH = {
-    "/truth/wheels": ("dynamics", ["sensors", "recorder"]),
-    "/sensors/wheels": ("sensors", ["controller", "recorder"]),
-    "/actuators/wheel_torque_cmd": ("controller", ["dynamics", "recorder"]),
-}
-
-
-EXTRA_NODE_COMMANDS = {"stereo_planner": "planner_node"}
-
-
-def git_commit(root):
-    try:
-        out = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], capture_output=True, text=True,
-                             timeout=5)
-        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=5).stdout.strip()
-        return out.stdout.strip() + ("-dirty" if dirty else "") if out.returncode == 0 else "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
-def versions():
-    out = {}
-    for p in PACKAGES:
-        try:
-            out[p] = importlib.metadata.version(p)
-        except importlib.metadata.PackageNotFoundError:
-            out[p] = None
-    out["python"] = sys.version.split()[0]
-    return out
-
 
 def pick_domain_id():
     """(domain id, reservation): the caller's ROS_DOMAIN_ID if set (their choice), else a free
@@ -294,10 +232,6 @@ def current_tick(progress_file):
         return -1
 
 
-def bin_path(name):
-    return os.path.join(os.path.dirname(sys.executable), name)
-
-
 def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None, quiet=False,
               extra_nodes=(), controller_inputs=("/sensors/magnetometer",), faults=(), monitor=None,
               domain=None):
@@ -306,68 +240,39 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     `faults`: [(sim tick, 'kill'|'term'|'restart', node)], injected in order once the dynamics
     has reached the tick (tests of the fault policy). `domain`: (id, reservation) from
     `pick_domain_id()` if the caller reserved it already (else reserved here)."""
-    bag = os.path.join(run_dir, "bag")
-    params_file = os.path.join(run_dir, "params.yaml")
-    prov_file = os.path.join(run_dir, "provenance.json")
-    expect = ["dynamics", "environment", "sensors"] + ([] if controller_cmd else ["controller"])
-    resolved["recorder"].update(output_dir=bag, provenance_file=prov_file, expect_stats_from=expect)
-    sections = {n: dict(v) for n, v in resolved.items()}
-    for n in sections:
-        sections[n]["use_sim_time"] = n != "dynamics"
-    from sat_dynamics.wheels import WheelSet
-    has_wheels = WheelSet.from_parameters(resolved["dynamics"]).n > 0
-    if not controller_cmd:   # our controller subscribes to what its mode needs
-        from sat_controller.attitude_control import controller_inputs as mode_inputs
-        from sat_controller.wheel_control import controller_inputs_with_wheels
-        controller_inputs = controller_inputs_with_wheels(
-            resolved["controller"], mode_inputs(resolved["controller"]))
-    full_graph = dict(GRAPH, **(WHEEL_GRAPH if has_wheels else {}))
-    graph = {t: (pub, [x for x in subs if x != "controller" or t in controller_inputs])
-             for t, (pub, subs) in full_graph.items()}
-    wait = {t: [1, len(subs)] for t, (pub, subs) in graph.items()}
-    if not controller_cmd and resolved["controller"]["mode"] == "wheel_track" and \
-            any(n == "stereo_planner" for n, _ in extra_nodes):
-        # the tracking controller must hold the (latched) program before the first tick
-        rec = set(t for t in resolved["recorder"]["topics"] if t) or set(default_topics())
-        wait["/stereo/program"] = [1, 1 + ("/stereo/program" in rec)]
-    sections["dynamics"]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
-    progress_file = os.path.join(run_dir, "logs", "dynamics.tick")
-    sections["dynamics"]["progress_file"] = progress_file
-    recorded = set(t for t in resolved["recorder"]["topics"] if t) or set(default_topics())
-    expected = {}
-    for topic in TOPIC_BY_NAME:
-        subs = [s for s in graph.get(topic, (None, []))[1] if s != "recorder"]
-        expected[topic] = len(subs) + (1 if topic in recorded else 0)
-    for n in sections:
-        if "startup.expected_subscribers" in sections[n]:
-            sections[n]["startup.expected_subscribers"] = json.dumps(expected, sort_keys=True)
-    for name, params in extra_nodes:
-        sections[name] = dict(params, use_sim_time=True)
-    dump_parameter_file(sections, params_file)
-    provenance = {
-        "scenario": scenario, "seed": resolved["dynamics"]["seed"],
-        "parameters": {n: v for n, v in sections.items()},
-        "interpretations": INTERPRETATIONS, "versions": versions(),
-        "git_commit": git_commit(os.environ.get("SATSIM_ROOT", os.getcwd())),
-        "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(),
-        "controller": controller_cmd or "sat_controller/controller_node",
-    }
-    provenance.update(provenance_extra or {})
-    with open(prov_file, "w", encoding="utf-8") as f:
-        json.dump(provenance, f, indent=1, sort_keys=True)
+    files = write_run_files(resolved, run_dir, scenario, controller_cmd=controller_cmd,
+                            provenance_extra=provenance_extra, extra_nodes=extra_nodes,
+                            controller_inputs=controller_inputs)
+    env = node_environment(run_dir)
+    domain_id, reservation = domain if domain is not None else pick_domain_id()
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    return supervise(files, env, reservation, quiet=quiet, faults=faults, monitor=monitor)
+
+
+def node_environment(run_dir):
+    """The nodes' environment (without ROS_DOMAIN_ID): the caller's, with localhost discovery,
+    the project's Fast DDS profile, the project's interpreter first on PATH, logs in the run."""
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", fastdds_profile())
     # `python3` in a node's command (a third-party controller) is the project's interpreter
     env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", os.defpath)
     env["SATSIM_PYTHON"] = sys.executable
-    domain_id, reservation = domain if domain is not None else pick_domain_id()
-    env["ROS_DOMAIN_ID"] = str(domain_id)
     env.setdefault("ROS_LOG_DIR", os.path.join(run_dir, "logs", "ros"))
     env["PYTHONUNBUFFERED"] = "1"
-    ros_args = ["--ros-args", "--params-file", params_file]
-    g = Graph(run_dir, env, keep_fds=[reservation.fileno()] if reservation is not None else ())
-    order = ["recorder", "environment", "sensors", "controller"] + [n for n, _ in extra_nodes]
+    return env
+
+
+def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
+    """Run the processes of `files` (a `run_files.RunFiles`) in `env` until the end of the run:
+    start them in order (the ticking node last), inject `faults`, watch for stop signals and
+    node deaths (before the first tick and for the recorder: the run stops; later: the run goes
+    on degraded), stop everything in order, let the recorder close the bag, release the domain
+    `reservation` once the last process is gone. Returns the run's result dict."""
+    progress_file = files.progress_file
+    g = Graph(files.run_dir, env, keep_fds=[reservation.fileno()] if reservation is not None else ())
+    starts = files.start_order
+    order = [n for n in starts if n != TICKING_NODE]
     t0 = time.monotonic()
     interrupted = False
     failed = None
@@ -378,21 +283,10 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     stop = StopSignals()
     with stop:
         try:
-            starting = "recorder"
+            starting = starts[0]
             try:
-                g.start("recorder", [bin_path("recorder_node")] + ros_args)
-                starting = "environment"
-                g.start("environment", [bin_path("environment_node")] + ros_args)
-                starting = "sensors"
-                g.start("sensors", [bin_path("sensors_node")] + ros_args)
-                starting = "controller"
-                g.start("controller", (list(controller_cmd) if controller_cmd else [bin_path("controller_node")])
-                        + ros_args)
-                for name, _ in extra_nodes:
-                    starting = name
-                    g.start(name, [bin_path(EXTRA_NODE_COMMANDS[name])] + ros_args)
-                starting = "dynamics"
-                g.start("dynamics", [bin_path("dynamics_node")] + ros_args)
+                for starting in starts:
+                    g.start(starting, files.commands[starting])
             except OSError as e:
                 failed = (starting, None)
                 startup_failure = {"node": starting, "exit_code": None, "log": g.log_path(starting),
@@ -403,10 +297,10 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
                     interrupted = True
                     break
                 tick = current_tick(progress_file)
-                rc = g.procs["dynamics"].poll()
+                rc = g.procs[TICKING_NODE].poll()
                 if rc is not None:
                     if rc != 0 and tick < 0:
-                        failed, failed_tick = ("dynamics", rc), tick
+                        failed, failed_tick = (TICKING_NODE, rc), tick
                     break
                 if monitor is not None:
                     monitor({n: p.pid for n, p in g.procs.items() if p.poll() is None}, tick)
@@ -421,7 +315,7 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
                     prc = g.procs[n].poll()
                     if prc is None or n in down or n in dead:
                         continue
-                    if tick < 0 or n == "recorder":
+                    if tick < 0 or n == RECORDER:
                         # before the first tick nothing can run degraded; without the recorder
                         # nothing is recorded: stop the run
                         failed, failed_tick = (n, prc), tick
@@ -440,28 +334,28 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
             interrupted = True
         except BaseException:
             # anything else (a caller's timeout, a bug): never leave processes behind
-            g.stop_all(["dynamics"] + order[1:] + ["recorder"])
+            g.stop_all([TICKING_NODE] + order[1:] + [RECORDER])
             g.clean_shared_memory(force=True)
             if reservation is not None:
                 reservation.release()
             raise
         wall = time.monotonic() - t0
         if failed or interrupted:
-            g.signal("dynamics", signal.SIGINT)
-        g.stop("dynamics", timeout=15)
+            g.signal(TICKING_NODE, signal.SIGINT)
+        g.stop(TICKING_NODE, timeout=15)
         for n in order[1:]:
             g.stop(n)
-        rec = g.procs.get("recorder")
+        rec = g.procs.get(RECORDER)
         if rec is not None:
             # the recorder closes the bag once it has every node's exit stats (or after its
             # close timeout); a node that failed at start-up never sends them, and nothing was
             # published yet: then only a short grace before SIGINT tells it to close
             startup = failed is not None and failed_tick < 0 and not stopped_on_purpose(failed)
             try:
-                rec.wait(timeout=2.0 if startup else resolved["recorder"]["close_timeout_s"] + 10)
+                rec.wait(timeout=2.0 if startup else files.recorder_close_timeout_s + 10)
             except subprocess.TimeoutExpired:
                 pass
-        g.stop_all(["recorder"])
+        g.stop_all([RECORDER])
         g.clean_shared_memory(force=interrupted)
         # every process of the graph is gone: only now may another run take the domain id
         if reservation is not None:
@@ -472,7 +366,8 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
         n = failed[0]
         startup_failure = {"node": n, "exit_code": failed[1], "log": g.log_path(n),
                            "error": errors.get(n) or describe_exit(failed[1])}
-    return {"expected_stats": expect, "wall_s": wall, "exit_codes": codes, "errors": errors, "bag": bag, "failed": failed,
+    return {"expected_stats": files.expect_stats, "wall_s": wall, "exit_codes": codes, "errors": errors,
+            "bag": files.bag, "failed": failed,
             "pids": [p.pid for p in g.procs.values()],
             "interrupted": interrupted, "signal": stop.signum, "domain_id": int(env["ROS_DOMAIN_ID"]),
             "startup_failure": startup_failure, "dead_nodes": list(dead.values()),

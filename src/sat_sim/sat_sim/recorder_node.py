@@ -14,7 +14,7 @@ import time
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from sat_common.interface import META_TOPICS, STREAM, TOPIC_BY_NAME, TOPICS
+from sat_common.interface import META_TOPICS, STREAM, TOPIC_BY_NAME, default_recorded_topics
 from sat_common.node_support import SimNode, msg_class, run_node
 from sat_common.parameters import ParameterError
 from sat_common.simtime import ns_from_stamp, tick_of_ns
@@ -25,10 +25,6 @@ from .schemas import RECORDER
 String = msg_class("std_msgs/msg/String")
 _UNSTAMPED = {"std_msgs/msg/String"}
 _TIME = struct.Struct("<iI")
-
-
-def default_topics():
-    return [t.name for t in TOPICS if t.name != "/satsim/recorder_progress"]
 
 
 def cdr_stamp_ns(data):
@@ -46,7 +42,7 @@ class RecorderNode(SimNode):
         p = self.params
         if not p["output_dir"]:
             raise ParameterError("parameter 'output_dir': must be set")
-        topics = [t for t in p["topics"] if t] or default_topics()
+        topics = [t for t in p["topics"] if t] or default_recorded_topics()
         unknown = [t for t in topics if t not in TOPIC_BY_NAME]
         if unknown:
             raise ParameterError(f"parameter 'topics': unknown topic {unknown[0]}")
