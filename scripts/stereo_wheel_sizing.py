@@ -47,11 +47,8 @@ def main(argv=None):
 
     p = params([])
     J = np.reshape(p["plant.inertia_kg_m2"], (3, 3))
-    from stereo_planner.planner import plan_stereo_pair
-    from stereo_planner.planner_node import PARAMETERS, build_inputs
-    pp = dict(PARAMETERS, **planner)
-    task, options, table, step, t0 = build_inputs(pp)
-    plan = plan_stereo_pair(task, options, table)
+    from stereo_planner.parameters import plan_from_parameters
+    plan, step, t0 = plan_from_parameters(planner)
     tl = plan.timeline
     theta = 2.0 * tl.look_angle_rad
     T = tl.slew_duration_s

@@ -117,24 +117,15 @@ def merged_node_parameters(resolved):
 
 def planner_section(path, overrides=()):
     """Parameters of the optional stereo_planner node of a scenario (None if the scenario has no
-    'stereo_planner' section), checked against the planner node's declared parameters."""
-    from stereo_planner.planner_node import PARAMETERS
+    'stereo_planner' section), checked against the planner node's schema
+    (stereo_planner.parameters.STEREO_PLANNER: names, types, option choices)."""
+    from stereo_planner.parameters import STEREO_PLANNER
     sections = load_parameter_file(path)
     if "stereo_planner" not in sections:
         return None
-    params = dict(PARAMETERS)
     items = list(sections["stereo_planner"].items()) + [
         (n.split(":", 1)[1], v) for n, v in overrides if n.startswith("stereo_planner:")]
-    for name, value in items:
-        if name not in PARAMETERS:
-            raise ParameterError(f"unknown parameter '{name}' for node 'stereo_planner'")
-        default = PARAMETERS[name]
-        if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if type(value) is not type(default):
-            raise ParameterError(f"parameter '{name}': expected {type(default).__name__}, got {value!r}")
-        params[name] = value
-    return params
+    return STEREO_PLANNER.resolve(dict(items))
 
 
 def parse_overrides(set_options):

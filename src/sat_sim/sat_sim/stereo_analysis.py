@@ -101,15 +101,6 @@ def hermite_attitude(t, q, omega_body, tq, k=None):
     return (rot[k] * Rotation.from_rotvec(phi)).as_quat()
 
 
-def _plan_from_parameters(planner_params):
-    from stereo_planner.planner import plan_stereo_pair
-    from stereo_planner.planner_node import PARAMETERS, build_inputs
-    p = dict(PARAMETERS)
-    p.update({k: v for k, v in planner_params.items() if k in PARAMETERS})
-    task, options, table, _, t0 = build_inputs(p)
-    return plan_stereo_pair(task, options, table), t0
-
-
 def read_stereo_bag(path):
     topics = ["/truth/odom", PROGRAM, TIMELINE, "/satsim/provenance", TRUTH_WHEELS, WHEEL_CMD]
     try:
@@ -233,7 +224,8 @@ def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M, out_dir=None, plots=Fals
         raise BagError(f"{path}: the provenance has no stereo_planner parameters")
     dyn = prov.get("dynamics", {})
     ctl = prov.get("controller", {})
-    plan, t0 = _plan_from_parameters(prov["stereo_planner"])
+    from stereo_planner.parameters import plan_from_parameters
+    plan, _, t0 = plan_from_parameters(prov["stereo_planner"])
     tl = d["timeline"]
     out = {"bag": str(path), "miss_limit_m": miss_limit_m, "feasible": bool(tl.get("feasible")),
            "timeline": {k: tl.get(k) for k in ("t_n1", "t_k1", "t_n2", "t_k2", "slew_duration_s")}}

@@ -8,13 +8,9 @@ def attach_stereo_program(controller, planner_params):
     """Plan with the stereo_planner node's parameters (a `planner_section` dict) and give the
     program and the image windows to `controller` (one with `set_program_msg`, i.e.
     `wheel_track`). Returns the plan."""
-    from stereo_planner.planner import plan_stereo_pair
-    from stereo_planner.planner_node import (PARAMETERS, build_inputs, program_to_msg,
-                                             timeline_to_json)
-    p = dict(PARAMETERS)
-    p.update({k: v for k, v in planner_params.items() if k in PARAMETERS})
-    task, options, table, step, t0 = build_inputs(p)
-    plan = plan_stereo_pair(task, options, table)
+    from stereo_planner.messages import program_to_msg, timeline_to_json
+    from stereo_planner.parameters import plan_from_parameters
+    plan, step, t0 = plan_from_parameters(planner_params)
     tl = json.loads(timeline_to_json(plan, t0))
     if tl["t_n1"] is not None:
         controller.set_imaging([(tl["t_n1"], tl["t_k1"]), (tl["t_n2"], tl["t_k2"])])

@@ -44,7 +44,7 @@ __all__ = [
 #: Shortest strip: 3 computation points, so that the yaw acceleration (55) exists.
 MIN_LENGTH_M = 3 * LINE_SPACING_M
 
-_CHOICES = {
+OPTION_CHOICES = {
     "method": ("exact", "printed"),
     "timeline": ("centred", "as_printed"),            # B-7
     "u_mode": ("offset", "as_printed"),                # B-2
@@ -169,7 +169,7 @@ class PlannerOptions:
     retarget_tolerance: float = 1e-3
 
     def __post_init__(self):
-        for name, allowed in _CHOICES.items():
+        for name, allowed in OPTION_CHOICES.items():
             v = getattr(self, name)
             if v not in allowed:
                 raise StereoInputError(f"{name} must be one of {', '.join(allowed)} (got {v!r})")

@@ -2,15 +2,12 @@
 messages of the subscribed type (NaN/Inf, huge values, wrong frames, out-of-order and off-tick
 stamps; random bytes for the recorder's raw subscriptions). A callback must never raise: it
 publishes, holds the message for its tick, or counts a rejection."""
-import os
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-import rclpy
 from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
-from satsim_testing import reserve_test_domain
 
 SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
@@ -20,11 +17,7 @@ FRAMES = st.sampled_from(["eci", "body", "orbital", "", "map"])
 
 
 @pytest.fixture(scope="module")
-def nodes(tmp_path_factory):
-    os.environ["ROS_DOMAIN_ID"] = str(reserve_test_domain())
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ.setdefault("ROS_LOG_DIR", str(tmp_path_factory.mktemp("roslog")))
-    rclpy.init()
+def nodes(ros_context, tmp_path_factory):
     from sat_controller.controller_node import ControllerNode
     from sat_dynamics.dynamics_node import DynamicsNode
     from sat_dynamics.environment_node import EnvironmentNode
@@ -36,7 +29,6 @@ def nodes(tmp_path_factory):
     yield {n.get_name(): n for n in made}
     for n in made:
         n.destroy_node()
-    rclpy.try_shutdown()
 
 
 def fill(msg, draw):

@@ -1,14 +1,11 @@
 """Issue 7: the wheel_track controller's /stereo/program and /stereo/timeline callbacks never
 raise on fuzzed messages (any number of points, NaN/Inf, unordered times, missing fields, any
 text), count what they reject, and still accept a valid program afterwards."""
-import os
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-import rclpy
 from rclpy.parameter import Parameter
-from satsim_testing import reserve_test_domain
 
 SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
@@ -17,16 +14,11 @@ PARAMS = [Parameter("wheels.configuration", value="orthogonal3"), Parameter("mod
 
 
 @pytest.fixture(scope="module")
-def controller(tmp_path_factory):
-    os.environ["ROS_DOMAIN_ID"] = str(reserve_test_domain())
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ.setdefault("ROS_LOG_DIR", str(tmp_path_factory.mktemp("roslog")))
-    rclpy.init()
+def controller(ros_context, tmp_path_factory):
     from sat_controller.controller_node import ControllerNode
     node = ControllerNode(parameter_overrides=PARAMS)
     yield node
     node.destroy_node()
-    rclpy.try_shutdown()
 
 
 @st.composite
@@ -65,7 +57,8 @@ def test_program_callbacks_never_raise(controller, msg, text):
 
 def test_a_valid_program_is_accepted_after_the_fuzz(controller):
     from stereo_planner.planner import plan_stereo_pair
-    from stereo_planner.planner_node import PARAMETERS, build_inputs, program_to_msg
+    from stereo_planner.messages import program_to_msg
+    from stereo_planner.parameters import PARAMETERS, build_inputs
     task, options, table, step, t0 = build_inputs(dict(PARAMETERS))
     controller.on_program(program_to_msg(plan_stereo_pair(task, options, table), step, t0))
     assert controller.law.program is not None and controller.law.program.t.size == 204

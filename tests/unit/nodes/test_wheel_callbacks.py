@@ -1,14 +1,11 @@
 """Issue 7: the wheel subscriptions of dynamics, sensors and controller (a pyramid4 set) never
 raise on fuzzed JointState messages (any length, NaN/Inf, any stamp), and the dynamics' wheel
 command checks are counted: wrong length, non-finite, stale."""
-import os
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-import rclpy
 from rclpy.parameter import Parameter
-from satsim_testing import reserve_test_domain
 
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
@@ -17,11 +14,7 @@ WHEELS = [Parameter("wheels.configuration", value="pyramid4")]
 
 
 @pytest.fixture(scope="module")
-def nodes(tmp_path_factory):
-    os.environ["ROS_DOMAIN_ID"] = str(reserve_test_domain())
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ.setdefault("ROS_LOG_DIR", str(tmp_path_factory.mktemp("roslog")))
-    rclpy.init()
+def nodes(ros_context, tmp_path_factory):
     from sat_controller.controller_node import ControllerNode
     from sat_dynamics.dynamics_node import DynamicsNode
     from sat_sensors.sensors_node import SensorsNode
@@ -31,7 +24,6 @@ def nodes(tmp_path_factory):
     yield {n.get_name(): n for n in made}
     for n in made:
         n.destroy_node()
-    rclpy.try_shutdown()
 
 
 def joint_subscription(node):

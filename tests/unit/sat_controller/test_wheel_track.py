@@ -109,7 +109,7 @@ def run(world, ctrl, t0, t1, dt=0.5, T=1.0):
 
 @pytest.fixture(scope="module")
 def stereo_program():
-    from stereo_planner.planner_node import PARAMETERS, build_inputs
+    from stereo_planner.parameters import PARAMETERS, build_inputs
     from stereo_planner.planner import plan_stereo_pair
     from stereo_planner.attitude import body_acceleration, body_quaternion, body_rate
     task, options, table, step, t0 = build_inputs(dict(PARAMETERS))

@@ -28,7 +28,7 @@ IS = 0.01
 @pytest.fixture(scope="module")
 def plan():
     from stereo_planner.planner import plan_stereo_pair
-    from stereo_planner.planner_node import PARAMETERS, build_inputs
+    from stereo_planner.parameters import PARAMETERS, build_inputs
     p = dict(PARAMETERS)
     p.update({k: v for k, v in PLANNER.items() if k in PARAMETERS})
     task, options, table, step, t0 = build_inputs(p)
@@ -71,7 +71,7 @@ def truth_state(plan, t, extra):
 
 def write_bag(path, plan, step, extra=Rotation.identity(), h_peak=(1.2, 0.9, 0.6), cmd_peak=0.06,
               t_end=None):
-    from stereo_planner.planner_node import program_to_msg
+    from stereo_planner.messages import program_to_msg
     w = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
     w.open()
     Header, Time, V3 = G["std_msgs/msg/Header"], G["builtin_interfaces/msg/Time"], G["geometry_msgs/msg/Vector3"]
@@ -84,7 +84,7 @@ def write_bag(path, plan, step, extra=Rotation.identity(), h_peak=(1.2, 0.9, 0.6
                                         "wheels.configuration": "orthogonal3",
                                         "wheels.spin_inertia_kg_m2": IS, "wheels.max_torque_Nm": 0.1,
                                         "wheels.max_momentum_Nms": 1.5}}}
-    from stereo_planner.planner_node import timeline_to_json
+    from stereo_planner.messages import timeline_to_json
     for name, data in (("/satsim/provenance", json.dumps(prov)), ("/stereo/timeline", timeline_to_json(plan, 0.0))):
         w.write(conn[name], 0, STORE.serialize_cdr(G["std_msgs/msg/String"](data=data), "std_msgs/msg/String"))
     # the rclpy program message, converted field by field into the rosbags type

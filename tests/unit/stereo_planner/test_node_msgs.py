@@ -1,4 +1,5 @@
-"""Message conversion of the planner node (no DDS, no rclpy.init)."""
+"""Message conversion of the planner's topics and the conversion of its parameters into the
+core's inputs (no DDS, no rclpy.init)."""
 import json
 import math
 
@@ -7,8 +8,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from stereo_planner.errors import StereoInputError
-from stereo_planner.planner_node import (PARAMETERS, build_inputs, program_to_msg,
-                                         timeline_to_json, timeline_to_msg)
+from stereo_planner.messages import program_to_msg, timeline_to_json, timeline_to_msg
+from stereo_planner.parameters import PARAMETERS, build_inputs
 from stereo_planner.planner import plan_stereo_pair
 
 
@@ -70,3 +71,14 @@ def test_infeasible_plan_messages():
 def test_build_inputs_rejects_bad_parameters(change, word):
     with pytest.raises(StereoInputError, match=word):
         build_inputs(dict(PARAMETERS, **change))
+
+
+def test_the_planner_core_imports_no_rclpy():
+    """Other modules (the in-process driver, the stereo analysis, the scenario loader) take the
+    planner's parameters, inputs and messages from modules that do not import rclpy."""
+    import subprocess
+    import sys
+    code = ("import sys, stereo_planner.parameters, stereo_planner.messages, stereo_planner.planner; "
+            "import sat_sim.stereo_program; "
+            "sys.exit(1 if 'rclpy' in sys.modules or 'stereo_planner.planner_node' in sys.modules else 0)")
+    assert subprocess.run([sys.executable, "-c", code], timeout=120).returncode == 0

@@ -1,0 +1,110 @@
+"""Parameter schema of the stereo planner node and the conversion of its parameters into the
+planner core's inputs (no rclpy here).
+
+The schema (`STEREO_PLANNER`, a `sat_common.parameters.ParameterSchema` like every node's)
+checks names, types and the option choices (`planner.OPTION_CHOICES`); the values' meaning and
+ranges are checked by the core (`build_inputs`, `PlannerOptions`, `StereoTask`: one-line
+`StereoInputError`). Units: degrees, km and s at this edge (the scenario's), SI radians and
+metres inside the core. Plan time t = 0 is `ascending_node_time_s` [s of sim time], the instant
+the spacecraft's argument of latitude is `start_argument_of_latitude_deg` (B-2).
+"""
+from __future__ import annotations
+
+import math
+
+from sat_common.parameters import Param, ParameterSchema
+
+from .errors import StereoInputError
+from .planner import OPTION_CHOICES, PlannerOptions, StereoTask, plan_stereo_pair
+from .retarget import RetargetTable, bang_bang_retarget_table
+
+
+def _option(name, description):
+    return Param(name, OPTION_CHOICES[name][0], description, choices=OPTION_CHOICES[name])
+
+
+STEREO_PLANNER = ParameterSchema("stereo_planner", [
+    Param("target_latitude_deg", 45.0, "latitude delta_z of the strip (of its centre or its track "
+          "point: centre_latitude)", "deg"),
+    Param("cross_track_offset_km", 200.0, "cross-track offset of the strip from the ground track", "km"),
+    Param("strip_length_km", 550.0, "strip length along track", "km"),
+    Param("ascending_node_time_s", 0.0, "sim time of the plan's t = 0 (B-2)", "s"),
+    Param("altitude_km", 650.0, "circular orbit altitude", "km"),
+    Param("inclination_deg", 98.0, "orbit inclination", "deg"),
+    Param("start_argument_of_latitude_deg", 60.0, "argument of latitude at t = 0 (B-2)", "deg"),
+    Param("earth_rotation", True, "account for the Earth's rotation under the strip"),
+    _option("method", "exact or the paper's printed method"),
+    Param("program_step_s", 1.0, "step of the published programme (> 0)", "s"),
+    _option("timeline", "ground time base (B-7)"),
+    _option("u_mode", "U(t) = u + du t or du t as printed (B-2)"),
+    _option("ground_rate", "Z + r or Z in (49)-(51) (B-9)"),
+    _option("yaw_sign", "direction of positive yaw (B-10)"),
+    _option("yaw_end", "end angle psi_(1,1) or psi_(2,1) (B-14)"),
+    _option("ground_speed", "ground speed of the method, the printed (8) or the exact (B-5)"),
+    _option("centre_latitude", "what target_latitude_deg is the latitude of (B-16 (c))"),
+    _option("retarget_criterion", "feasibility criterion of the retarget (B-16)"),
+    Param("require_descending", True, "every line on the descending half of the pass (B-16 (c))"),
+    Param("max_roll_deg", 0.0, "roll limit (0: none)", "deg"),
+    Param("max_look_angle_deg", 0.0, "look cone of the payload (0: none; B-16 (b))", "deg"),
+    Param("slew_step_s", 1.0, "step of the retarget grid (56)", "s"),
+    Param("retarget_ref_angle_deg", 70.0, "bang-bang default table: reference retarget angle", "deg"),
+    Param("retarget_ref_time_s", 45.0, "bang-bang default table: time of the reference retarget", "s"),
+    Param("retarget_table_angles_deg", [0.0], "retarget table angles (one element: the bang-bang "
+          "default table)", "deg"),
+    Param("retarget_table_times_s", [0.0], "retarget table times (one element: the bang-bang "
+          "default table)", "s"),
+])
+
+#: Parameter name -> default (types follow the defaults).
+PARAMETERS = STEREO_PLANNER.defaults()
+
+
+def build_inputs(p: dict):
+    """(task, options, table, step_s, t0_s) from a parameter dict (raises StereoInputError)."""
+    def num(name):
+        v = p[name]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise StereoInputError(f"{name} must be a number (got {v!r})")
+        v = float(v)
+        if not math.isfinite(v):
+            raise StereoInputError(f"{name} must be finite (got {v!r})")
+        return v
+
+    task = StereoTask(altitude_m=num("altitude_km") * 1e3,
+                      inclination_rad=math.radians(num("inclination_deg")),
+                      start_arg_lat_rad=math.radians(num("start_argument_of_latitude_deg")),
+                      latitude_rad=math.radians(num("target_latitude_deg")),
+                      offset_m=num("cross_track_offset_km") * 1e3,
+                      length_m=num("strip_length_km") * 1e3,
+                      earth_rotation=bool(p["earth_rotation"]))
+    max_roll = num("max_roll_deg")
+    max_look = num("max_look_angle_deg")
+    options = PlannerOptions(method=p["method"], timeline=p["timeline"], u_mode=p["u_mode"],
+                             ground_rate=p["ground_rate"], yaw_sign=p["yaw_sign"],
+                             yaw_end=p["yaw_end"], ground_speed=p["ground_speed"],
+                             centre_latitude=p["centre_latitude"],
+                             retarget_criterion=p["retarget_criterion"],
+                             require_descending=bool(p["require_descending"]),
+                             max_roll_rad=math.radians(max_roll) if max_roll > 0 else math.inf,
+                             max_look_angle_rad=math.radians(max_look) if max_look > 0 else math.inf,
+                             slew_step_s=num("slew_step_s"))
+    angles = list(p["retarget_table_angles_deg"])
+    times = list(p["retarget_table_times_s"])
+    if len(angles) <= 1 and len(times) <= 1:
+        table = bang_bang_retarget_table(math.radians(num("retarget_ref_angle_deg")),
+                                         num("retarget_ref_time_s"))
+    else:
+        table = RetargetTable(tuple(math.radians(a) for a in angles), tuple(times))
+    step = num("program_step_s")
+    if step <= 0.0:
+        raise StereoInputError(f"program_step_s must be > 0 s (got {step!r})")
+    return task, options, table, step, num("ascending_node_time_s")
+
+
+def plan_from_parameters(params: dict):
+    """(plan, program step [s], t0 [s]) of the planner node's parameters: `params` over the
+    defaults (names the planner does not know are ignored), as the node plans them."""
+    p = dict(PARAMETERS)
+    p.update({k: v for k, v in params.items() if k in PARAMETERS})
+    task, options, table, step, t0 = build_inputs(p)
+    return plan_stereo_pair(task, options, table), step, t0
