@@ -159,47 +159,65 @@ def _add_plate_load(center, i, gx, gy, gz, fx, fy, fz, tx, ty, tz):
 
 
 @njit(**JIT)
+def aero_plate_loads(vx, vy, vz, rho, area, normal, center, cd):
+    """Aerodynamic force [N] and torque [N m] (fx, fy, fz, tx, ty, tz) of the plates on one
+    spacecraft: flow velocity v_rel (body axes) [m/s], density rho [kg/m^3] (the module
+    docstring's model; the batch kernel and the compiled tick loop of sat_sim call it)."""
+    speed = np.sqrt(vx * vx + vy * vy + vz * vz)
+    fx = fy = fz = 0.0
+    tx = ty = tz = 0.0
+    if speed > 1e-12:
+        ux, uy, uz = vx / speed, vy / speed, vz / speed
+        q = 0.5 * rho * speed * speed
+        for i in range(area.shape[0]):
+            c = normal[i, 0] * ux + normal[i, 1] * uy + normal[i, 2] * uz
+            if c > 0.0:
+                w = -q * cd[i] * area[i] * c
+                gx, gy, gz = w * ux, w * uy, w * uz
+                fx, fy, fz, tx, ty, tz = _add_plate_load(center, i, gx, gy, gz,
+                                                         fx, fy, fz, tx, ty, tz)
+    return fx, fy, fz, tx, ty, tz
+
+
+@njit(**JIT)
 def _aero_kernel(v, rho, area, normal, center, cd, out_t, out_f):
     for k in range(v.shape[0]):
-        vx, vy, vz = v[k, 0], v[k, 1], v[k, 2]
-        speed = np.sqrt(vx * vx + vy * vy + vz * vz)
-        fx = fy = fz = 0.0
-        tx = ty = tz = 0.0
-        if speed > 1e-12:
-            ux, uy, uz = vx / speed, vy / speed, vz / speed
-            q = 0.5 * rho[k] * speed * speed
-            for i in range(area.shape[0]):
-                c = normal[i, 0] * ux + normal[i, 1] * uy + normal[i, 2] * uz
-                if c > 0.0:
-                    w = -q * cd[i] * area[i] * c
-                    gx, gy, gz = w * ux, w * uy, w * uz
-                    fx, fy, fz, tx, ty, tz = _add_plate_load(center, i, gx, gy, gz,
-                                                             fx, fy, fz, tx, ty, tz)
-        out_f[k, 0], out_f[k, 1], out_f[k, 2] = fx, fy, fz
-        out_t[k, 0], out_t[k, 1], out_t[k, 2] = tx, ty, tz
+        (out_f[k, 0], out_f[k, 1], out_f[k, 2],
+         out_t[k, 0], out_t[k, 1], out_t[k, 2]) = aero_plate_loads(v[k, 0], v[k, 1], v[k, 2], rho[k],
+                                                                   area, normal, center, cd)
+
+
+@njit(**JIT)
+def srp_plate_loads(sx, sy, sz, pressure, area, normal, center, spec, diff):
+    """Solar-pressure force [N] and torque [N m] (fx, fy, fz, tx, ty, tz) of the plates on one
+    spacecraft: direction to the Sun s (body axes, normalised here), light pressure [N/m^2]
+    including the lit fraction (the module docstring's model; the batch kernel and the compiled
+    tick loop of sat_sim call it)."""
+    sn = np.sqrt(sx * sx + sy * sy + sz * sz)
+    fx = fy = fz = 0.0
+    tx = ty = tz = 0.0
+    if sn > 0.0 and pressure > 0.0:
+        sx, sy, sz = sx / sn, sy / sn, sz / sn
+        for i in range(area.shape[0]):
+            nx, ny, nz = normal[i, 0], normal[i, 1], normal[i, 2]
+            c = nx * sx + ny * sy + nz * sz
+            if c > 0.0:
+                pa = -pressure * area[i] * c
+                a_s = pa * (1.0 - spec[i])
+                a_n = pa * 2.0 * (spec[i] * c + diff[i] / 3.0)
+                gx, gy, gz = a_s * sx + a_n * nx, a_s * sy + a_n * ny, a_s * sz + a_n * nz
+                fx, fy, fz, tx, ty, tz = _add_plate_load(center, i, gx, gy, gz,
+                                                         fx, fy, fz, tx, ty, tz)
+    return fx, fy, fz, tx, ty, tz
 
 
 @njit(**JIT)
 def _srp_kernel(s, pressure, area, normal, center, spec, diff, out_t, out_f):
     for k in range(s.shape[0]):
-        sx, sy, sz = s[k, 0], s[k, 1], s[k, 2]
-        sn = np.sqrt(sx * sx + sy * sy + sz * sz)
-        fx = fy = fz = 0.0
-        tx = ty = tz = 0.0
-        if sn > 0.0 and pressure[k] > 0.0:
-            sx, sy, sz = sx / sn, sy / sn, sz / sn
-            for i in range(area.shape[0]):
-                nx, ny, nz = normal[i, 0], normal[i, 1], normal[i, 2]
-                c = nx * sx + ny * sy + nz * sz
-                if c > 0.0:
-                    pa = -pressure[k] * area[i] * c
-                    a_s = pa * (1.0 - spec[i])
-                    a_n = pa * 2.0 * (spec[i] * c + diff[i] / 3.0)
-                    gx, gy, gz = a_s * sx + a_n * nx, a_s * sy + a_n * ny, a_s * sz + a_n * nz
-                    fx, fy, fz, tx, ty, tz = _add_plate_load(center, i, gx, gy, gz,
-                                                             fx, fy, fz, tx, ty, tz)
-        out_f[k, 0], out_f[k, 1], out_f[k, 2] = fx, fy, fz
-        out_t[k, 0], out_t[k, 1], out_t[k, 2] = tx, ty, tz
+        (out_f[k, 0], out_f[k, 1], out_f[k, 2],
+         out_t[k, 0], out_t[k, 1], out_t[k, 2]) = srp_plate_loads(s[k, 0], s[k, 1], s[k, 2],
+                                                                  pressure[k], area, normal, center,
+                                                                  spec, diff)
 
 
 def _runs(a, n=None):
