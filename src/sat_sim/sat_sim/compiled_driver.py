@@ -145,6 +145,27 @@ def _tick_torques(i, t, q, r, v, bb, row, node_s, tab_sun, tab_rho, models, resi
 
 
 @njit(inline="always", **JIT)
+def bdot_law(mx, my, mz, px, py, pz, gain, period_s, limit, sat_mode):
+    """The B-dot dipole [A m^2] of one run from the magnetometer samples m (this tick) and p (the
+    last) [T]: -k (m - p) / T saturated per axis (sat_mode 0, clip) or as a vector (1, scale),
+    the arithmetic of sat_controller.bdot's bdot_dipole and saturate_dipole."""
+    dx = -gain * (mx - px) / period_s
+    dy = -gain * (my - py) / period_s
+    dz = -gain * (mz - pz) / period_s
+    if sat_mode == 0:
+        dx = min(max(dx, -limit), limit)
+        dy = min(max(dy, -limit), limit)
+        dz = min(max(dz, -limit), limit)
+    else:
+        peak = max(abs(dx), max(abs(dy), abs(dz)))
+        s = min(1.0, limit / (peak if peak > 0 else 1.0))
+        dx *= s
+        dy *= s
+        dz *= s
+    return dx, dy, dz
+
+
+@njit(inline="always", **JIT)
 def _put3(a, i, row, x):
     a[i, row, 0], a[i, row, 1], a[i, row, 2] = x[0], x[1], x[2]
 
@@ -199,19 +220,8 @@ def _bdot_ticks(k0, k1, k_last, q, w, tick_ns, steps, dt_ns, J, Jinv, orbit, fie
             my = mag_gain[i, 1] * bby + noise[i, b, 0, 1]
             mz = mag_gain[i, 2] * bbz + noise[i, b, 0, 2]
             if has_prev:
-                dx = -gain * (mx - prev[i, 0]) / period_s
-                dy = -gain * (my - prev[i, 1]) / period_s
-                dz = -gain * (mz - prev[i, 2]) / period_s
-                if sat_mode == 0:
-                    dx = min(max(dx, -limit), limit)
-                    dy = min(max(dy, -limit), limit)
-                    dz = min(max(dz, -limit), limit)
-                else:
-                    peak = max(abs(dx), max(abs(dy), abs(dz)))
-                    s = min(1.0, limit / (peak if peak > 0 else 1.0))
-                    dx *= s
-                    dy *= s
-                    dz *= s
+                dx, dy, dz = bdot_law(mx, my, mz, prev[i, 0], prev[i, 1], prev[i, 2], gain,
+                                      period_s, limit, sat_mode)
             else:
                 dx, dy, dz = 0.0, 0.0, 0.0
             prev[i, 0], prev[i, 1], prev[i, 2] = mx, my, mz
