@@ -88,8 +88,7 @@ def _space_weather_file(path):
 def _jd_utc_datetime64(epoch, t_s):
     """UTC labels of epoch + t_s as datetime64[us] (`Epoch.datetime_utc`, microseconds: exact
     at whole seconds, which matters because pymsis truncates the time to whole seconds)."""
-    labels = np.atleast_1d(epoch.datetime_utc(np.atleast_1d(np.asarray(t_s, dtype=float))))
-    return np.array([d.replace(tzinfo=None) for d in labels], dtype="datetime64[us]")
+    return np.atleast_1d(epoch.datetime64_utc(np.atleast_1d(np.asarray(t_s, dtype=float))))
 
 
 # ------------------------------------------------------------------------------------- orbit

@@ -173,19 +173,29 @@ class Epoch:
         """UTC labels as timezone-aware `datetime.datetime` (microseconds), object array like
         t_s (a 0-d array for a scalar). A label inside a leap second (23:59:60.x) cannot be a
         datetime: it is clamped to 23:59:59.999999."""
+        labels = self.datetime64_utc(t_s)
+        out = np.empty(labels.shape, dtype=object)
+        flat = out.reshape(-1)
+        for k, d in enumerate(labels.reshape(-1).astype(datetime.datetime)):
+            flat[k] = d.replace(tzinfo=datetime.timezone.utc)
+        return out
+
+    def datetime64_utc(self, t_s):
+        """The labels of `datetime_utc` as numpy datetime64[us] (naive UTC), array like t_s,
+        built without a Python loop (NRLMSIS takes one per table node)."""
         u1, u2 = self.jd_utc(t_s)
         with _Quiet():
             y, mo, d, hmsf = erfa.d2dtf("UTC", 6, u1, u2)
         y, mo, d = np.atleast_1d(y), np.atleast_1d(mo), np.atleast_1d(d)
-        hmsf = np.reshape(hmsf, (-1,))
-        out = np.empty(y.shape, dtype=object)
-        for k in range(y.size):
-            h, mi, s, f = (int(x) for x in hmsf[k])
-            if s >= 60:
-                s, f = 59, 999999
-            out[k] = datetime.datetime(int(y[k]), int(mo[k]), int(d[k]), h, mi, s, f,
-                                       tzinfo=datetime.timezone.utc)
-        return out.reshape(np.shape(u2))
+        hmsf = np.reshape(hmsf, (-1,))            # structured: hours, minutes, seconds, fraction
+        h, mi, sec, frac = (hmsf[name].astype(np.int64) for name in hmsf.dtype.names)
+        leap = sec >= 60
+        sec = np.where(leap, 59, sec)
+        frac = np.where(leap, 999999, frac)
+        month = (np.asarray(y, dtype=np.int64) - 1970) * 12 + (np.asarray(mo, dtype=np.int64) - 1)
+        day = month.astype("datetime64[M]").astype("datetime64[D]") + (np.asarray(d, dtype=np.int64) - 1)
+        us = ((h * 60 + mi) * 60 + sec) * 1_000_000 + frac
+        return (day.astype("datetime64[us]") + us.astype("timedelta64[us]")).reshape(np.shape(u2))
 
     # ------------------------------------------------------------------ Earth rotation
     def earth_rotation_angle_rad(self, t_s, dut1_s=0.0):
