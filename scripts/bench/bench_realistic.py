@@ -223,17 +223,11 @@ def model_costs(a, build_us, loop_us):
     ts = np.linspace(0.0, 2900.0, M)
 
     @njit
-    def hermite(ts, r, v, h):
+    def hermite(ts, r, v, h, state):
+        """Position (the RK4 stages' call) or position and velocity (the tick's)."""
         acc = 0.0
         for t in ts:
-            acc += K.hermite_position(r, v, 0, t, h)[0]
-        return acc
-
-    @njit
-    def hermite_state(ts, r, v, h):
-        acc = 0.0
-        for t in ts:
-            acc += K.hermite_state(r, v, 0, t, h)[3]
+            acc += K.hermite_state(r, v, 0, t, h)[3] if state else K.hermite_position(r, v, 0, t, h)[0]
         return acc
 
     @njit
@@ -297,7 +291,7 @@ def model_costs(a, build_us, loop_us):
     base = tick_torques((False, False, False))
     costs = {
         "orbit interpolation (Hermite: 3 per RK4 step + the tick's state)":
-            (S * 3 * per_call(hermite, tab_r, tab_v, h) + per_call(hermite_state, tab_r, tab_v, h),
+            (S * 3 * per_call(hermite, tab_r, tab_v, h, False) + per_call(hermite, tab_r, tab_v, h, True),
              (S * 3 + 1) * per_call(circular, porb)),
         "field (4-point Lagrange of IGRF-14: 1 per RK4 step + the tick)":
             ((S + 1) * per_call(lagrange, tab_b, h),
