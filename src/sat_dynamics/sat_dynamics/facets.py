@@ -160,9 +160,29 @@ def _add_plate_load(center, i, gx, gy, gz, fx, fy, fz, tx, ty, tz):
 
 @njit(**JIT)
 def aero_plate_loads(vx, vy, vz, rho, area, normal, center, cd):
-    """Aerodynamic force [N] and torque [N m] (fx, fy, fz, tx, ty, tz) of the plates on one
-    spacecraft: flow velocity v_rel (body axes) [m/s], density rho [kg/m^3] (the module
-    docstring's model; the batch kernel and the compiled tick loop of sat_sim call it)."""
+    """Aerodynamic force and torque of the plates on one spacecraft (the module docstring's
+    model; the batch kernel and the compiled tick loop of sat_sim call it).
+
+    Parameters
+    ----------
+    vx, vy, vz : float
+        Flow velocity relative to the spacecraft, body axes [m/s].
+    rho : float
+        Atmospheric density [kg/m^3].
+    area : ndarray, shape (P,)
+        Plate areas [m^2].
+    normal : ndarray, shape (P, 3)
+        Outward unit normals, body axes.
+    center : ndarray, shape (P, 3)
+        Centres of pressure from the centre of mass, body axes [m].
+    cd : ndarray, shape (P,)
+        Drag coefficient per plate.
+
+    Returns
+    -------
+    tuple of float
+        (fx, fy, fz) [N] and (tx, ty, tz) [N m], body axes.
+    """
     speed = np.sqrt(vx * vx + vy * vy + vz * vz)
     fx = fy = fz = 0.0
     tx = ty = tz = 0.0
@@ -189,10 +209,29 @@ def _aero_kernel(v, rho, area, normal, center, cd, out_t, out_f):
 
 @njit(**JIT)
 def srp_plate_loads(sx, sy, sz, pressure, area, normal, center, spec, diff):
-    """Solar-pressure force [N] and torque [N m] (fx, fy, fz, tx, ty, tz) of the plates on one
-    spacecraft: direction to the Sun s (body axes, normalised here), light pressure [N/m^2]
-    including the lit fraction (the module docstring's model; the batch kernel and the compiled
-    tick loop of sat_sim call it)."""
+    """Solar-pressure force and torque of the plates on one spacecraft (the module docstring's
+    model; the batch kernel and the compiled tick loop of sat_sim call it).
+
+    Parameters
+    ----------
+    sx, sy, sz : float
+        Direction to the Sun, body axes (normalised here).
+    pressure : float
+        Light pressure including the lit fraction [N/m^2].
+    area : ndarray, shape (P,)
+        Plate areas [m^2].
+    normal : ndarray, shape (P, 3)
+        Outward unit normals, body axes.
+    center : ndarray, shape (P, 3)
+        Centres of pressure from the centre of mass, body axes [m].
+    spec, diff : ndarray, shape (P,)
+        Specular and diffuse reflectivities per plate.
+
+    Returns
+    -------
+    tuple of float
+        (fx, fy, fz) [N] and (tx, ty, tz) [N m], body axes.
+    """
     sn = np.sqrt(sx * sx + sy * sy + sz * sz)
     fx = fy = fz = 0.0
     tx = ty = tz = 0.0
