@@ -41,10 +41,10 @@ from .bdot import bdot_dipole, saturate_dipole
 from .disturbance_model import (DisturbanceModelFit, adjoint_along_prediction,
                                 propagate_circular, regressors)
 from .lqr_design import PeriodicGain
-from .magnetic_laws import (ACQUIRE, ALL_INPUTS, BDOT, DEG, DETUMBLE, HOLD, MODE_NAMES, PAPER,
+from .magnetic_laws import (ACQUIRE, BDOT, DEG, DETUMBLE, HOLD, MODE_NAMES, PAPER,
                             acquisition_torque, clamp_norm, dipole_for_torque,
                             gravity_gradient_estimate, lqr_dipole_in_orbital_axes,
-                            measured_relative_state, residual_compensation)
+                            measured_relative_state, mode_inputs, residual_compensation)
 from .protocol import ControllerBase
 
 
@@ -156,7 +156,7 @@ class AttitudeController(ControllerBase):
 
     @property
     def required_inputs(self):
-        return ("/sensors/magnetometer",) if self.law == "bdot" else ALL_INPUTS
+        return mode_inputs(self.law)
 
     # ---- mode logic -------------------------------------------------------------------------
     def _switch(self, rate_norm, w_rel_norm, angle):

@@ -12,7 +12,7 @@ the sensor topics it needs. Every law it builds is a `Controller` (sat_controlle
 """
 from .attitude_controller import AttitudeController
 from .bdot import BdotController
-from .magnetic_laws import ALL_INPUTS
+from .magnetic_laws import mode_inputs
 from .momentum_bias import MomentumBiasController
 from .wheel_control import WHEEL_MODES, WheelTrackController
 
@@ -54,4 +54,4 @@ def make_controller(p, n_runs, time_offset_s=None, run_parameters=None):
 def controller_inputs(p):
     """Sensor topics the controller of parameters `p` needs for every tick (before the wheel
     topics of sat_controller.wheel_control.controller_inputs_with_wheels)."""
-    return ("/sensors/magnetometer",) if p["mode"] == "bdot" else ALL_INPUTS
+    return mode_inputs(p["mode"])

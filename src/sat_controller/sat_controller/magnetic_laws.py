@@ -20,6 +20,14 @@ DETUMBLE, ACQUIRE, HOLD, PAPER, BDOT = 0, 1, 2, 3, 4
 MODE_NAMES = {DETUMBLE: "detumble", ACQUIRE: "acquire", HOLD: "hold", PAPER: "paper", BDOT: "bdot"}
 ALL_INPUTS = ("/sensors/magnetometer", "/sensors/gyro", "/sensors/attitude", "/sensors/orbit")
 """Sensor topics of the three-axis laws (B-dot needs the magnetometer only)."""
+
+
+def mode_inputs(mode):
+    """Sensor topics a magnetic law of `mode` needs at every tick: B-dot the magnetometer only,
+    every three-axis mode ALL_INPUTS (one rule for the built law and for the launcher, which
+    needs the inputs without building the law)."""
+    return ("/sensors/magnetometer",) if mode == "bdot" else ALL_INPUTS
+
 DEG = math.pi / 180.0
 
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from sat_common.interface import NODE_EXIT_NONFINITE_STATE, TOPIC_BY_NAME
 from sat_common.parameters import ParameterError
+from sat_common.requirement import REQUIREMENT
 
 from .domain import DomainError, domain_for_run
 from .run_files import RECORDER, TICKING_NODE, write_run_files
@@ -375,8 +376,9 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
             "injected_faults": injected}
 
 
-def detumble_summary(t_s, omega_rad_s, threshold_deg_s=0.5):
-    """Time |omega| first falls below the threshold and stays below; final |omega| [deg/s]."""
+def detumble_summary(t_s, omega_rad_s, threshold_deg_s=REQUIREMENT["detumble_rate_deg_s"]):
+    """Time |omega| first falls below the threshold (the detumbling milestone of
+    sat_common.requirement by default) and stays below; final |omega| [deg/s]."""
     from .analysis import time_for_good
     wn = np.degrees(np.linalg.norm(omega_rad_s, axis=1))
     t_det = time_for_good(np.asarray(t_s, dtype=float), wn < threshold_deg_s)
