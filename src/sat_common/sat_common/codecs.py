@@ -138,6 +138,25 @@ def gyro_msg(t_ns, omega_rad_s):
     return imu
 
 
+def gyro_array(msg):
+    """The rate of a gyro sample (sensor_msgs/Imu) as a (3,) array [rad/s], body axes."""
+    w = msg.angular_velocity
+    return np.array([w.x, w.y, w.z])
+
+
+def quaternion_array(msg):
+    """The quaternion of a QuaternionStamped message as a (4,) array (x, y, z, w)."""
+    q = msg.quaternion
+    return np.array([q.x, q.y, q.z, q.w])
+
+
+def eci_odometry_array(msg):
+    """Position [m] and velocity [m/s] of an odometry message (the orbit knowledge) as one (6,)
+    array (r, v)."""
+    r, v = msg.pose.pose.position, msg.twist.twist.linear
+    return np.array([r.x, r.y, r.z, v.x, v.y, v.z])
+
+
 def quaternion_stamped_msg(t_ns, frame_id, q_xyzw):
     """geometry_msgs/QuaternionStamped of a quaternion (x, y, z, w)."""
     msg = _stamped(QuaternionStamped, t_ns, frame_id)
@@ -159,3 +178,8 @@ def joint_state_msg(t_ns, names, velocity=None, effort=None, position=None):
     if effort is not None:
         js.effort = [float(x) for x in np.ravel(effort)]
     return js
+
+
+def joint_velocity_array(msg):
+    """The velocities of a JointState message as an (n_joints,) array [rad/s]."""
+    return np.array(msg.velocity, dtype=float)

@@ -12,6 +12,8 @@ import json
 
 import numpy as np
 
+from sat_common.codecs import (eci_odometry_array, gyro_array, joint_velocity_array,
+                               magnetic_field_array, quaternion_array)
 from sat_common.node_support import SimNode, finite, msg_class, run_node, set_stamp, stamp_ns
 from sat_common.parameters import ParameterError
 from sat_common.shared_parameters import SHARED
@@ -27,32 +29,10 @@ JointState = msg_class("sensor_msgs/msg/JointState")
 String = msg_class("std_msgs/msg/String")
 
 
-def _magnetometer(msg):
-    f = msg.magnetic_field
-    return (f.x, f.y, f.z), "body"
-
-
-def _gyro(msg):
-    w = msg.angular_velocity
-    return (w.x, w.y, w.z), "body"
-
-
-def _attitude(msg):
-    q = msg.quaternion
-    return (q.x, q.y, q.z, q.w), "orbital"
-
-
-def _orbit(msg):
-    r, v = msg.pose.pose.position, msg.twist.twist.linear
-    return (r.x, r.y, r.z, v.x, v.y, v.z), "eci"
-
-
-def _wheels(msg):
-    return tuple(msg.velocity), "body"
-
-
-DECODE = {"/sensors/magnetometer": _magnetometer, "/sensors/gyro": _gyro,
-          "/sensors/attitude": _attitude, "/sensors/orbit": _orbit, WHEEL_INPUT: _wheels}
+# each input's decoder (sat_common.codecs) and the frame its header must name
+DECODE = {"/sensors/magnetometer": (lambda msg: magnetic_field_array(msg)[0], "body"),
+          "/sensors/gyro": (gyro_array, "body"), "/sensors/attitude": (quaternion_array, "orbital"),
+          "/sensors/orbit": (eci_odometry_array, "eci"), WHEEL_INPUT: (joint_velocity_array, "body")}
 
 
 def _cross_check(p):
@@ -102,7 +82,8 @@ class ControllerNode(SimNode):
         self.get_logger().info("stereo image windows: " + ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in windows))
 
     def on_input(self, topic, msg):
-        values, frame = DECODE[topic](msg)
+        decode, frame = DECODE[topic]
+        values = decode(msg)
         t_ns = stamp_ns(msg)
         name = topic.rsplit("/", 1)[-1]
         if msg.header.frame_id != frame or not finite(*values) or (
