@@ -24,5 +24,7 @@ def ensure_venv():
     os.environ["SATSIM_ENV_READY"] = "1"
     os.environ["SATSIM_VENV"] = venv
     os.environ.setdefault("AMENT_PREFIX_PATH", venv)
+    # the venv's own matplotlib cache (see scripts/_env.sh)
+    os.environ.setdefault("MPLCONFIGDIR", os.path.join(venv, ".cache", "matplotlib"))
     py = os.path.join(venv, "bin", "python")
     os.execv(py, [py, os.path.abspath(sys.argv[0])] + sys.argv[1:])

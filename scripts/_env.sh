@@ -56,5 +56,9 @@ satsim_ensure_env() {
     fi
     SATSIM_PY="$SATSIM_VENV/bin/python"
     export SATSIM_PY
+    # matplotlib's font cache lives with the venv: a shared ~/.cache/matplotlib can list the fonts
+    # of a deleted venv (another clone's), and every plot then warns "findfont ... not found" on
+    # stderr, which breaks the one-line error contract of the scripts.
+    export MPLCONFIGDIR="${MPLCONFIGDIR:-$SATSIM_VENV/.cache/matplotlib}"
     export AMENT_PREFIX_PATH="$SATSIM_VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 }
