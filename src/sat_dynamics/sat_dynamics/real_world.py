@@ -28,7 +28,7 @@ from .atmosphere import SpaceWeather, density_kg_m3, geodetic_from_ecef
 from .geomagnetic import field_earth_fixed_T, model_validity
 from .orbits import (Tle, cannonball_drag, check_tle_epoch, elements_to_state, propagate_numerical,
                      state_to_elements, tle_state_gcrs)
-from .sun import illuminated_fraction, sun_position_gcrs_m
+from .sun import illuminated_fraction, sun_position_gcrs_m_interpolated
 from .timescales import SECONDS_PER_DAY, Epoch
 from .trajectory import PERIODS, provider, register_provider
 
@@ -282,8 +282,9 @@ def model_field_provider(p, epoch_utc, t_s, r_eci_m):
 
 # ------------------------------------------------------------------------------- sun, shadow
 def erfa_sun_provider(p, epoch_utc, t_s):
-    """Geocentric Sun in the GCRS (`sun.sun_position_gcrs_m`, ERFA epv00 + aberration) at the TT of
-    each node.
+    """Geocentric Sun in the GCRS (ERFA epv00 + aberration, `sun.sun_position_gcrs_m`) at the TT of
+    each node, through `sun.sun_position_gcrs_m_interpolated` (ERFA at whole TT hours and 8-point
+    Lagrange: within 1 cm of the direct value, 1/40 of its cost for a table).
 
     Parameters
     ----------
@@ -299,7 +300,7 @@ def erfa_sun_provider(p, epoch_utc, t_s):
     ndarray, shape (M, 3)
         Sun position, GCRS [m].
     """
-    return sun_position_gcrs_m(*_epoch(epoch_utc).jd_tt(np.asarray(t_s, dtype=float)))
+    return sun_position_gcrs_m_interpolated(*_epoch(epoch_utc).jd_tt(np.asarray(t_s, dtype=float)))
 
 
 def conical_shadow_provider(p, r_eci_m, sun_eci_m):

@@ -8,6 +8,10 @@ The real-world counterparts of the papers' `environment.sun_direction_eci` (a fi
   vector to ~4 km 1900-2100) and the annual aberration (~20.5 arcsec, ~0.0057 deg). The Sun's own
   light-time displacement (barycentric speed ~13 m/s x 499 s ~ 6 km, ~3e-6 deg) is neglected;
   TT is used for TDB (|TDB - TT| < 2 ms, the Sun moves 4e-5 arcsec/ms).
+- `sun_position_gcrs_m_interpolated`: the same position from ``sun_position_gcrs_m`` at whole TT
+  hours, interpolated by the 8-point Lagrange formula: ~300 times fewer ERFA calls for a
+  trajectory table, within 1 m of the direct evaluation (5e-9 arcsec), a deterministic function of
+  the time alone (the nodes are fixed hours of TT, not chosen from the request).
 - `illuminated_fraction`: the fraction of the Sun's disc seen from the satellite past the Earth's
   limb, by the overlap of the two apparent discs (Montenbruck & Gill, *Satellite Orbits*, 2000,
   sec. 3.4.2): 1 in full sun, 0 in the umbra, between in the penumbra, 1 - b^2/a^2
@@ -61,6 +65,56 @@ def sun_position_gcrs_m(jd_tt1, jd_tt2=0.0, aberration=True):
         bm1 = np.sqrt(1.0 - np.sum(v * v, axis=-1))
         towards_sun = erfa.ab(towards_sun, v, dist_au, bm1)
     return towards_sun * (dist_au * AU_M)[..., None]
+
+
+_LAGRANGE_OFFSETS = np.arange(-3, 5)
+"""Node offsets [h] of the 8-point Lagrange interpolation about the hour before t."""
+
+_J2000_JD = 2451545.0
+
+
+def sun_position_gcrs_m_interpolated(jd_tt1, jd_tt2=0.0, aberration=True):
+    """`sun_position_gcrs_m` evaluated at whole hours of TT and interpolated to the given times.
+
+    Why: ERFA's epv00 costs ~38 us a call; a trajectory table asks for the Sun every few seconds
+    although it moves 0.04 deg an hour. Nodes at whole TT hours (counted from J2000) and the
+    degree-7 Lagrange polynomial through the 4 hours before and the 4 after each time give the
+    direct value to < 1 m of 1.5e11 m (the largest term left, the Earth's monthly wobble about
+    the Earth-Moon barycentre, 4,700 km at 2.7e-6 rad/s, contributes ~1e-12 m; the annual motion
+    and aberration less), checked in tests/unit/sat_dynamics/test_sun.py. The result depends only
+    on the time, not on which other times are asked for, so tables built over any node set agree.
+
+    Parameters
+    ----------
+    jd_tt1, jd_tt2 : float or array_like, broadcastable to (M,)
+        Terrestrial Time as a two-part Julian date (erfa convention).
+    aberration : bool
+        As in `sun_position_gcrs_m`.
+
+    Returns
+    -------
+    ndarray, shape (M, 3) (or (3,) for scalar times)
+        Sun position, GCRS [m].
+    """
+    t1, t2 = np.broadcast_arrays(np.asarray(jd_tt1, dtype=float), np.asarray(jd_tt2, dtype=float))
+    shape = t1.shape
+    d = t1.ravel() - _J2000_JD
+    day = np.floor(d)
+    hours = ((d - day) + t2.ravel()) * 24.0                   # hours after the whole day, exact to ~1e-14 h
+    whole = np.floor(hours)
+    s = hours - whole                                         # in [0, 1): position in the hour
+    node = (day * 24.0 + whole).astype(np.int64)[:, None] + _LAGRANGE_OFFSETS   # (M, 8) absolute hours
+    uniq, inv = np.unique(node, return_inverse=True)
+    vals = sun_position_gcrs_m(_J2000_JD + np.floor_divide(uniq, 24).astype(float),
+                               np.mod(uniq, 24).astype(float) / 24.0, aberration)
+    x = s[:, None] - _LAGRANGE_OFFSETS                        # (M, 8) distance to each node [h]
+    w = np.empty_like(x)
+    for j in range(_LAGRANGE_OFFSETS.size):                   # l_j(s) = prod_{k != j} (s - k) / (j - k)
+        num = np.prod(np.delete(x, j, axis=1), axis=1)
+        den = np.prod(_LAGRANGE_OFFSETS[j] - np.delete(_LAGRANGE_OFFSETS, j))
+        w[:, j] = num / den
+    out = np.einsum("mj,mjk->mk", w, vals[inv.reshape(node.shape)])
+    return out.reshape(shape + (3,))
 
 
 @njit(**JIT)

@@ -13,7 +13,8 @@ iers.conf.auto_download = False                      # never download at test ti
 from astropy.coordinates import get_body, get_sun   # noqa: E402
 from astropy.time import Time                        # noqa: E402
 
-from sat_dynamics.sun import illuminated_fraction, sun_position_gcrs_m   # noqa: E402
+from sat_dynamics.sun import (illuminated_fraction, sun_position_gcrs_m,  # noqa: E402
+                              sun_position_gcrs_m_interpolated)
 
 # astropy converts to UTC internally; past the leap-second table erfa warns "dubious year"
 pytestmark = pytest.mark.filterwarnings("ignore::erfa.ErfaWarning")
@@ -62,6 +63,39 @@ def test_annual_aberration_is_included(epochs_tt):
     j1, j2 = epochs_tt
     d = _angle_deg(sun_position_gcrs_m(j1, j2), sun_position_gcrs_m(j1, j2, aberration=False)) * 3600
     assert 20.1 < d.min() and d.max() < 20.9
+
+
+def test_the_interpolated_sun_agrees_with_astropy_and_with_erfa_direct(epochs_tt):
+    j1, j2 = epochs_tt
+    ref = get_sun(Time(j1, j2, format="jd", scale="tt")).cartesian.xyz.to_value("m").T
+    s = sun_position_gcrs_m_interpolated(j1, j2)
+    assert np.max(_angle_deg(s, ref)) <= 1e-7
+    # against the direct ERFA evaluation, over ten years of random times and two days of 7 s
+    # steps (a trajectory table's spacing): within 1 m of 1 au
+    rng = np.random.default_rng(14)
+    t2 = np.concatenate([rng.uniform(0.0, 3653.0, 5000), 4000.25 + np.arange(0.0, 2 * 86400, 7.0) / 86400])
+    d = sun_position_gcrs_m(2458849.5, t2)
+    i = sun_position_gcrs_m_interpolated(np.full(t2.size, 2458849.5), t2)
+    assert np.max(np.linalg.norm(i - d, axis=1)) < 1.0
+    assert np.max(np.linalg.norm(i - d, axis=1)) > 0.0            # it does interpolate
+    geo = sun_position_gcrs_m_interpolated(2458849.5, t2[:50], aberration=False)
+    assert np.max(np.linalg.norm(geo - sun_position_gcrs_m(2458849.5, t2[:50], aberration=False), axis=1)) < 1.0
+
+
+def test_the_interpolated_sun_is_erfa_at_whole_hours_and_ignores_the_other_times():
+    # at the nodes it is ERFA's value (to ERFA's own rounding with another split of the date)
+    hours = 2461119.5 + np.arange(0, 48) / 24.0
+    np.testing.assert_allclose(sun_position_gcrs_m_interpolated(hours, 0.0),
+                               sun_position_gcrs_m(hours, np.zeros(48)), rtol=0, atol=1e-2)
+    # the same time asked alone, with neighbours, or split differently into the two parts
+    t = 2461119.5 + 0.123456
+    alone = sun_position_gcrs_m_interpolated(t, 0.0)
+    among = sun_position_gcrs_m_interpolated(np.array([t - 3.0, t, t + 0.5]), 0.0)[1]
+    split = sun_position_gcrs_m_interpolated(2461119.5, 0.123456)
+    np.testing.assert_allclose(among, alone, rtol=0, atol=1e-4)
+    # (a one-part JD near 2.46e6 carries the time to ~40 us: 1.2 m of the Earth's orbital motion)
+    np.testing.assert_allclose(split, alone, rtol=0, atol=2.0)
+    assert alone.shape == (3,)
 
 
 def test_sun_scalar_time_and_j2000():
