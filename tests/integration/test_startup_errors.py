@@ -41,6 +41,17 @@ def test_bad_epoch_is_one_line_before_any_node_starts(tmp_path):
     assert "Traceback" not in stderr
 
 
+def test_a_model_preview_option_without_the_model_preview_is_one_line_before_any_node_starts(tmp_path):
+    """hold.model_preview_torques: facets was silently ignored unless hold.feed_forward is
+    model_preview; it is refused at the launcher (exit 2, one line)."""
+    proc = start_run_sim(tmp_path, SHORT + ["--set", "controller:hold.model_preview_torques=facets",
+                                            "--set", "controller:hold.feed_forward=instantaneous"])
+    stdout, stderr = finish(proc)
+    assert proc.returncode == 2
+    line = one_error_line(stderr)
+    assert "hold.model_preview_torques" in line and "model_preview" in line, line
+
+
 # A failure only the environment node meets (the launcher validates the epoch since issue 14,
 # so an unparsable epoch no longer reaches a node): a circular orbit inside the Earth passes the
 # schemas, the dynamics builds its tables, and the environment's conical-shadow provider refuses it.

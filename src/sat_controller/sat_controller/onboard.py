@@ -150,7 +150,25 @@ def check_onboard_parameters(p):
     """Cross-parameter checks of the on-board models; an error text or None (exit 2 at the
     node/script edge). Builds the on-board TLE and evaluates the field once at the epoch, so an
     unparsable TLE, a TLE far from the epoch or an epoch outside the field model's validity is
-    reported before the run."""
+    reported before the run; a model-preview option set without the model preview
+    (hold.model_preview_torques, hold.model_preview_before_fit) is refused, not ignored.
+
+    Parameters
+    ----------
+    p : dict
+        The controller's resolved parameters.
+
+    Returns
+    -------
+    str or None
+        One line naming the problem, or None.
+    """
+    feed_forward = p.get("hold.feed_forward", "instantaneous")
+    for name, default in (("hold.model_preview_torques", "cannonball"),
+                          ("hold.model_preview_before_fit", "instantaneous")):
+        if p.get(name, default) != default and feed_forward != "model_preview":
+            return (f"{name}: {p[name]} is an option of the model preview and would be ignored: "
+                    f"it needs hold.feed_forward: model_preview (got {feed_forward})")
     try:
         if p.get("onboard.orbit_model", "elements") == "tle":
             check_tle_epoch(onboard_tle(p), _epoch(p))

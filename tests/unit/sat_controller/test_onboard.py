@@ -117,6 +117,18 @@ def test_bad_onboard_input_is_one_line():
     assert onboard.check_onboard_parameters(scenario_params("default")) is None
 
 
+def test_a_model_preview_option_without_the_model_preview_is_refused_not_ignored():
+    p = scenario_params("default")
+    assert p["hold.feed_forward"] == "model_preview"
+    assert onboard.check_onboard_parameters(dict(p, **{"hold.model_preview_torques": "facets"})) is None
+    for name, value in (("hold.model_preview_torques", "facets"),
+                        ("hold.model_preview_before_fit", "held_estimate")):
+        for ff in ("instantaneous", "preview"):
+            msg = onboard.check_onboard_parameters(dict(p, **{name: value, "hold.feed_forward": ff}))
+            assert msg and name in msg and "hold.feed_forward: model_preview" in msg and ff in msg
+            assert "\n" not in msg
+
+
 def test_per_run_designs_are_each_runs_own():
     """AttitudeController with run_parameters: each run's gain table is the one a controller of
     that run alone designs (bit for bit), whichever runs share the batch."""
