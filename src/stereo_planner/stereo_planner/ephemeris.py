@@ -1,0 +1,161 @@
+"""The simulation's orbit sources and epoch for the stereo planner (issue 17, item 2).
+
+The planner propagates nothing itself: :class:`OrbitSource` wraps the propagators of
+`sat_dynamics.orbits` (a TLE with SGP4 converted to the GCRS, `tle_state_gcrs`; a GCRS state vector
+with point mass + J2..J4, `propagate_numerical`) together with the scenario epoch
+(`sat_dynamics.timescales.Epoch`), exactly as the simulation's trajectory providers
+(`sat_dynamics.real_world`) use them. Time t_s is SI seconds after the epoch everywhere.
+
+:class:`OrbitEphemeris` samples a source once over a time window (default every 20 s) in the GCRS
+and, with the epoch's Earth rotation (`Epoch.gcrs_to_itrs`, IAU 2006/2000A, polar motion zero), in
+the ITRS, and interpolates the position with cubic Hermite polynomials of position and velocity
+(scipy `CubicHermiteSpline`; error ~1e-4 m at 20 s in LEO, the r'''' h^4 / 384 bound), the
+velocity as their derivative (~1e-3 m/s between nodes, exact at the nodes). The
+GCRS -> ITRS matrix between nodes is the node's matrix turned about the ITRS z axis by the Earth
+rotation angle's rate (the precession-nutation change over 10 s is < 1e-9 rad).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline
+
+from sat_dynamics.orbits import (EARTH_ROTATION_RATE_RAD_S, EGM2008_MU_M3_S2, Tle, _r3,
+                                 gcrs_to_itrs_state, propagate_numerical, tle_state_gcrs)
+from sat_dynamics.timescales import Epoch
+
+from .errors import StereoInputError
+
+__all__ = ["OrbitSource", "OrbitEphemeris", "as_epoch"]
+
+
+def as_epoch(epoch) -> Epoch:
+    """An `Epoch` from an `Epoch` or an ISO 8601 UTC string (StereoInputError when malformed)."""
+    if isinstance(epoch, Epoch):
+        return epoch
+    try:
+        return Epoch.from_iso(epoch)
+    except ValueError as exc:
+        raise StereoInputError(str(exc)) from None
+
+
+@dataclass(frozen=True, eq=False)
+class OrbitSource:
+    """An orbit of the simulation: a TLE (SGP4) or a GCRS state vector (J2..J4 numerical), and the
+    scenario epoch (t = 0) with its DUT1.
+
+    Construct with :meth:`from_tle` or :meth:`from_state_vector`.
+    """
+
+    kind: str
+    epoch: Epoch
+    dut1_s: float = 0.0
+    tle: Tle | None = None
+    r0_m: tuple | None = None
+    v0_m_s: tuple | None = None
+    mu_m3_s2: float = EGM2008_MU_M3_S2
+    zonal_degree: int = 2
+
+    @classmethod
+    def from_tle(cls, line1, line2, epoch, dut1_s=0.0):
+        """Source of a two-line element set (parsed and checked by `orbits.Tle.parse`)."""
+        try:
+            tle = line1 if isinstance(line1, Tle) else Tle.parse(line1, line2)
+        except ValueError as exc:
+            raise StereoInputError(f"TLE: {exc}") from None
+        return cls("tle", as_epoch(epoch), float(dut1_s), tle=tle)
+
+    @classmethod
+    def from_state_vector(cls, r0_m, v0_m_s, epoch, mu_m3_s2=EGM2008_MU_M3_S2, zonal_degree=2,
+                          dut1_s=0.0):
+        """Source of a GCRS state at the epoch, propagated with point mass + zonal terms."""
+        r0 = np.asarray(r0_m, dtype=float).reshape(-1)
+        v0 = np.asarray(v0_m_s, dtype=float).reshape(-1)
+        if r0.shape != (3,) or v0.shape != (3,) or not np.all(np.isfinite(np.r_[r0, v0])):
+            raise StereoInputError("state vector: r0_m and v0_m_s must be finite 3-vectors")
+        if zonal_degree not in (0, 2, 3, 4):
+            raise StereoInputError(f"zonal_degree must be 0, 2, 3 or 4 (got {zonal_degree!r})")
+        return cls("state_vector", as_epoch(epoch), float(dut1_s), r0_m=tuple(r0), v0_m_s=tuple(v0),
+                   mu_m3_s2=float(mu_m3_s2), zonal_degree=int(zonal_degree))
+
+    def state_gcrs(self, t_s):
+        """Position [m] and velocity [m/s] in the GCRS at sorted times t_s >= 0, (M, 3) each,
+        straight from the propagator (no interpolation)."""
+        t = np.atleast_1d(np.asarray(t_s, dtype=float))
+        if self.kind == "tle":
+            try:
+                return tle_state_gcrs(self.tle, self.epoch, t, self.dut1_s)
+            except ValueError as exc:
+                raise StereoInputError(str(exc)) from None
+        if np.any(t < 0.0):
+            raise StereoInputError("state-vector orbit: times before the epoch are not propagated")
+        order = np.argsort(t, kind="stable")
+        r, v = propagate_numerical(self.r0_m, self.v0_m_s, t[order], self.mu_m3_s2,
+                                   zonal_degree=self.zonal_degree, rtol=1e-11)
+        out_r, out_v = np.empty_like(r), np.empty_like(v)
+        out_r[order], out_v[order] = r, v
+        return out_r, out_v
+
+    def gcrs_to_itrs(self, t_s):
+        """GCRS -> ITRS matrices (M, 3, 3) of the epoch's Earth rotation (`Epoch.gcrs_to_itrs`)."""
+        t = np.atleast_1d(np.asarray(t_s, dtype=float))
+        return np.reshape(self.epoch.gcrs_to_itrs(t, self.dut1_s), (t.size, 3, 3))
+
+
+class OrbitEphemeris:
+    """A source sampled over ``[t_start_s, t_end_s]`` and interpolated (see the module docstring).
+
+    Parameters
+    ----------
+    source : OrbitSource
+        The orbit and epoch.
+    t_start_s, t_end_s : float
+        Window [s after the epoch]; a state vector needs t_start_s >= 0.
+    step_s : float, optional
+        Node spacing [s] (<= 60 s).
+    """
+
+    def __init__(self, source: OrbitSource, t_start_s: float, t_end_s: float, step_s: float = 20.0):
+        t0, t1, h = float(t_start_s), float(t_end_s), float(step_s)
+        if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
+            raise StereoInputError(f"time window must be finite with end > start (got {t0!r}, {t1!r})")
+        if not 0.0 < h <= 60.0:
+            raise StereoInputError(f"ephemeris step must be in (0, 60] s (got {step_s!r})")
+        n = int(math.ceil((t1 - t0) / h)) + 1
+        self.source = source
+        self.epoch = source.epoch
+        self.t_start_s, self.t_end_s, self.step_s = t0, t0 + (n - 1) * h, h
+        self.t_nodes_s = t0 + h * np.arange(n)
+        r, v = source.state_gcrs(self.t_nodes_s)
+        self.c_nodes = source.gcrs_to_itrs(self.t_nodes_s)
+        ri, vi = gcrs_to_itrs_state(r, v, self.epoch, self.t_nodes_s, source.dut1_s)
+        pos = CubicHermiteSpline(self.t_nodes_s, r, v, axis=0)
+        self._gcrs = (pos, pos.derivative())
+        self._itrs = CubicHermiteSpline(self.t_nodes_s, ri, vi, axis=0)
+        self._itrs_v = self._itrs.derivative()
+        self.earth_rate_rad_s = EARTH_ROTATION_RATE_RAD_S
+
+    def _check(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if t.size and (t.min() < self.t_start_s - 1e-6 or t.max() > self.t_end_s + 1e-6):
+            raise StereoInputError(f"time {t.min():.3f}..{t.max():.3f} s outside the ephemeris "
+                                   f"window {self.t_start_s:.3f}..{self.t_end_s:.3f} s")
+        return t
+
+    def state_gcrs(self, t_s):
+        """Interpolated GCRS position [m] (Hermite of r, v) and velocity [m/s], (M, 3) each."""
+        t = self._check(t_s)
+        return self._gcrs[0](t), self._gcrs[1](t)
+
+    def state_itrs(self, t_s):
+        """Interpolated ITRS position [m] and velocity (d r_itrs / dt) [m/s], (M, 3) each."""
+        t = self._check(t_s)
+        return self._itrs(t), self._itrs_v(t)
+
+    def gcrs_to_itrs(self, t_s):
+        """GCRS -> ITRS matrices (M, 3, 3): the nearest node's matrix turned by w_E (t - t_node)."""
+        t = self._check(t_s)
+        k = np.clip(np.rint((t - self.t_start_s) / self.step_s).astype(int), 0, self.t_nodes_s.size - 1)
+        return _r3(self.earth_rate_rad_s * (t - self.t_nodes_s[k])) @ self.c_nodes[k]

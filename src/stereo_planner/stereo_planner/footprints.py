@@ -1,0 +1,181 @@
+"""Ground footprints (GeoJSON) and stereo metrics of a real-geometry pair (issue 17, item 4).
+
+Footprint of an image: the camera's field of view, ``cross_fov_rad`` along body y (the detector
+line of a push-broom) and ``along_fov_rad`` along body x (0 for a push-broom: one line), has four
+corner rays ``(+-tan(along/2), +-tan(cross/2), -1)`` in body axes; the two trailing corners
+(-x) at the first line and the two leading ones (+x) at the last line, rotated with the planned
+attitude (body -> GCRS quaternions) and cast from the spacecraft to the ellipsoid at the strip's
+height (`ellipsoid.ray_ellipsoid_intersection`, Earth-fixed frame), make the image's polygon.
+GeoJSON per RFC 7946: longitude, latitude [deg], exterior rings counter-clockwise and closed;
+rings crossing the antimeridian are not split.
+
+Stereo metrics at the strip centre (middle line of each image): the base B between the two
+spacecraft positions, the height H of the spacecraft above the target (mean of the two images'
+ellipsoidal heights minus the target's), B/H, the convergence angle between the two lines of
+sight at the target, the look and incidence angles (incidence: from the local ellipsoid normal),
+the ground sample distance ``range * pixel_pitch / focal_length`` perpendicular to the line of
+sight and its largest ground value (divided by cos(incidence), in the look plane), and the Sun's
+elevation and azimuth at the target at the time of closest approach.
+"""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .ellipsoid import ecef_to_geodetic, enu_basis, ray_ellipsoid_intersection
+from .errors import StereoInputError
+
+__all__ = ["image_footprints_itrs", "footprints_geojson", "stereo_metrics"]
+
+
+def _positive(name, value):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise StereoInputError(f"{name} must be a number (got {value!r})") from None
+    if not (math.isfinite(v) and v > 0.0):
+        raise StereoInputError(f"{name} must be > 0 (got {value!r})")
+    return v
+
+
+def image_footprints_itrs(plan, cross_fov_rad, along_fov_rad=0.0):
+    """Corner points of each image's footprint, Earth-fixed.
+
+    Parameters
+    ----------
+    plan : RealStereoPlan
+        A plan with images.
+    cross_fov_rad : float
+        Full field of view across the detector line (body y) [rad], in (0, 60 deg].
+    along_fov_rad : float, optional
+        Full field of view along body x [rad] (0: push-broom), in [0, 60 deg].
+
+    Returns
+    -------
+    list of ndarray, shape (4, 3)
+        Per image: first line -y, first line +y, last line +y, last line -y corners, ITRS [m]
+        (NaN where a corner ray misses the Earth).
+    """
+    cf = _positive("cross_fov_rad", cross_fov_rad)
+    af = float(along_fov_rad)
+    if not (cf <= math.radians(60.0) and math.isfinite(af) and 0.0 <= af <= math.radians(60.0)):
+        raise StereoInputError("fields of view must be in (0, 60] deg (cross) and [0, 60] deg (along)")
+    if plan.images is None:
+        raise StereoInputError("plan has no images: no footprints")
+    tc, ta = math.tan(cf / 2.0), math.tan(af / 2.0)
+    body = np.array([[-ta, -tc, -1.0], [-ta, tc, -1.0], [ta, tc, -1.0], [ta, -tc, -1.0]])
+    eph = plan.ephemeris
+    out = []
+    for im in plan.images:
+        t = np.array([im.t_s[0], im.t_s[0], im.t_s[-1], im.t_s[-1]])
+        q = np.stack([im.q_body_to_gcrs[0]] * 2 + [im.q_body_to_gcrs[-1]] * 2)
+        d_g = Rotation.from_quat(q).apply(body)
+        r_g, _ = eph.state_gcrs(t)
+        c = eph.gcrs_to_itrs(t)
+        r_i = np.einsum("kij,kj->ki", c, r_g)
+        d_i = np.einsum("kij,kj->ki", c, d_g)
+        out.append(ray_ellipsoid_intersection(r_i, d_i, plan.strip.height_m,
+                                              plan.options.earth_model))
+    return out
+
+
+def _ring(points_itrs):
+    lat, lon, _ = ecef_to_geodetic(points_itrs)
+    ring = np.stack([np.degrees(lon), np.degrees(lat)], -1)
+    x, y = ring[:, 0], ring[:, 1]
+    if 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) < 0.0:   # clockwise -> reverse
+        ring = ring[::-1]
+    return [[float(a), float(b)] for a, b in ring] + [[float(ring[0, 0]), float(ring[0, 1])]]
+
+
+def footprints_geojson(plan, cross_fov_rad, along_fov_rad=0.0, indent=None) -> str:
+    """GeoJSON FeatureCollection: one Polygon per image and the strip's LineString.
+
+    Parameters
+    ----------
+    plan : RealStereoPlan
+        A plan with images.
+    cross_fov_rad, along_fov_rad : float
+        Camera fields of view [rad] (see `image_footprints_itrs`).
+    indent : int, optional
+        JSON indentation.
+
+    Returns
+    -------
+    str
+        The GeoJSON text.
+    """
+    ep = plan.ephemeris.epoch
+    feats = []
+    for j, (im, pts) in enumerate(zip(plan.images, image_footprints_itrs(plan, cross_fov_rad,
+                                                                          along_fov_rad))):
+        if not np.all(np.isfinite(pts)):
+            raise StereoInputError(f"image {j + 1}: a field-of-view corner misses the Earth")
+        feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [_ring(pts)]},
+                      "properties": {"name": plan.strip.name, "image": j + 1,
+                                     "start_utc": str(ep.datetime64_utc(im.t_s[0])) + "Z",
+                                     "end_utc": str(ep.datetime64_utc(im.t_s[-1])) + "Z",
+                                     "max_look_angle_deg": math.degrees(float(im.off_nadir_rad.max()))}})
+    lat, lon, _ = ecef_to_geodetic(plan.images[0].ground_itrs_m)
+    feats.append({"type": "Feature",
+                  "geometry": {"type": "LineString",
+                               "coordinates": [[float(a), float(b)] for a, b in
+                                               zip(np.degrees(lon[[0, -1]]), np.degrees(lat[[0, -1]]))]},
+                  "properties": {"name": plan.strip.name, "role": "strip",
+                                 "length_m": plan.strip.length_m}})
+    return json.dumps({"type": "FeatureCollection", "features": feats}, indent=indent)
+
+
+def stereo_metrics(plan, focal_length_m, pixel_pitch_m) -> dict:
+    """Stereo metrics of a pair at the strip centre (module docstring); SI units and degrees.
+
+    Parameters
+    ----------
+    plan : RealStereoPlan
+        A plan with images.
+    focal_length_m : float
+        Camera focal length [m].
+    pixel_pitch_m : float
+        Detector pixel pitch [m].
+
+    Returns
+    -------
+    dict
+        ``base_m``, ``height_m``, ``base_to_height``, ``convergence_angle_deg``, per image
+        ``look_angle_deg``, ``incidence_angle_deg``, ``slant_range_m``, ``gsd_los_m``,
+        ``gsd_ground_max_m``; ``sun_elevation_deg``, ``sun_azimuth_deg``.
+    """
+    f = _positive("focal_length_m", focal_length_m)
+    p = _positive("pixel_pitch_m", pixel_pitch_m)
+    if plan.images is None:
+        raise StereoInputError("plan has no images: no stereo metrics")
+    eph = plan.ephemeris
+    k = plan.images[0].t_s.size // 2
+    g = plan.images[0].ground_itrs_m[k]
+    lat, lon, _ = ecef_to_geodetic(g[None])
+    _, _, up = enu_basis(lat, lon)
+    pos, per = [], []
+    for im in plan.images:
+        r = eph.state_itrs(np.array([im.t_s[k]]))[0][0]
+        los = r - g
+        rng = float(np.linalg.norm(los))
+        inc = math.acos(max(-1.0, min(1.0, float(np.dot(los, up[0])) / rng)))
+        gsd = rng * p / f
+        per.append({"look_angle_deg": math.degrees(float(im.off_nadir_rad[k])),
+                    "incidence_angle_deg": math.degrees(inc), "slant_range_m": rng,
+                    "gsd_los_m": gsd, "gsd_ground_max_m": gsd / math.cos(inc),
+                    "time_utc": str(eph.epoch.datetime64_utc(im.t_s[k])) + "Z"})
+        pos.append(r)
+    r1, r2 = pos
+    h = float(np.mean(ecef_to_geodetic(np.stack(pos))[2])) - plan.strip.height_m
+    a, b = r1 - g, r2 - g
+    conv = math.atan2(float(np.linalg.norm(np.cross(a, b))), float(np.dot(a, b)))
+    base = float(np.linalg.norm(r1 - r2))
+    return {"base_m": base, "height_m": h, "base_to_height": base / h,
+            "convergence_angle_deg": math.degrees(conv), "images": per,
+            "sun_elevation_deg": math.degrees(plan.sun_elevation_rad),
+            "sun_azimuth_deg": math.degrees(plan.sun_azimuth_rad),
+            "focal_length_m": f, "pixel_pitch_m": p}

@@ -1,0 +1,497 @@
+"""Stereo pair of a WGS-84 strip on the simulation's real orbit and epoch (issue 17, items 1-2).
+
+Paper B's planner (`stereo_planner.planner`) works on a sphere with a circular orbit whose node is
+at Greenwich at t = 0; this module plans the same kind of pair on the real geometry: the strip is
+a geodesic on the WGS-84 ellipsoid (`ellipsoid.GroundStrip`, any azimuth), the spacecraft is on
+the propagated orbit of the simulation's source (`ephemeris.OrbitEphemeris`: TLE/SGP4 or a state
+vector with J2) and the Earth turns with the epoch's rotation (GCRS -> ITRS of IAU 2006/2000A).
+No spherical formula of the paper is used; the definitions follow it:
+
+* Scan (B-1): the lines (every 100 m, symmetric about the centre) are imaged one after the other
+  at the interval ``100 m / V``, V = the Earth-relative speed of the sub-satellite point at the
+  time of closest approach, scaled to the target's radius (the paper's V_c, exact form B-5).
+  Line 1 is the end met first along the ground track (``scan_direction="with_track"``) or the
+  start of the strip as given (``"as_given"``).
+* Timeline ((13)-(20), centred B-7): line n is imaged at ``t_c - D/2 + s_n / V`` in image 1 and at
+  ``t_c + D/2 + s_n / V`` in image 2, s_n the line's signed distance from the centre and t_c the
+  instant at which the centre is abeam (its look vector has no along-track component, pitch 0).
+  So every line is seen twice D apart, symmetric about t_c; image duration T_1 = (m - 1) 100 m / V
+  and the retarget between the images takes T_2 = D - T_1. D is the smallest root of
+  ``T_2 = W(eigen angle between the attitudes at the end of image 1 and the start of image 2)``
+  (the real-geometry form of (11) with the eigen-axis criterion B-16).
+* Attitude of a line (section 4, B-4, B-10): body -z along the line of sight from the spacecraft to
+  the line centre; body x along the image motion, i.e. opposite to the velocity of the ground
+  point relative to a frame that moves with the spacecraft and turns with the orbital frame
+  (``w_E x G - v - Omega_O x rho``); body y completes the triad. Orbital frame O from the inertial
+  r, v (X0 along-track, Y0 = r x v, Z0 zenith); (pitch, roll, yaw) = the intrinsic Y-X-Z angles of
+  body -> O; rates and accelerations by the backward differences (54)-(55).
+* Retarget: the two-segment profile per channel of (59)-(77) (`retarget.retarget_slew_profile`),
+  duration T_2, end rates by one-sided differences (B-13).
+
+Feasibility (not an exception): a root D exists and the eigen angle is within the table, every
+line is seen with look angle <= ``max_off_nadir_rad`` and elevation >= ``min_elevation_rad``,
+and the Sun at the centre at t_c is at least ``min_sun_elevation_rad`` high. Exceptions
+(:class:`StripTooLongError`, `ellipsoid.TargetError`, `access.NoPassError`, all
+`errors.StereoInputError`) are for input that can never be planned.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .access import AccessConstraints, Pass, find_passes, sun_elevation_azimuth
+from .constants import LINE_SPACING_M
+from .ellipsoid import EARTH_MODELS, GroundStrip, enu_basis
+from .errors import StereoInputError
+from .planner import Feasibility, SlewProfile, _backward_diff, sample_program
+from .retarget import RetargetTable, bang_bang_retarget_table, retarget_slew_profile, slew_accelerations
+
+__all__ = ["RealPlannerOptions", "RealTimeline", "RealImage", "RealStereoPlan", "StripTooLongError",
+           "plan_real_stereo_pair", "plan_real_stereo_pairs", "line_attitude_frames",
+           "longest_stereo_strip_m"]
+
+SCAN_DIRECTIONS = ("with_track", "as_given")
+
+
+class StripTooLongError(StereoInputError):
+    """The strip is longer than any stereo pair could image (even with no time to retarget)."""
+
+
+@dataclass(frozen=True)
+class RealPlannerOptions:
+    """Choices of the real-geometry planner.
+
+    earth_model : "wgs84" (default) | "sphere" -- the strip on the ellipsoid, or on the paper's
+        sphere R_Z (a negative control: it misses the WGS-84 ground by kilometres).
+    scan_direction : "with_track" (default) | "as_given" -- see the module docstring.
+    slew_step_s : grid step of the retarget profile (56) [s].
+    retarget_tolerance : relative slack on W(eigen angle) <= T_2 (root accuracy is 1e-9 s).
+    """
+
+    earth_model: str = "wgs84"
+    scan_direction: str = "with_track"
+    slew_step_s: float = 1.0
+    retarget_tolerance: float = 1e-3
+
+    def __post_init__(self):
+        if self.earth_model not in EARTH_MODELS:
+            raise StereoInputError(f"earth_model must be one of {', '.join(EARTH_MODELS)} (got {self.earth_model!r})")
+        if self.scan_direction not in SCAN_DIRECTIONS:
+            raise StereoInputError(
+                f"scan_direction must be one of {', '.join(SCAN_DIRECTIONS)} (got {self.scan_direction!r})")
+        if not (math.isfinite(self.slew_step_s) and self.slew_step_s > 0.0):
+            raise StereoInputError(f"slew_step_s must be > 0 s (got {self.slew_step_s!r})")
+        if not (math.isfinite(self.retarget_tolerance) and self.retarget_tolerance >= 0.0):
+            raise StereoInputError(f"retarget_tolerance must be >= 0 (got {self.retarget_tolerance!r})")
+
+
+@dataclass(frozen=True)
+class RealTimeline:
+    """Timeline of a real pair, s after the epoch (field names as `planner.Timeline`)."""
+
+    t_closest_s: float          #: t_c, centre abeam (pitch 0)
+    t_n1_s: float
+    t_k1_s: float
+    t_n2_s: float
+    t_k2_s: float
+    image_duration_s: float     #: T_1 = (m - 1) 100 m / V
+    slew_duration_s: float      #: T_2
+    total_s: float              #: t_k2 - t_n1
+    eigen_angle_rad: float      #: rotation between the end of image 1 and the start of image 2
+    scan_speed_m_s: float       #: V
+    line_interval_s: float      #: 100 m / V
+    n_lines: int
+    reversed_scan: bool         #: lines imaged against the strip's azimuth
+
+
+@dataclass(frozen=True, eq=False)
+class RealImage:
+    """Per-line programme of one image (m lines).
+
+    ``angles_rad``/``rates_rad_s``/``accels_rad_s2`` (m, 3): (pitch, roll, yaw) of body -> orbital
+    frame and their backward differences; ``q_body_to_orbital``/``q_body_to_gcrs`` (m, 4) the same
+    attitudes as quaternions (x, y, z, w); ``ground_itrs_m`` (m, 3) the line centres in imaging
+    order; ``off_nadir_rad`` and ``elevation_rad`` (m,) the look angle and the spacecraft's
+    elevation at the line.
+    """
+
+    t_s: np.ndarray
+    angles_rad: np.ndarray
+    rates_rad_s: np.ndarray
+    accels_rad_s2: np.ndarray
+    q_body_to_orbital: np.ndarray
+    q_body_to_gcrs: np.ndarray
+    ground_itrs_m: np.ndarray
+    off_nadir_rad: np.ndarray
+    elevation_rad: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class RealStereoPlan:
+    """Result of :func:`plan_real_stereo_pair`; ``timeline``/``images``/``slew`` are None when no
+    retarget time fits."""
+
+    strip: GroundStrip
+    ephemeris: object
+    pass_: Pass
+    options: RealPlannerOptions
+    constraints: AccessConstraints
+    table: RetargetTable
+    feasibility: Feasibility
+    timeline: RealTimeline | None = None
+    images: tuple | None = None
+    slew: SlewProfile | None = None
+    sun_elevation_rad: float = float("nan")
+    sun_azimuth_rad: float = float("nan")
+
+    def program(self, step_s: float = 1.0):
+        """Whole-pair programme (angles relative to the orbital frame) at a fixed step
+        (`planner.sample_program`)."""
+        return sample_program(self, step_s)
+
+    def summary(self) -> dict:
+        """JSON-ready summary (timeline, verdict, strip in degrees, UTC times)."""
+        s = self.strip
+        out = {"feasible": self.feasibility.feasible, "reason": self.feasibility.reason,
+               "strip": {"name": s.name, "latitude_deg": math.degrees(s.latitude_rad),
+                         "longitude_deg": math.degrees(s.longitude_rad),
+                         "azimuth_deg": math.degrees(s.azimuth_rad), "length_m": s.length_m,
+                         "height_m": s.height_m},
+               "epoch_utc": self.ephemeris.epoch.iso, "orbit_source": self.ephemeris.source.kind,
+               "options": asdict(self.options),
+               "pass": asdict(self.pass_),
+               "sun_elevation_deg": math.degrees(self.sun_elevation_rad),
+               "sun_azimuth_deg": math.degrees(self.sun_azimuth_rad),
+               "details": {k: float(v) for k, v in self.feasibility.details.items()}}
+        if self.timeline is not None:
+            tl = asdict(self.timeline)
+            ep = self.ephemeris.epoch
+            for k in ("t_n1_s", "t_k1_s", "t_n2_s", "t_k2_s", "t_closest_s"):
+                tl[k.replace("_s", "_utc")] = str(ep.datetime64_utc(tl[k])) + "Z"
+            out["timeline"] = tl
+        return out
+
+
+def longest_stereo_strip_m(radius_m, target_radius_m, table: RetargetTable, max_off_nadir_rad):
+    """Upper bound on any stereo strip's length: the ground distance between the looks at +-x_max,
+    ``x_max = min(q_max / 2, max_off_nadir)``, with no time to retarget (on a sphere of the target's
+    radius; the ellipsoid's local radius differs by < 0.4 %, inside the 5 % margin the caller adds).
+
+    Parameters
+    ----------
+    radius_m : float
+        Spacecraft's geocentric distance [m].
+    target_radius_m : float
+        Target's geocentric distance [m].
+    table : RetargetTable
+        Retarget capability W.
+    max_off_nadir_rad : float
+        Look cone [rad].
+
+    Returns
+    -------
+    float
+        Length [m].
+    """
+    x = min(table.max_angle_rad / 2.0, max_off_nadir_rad)
+    s = min(1.0, radius_m / target_radius_m * math.sin(x))
+    return 2.0 * target_radius_m * (math.asin(s) - x)
+
+
+def _dot(a, b):
+    """Dot products of vectors stored by component, (3, K) -> (K,)."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross(a, b):
+    """Cross products of vectors stored by component, (3, K)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _unit(a):
+    return a / np.sqrt(_dot(a, a))
+
+
+def _euler_yxz(r):
+    """(pitch, roll, yaw) of R = Ry(pitch) Rx(roll) Rz(yaw) (B-4), R (K, 3, 3): R[1] = (cr sy, cr cy,
+    -sr), R[:, 2] = (sp cr, -sr, cp cr)."""
+    return np.stack([np.arctan2(r[..., 0, 2], r[..., 2, 2]),
+                     np.arcsin(np.clip(-r[..., 1, 2], -1.0, 1.0)),
+                     np.arctan2(r[..., 1, 0], r[..., 1, 1])], -1)
+
+
+def _quat_from_matrix(r):
+    """Quaternions (x, y, z, w), w >= 0, of rotation matrices (K, 3, 3) (Shepperd's method:
+    the largest of the four squared components is taken from the diagonal)."""
+    m00, m11, m22 = r[:, 0, 0], r[:, 1, 1], r[:, 2, 2]
+    cand = np.array([1.0 + m00 - m11 - m22, 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22,
+                     1.0 + m00 + m11 + m22])
+    k = np.argmax(cand, 0)
+    s01, d21 = r[:, 0, 1] + r[:, 1, 0], r[:, 2, 1] - r[:, 1, 2]
+    s02, d02 = r[:, 0, 2] + r[:, 2, 0], r[:, 0, 2] - r[:, 2, 0]
+    s12, d10 = r[:, 1, 2] + r[:, 2, 1], r[:, 1, 0] - r[:, 0, 1]
+    rows = (np.array([cand[0], s01, s02, d21]), np.array([s01, cand[1], s12, d02]),
+            np.array([s02, s12, cand[2], d10]), np.array([d21, d02, d10, cand[3]]))
+    q = np.where(k == 3, rows[3], np.where(k == 2, rows[2], np.where(k == 1, rows[1], rows[0])))
+    q /= np.sqrt(np.sum(q * q, 0))
+    q = np.where(q[3] < 0.0, -q, q)
+    return np.ascontiguousarray(q.T)
+
+
+def line_attitude_frames(ephemeris, t_s, ground_itrs_m):
+    """Attitude that looks at Earth-fixed points at given times (see the module docstring).
+
+    Parameters
+    ----------
+    ephemeris : OrbitEphemeris
+        Orbit and Earth rotation.
+    t_s : array_like, shape (K,)
+        Times [s after the epoch].
+    ground_itrs_m : array_like, shape (K, 3)
+        Points looked at, ITRS [m].
+
+    Returns
+    -------
+    dict
+        ``r_ob`` (K, 3, 3) body -> orbital matrices; ``body_itrs`` (K, 3, 3) body axes as ITRS
+        columns; ``r_sc_itrs_m`` (K, 3); ``off_nadir_rad`` (K,).
+    """
+    t = np.atleast_1d(np.asarray(t_s, dtype=float))
+    g = np.reshape(np.asarray(ground_itrs_m, dtype=float), (-1, 3)).T
+    r_k, v_k = ephemeris.state_itrs(t)
+    r, v = np.ascontiguousarray(r_k.T), np.ascontiguousarray(v_k.T)
+    w = ephemeris.earth_rate_rad_s
+    v_in = np.array([v[0] - w * r[1], v[1] + w * r[0], v[2]])  # inertial velocity, ITRS axes
+    r2 = _dot(r, r)
+    z0 = r / np.sqrt(r2)
+    h = _cross(r, v_in)
+    y0 = _unit(h)
+    x0 = _cross(y0, z0)
+    rho = g - r
+    b = _unit(rho)
+    om = h / r2
+    om[2] -= w                                                 # orbital frame relative to ITRS
+    v_rel = -v - _cross(om, rho)
+    x_b = _unit(_dot(v_rel, b) * b - v_rel)
+    z_b = -b
+    y_b = _cross(z_b, x_b)
+    orb, body = (x0, y0, z0), (x_b, y_b, z_b)
+    r_ob = np.empty((t.size, 3, 3))
+    for i in range(3):
+        for j in range(3):
+            r_ob[:, i, j] = _dot(orb[i], body[j])
+    body_itrs = np.stack([x_b.T, y_b.T, z_b.T], -1)
+    off = np.arccos(np.clip(-_dot(b, z0), -1.0, 1.0))
+    return {"r_ob": r_ob, "body_itrs": body_itrs, "r_sc_itrs_m": r_k, "off_nadir_rad": off}
+
+
+def _eigen_angle(r0, r1):
+    tr = np.einsum("...ji,...ji->...", r0, r1)
+    return np.arccos(np.clip((tr - 1.0) / 2.0, -1.0, 1.0))
+
+
+def _abeam_time(ephemeris, centre, a, b):
+    """t in [a, b] at which the look at `centre` has no along-track component (pitch 0)."""
+    def along(t):
+        f = line_attitude_frames(ephemeris, np.array([t]), centre[None])
+        bo = -f["r_ob"][0, :, 2]                              # boresight in O
+        return float(bo[0])
+    fa, fb = along(a), along(b)
+    if fa * fb > 0.0:
+        raise StereoInputError("the strip centre is never abeam on this pass (no pitch-0 instant "
+                               "within 600 s of its closest approach)")
+    return brentq(along, a, b, xtol=1e-9)
+
+
+def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = None,
+                          table: RetargetTable | None = None,
+                          options: RealPlannerOptions | None = None,
+                          constraints: AccessConstraints | None = None) -> RealStereoPlan:
+    """Plan a stereo pair of a strip on one pass of the real orbit (see the module docstring).
+
+    Parameters
+    ----------
+    strip : GroundStrip
+        The strip (WGS-84 geodesic).
+    ephemeris : OrbitEphemeris
+        Orbit source sampled over a window that contains the pass and the pair.
+    pass_ : Pass, optional
+        The pass (`access.find_passes`); default the first pass of the strip centre in the window.
+    table : RetargetTable, optional
+        Retarget capability W (default `bang_bang_retarget_table`, 70 deg in 45 s).
+    options : RealPlannerOptions, optional
+    constraints : AccessConstraints, optional
+        Look-angle, elevation and Sun constraints (default `AccessConstraints()`).
+
+    Returns
+    -------
+    RealStereoPlan
+        Verdict, timeline, per-line programme of both images (angles and quaternions), retarget.
+
+    Raises
+    ------
+    StripTooLongError
+        If the strip exceeds :func:`longest_stereo_strip_m` (+5 %) for this orbit.
+    StereoInputError
+        For other invalid input (including `access.NoPassError` when no pass is given or found).
+    """
+    options = RealPlannerOptions() if options is None else options
+    table = bang_bang_retarget_table() if table is None else table
+    constraints = AccessConstraints() if constraints is None else constraints
+    if not isinstance(strip, GroundStrip):
+        raise StereoInputError("strip must be a GroundStrip")
+    lat_l, lon_l = strip.line_geodetic(options.earth_model)
+    g_lines = strip.line_centres_ecef(options.earth_model, (lat_l, lon_l))
+    m = g_lines.shape[0]
+    centre = g_lines[(m - 1) // 2] if m % 2 else 0.5 * (g_lines[m // 2 - 1] + g_lines[m // 2])
+    lat_c, lon_c = strip.latitude_rad, strip.longitude_rad
+    if pass_ is None:
+        pass_ = find_passes(ephemeris, centre, lat_c, lon_c, constraints)[0]
+    r_c = float(np.linalg.norm(ephemeris.state_itrs(pass_.t_closest_s)[0]))
+    l_max = longest_stereo_strip_m(r_c, float(np.linalg.norm(centre)), table,
+                                   constraints.max_off_nadir_rad)
+    if strip.length_m > 1.05 * l_max:
+        raise StripTooLongError(
+            f"strip length {strip.length_m / 1e3:.1f} km exceeds the longest stereo strip of this "
+            f"orbit ({l_max / 1e3:.1f} km: looks of +-"
+            f"{math.degrees(min(table.max_angle_rad / 2, constraints.max_off_nadir_rad)):.1f} deg "
+            f"with no time to retarget)")
+    span = 0.5 * (ephemeris.t_end_s - ephemeris.t_start_s)
+    lo = max(ephemeris.t_start_s, pass_.t_closest_s - min(span, 1200.0))
+    hi = min(ephemeris.t_end_s, pass_.t_closest_s + min(span, 1200.0))
+    t_c = _abeam_time(ephemeris, centre, max(lo, pass_.t_closest_s - 600.0),
+                      min(hi, pass_.t_closest_s + 600.0))
+    r, v = ephemeris.state_itrs(np.array([t_c]))
+    rn = float(np.linalg.norm(r[0]))
+    v_h = v[0] - np.dot(v[0], r[0]) / rn**2 * r[0]
+    speed = float(np.linalg.norm(v_h)) * float(np.linalg.norm(centre)) / rn
+    along = float(np.dot(g_lines[-1] - g_lines[0], v_h))
+    rev = options.scan_direction == "with_track" and along < 0.0
+    if rev:
+        g_lines, lat_l, lon_l = g_lines[::-1], lat_l[::-1], lon_l[::-1]
+    s = (np.arange(1, m + 1) - (m + 1) / 2.0) * LINE_SPACING_M
+    dtl = LINE_SPACING_M / speed
+    t1 = (m - 1) * dtl
+    sun_el, sun_az = (float(x[0]) for x in sun_elevation_azimuth(ephemeris, t_c, centre, lat_c, lon_c))
+
+    g_ends = np.stack([g_lines[-1], g_lines[0]])
+
+    def resid(t2):
+        """T_2 - W(eigen angle) for candidate retarget times T_2 (vectorised); NaN beyond the
+        table or the ephemeris window."""
+        t2 = np.atleast_1d(t2)
+        d = t1 + t2
+        ta = np.stack([t_c - d / 2.0 + s[-1] / speed, t_c + d / 2.0 + s[0] / speed], -1)
+        inside = (ta[:, 0] >= ephemeris.t_start_s) & (ta[:, 1] <= ephemeris.t_end_s)
+        ta = np.clip(ta, ephemeris.t_start_s, ephemeris.t_end_s)
+        f = line_attitude_frames(ephemeris, ta.ravel(), np.tile(g_ends, (t2.size, 1)))
+        ro = f["r_ob"].reshape(t2.size, 2, 3, 3)
+        return np.where(inside, t2 - table(_eigen_angle(ro[:, 0], ro[:, 1])), np.nan)
+
+    # smallest root: a scan, then two finer scans of the bracket and a secant step (the residual
+    # is smooth; root accuracy ~1e-9 s)
+    lo_t, hi_t = 0.0, 1.5 * float(table(table.max_angle_rad))
+    t2 = math.nan
+    for _ in range(4):
+        grid = np.linspace(lo_t, hi_t, 41)
+        fr = resid(grid)
+        ok = np.isfinite(fr) & (fr >= 0.0)
+        k = int(np.argmax(ok)) if ok.any() else -1
+        if k <= 0 or not np.isfinite(fr[k - 1]):
+            t2 = float(grid[0]) if k == 0 and lo_t > 0.0 else math.nan
+            break
+        lo_t, hi_t = float(grid[k - 1]), float(grid[k])
+        t2 = lo_t - fr[k - 1] * (hi_t - lo_t) / (fr[k] - fr[k - 1])
+    base = dict(strip=strip, ephemeris=ephemeris, pass_=pass_, options=options,
+                constraints=constraints, table=table, sun_elevation_rad=sun_el, sun_azimuth_rad=sun_az)
+    if not math.isfinite(t2):
+        return RealStereoPlan(feasibility=Feasibility(
+            False, "no retarget time T_2 = W(eigen angle) exists: the strip is too long for the "
+                   "retarget capability W on this pass"), **base)
+    t2 = float(t2)
+    d = t1 + t2
+    t_img = np.concatenate([t_c - d / 2.0 + s / speed, t_c + d / 2.0 + s / speed])
+    f = line_attitude_frames(ephemeris, t_img, np.concatenate([g_lines, g_lines]))
+    c_ref = ephemeris.gcrs_to_itrs(np.array([t_c]))[0]
+    th = -ephemeris.earth_rate_rad_s * (t_img - t_c)           # R3(-w (t - t_c)), then C_ref^T
+    bi = f["body_itrs"]
+    ct, st = np.cos(th)[:, None], np.sin(th)[:, None]
+    turned = np.stack([ct * bi[:, 0] + st * bi[:, 1], -st * bi[:, 0] + ct * bi[:, 1], bi[:, 2]], 1)
+    body_gcrs = np.matmul(c_ref.T, turned)
+    _, _, up = enu_basis(lat_l, lon_l)
+    rho = f["r_sc_itrs_m"] - np.concatenate([g_lines, g_lines])
+    el_all = np.arcsin(np.clip(np.sum(rho * np.concatenate([up, up]), -1)
+                               / np.sqrt(np.sum(rho * rho, -1)), -1.0, 1.0))
+    ang_all = _euler_yxz(f["r_ob"])
+    q_o, q_g = _quat_from_matrix(f["r_ob"]), _quat_from_matrix(body_gcrs)
+    images = []
+    for j in (0, 1):
+        sl = slice(j * m, (j + 1) * m)
+        ang = ang_all[sl]
+        rate = _backward_diff(ang, dtl)
+        acc = _backward_diff(rate, dtl)
+        acc[1] = acc[2]
+        images.append(RealImage(t_img[sl], ang, rate, acc, q_o[sl], q_g[sl], g_lines,
+                                f["off_nadir_rad"][sl], el_all[sl]))
+    im0, im1 = images
+    eig = float(_eigen_angle(f["r_ob"][m - 1], f["r_ob"][m]))
+    timeline = RealTimeline(t_c, float(im0.t_s[0]), float(im0.t_s[-1]), float(im1.t_s[0]),
+                            float(im1.t_s[-1]), t1, t2, float(im1.t_s[-1] - im0.t_s[0]), eig,
+                            speed, dtl, m, bool(rev))
+    # retarget (59)-(77) between the images, B-12, B-13
+    start, end = im0.angles_rad[-1].copy(), im1.angles_rad[0].copy()
+    w_n = (im0.angles_rad[-1] - im0.angles_rad[-2]) / dtl
+    w_k = (im1.angles_rad[1] - im1.angles_rad[0]) / dtl
+    n_steps = int(math.floor(t2 / options.slew_step_s + 1e-9))
+    tv = timeline.t_k1_s + options.slew_step_s * np.arange(n_steps + 1)
+    if timeline.t_n2_s - tv[-1] > 1e-9:
+        tv = np.append(tv, timeline.t_n2_s)
+    cols = [retarget_slew_profile(tv, timeline.t_k1_s, t2, start[c], end[c], w_n[c], w_k[c])
+            for c in range(3)]
+    slew = SlewProfile(tv, *(np.stack([cc[i] for cc in cols], -1) for i in range(3)), start, end,
+                       w_n, w_k, np.array(slew_accelerations(end - start, t2, w_n, w_k)))
+    max_off = float(max(im.off_nadir_rad.max() for im in images))
+    min_el = float(min(im.elevation_rad.min() for im in images))
+    details = {"eigen_angle_rad": eig, "slew_duration_s": t2, "max_off_nadir_rad": max_off,
+               "min_elevation_rad": min_el, "sun_elevation_rad": sun_el}
+    reason = ""
+    slack = 1.0 + options.retarget_tolerance
+    if eig > table.max_angle_rad * slack:
+        reason = (f"eigen-axis retarget {math.degrees(eig):.2f} deg beyond the retarget table "
+                  f"({math.degrees(table.max_angle_rad):.2f} deg)")
+    elif max_off > constraints.max_off_nadir_rad:
+        reason = (f"line outside the look cone (look angle {math.degrees(max_off):.2f} deg > "
+                  f"{math.degrees(constraints.max_off_nadir_rad):.2f} deg)")
+    elif min_el < constraints.min_elevation_rad:
+        reason = (f"line seen below the minimum elevation ({math.degrees(min_el):.2f} deg < "
+                  f"{math.degrees(constraints.min_elevation_rad):.2f} deg)")
+    elif sun_el < constraints.min_sun_elevation_rad:
+        reason = (f"Sun too low at the target ({math.degrees(sun_el):.2f} deg < "
+                  f"{math.degrees(constraints.min_sun_elevation_rad):.2f} deg)")
+    return RealStereoPlan(feasibility=Feasibility(not reason, reason, details), timeline=timeline,
+                          images=tuple(images), slew=slew, **base)
+
+
+def plan_real_stereo_pairs(strip: GroundStrip, ephemeris, t_start_s=None, t_end_s=None,
+                           table: RetargetTable | None = None,
+                           options: RealPlannerOptions | None = None,
+                           constraints: AccessConstraints | None = None) -> list:
+    """Plan a pair on every pass of the strip centre in a window (feasible or not).
+
+    Returns
+    -------
+    list of RealStereoPlan
+        One per pass, in time order; `access.NoPassError` when the window has no pass.
+    """
+    constraints = AccessConstraints() if constraints is None else constraints
+    options = RealPlannerOptions() if options is None else options
+    g = strip.line_centres_ecef(options.earth_model)
+    m = g.shape[0]
+    centre = g[(m - 1) // 2] if m % 2 else 0.5 * (g[m // 2 - 1] + g[m // 2])
+    passes = find_passes(ephemeris, centre, strip.latitude_rad, strip.longitude_rad, constraints,
+                         t_start_s, t_end_s)
+    return [plan_real_stereo_pair(strip, ephemeris, p, table, options, constraints) for p in passes]
+
