@@ -408,6 +408,10 @@ def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = No
     base = dict(strip=strip, ephemeris=ephemeris, pass_=pass_, options=options,
                 constraints=constraints, table=table, sun_elevation_rad=sun_el, sun_azimuth_rad=sun_az)
     if not math.isfinite(t2):
+        reach = t1 / 2.0 + 1.5 * float(table(table.max_angle_rad))
+        if t_c - reach < ephemeris.t_start_s or t_c + reach > ephemeris.t_end_s:
+            return RealStereoPlan(feasibility=Feasibility(
+                False, "the pair does not fit in the ephemeris window (widen the window)"), **base)
         return RealStereoPlan(feasibility=Feasibility(
             False, "no retarget time T_2 = W(eigen angle) exists: the strip is too long for the "
                    "retarget capability W on this pass"), **base)

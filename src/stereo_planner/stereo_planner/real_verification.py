@@ -90,7 +90,8 @@ def ray_cast_boresight(source, t_s, angles_rad, height_m=0.0, epoch=None, dut1_s
 
 
 def real_boresight_miss(plan, line_centres_itrs_m=None, epoch=None, dut1_s=None,
-                        earth_model="wgs84", angle_offset_rad=(0.0, 0.0, 0.0)) -> RealMissReport:
+                        earth_model="wgs84", angle_offset_rad=(0.0, 0.0, 0.0),
+                        source=None) -> RealMissReport:
     """Miss of every line of both images of a real plan (module docstring).
 
     Parameters
@@ -103,6 +104,8 @@ def real_boresight_miss(plan, line_centres_itrs_m=None, epoch=None, dut1_s=None,
         Overrides of the Earth rotation and surface (negative controls), see `ray_cast_boresight`.
     angle_offset_rad : array_like, shape (3,), optional
         Added to the planned (pitch, roll, yaw) (a shifted attitude, negative control).
+    source : OrbitSource, optional
+        Orbit flown (default the plan's; the same orbit from another epoch is a negative control).
 
     Returns
     -------
@@ -110,7 +113,7 @@ def real_boresight_miss(plan, line_centres_itrs_m=None, epoch=None, dut1_s=None,
     """
     if plan.images is None:
         raise ValueError("plan has no images")
-    src = plan.ephemeris.source
+    src = plan.ephemeris.source if source is None else source
     misses, hits = [], []
     for im in plan.images:
         g = im.ground_itrs_m if line_centres_itrs_m is None else np.asarray(line_centres_itrs_m)

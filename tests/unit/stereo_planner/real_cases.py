@@ -27,10 +27,10 @@ def state_vector_source():
     return OrbitSource.from_state_vector(r[0], v[0], EPOCH, zonal_degree=2)
 
 
-def track_crossing(eph, lat_deg, descending=True):
-    """First time the sub-satellite point crosses a geodetic latitude (going south if
-    `descending`), its longitude and the ground track's azimuth there [deg]."""
-    t = eph.t_nodes_s
+def track_crossing(eph, lat_deg, descending=True, after_s=1800.0):
+    """First time after `after_s` the sub-satellite point crosses a geodetic latitude (going
+    south if `descending`), its longitude and the ground track's azimuth there [deg]."""
+    t = eph.t_nodes_s[eph.t_nodes_s >= after_s]
     lat = np.degrees(ecef_to_geodetic(eph.state_itrs(t)[0])[0])
     f = lat - lat_deg
     sgn = (f[:-1] > 0) & (f[1:] <= 0) if descending else (f[:-1] < 0) & (f[1:] >= 0)
