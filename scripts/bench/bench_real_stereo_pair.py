@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+import os, sys; sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # noqa: E401
+import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the project's 3.12 venv)
+"""Benchmark of the real-geometry stereo planner (issue 17): one pair plan on a pass of a WGS-84
+strip from a sun-synchronous TLE (SGP4, epoch 2026-03-20T12:00:00Z; target <= 20 ms, median wall
+and CPU time), plus the one-off costs: sampling the orbit over the window and finding the passes,
+and the independent ellipsoid ray cast of the plan (printed with its miss)."""
+import argparse  # noqa: E402
+import math  # noqa: E402
+import statistics  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
+
+
+def _timed(fn):
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = fn()
+    return out, time.perf_counter() - t0, time.process_time() - c0
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="bench_real_stereo_pair",
+                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ap.add_argument("--repeats", type=int, default=15, help="timed plans")
+    ap.add_argument("--length-km", type=float, default=550.0, help="strip length")
+    ap.add_argument("--latitude-deg", type=float, default=45.0, help="strip centre latitude")
+    ap.add_argument("--window-days", type=float, default=1.0, help="pass-search window")
+    a = ap.parse_args()
+    warnings.filterwarnings("ignore", module="erfa")
+    import numpy as np
+
+    from sat_dynamics.orbits import make_sso_tle
+    from stereo_planner.access import AccessConstraints, find_passes
+    from stereo_planner.ellipsoid import GroundStrip, ecef_to_geodetic, enu_basis
+    from stereo_planner.ephemeris import OrbitEphemeris, OrbitSource
+    from stereo_planner.real_planner import plan_real_stereo_pair
+    from stereo_planner.real_verification import real_boresight_miss
+
+    epoch = "2026-03-20T12:00:00Z"
+    src = OrbitSource.from_tle(make_sso_tle(epoch, 650e3, 10.5), None, epoch)
+    eph, w_eph, _ = _timed(lambda: OrbitEphemeris(src, 0.0, a.window_days * 86400.0))
+    # a strip 1.5 deg east of the first descending crossing of the latitude, along the track
+    t = eph.t_nodes_s
+    lat = np.degrees(ecef_to_geodetic(eph.state_itrs(t)[0])[0])
+    k = int(np.flatnonzero((lat[:-1] > a.latitude_deg) & (lat[1:] <= a.latitude_deg))[0])
+    r, v = eph.state_itrs(t[k:k + 1])
+    la, lo, _ = ecef_to_geodetic(r)
+    e, n, _ = enu_basis(la, lo)
+    az = math.degrees(math.atan2(float(v[0] @ e[0]), float(v[0] @ n[0])))
+    strip = GroundStrip.from_degrees(a.latitude_deg, math.degrees(lo[0]) + 1.5, az, a.length_km * 1e3)
+    cons = AccessConstraints(min_sun_elevation_rad=math.radians(-90.0))
+    g = strip.line_centres_ecef()
+    passes, w_pass, _ = _timed(lambda: find_passes(eph, g[len(g) // 2], strip.latitude_rad,
+                                                   strip.longitude_rad, cons))
+    p = min(passes, key=lambda x: abs(x.t_closest_s - t[k]))
+    plan = plan_real_stereo_pair(strip, eph, p, constraints=cons)           # warm-up
+    walls, cpus = [], []
+    for _ in range(max(1, a.repeats)):
+        _, w, c = _timed(lambda: plan_real_stereo_pair(strip, eph, p, constraints=cons))
+        walls.append(w)
+        cpus.append(c)
+    rep, w_ray, _ = _timed(lambda: real_boresight_miss(plan))
+    t_w, t_c = statistics.median(walls), statistics.median(cpus)
+    print(f"one real pair plan ({strip.n_lines} lines x 2, {a.length_km:g} km at "
+          f"{a.latitude_deg:g} deg, TLE/SGP4 + epoch rotation): median wall {t_w * 1e3:7.2f} ms, "
+          f"CPU {t_c * 1e3:7.2f} ms over {len(walls)} runs; target 20 ms; ratio {t_w / 0.020:.3f} "
+          f"(wall), {t_c / 0.020:.3f} (CPU); feasible {plan.feasibility.feasible}")
+    print(f"orbit sampled over {a.window_days:g} day(s): {w_eph:6.3f} s; {len(passes)} passes found "
+          f"in {w_pass:6.3f} s; ellipsoid ray cast of the plan {w_ray:6.3f} s, miss max "
+          f"{rep.max_m:.3f} m (limit 50 m)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
