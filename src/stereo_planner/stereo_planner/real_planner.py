@@ -215,27 +215,30 @@ def _unit(a):
     return a / np.sqrt(_dot(a, a))
 
 
-def _euler_yxz(r):
-    """(pitch, roll, yaw) of R = Ry(pitch) Rx(roll) Rz(yaw) (B-4), R (K, 3, 3): R[1] = (cr sy, cr cy,
-    -sr), R[:, 2] = (sp cr, -sr, cp cr)."""
-    return np.stack([np.arctan2(r[..., 0, 2], r[..., 2, 2]),
-                     np.arcsin(np.clip(-r[..., 1, 2], -1.0, 1.0)),
-                     np.arctan2(r[..., 1, 0], r[..., 1, 1])], -1)
+def _euler_yxz(m):
+    """(pitch, roll, yaw) of R = Ry(pitch) Rx(roll) Rz(yaw) (B-4), elements ``m[i, j]`` (3, 3, K):
+    R[1] = (cr sy, cr cy, -sr), R[:, 2] = (sp cr, -sr, cp cr). Returns (K, 3)."""
+    return np.stack([np.arctan2(m[0, 2], m[2, 2]), np.arcsin(np.clip(-m[1, 2], -1.0, 1.0)),
+                     np.arctan2(m[1, 0], m[1, 1])], -1)
 
 
-def _quat_from_matrix(r):
-    """Quaternions (x, y, z, w), w >= 0, of rotation matrices (K, 3, 3) (Shepperd's method:
-    the largest of the four squared components is taken from the diagonal)."""
-    m00, m11, m22 = r[:, 0, 0], r[:, 1, 1], r[:, 2, 2]
-    cand = np.array([1.0 + m00 - m11 - m22, 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22,
-                     1.0 + m00 + m11 + m22])
-    k = np.argmax(cand, 0)
-    s01, d21 = r[:, 0, 1] + r[:, 1, 0], r[:, 2, 1] - r[:, 1, 2]
-    s02, d02 = r[:, 0, 2] + r[:, 2, 0], r[:, 0, 2] - r[:, 2, 0]
-    s12, d10 = r[:, 1, 2] + r[:, 2, 1], r[:, 1, 0] - r[:, 0, 1]
-    rows = (np.array([cand[0], s01, s02, d21]), np.array([s01, cand[1], s12, d02]),
-            np.array([s02, s12, cand[2], d10]), np.array([d21, d02, d10, cand[3]]))
-    q = np.where(k == 3, rows[3], np.where(k == 2, rows[2], np.where(k == 1, rows[1], rows[0])))
+def _quat_from_elements(m):
+    """Quaternions (x, y, z, w), w >= 0, (K, 4), of rotation matrices given by their elements
+    ``m[i, j]`` (3, 3, K): from the trace where 1 + trace >= 0.25 (rotations below ~150 deg), else
+    Shepperd's method (the largest of the four squared components from the diagonal)."""
+    tr1 = 1.0 + m[0, 0] + m[1, 1] + m[2, 2]
+    q = np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1], tr1])
+    bad = tr1 < 0.25
+    if np.any(bad):
+        mb = m[:, :, bad]
+        m00, m11, m22 = mb[0, 0], mb[1, 1], mb[2, 2]
+        cand = np.array([1.0 + m00 - m11 - m22, 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22])
+        s01, s02, s12 = mb[0, 1] + mb[1, 0], mb[0, 2] + mb[2, 0], mb[1, 2] + mb[2, 1]
+        d21, d02, d10 = mb[2, 1] - mb[1, 2], mb[0, 2] - mb[2, 0], mb[1, 0] - mb[0, 1]
+        rows = (np.array([cand[0], s01, s02, d21]), np.array([s01, cand[1], s12, d02]),
+                np.array([s02, s12, cand[2], d10]))
+        k = np.argmax(cand, 0)
+        q[:, bad] = np.where(k == 2, rows[2], np.where(k == 1, rows[1], rows[0]))
     q /= np.sqrt(np.sum(q * q, 0))
     q = np.where(q[3] < 0.0, -q, q)
     return np.ascontiguousarray(q.T)
@@ -256,8 +259,9 @@ def line_attitude_frames(ephemeris, t_s, ground_itrs_m):
     Returns
     -------
     dict
-        ``r_ob`` (K, 3, 3) body -> orbital matrices; ``body_itrs`` (K, 3, 3) body axes as ITRS
-        columns; ``r_sc_itrs_m`` (K, 3); ``off_nadir_rad`` (K,).
+        ``r_ob`` (K, 3, 3) body -> orbital matrices (``m_ob``: the same as elements (3, 3, K));
+        ``body_itrs`` (K, 3, 3) body axes as ITRS columns (``m_body_itrs``: (3, 3, K));
+        ``r_sc_itrs_m`` (K, 3); ``off_nadir_rad`` (K,).
     """
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     g = np.reshape(np.asarray(ground_itrs_m, dtype=float), (-1, 3)).T
@@ -278,14 +282,12 @@ def line_attitude_frames(ephemeris, t_s, ground_itrs_m):
     x_b = _unit(_dot(v_rel, b) * b - v_rel)
     z_b = -b
     y_b = _cross(z_b, x_b)
-    orb, body = (x0, y0, z0), (x_b, y_b, z_b)
-    r_ob = np.empty((t.size, 3, 3))
-    for i in range(3):
-        for j in range(3):
-            r_ob[:, i, j] = _dot(orb[i], body[j])
-    body_itrs = np.stack([x_b.T, y_b.T, z_b.T], -1)
+    orb = (x0, y0, z0)
+    body = np.stack([x_b, y_b, z_b], 1)                        # (3 component, 3 axis, K)
+    m_ob = np.array([[_dot(orb[i], body[:, j]) for j in range(3)] for i in range(3)])
     off = np.arccos(np.clip(-_dot(b, z0), -1.0, 1.0))
-    return {"r_ob": r_ob, "body_itrs": body_itrs, "r_sc_itrs_m": r_k, "off_nadir_rad": off}
+    return {"r_ob": np.moveaxis(m_ob, -1, 0), "m_ob": m_ob, "m_body_itrs": body,
+            "body_itrs": np.moveaxis(body, -1, 0), "r_sc_itrs_m": r_k, "off_nadir_rad": off}
 
 
 def _eigen_angle(r0, r1):
@@ -421,16 +423,16 @@ def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = No
     f = line_attitude_frames(ephemeris, t_img, np.concatenate([g_lines, g_lines]))
     c_ref = ephemeris.gcrs_to_itrs(np.array([t_c]))[0]
     th = -ephemeris.earth_rate_rad_s * (t_img - t_c)           # R3(-w (t - t_c)), then C_ref^T
-    bi = f["body_itrs"]
-    ct, st = np.cos(th)[:, None], np.sin(th)[:, None]
-    turned = np.stack([ct * bi[:, 0] + st * bi[:, 1], -st * bi[:, 0] + ct * bi[:, 1], bi[:, 2]], 1)
-    body_gcrs = np.matmul(c_ref.T, turned)
+    bi = f["m_body_itrs"]                                      # (component, axis, K)
+    ct, st = np.cos(th), np.sin(th)
+    turned = np.array([ct * bi[0] + st * bi[1], -st * bi[0] + ct * bi[1], bi[2]])
+    m_gcrs = np.tensordot(c_ref.T, turned, axes=(1, 0))       # C_ref^T, per component
     _, _, up = enu_basis(lat_l, lon_l)
     rho = f["r_sc_itrs_m"] - np.concatenate([g_lines, g_lines])
     el_all = np.arcsin(np.clip(np.sum(rho * np.concatenate([up, up]), -1)
                                / np.sqrt(np.sum(rho * rho, -1)), -1.0, 1.0))
-    ang_all = _euler_yxz(f["r_ob"])
-    q_o, q_g = _quat_from_matrix(f["r_ob"]), _quat_from_matrix(body_gcrs)
+    ang_all = _euler_yxz(f["m_ob"])
+    q_o, q_g = _quat_from_elements(f["m_ob"]), _quat_from_elements(m_gcrs)
     images = []
     for j in (0, 1):
         sl = slice(j * m, (j + 1) * m)
