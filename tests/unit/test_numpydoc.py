@@ -64,6 +64,12 @@ CHECKED = (
     "stereo_planner.report",
     "stereo_planner.retarget",
     "stereo_planner.verification",
+    "stereo_planner.access",
+    "stereo_planner.ellipsoid",
+    "stereo_planner.ephemeris",
+    "stereo_planner.footprints",
+    "stereo_planner.real_planner",
+    "stereo_planner.real_verification",
 )
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")
 

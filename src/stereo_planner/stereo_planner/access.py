@@ -103,7 +103,24 @@ def look_geometry(r_sc_itrs_m, target_itrs_m, lat_rad, lon_rad):
 
 
 def sun_elevation_azimuth(ephemeris, t_s, target_itrs_m, lat_rad, lon_rad):
-    """Elevation and azimuth (clockwise from north) of the Sun at a target [rad], (M,) each."""
+    """Elevation and azimuth (clockwise from north) of the Sun at a target.
+
+    Parameters
+    ----------
+    ephemeris : OrbitEphemeris
+        Its epoch (TT for the Sun) and Earth rotation are used.
+    t_s : array_like, shape (M,)
+        Times [s after the epoch].
+    target_itrs_m : array_like, shape (3,)
+        Target, ITRS [m].
+    lat_rad, lon_rad : float
+        Geodetic latitude and longitude of the target [rad] (its local vertical).
+
+    Returns
+    -------
+    elevation_rad, azimuth_rad : ndarray, shape (M,)
+        Azimuth in [0, 2 pi).
+    """
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     tt1, tt2 = ephemeris.epoch.jd_tt(t)
     s_gcrs = np.reshape(sun_position_gcrs_m(tt1, tt2), (-1, 3))

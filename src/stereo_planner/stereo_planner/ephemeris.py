@@ -32,7 +32,18 @@ __all__ = ["OrbitSource", "OrbitEphemeris", "as_epoch"]
 
 
 def as_epoch(epoch) -> Epoch:
-    """An `Epoch` from an `Epoch` or an ISO 8601 UTC string (StereoInputError when malformed)."""
+    """An `Epoch` from an `Epoch` or an ISO 8601 UTC string.
+
+    Parameters
+    ----------
+    epoch : Epoch or str
+        The epoch, or e.g. ``"2026-03-20T12:00:00Z"``.
+
+    Returns
+    -------
+    Epoch
+        StereoInputError (one line) when the string is malformed.
+    """
     if isinstance(epoch, Epoch):
         return epoch
     try:

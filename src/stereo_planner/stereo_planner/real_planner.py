@@ -487,6 +487,17 @@ def plan_real_stereo_pairs(strip: GroundStrip, ephemeris, t_start_s=None, t_end_
                            constraints: AccessConstraints | None = None) -> list:
     """Plan a pair on every pass of the strip centre in a window (feasible or not).
 
+    Parameters
+    ----------
+    strip : GroundStrip
+        The strip.
+    ephemeris : OrbitEphemeris
+        Orbit source sampled over the window (and ~20 min beyond its ends for the pairs).
+    t_start_s, t_end_s : float, optional
+        Window [s after the epoch]; default the ephemeris window.
+    table, options, constraints
+        As for :func:`plan_real_stereo_pair`.
+
     Returns
     -------
     list of RealStereoPlan
