@@ -6,12 +6,11 @@ with point mass + J2..J4, `propagate_numerical`) together with the scenario epoc
 (`sat_dynamics.timescales.Epoch`), exactly as the simulation's trajectory providers
 (`sat_dynamics.real_world`) use them. Time t_s is SI seconds after the epoch everywhere.
 
-:class:`OrbitEphemeris` samples a source once over a time window (default every 20 s) in the GCRS
+:class:`OrbitEphemeris` samples a source once over a time window (default every 10 s) in the GCRS
 and, with the epoch's Earth rotation (`Epoch.gcrs_to_itrs`, IAU 2006/2000A, polar motion zero), in
-the ITRS, and interpolates the position with cubic Hermite polynomials of position and velocity
-(scipy `CubicHermiteSpline`; error ~1e-4 m at 20 s in LEO, the r'''' h^4 / 384 bound), the
-velocity as their derivative (~1e-3 m/s between nodes, exact at the nodes). The
-GCRS -> ITRS matrix between nodes is the node's matrix turned about the ITRS z axis by the Earth
+the ITRS, and interpolates position and velocity with cubic splines of each (scipy
+`CubicSpline`, not-a-knot; at the default 10 s step: < 0.3 mm (3 mm in the end intervals) and
+< 1e-4 m/s from SGP4 itself, tested). The GCRS -> ITRS matrix between nodes is the node's matrix turned about the ITRS z axis by the Earth
 rotation angle's rate (the precession-nutation change over 10 s is < 1e-9 rad).
 """
 from __future__ import annotations
@@ -20,7 +19,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
+from scipy.interpolate import CubicSpline
 
 from sat_dynamics.orbits import (EARTH_ROTATION_RATE_RAD_S, EGM2008_MU_M3_S2, Tle, _r3,
                                  gcrs_to_itrs_state, propagate_numerical, tle_state_gcrs)
@@ -125,10 +124,10 @@ class OrbitEphemeris:
     t_start_s, t_end_s : float
         Window [s after the epoch]; a state vector needs t_start_s >= 0.
     step_s : float, optional
-        Node spacing [s] (<= 60 s).
+        Node spacing [s] (<= 60 s; the interpolation error grows as step^4).
     """
 
-    def __init__(self, source: OrbitSource, t_start_s: float, t_end_s: float, step_s: float = 20.0):
+    def __init__(self, source: OrbitSource, t_start_s: float, t_end_s: float, step_s: float = 10.0):
         t0, t1, h = float(t_start_s), float(t_end_s), float(step_s)
         if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
             raise StereoInputError(f"time window must be finite with end > start (got {t0!r}, {t1!r})")
@@ -142,10 +141,12 @@ class OrbitEphemeris:
         r, v = source.state_gcrs(self.t_nodes_s)
         self.c_nodes = source.gcrs_to_itrs(self.t_nodes_s)
         ri, vi = gcrs_to_itrs_state(r, v, self.epoch, self.t_nodes_s, source.dut1_s)
-        pos = CubicHermiteSpline(self.t_nodes_s, r, v, axis=0)
-        self._gcrs = (pos, pos.derivative())
-        self._itrs = CubicHermiteSpline(self.t_nodes_s, ri, vi, axis=0)
-        self._itrs_v = self._itrs.derivative()
+        # position and velocity are splined separately: SGP4's velocity is not the exact time
+        # derivative of its position (~2 cm/s apart), and the velocity the verification and
+        # the simulation use is the propagator's own (it orients the orbital frame)
+        self._gcrs = (CubicSpline(self.t_nodes_s, r, axis=0), CubicSpline(self.t_nodes_s, v, axis=0))
+        self._itrs = CubicSpline(self.t_nodes_s, ri, axis=0)
+        self._itrs_v = CubicSpline(self.t_nodes_s, vi, axis=0)
         self.earth_rate_rad_s = EARTH_ROTATION_RATE_RAD_S
 
     def _check(self, t):
@@ -156,12 +157,12 @@ class OrbitEphemeris:
         return t
 
     def state_gcrs(self, t_s):
-        """Interpolated GCRS position [m] (Hermite of r, v) and velocity [m/s], (M, 3) each."""
+        """Interpolated GCRS position [m] and velocity [m/s], (M, 3) each."""
         t = self._check(t_s)
         return self._gcrs[0](t), self._gcrs[1](t)
 
     def state_itrs(self, t_s):
-        """Interpolated ITRS position [m] and velocity (d r_itrs / dt) [m/s], (M, 3) each."""
+        """Interpolated ITRS position [m] and velocity (C v - w x r, `orbits.gcrs_to_itrs_state`) [m/s], (M, 3) each."""
         t = self._check(t_s)
         return self._itrs(t), self._itrs_v(t)
 

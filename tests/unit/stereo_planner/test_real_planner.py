@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from real_cases import EPOCH, ephemeris_around, strip_near_track, tle_source
+from real_cases import EPOCH, ephemeris_around, state_vector_source, strip_near_track, tle_source
 from satsim_testing import astropy_zero_eop
 from stereo_planner.access import AccessConstraints, NoPassError, find_passes, look_geometry
 from stereo_planner.ellipsoid import GroundStrip, TargetError
@@ -33,6 +33,24 @@ def case45(day):
     eph = ephemeris_around(tle_source(), tc)
     plan = plan_real_stereo_pair(strip, eph, constraints=NO_SUN)
     return strip, eph, plan
+
+
+@pytest.mark.parametrize("make", [tle_source, state_vector_source])
+def test_ephemeris_interpolates_the_propagator_to_millimetres(make):
+    src = make()
+    eph = OrbitEphemeris(src, 3000.0, 6000.0)
+    t = np.linspace(3000.0, 6000.0, 997)
+    r, v = src.state_gcrs(t)
+    rg, vg = eph.state_gcrs(t)
+    assert np.max(np.linalg.norm(rg - r, axis=1)) < 3e-3      # end intervals; 0.3 mm inside
+    assert np.max(np.linalg.norm(vg - v, axis=1)) < 1e-4     # the propagator's own velocity
+    c = src.gcrs_to_itrs(t)
+    ri, vi = eph.state_itrs(t)
+    assert np.max(np.linalg.norm(ri - np.einsum("kij,kj->ki", c, r), axis=1)) < 3e-3
+    w = np.array([0.0, 0.0, eph.earth_rate_rad_s])
+    v_in = vi + np.cross(w, ri)
+    assert np.max(np.linalg.norm(v_in - np.einsum("kij,kj->ki", c, v), axis=1)) < 1e-4
+    assert np.max(np.abs(eph.gcrs_to_itrs(t) - c)) < 1e-9
 
 
 def test_passes_meet_the_constraints_on_the_propagator_itself(day):
@@ -201,7 +219,6 @@ def test_every_pass_of_a_window_gets_a_plan_or_a_reason(day):
 
 
 def test_state_vector_source_with_j2_is_planned():
-    from real_cases import state_vector_source
     src = state_vector_source()
     eph0 = OrbitEphemeris(src, 0.0, 7000.0)
     strip, tc = strip_near_track(eph0, 30.0, 1.0, 20.0, 300e3)

@@ -50,8 +50,8 @@ def test_both_images_hit_the_same_lines_within_50_m(day, lat, az_rel, descending
     centres = pyproj_line_centres(plan.strip, plan.timeline.reversed_scan)
     rep = real_boresight_miss(plan, centres)
     assert rep.max_m < LIMIT_M
-    # what it is today (the budget is not used up): < 2 m on every line
-    assert rep.max_m < 2.0
+    # what it is today (the budget is not used up): < 1 cm on every line
+    assert rep.max_m < 0.01
     # image 1 and image 2 of the same line land on the same ground point
     assert np.max(np.linalg.norm(rep.hits_itrs_m[0] - rep.hits_itrs_m[1], axis=1)) < 2 * LIMIT_M
 
