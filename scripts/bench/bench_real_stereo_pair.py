@@ -67,7 +67,7 @@ def main():
           f"(wall), {t_c / 0.020:.3f} (CPU); feasible {plan.feasibility.feasible}")
     print(f"orbit sampled over {a.window_days:g} day(s): {w_eph:6.3f} s; {len(passes)} passes found "
           f"in {w_pass:6.3f} s; ellipsoid ray cast of the plan {w_ray:6.3f} s, miss max "
-          f"{rep.max_m:.3f} m (limit 50 m)")
+          f"{rep.max_m * 1e3:.2f} mm (limit 50 m)")
     return 0
 
 

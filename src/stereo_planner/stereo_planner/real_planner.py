@@ -40,7 +40,6 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .access import AccessConstraints, Pass, find_passes, sun_elevation_azimuth
 from .constants import LINE_SPACING_M
@@ -295,17 +294,37 @@ def _eigen_angle(r0, r1):
     return np.arccos(np.clip((tr - 1.0) / 2.0, -1.0, 1.0))
 
 
+def _first_root(fn, lo, hi, levels, n=41, rising=True):
+    """Smallest root of a smooth vectorised function on [lo, hi]: a scan of n points, `levels - 1`
+    scans of the bracket, then a secant step (NaN if there is no sign change; NaN values of fn
+    count as no root there)."""
+    root = math.nan
+    for _ in range(levels):
+        grid = np.linspace(lo, hi, n)
+        f = fn(grid)
+        ok = np.isfinite(f) & ((f >= 0.0) if rising else (f <= 0.0))
+        if not ok.any():
+            return math.nan
+        k = int(np.argmax(ok))
+        if k == 0:
+            return float(grid[0]) if f[0] == 0.0 or root == root else math.nan
+        if not np.isfinite(f[k - 1]):
+            return math.nan
+        lo, hi = float(grid[k - 1]), float(grid[k])
+        root = lo - f[k - 1] * (hi - lo) / (f[k] - f[k - 1])
+    return float(root)
+
+
 def _abeam_time(ephemeris, centre, a, b):
     """t in [a, b] at which the look at `centre` has no along-track component (pitch 0)."""
     def along(t):
-        f = line_attitude_frames(ephemeris, np.array([t]), centre[None])
-        bo = -f["r_ob"][0, :, 2]                              # boresight in O
-        return float(bo[0])
-    fa, fb = along(a), along(b)
-    if fa * fb > 0.0:
+        f = line_attitude_frames(ephemeris, t, np.broadcast_to(centre, (t.size, 3)))
+        return f["m_ob"][0, 2]                                 # -(boresight in O)_x
+    t = _first_root(along, a, b, 4)
+    if not math.isfinite(t):
         raise StereoInputError("the strip centre is never abeam on this pass (no pitch-0 instant "
                                "within 600 s of its closest approach)")
-    return brentq(along, a, b, xtol=1e-9)
+    return t
 
 
 def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = None,
@@ -393,20 +412,8 @@ def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = No
         ro = f["r_ob"].reshape(t2.size, 2, 3, 3)
         return np.where(inside, t2 - table(_eigen_angle(ro[:, 0], ro[:, 1])), np.nan)
 
-    # smallest root: a scan, then two finer scans of the bracket and a secant step (the residual
-    # is smooth; root accuracy ~1e-9 s)
-    lo_t, hi_t = 0.0, 1.5 * float(table(table.max_angle_rad))
-    t2 = math.nan
-    for _ in range(4):
-        grid = np.linspace(lo_t, hi_t, 41)
-        fr = resid(grid)
-        ok = np.isfinite(fr) & (fr >= 0.0)
-        k = int(np.argmax(ok)) if ok.any() else -1
-        if k <= 0 or not np.isfinite(fr[k - 1]):
-            t2 = float(grid[0]) if k == 0 and lo_t > 0.0 else math.nan
-            break
-        lo_t, hi_t = float(grid[k - 1]), float(grid[k])
-        t2 = lo_t - fr[k - 1] * (hi_t - lo_t) / (fr[k] - fr[k - 1])
+    # smallest root of the smooth residual (accuracy ~1e-9 s)
+    t2 = _first_root(resid, 0.0, 1.5 * float(table(table.max_angle_rad)), 4)
     base = dict(strip=strip, ephemeris=ephemeris, pass_=pass_, options=options,
                 constraints=constraints, table=table, sun_elevation_rad=sun_el, sun_azimuth_rad=sun_az)
     if not math.isfinite(t2):
