@@ -246,3 +246,14 @@ def test_target_error_is_a_stereo_input_error():
     assert issubclass(TargetError, StereoInputError)
     assert issubclass(NoPassError, StereoInputError)
     assert issubclass(StripTooLongError, StereoInputError)
+
+
+def test_default_constraints_keep_the_daylight_passes():
+    # LTAN 10:30: the ascending passes are in daylight, the descending ones at night
+    strip = GroundStrip.from_degrees(45.0, 10.0, 350.0, 300e3)
+    plans = plan_real_stereo_pairs(strip, OrbitEphemeris(tle_source(), 0.0, 3 * 86400.0))
+    assert plans
+    for p in plans:
+        assert not p.pass_.descending
+        assert math.degrees(p.sun_elevation_rad) >= 10.0
+    assert any(p.feasibility.feasible for p in plans)

@@ -112,3 +112,26 @@ def test_yaw_does_not_move_the_boresight(plan45):
 
 def test_epoch_of_the_cases():
     assert tle_source().epoch.iso == "2026-03-20T12:00:00.000000Z" == Epoch.from_iso(EPOCH).iso
+
+
+@pytest.mark.parametrize("lat, az_rel, descending", [(80.0, 0.0, True), (-80.0, 90.0, False)])
+def test_high_latitudes_within_50_m(day, lat, az_rel, descending):
+    plan = _plan(day, lat, az_rel, dlon=3.0, descending=descending)
+    assert plan.feasibility.feasible, plan.feasibility.reason
+    rep = real_boresight_miss(plan, pyproj_line_centres(plan.strip, plan.timeline.reversed_scan))
+    assert rep.max_m < LIMIT_M
+
+
+def test_strip_across_the_antimeridian_within_50_m():
+    from stereo_planner.ellipsoid import GroundStrip
+    from stereo_planner.real_planner import plan_real_stereo_pairs
+    strip = GroundStrip.from_degrees(20.0, 179.9, 190.0, 300e3)
+    lat, lon = strip.line_geodetic()
+    assert np.degrees(lon).min() < -179.0 and np.degrees(lon).max() > 179.0   # it crosses
+    plans = plan_real_stereo_pairs(strip, OrbitEphemeris(tle_source(), 0.0, 3 * 86400.0),
+                                   constraints=NO_SUN)
+    ok = [p for p in plans if p.feasibility.feasible]
+    assert ok
+    for p in ok:
+        rep = real_boresight_miss(p, pyproj_line_centres(p.strip, p.timeline.reversed_scan))
+        assert rep.max_m < LIMIT_M
