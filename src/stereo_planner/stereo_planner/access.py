@@ -25,8 +25,8 @@ from sat_dynamics.sun import sun_position_gcrs_m
 from .ellipsoid import enu_basis
 from .errors import StereoInputError
 
-__all__ = ["AccessConstraints", "Pass", "NoPassError", "find_passes", "look_geometry",
-           "sun_elevation_azimuth"]
+__all__ = ["AccessConstraints", "Pass", "NoPassError", "find_passes", "pass_search_samples",
+           "look_geometry", "sun_elevation_azimuth"]
 
 
 class NoPassError(StereoInputError):
@@ -133,8 +133,34 @@ def sun_elevation_azimuth(ephemeris, t_s, target_itrs_m, lat_rad, lon_rad):
     return el, az
 
 
+def pass_search_samples(ephemeris, t_start_s=None, t_end_s=None, search_step_s=5.0):
+    """The scan of :func:`find_passes` (times and ITRS positions), computed once for many targets.
+
+    Parameters
+    ----------
+    ephemeris : OrbitEphemeris
+        Sampled orbit and epoch.
+    t_start_s, t_end_s : float, optional
+        Window [s after the epoch]; default the ephemeris window.
+    search_step_s : float, optional
+        Scan step [s].
+
+    Returns
+    -------
+    t_s : ndarray, shape (N,)
+    r_itrs_m : ndarray, shape (N, 3)
+    """
+    t0 = ephemeris.t_start_s if t_start_s is None else max(float(t_start_s), ephemeris.t_start_s)
+    t1 = ephemeris.t_end_s if t_end_s is None else min(float(t_end_s), ephemeris.t_end_s)
+    if not t1 > t0:
+        raise StereoInputError(f"empty time window {t0:.1f}..{t1:.1f} s")
+    ts = np.linspace(t0, t1, int(math.ceil((t1 - t0) / search_step_s)) + 1)
+    return ts, ephemeris.state_itrs(ts)[0]
+
+
 def find_passes(ephemeris, target_itrs_m, lat_rad, lon_rad, constraints=AccessConstraints(),
-                t_start_s=None, t_end_s=None, search_step_s=5.0, raise_if_none=True):
+                t_start_s=None, t_end_s=None, search_step_s=5.0, raise_if_none=True,
+                samples=None):
     """Passes over a target in a time window (see the module docstring).
 
     The access function is scanned every `search_step_s` on the interpolated orbit; the edges are
@@ -156,26 +182,29 @@ def find_passes(ephemeris, target_itrs_m, lat_rad, lon_rad, constraints=AccessCo
         Scan step [s]; passes shorter than it can be missed.
     raise_if_none : bool, optional
         Raise :class:`NoPassError` when no pass qualifies (default), else return [].
+    samples : tuple, optional
+        `pass_search_samples` of the window (then `t_start_s`, `t_end_s`, `search_step_s` are
+        taken from it).
 
     Returns
     -------
     list of Pass
         In time order.
     """
-    t0 = ephemeris.t_start_s if t_start_s is None else max(float(t_start_s), ephemeris.t_start_s)
-    t1 = ephemeris.t_end_s if t_end_s is None else min(float(t_end_s), ephemeris.t_end_s)
-    if not t1 > t0:
-        raise StereoInputError(f"empty time window {t0:.1f}..{t1:.1f} s")
+    ts, r_scan = samples if samples is not None else pass_search_samples(
+        ephemeris, t_start_s, t_end_s, search_step_s)
+    t0, t1, n = float(ts[0]), float(ts[-1]), ts.size
     g = np.asarray(target_itrs_m, dtype=float)
     c = constraints
 
-    def margin(t):
-        el, off = look_geometry(ephemeris.state_itrs(t)[0], g, lat_rad, lon_rad)
+    def margin_at(r):
+        el, off = look_geometry(r, g, lat_rad, lon_rad)
         return np.minimum(el - c.min_elevation_rad, c.max_off_nadir_rad - off)
 
-    n = int(math.ceil((t1 - t0) / search_step_s)) + 1
-    ts = np.linspace(t0, t1, n)
-    f = margin(ts)
+    def margin(t):
+        return margin_at(ephemeris.state_itrs(t)[0])
+
+    f = margin_at(r_scan)
     inside = f >= 0.0
     d = np.diff(inside.astype(np.int8))
     starts = ([0] if inside[0] else []) + list(np.flatnonzero(d == 1) + 1)
