@@ -70,6 +70,7 @@ CHECKED = (
     "stereo_planner.footprints",
     "stereo_planner.real_planner",
     "stereo_planner.real_verification",
+    "stereo_planner.schedule",
 )
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")
 
