@@ -1,6 +1,7 @@
 """Shared cases of the real-geometry stereo tests: a sun-synchronous TLE of the papers' epoch, a
 state vector propagated with J2, and strips placed near the ground track at a given latitude."""
 import math
+from functools import lru_cache
 
 import erfa
 import numpy as np
@@ -9,11 +10,15 @@ from scipy.optimize import brentq
 
 from sat_dynamics.orbits import make_sso_tle, tle_state_gcrs
 
+from stereo_planner.access import AccessConstraints
 from stereo_planner.ellipsoid import GroundStrip, ecef_to_geodetic, enu_basis
 from stereo_planner.ephemeris import OrbitEphemeris, OrbitSource
+from stereo_planner.real_planner import plan_real_stereo_pair
 
 EPOCH = "2026-03-20T12:00:00Z"
 TLE = make_sso_tle(EPOCH, 650e3, 10.5)
+#: geometry tests do not need daylight (the descending passes of LTAN 10:30 are at night)
+NO_SUN = AccessConstraints(min_sun_elevation_rad=math.radians(-90.0))
 
 
 def tle_source(epoch=EPOCH, dut1_s=0.0):
@@ -65,3 +70,16 @@ def pyproj_line_centres(strip, reversed_scan):
     g = np.array([erfa.gd2gc(1, lo, la, strip.height_m)
                   for lo, la in zip(np.radians(lon), np.radians(lat))])
     return g[::-1] if reversed_scan else g
+
+
+@lru_cache(maxsize=1)
+def one_day():
+    """The TLE's orbit over the first day after the epoch."""
+    return OrbitEphemeris(tle_source(), 0.0, 86400.0)
+
+
+@lru_cache(maxsize=1)
+def paper_pair():
+    """The paper's 550 km strip at 45 deg, along the track, 2 deg east of it, on the real orbit."""
+    strip, tc = strip_near_track(one_day(), 45.0, 2.0, 0.0, 550e3)
+    return plan_real_stereo_pair(strip, ephemeris_around(tle_source(), tc), constraints=NO_SUN)

@@ -10,9 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from real_cases import ephemeris_around, strip_near_track, tle_source
-from stereo_planner.access import AccessConstraints
-from stereo_planner.ephemeris import OrbitEphemeris
+from real_cases import NO_SUN, ephemeris_around, one_day, strip_near_track, tle_source
 from stereo_planner.errors import StereoInputError
 from stereo_planner.footprints import footprints_geojson, image_footprints_itrs, stereo_metrics
 from stereo_planner.real_planner import plan_real_stereo_pair
@@ -23,10 +21,8 @@ FOV = math.radians(2.0)
 
 @pytest.fixture(scope="module")
 def plan():
-    day = OrbitEphemeris(tle_source(), 0.0, 86400.0)
-    strip, tc = strip_near_track(day, 45.0, 1.5, 10.0, 200e3, height_m=250.0)
-    return plan_real_stereo_pair(strip, ephemeris_around(tle_source(), tc),
-                                 constraints=AccessConstraints(min_sun_elevation_rad=math.radians(-90)))
+    strip, tc = strip_near_track(one_day(), 45.0, 1.5, 10.0, 200e3, height_m=250.0)
+    return plan_real_stereo_pair(strip, ephemeris_around(tle_source(), tc), constraints=NO_SUN)
 
 
 def test_corners_lie_on_the_surface_at_half_the_field_of_view(plan):

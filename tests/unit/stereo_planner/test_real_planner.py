@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from real_cases import EPOCH, ephemeris_around, state_vector_source, strip_near_track, tle_source
+from real_cases import (EPOCH, NO_SUN, ephemeris_around, one_day, state_vector_source, strip_near_track,
+                        tle_source)
 from satsim_testing import astropy_zero_eop
 from stereo_planner.access import AccessConstraints, NoPassError, find_passes, look_geometry
 from stereo_planner.ellipsoid import GroundStrip, TargetError
@@ -19,12 +20,11 @@ from stereo_planner.real_planner import (RealPlannerOptions, StripTooLongError, 
 from stereo_planner.retarget import bang_bang_retarget_table
 
 pytestmark = pytest.mark.filterwarnings("ignore::erfa.ErfaWarning")
-NO_SUN = AccessConstraints(min_sun_elevation_rad=math.radians(-90.0))
 
 
 @pytest.fixture(scope="module")
 def day():
-    return OrbitEphemeris(tle_source(), 0.0, 86400.0)
+    return one_day()
 
 
 @pytest.fixture(scope="module")

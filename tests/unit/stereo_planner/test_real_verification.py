@@ -8,22 +8,20 @@ import math
 import numpy as np
 import pytest
 
-from real_cases import (EPOCH, ephemeris_around, pyproj_line_centres, state_vector_source,
-                        strip_near_track, tle_source)
+from real_cases import (EPOCH, NO_SUN, ephemeris_around, one_day, paper_pair, pyproj_line_centres,
+                        state_vector_source, strip_near_track, tle_source)
 from sat_dynamics.timescales import Epoch
-from stereo_planner.access import AccessConstraints
 from stereo_planner.ephemeris import OrbitEphemeris
 from stereo_planner.real_planner import RealPlannerOptions, plan_real_stereo_pair
 from stereo_planner.real_verification import real_boresight_miss
 
 pytestmark = pytest.mark.filterwarnings("ignore::erfa.ErfaWarning")
-NO_SUN = AccessConstraints(min_sun_elevation_rad=math.radians(-90.0))
 LIMIT_M = 50.0
 
 
 @pytest.fixture(scope="module")
 def day():
-    return OrbitEphemeris(tle_source(), 0.0, 86400.0)
+    return one_day()
 
 
 def _plan(eph_day, lat, az_rel, length_m=300e3, dlon=1.0, descending=True, source=None,
@@ -34,8 +32,8 @@ def _plan(eph_day, lat, az_rel, length_m=300e3, dlon=1.0, descending=True, sourc
 
 
 @pytest.fixture(scope="module")
-def plan45(day):
-    return _plan(day, 45.0, 0.0, 550e3, dlon=2.0)
+def plan45():
+    return paper_pair()
 
 
 @pytest.mark.parametrize("lat, az_rel, descending", [

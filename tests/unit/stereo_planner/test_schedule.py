@@ -7,27 +7,22 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from real_cases import ephemeris_around, strip_near_track, tle_source
-from stereo_planner.access import AccessConstraints
+from real_cases import NO_SUN, ephemeris_around, one_day, paper_pair, strip_near_track, tle_source
 from stereo_planner.ellipsoid import GroundStrip
-from stereo_planner.ephemeris import OrbitEphemeris
 from stereo_planner.errors import StereoInputError
-from stereo_planner.real_planner import plan_real_stereo_pair
 from stereo_planner.schedule import AgilityLimits, acquisition_demand, plan_schedule
 
 pytestmark = pytest.mark.filterwarnings("ignore::erfa.ErfaWarning")
-NO_SUN = AccessConstraints(min_sun_elevation_rad=math.radians(-90.0))
 
 
 @pytest.fixture(scope="module")
 def day():
-    return OrbitEphemeris(tle_source(), 0.0, 86400.0)
+    return one_day()
 
 
 @pytest.fixture(scope="module")
-def pair550(day):
-    strip, tc = strip_near_track(day, 45.0, 2.0, 0.0, 550e3)
-    return plan_real_stereo_pair(strip, ephemeris_around(tle_source(), tc), constraints=NO_SUN)
+def pair550():
+    return paper_pair()
 
 
 def test_wheel_demand_of_the_paper_s_pair_matches_the_documented_sizing(pair550):
