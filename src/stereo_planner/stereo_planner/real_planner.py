@@ -380,11 +380,8 @@ def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = No
             f"orbit ({l_max / 1e3:.1f} km: looks of +-"
             f"{math.degrees(min(table.max_angle_rad / 2, constraints.max_off_nadir_rad)):.1f} deg "
             f"with no time to retarget)")
-    span = 0.5 * (ephemeris.t_end_s - ephemeris.t_start_s)
-    lo = max(ephemeris.t_start_s, pass_.t_closest_s - min(span, 1200.0))
-    hi = min(ephemeris.t_end_s, pass_.t_closest_s + min(span, 1200.0))
-    t_c = _abeam_time(ephemeris, centre, max(lo, pass_.t_closest_s - 600.0),
-                      min(hi, pass_.t_closest_s + 600.0))
+    t_c = _abeam_time(ephemeris, centre, max(ephemeris.t_start_s, pass_.t_closest_s - 600.0),
+                      min(ephemeris.t_end_s, pass_.t_closest_s + 600.0))
     r, v = ephemeris.state_itrs(np.array([t_c]))
     rn = float(np.linalg.norm(r[0]))
     v_h = v[0] - np.dot(v[0], r[0]) / rn**2 * r[0]
