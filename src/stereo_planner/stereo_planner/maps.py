@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
 from .planner import (PlannerOptions, StereoTask, _evaluate_ends, orbit_pass, plan_stereo_pair)
 from .retarget import RetargetTable, bang_bang_retarget_table
 
-__all__ = ["max_strip_length", "max_strip_length_map", "roll_vs_offset", "fig1_options",
+__all__ = ["max_strip_length", "max_strip_lengths", "max_strip_length_map", "roll_vs_offset", "fig1_options",
            "FIG1_OPTIONS", "FIG1_LOOK_CONE_RAD"]
 
 #: Look cone of the default Fig. 1 criterion: the smallest round cone that holds every programme
@@ -113,9 +114,98 @@ def max_strip_length(task: StereoTask, options: PlannerOptions | None = None,
     return lo
 
 
+#: Fields of `OrbitPass` that differ between tasks of the same orbit (latitude, offset).
+_PASS_FIELDS = ("u_z_rad", "track_angle_rad", "ground_speed_m_s", "t_z_s", "nadir_roll_rad")
+
+
+def _batch(tasks, passes, sel, trailing):
+    """Task and pass of the cells ``sel`` with the per-cell fields as arrays of shape
+    ``(len(sel),) + (1,) * trailing`` (the common orbit fields stay scalars)."""
+    shape = (len(sel),) + (1,) * trailing
+    op = dataclasses.replace(passes[sel[0]], **{
+        f: np.array([getattr(passes[k], f) for k in sel]).reshape(shape) for f in _PASS_FIELDS})
+    t0 = tasks[sel[0]]
+    task = SimpleNamespace(earth_radius_m=t0.earth_radius_m, inclination_rad=t0.inclination_rad,
+                           start_arg_lat_rad=t0.start_arg_lat_rad,
+                           offset_m=np.array([tasks[k].offset_m for k in sel]).reshape(shape))
+    return task, op
+
+
+def _codes(tasks, passes, sel, options, table, lengths):
+    """Feasibility codes, shape (len(sel), N), of the cells ``sel`` for lengths (len(sel), N)."""
+    task1, op1 = _batch(tasks, passes, sel, 1)
+    (code, _), _ = _evaluate_ends(task1, options, table, op1, lengths, lines=_batch(tasks, passes, sel, 2))
+    return code
+
+
+def max_strip_lengths(tasks, options: PlannerOptions | None = None, table: RetargetTable | None = None,
+                      min_length_m: float = 20e3, max_length_m: float = 650e3,
+                      grid_step_m: float = 10e3, tol_m: float = 100.0) -> np.ndarray:
+    """`max_strip_length` of many tasks of one orbit at once (the Fig. 1 map's cells).
+
+    The same grid, bracket and refinement as `max_strip_length`, cell by cell, with the
+    evaluation of all cells in one vectorised call per stage instead of one per cell (the
+    per-cell work is small, numpy's call overhead dominated): identical results, bit for bit
+    (tests/unit/stereo_planner/test_maps_batch.py).
+
+    Parameters
+    ----------
+    tasks : sequence of StereoTask
+        Tasks that differ only in latitude and offset (same orbit, Earth and lengths ignored).
+    options, table, min_length_m, max_length_m, grid_step_m, tol_m
+        As `max_strip_length`.
+
+    Returns
+    -------
+    ndarray, shape (len(tasks),)
+        Maximum L_u [m]; NaN where no length in the range is feasible.
+    """
+    options = FIG1_OPTIONS if options is None else options
+    table = bang_bang_retarget_table() if table is None else table
+    tasks = list(tasks)
+    out = np.full(len(tasks), np.nan)
+    if not tasks:
+        return out
+    base = tasks[0]
+    for t in tasks:
+        if dataclasses.replace(t, latitude_rad=base.latitude_rad, offset_m=base.offset_m) != base:
+            raise ValueError("max_strip_lengths: tasks must differ only in latitude_rad and offset_m")
+    passes = [orbit_pass(t, options) for t in tasks]
+    live = [k for k, op in enumerate(passes) if not math.isnan(op.u_z_rad)]    # code 7: NaN
+    if not live:
+        return out
+    grid = np.arange(min_length_m, max_length_m + 0.5 * grid_step_m, grid_step_m)
+    grid = np.minimum(grid, max_length_m)
+    ok = _codes(tasks, passes, live, options, table, np.broadcast_to(grid, (len(live), grid.size))) == 0
+    lo, hi, refine = {}, {}, []
+    for row, k in enumerate(live):
+        if not ok[row].any():
+            continue
+        j = int(np.nonzero(ok[row])[0][-1])
+        if j == grid.size - 1:
+            out[k] = float(grid[j])
+        else:
+            lo[k], hi[k] = float(grid[j]), float(grid[j + 1])
+            refine.append(k)
+    for _ in range(3):
+        refine = [k for k in refine if hi[k] - lo[k] > tol_m]
+        if not refine:
+            break
+        sub = np.stack([np.linspace(lo[k], hi[k], 17) for k in refine])
+        code = _codes(tasks, passes, refine, options, table, sub)
+        for row, k in enumerate(refine):
+            good = np.nonzero(code[row] == 0)[0]
+            j = int(good[-1]) if good.size else 0
+            lo[k], hi[k] = float(sub[row, j]), float(sub[row, min(j + 1, sub.shape[1] - 1)])
+    for k in lo:
+        out[k] = lo[k]
+    return out
+
+
 def max_strip_length_map(latitudes_rad, offsets_m, task: StereoTask | None = None,
                          options: PlannerOptions | None = None,
-                         table: RetargetTable | None = None, **kw) -> np.ndarray:
+                         table: RetargetTable | None = None, evaluation: str = "batched",
+                         **kw) -> np.ndarray:
     """Fig. 1: maximum strip length for each offset and latitude.
 
     Parameters
@@ -130,6 +220,10 @@ def max_strip_length_map(latitudes_rad, offsets_m, task: StereoTask | None = Non
         Criterion of feasibility (default :data:`FIG1_OPTIONS`, B-16).
     table : RetargetTable, optional
         Retarget capability W (default: the B-3 table).
+    evaluation : {"batched", "per_cell"}, optional
+        "batched" (default): all cells at once (`max_strip_lengths`); "per_cell": one
+        `max_strip_length` call per cell, the reference loop (the map before issue 17, kept for
+        the benchmark and the test that both give the same map bit for bit).
     **kw
         Passed to `max_strip_length` (range, grid step, tolerance).
 
@@ -144,12 +238,21 @@ def max_strip_length_map(latitudes_rad, offsets_m, task: StereoTask | None = Non
     offs = np.atleast_1d(np.asarray(offsets_m, dtype=float))
     reach = math.pi / 2 - abs(math.pi / 2 - base.inclination_rad)
     out = np.full((offs.size, lats.size), np.nan)
+    cells, tasks = [], []
     for a, p in enumerate(offs):
         for b, lat in enumerate(lats):
             if abs(lat) > reach + 1e-12:
                 continue
-            t = dataclasses.replace(base, latitude_rad=float(min(lat, reach)), offset_m=float(p))
+            cells.append((a, b))
+            tasks.append(dataclasses.replace(base, latitude_rad=float(min(lat, reach)), offset_m=float(p)))
+    if evaluation == "per_cell":
+        for (a, b), t in zip(cells, tasks):
             out[a, b] = max_strip_length(t, options, table, **kw)
+    elif evaluation != "batched":
+        raise ValueError(f"evaluation must be 'batched' or 'per_cell' (got {evaluation!r})")
+    elif cells:
+        a, b = np.array(cells).T
+        out[a, b] = max_strip_lengths(tasks, options, table, **kw)
     return out
 
 

@@ -534,14 +534,18 @@ def _reachable(look, roll, pitch, r, max_roll):
 _CONE_SAMPLES = 15
 
 
-def _evaluate_ends(task, options, table, op, lengths):
+def _evaluate_ends(task, options, table, op, lengths, lines=None):
     """Feasibility code of the pair for many strip lengths at once.
 
     Evaluates lines 1, 2, m-1, m of each image, plus ``_CONE_SAMPLES`` interior lines when a
-    look cone is set (the off-nadir angle can peak inside an image).
+    look cone is set (the off-nadir angle can peak inside an image). ``lines``: optional
+    ``(task, op)`` given to `line_attitudes` instead of ``(task, op)``, for a batch of passes
+    whose per-pass fields broadcast against ``lengths`` in ``op`` and carry one more trailing
+    (line) axis in ``lines`` (`stereo_planner.maps.max_strip_lengths`).
     """
     lu = np.asarray(lengths, dtype=float)
-    if math.isnan(op.u_z_rad):
+    line_task, line_op = (task, op) if lines is None else lines
+    if np.ndim(op.u_z_rad) == 0 and math.isnan(op.u_z_rad):
         return (np.full(lu.shape, 7), {}), np.full(lu.shape, np.nan)
     x = pitch_retarget_angle(lu, op.ground_speed_m_s, op.radius_m, table, task.earth_radius_m)
     code = np.where(np.isnan(x), 1, 0)
@@ -555,8 +559,8 @@ def _evaluate_ends(task, options, table, op, lengths):
         cols += [np.round(1.0 + f * (m - 1.0)) for f in frac]
     idx = np.stack(cols + [m - 1.0, m], axis=-1)
     col = lambda a: np.asarray(a)[..., None]  # noqa: E731
-    im0 = line_attitudes(task, options, op, col(lu), col(dt), col(ts), idx, 0)
-    im1 = line_attitudes(task, options, op, col(lu), col(dt), col(ts), idx, 1)
+    im0 = line_attitudes(line_task, options, line_op, col(lu), col(dt), col(ts), idx, 0)
+    im1 = line_attitudes(line_task, options, line_op, col(lu), col(dt), col(ts), idx, 1)
     res = _ends_code(task, options, table, op, im0, im1, t2, -1, 0, 1, dt, code)
     return res, x
 
