@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 import os, sys; sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # noqa: E401
 import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the project's 3.12 venv)
-DESCRIPTION = """Plan one stereo pair (paper B) and write its table, JSON and the Fig. 1-5 plots.
+DESCRIPTION = """Plan one stereo pair (paper B) and write its table, JSON, products and the Fig. 1-5 plots.
 
 Defaults are the paper's conditions: h = 650 km, i = 98 deg, u = 60 deg, 70 deg in 45 s, the
 Fig. 3-5 strip (L_u = 550 km, p = 200 km left, latitude 45 deg). Output into --out DIR:
-plan.json, fig3_5_program_<method>.png, fig1_max_length.png, fig2_roll_vs_offset.png.
+plan.json, program.aem (CCSDS AEM), program.csv, metrics.csv/.json, fig3_5_program_<method>.png,
+fig1_max_length.png, fig2_roll_vs_offset.png; with --targets FILE also targets.json.
 """
 import argparse  # noqa: E402
 import json  # noqa: E402
@@ -24,47 +25,80 @@ def parse_args(argv):
     ap = argparse.ArgumentParser(prog="plan_stereo", description=DESCRIPTION,
                                  formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     o = ap.add_argument_group("orbit and task (paper's defaults)")
-    o.add_argument("--altitude-km", type=float, default=650.0)
-    o.add_argument("--inclination-deg", type=float, default=98.0)
+    o.add_argument("--altitude-km", type=float, default=650.0, help="circular orbit altitude h")
+    o.add_argument("--inclination-deg", type=float, default=98.0, help="orbit inclination i")
     o.add_argument("--u0-deg", type=float, default=60.0, help="argument of latitude at t = 0 (B-2)")
     o.add_argument("--latitude-deg", type=float, default=45.0, help="latitude of the strip centre")
     o.add_argument("--offset-km", type=float, default=200.0, help="p: + left, - right of the track")
     o.add_argument("--length-km", type=float, default=550.0, help="strip length L_u")
-    o.add_argument("--no-earth-rotation", action="store_true")
+    o.add_argument("--no-earth-rotation", action="store_true", help="plan on a non-rotating Earth")
     r = ap.add_argument_group("retarget capability W")
-    r.add_argument("--retarget-angle-deg", type=float, default=70.0)
-    r.add_argument("--retarget-time-s", type=float, default=45.0)
+    r.add_argument("--retarget-angle-deg", type=float, default=70.0,
+                   help="reference angle of the bang-bang table (B-3)")
+    r.add_argument("--retarget-time-s", type=float, default=45.0, help="time of the reference angle (B-3)")
     r.add_argument("--table-angles-deg", type=_floats, default=None,
                    help="user table angles (comma-separated, ascending); with --table-times-s")
-    r.add_argument("--table-times-s", type=_floats, default=None)
+    r.add_argument("--table-times-s", type=_floats, default=None,
+                   help="user table times (comma-separated), one per angle")
     m = ap.add_argument_group("method and reconstructions (defaults = spec's)")
-    m.add_argument("--method", choices=("exact", "printed"), default="exact")
-    m.add_argument("--timeline", choices=("centred", "as_printed"), default="centred")
-    m.add_argument("--u-mode", choices=("offset", "as_printed"), default="offset")
-    m.add_argument("--ground-rate", choices=("geocentric", "as_printed"), default="geocentric")
-    m.add_argument("--yaw-sign", choices=("positive", "negative"), default="positive")
-    m.add_argument("--yaw-end", choices=("first_line", "as_printed"), default="first_line")
-    m.add_argument("--ground-speed", choices=("method", "printed", "exact"), default="method")
-    m.add_argument("--centre-latitude", choices=("method", "strip_centre", "track_point"), default="method")
+    m.add_argument("--method", choices=("exact", "printed"), default="exact",
+                   help="exact: offset carried through the chain; printed: the paper as printed")
+    m.add_argument("--timeline", choices=("centred", "as_printed"), default="centred",
+                   help="time base of (24), (29), (46) (B-7)")
+    m.add_argument("--u-mode", choices=("offset", "as_printed"), default="offset",
+                   help="U(t) = u + du t, or du t (B-2)")
+    m.add_argument("--ground-rate", choices=("geocentric", "as_printed"), default="geocentric",
+                   help="Z + r in (49)-(51) (B-9)")
+    m.add_argument("--yaw-sign", choices=("positive", "negative"), default="positive",
+                   help="sign of the yaw (B-10)")
+    m.add_argument("--yaw-end", choices=("first_line", "as_printed"), default="first_line",
+                   help="yaw at the end of the retarget: psi_(1,1) or psi_(2,1) (B-14)")
+    m.add_argument("--ground-speed", choices=("method", "printed", "exact"), default="method",
+                   help="ground speed V_c (B-5); method: (8) for printed, exact for exact")
+    m.add_argument("--centre-latitude", choices=("method", "strip_centre", "track_point"), default="method",
+                   help="what delta_z is the latitude of (method: track point for printed, strip "
+                        "centre for exact)")
     m.add_argument("--criterion", choices=("eigen_axis", "channels", "pitch"), default="eigen_axis",
                    help="retarget feasibility criterion (B-16)")
     m.add_argument("--no-descending", action="store_true", help="drop the descending-half check")
-    m.add_argument("--max-roll-deg", type=float, default=None)
+    m.add_argument("--max-roll-deg", type=float, default=None, help="roll limit of the plan (none: no limit)")
     m.add_argument("--max-look-deg", type=float, default=None,
-                   help="look cone of the plan: largest off-nadir angle of the boresight (B-16 (b))")
+                   help="look cone of the plan: largest off-nadir angle of the boresight (B-16 (b); "
+                        "none: no cone)")
     out = ap.add_argument_group("output")
-    out.add_argument("--step-s", type=float, default=1.0, help="programme sampling step")
-    out.add_argument("--out", default="out/stereo")
-    out.add_argument("--no-plots", action="store_true")
+    out.add_argument("--step-s", type=float, default=1.0,
+                     help="sampling step of the attitude programme: program.aem, program.csv and "
+                          "the Fig. 3-5 plot [s]")
+    out.add_argument("--out", default="out/stereo", help="output directory")
+    out.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     out.add_argument("--no-maps", action="store_true", help="skip the Fig. 1 and Fig. 2 maps")
     out.add_argument("--map-offsets-km", type=_floats,
-                     default=[0.0, 150.0, 300.0, 400.0, 450.0, -400.0, -450.0])
-    out.add_argument("--map-step-deg", type=float, default=1.0)
+                     default=[0.0, 150.0, 300.0, 400.0, 450.0, -400.0, -450.0],
+                     help="Fig. 1 offsets p (comma-separated)")
+    out.add_argument("--map-step-deg", type=float, default=1.0,
+                     help="Fig. 1 latitude step (plus 0.5 ... 0.02 deg below pi - i)")
+    out.add_argument("--map-evaluation", choices=("batched", "per_cell"), default="batched",
+                     help="Fig. 1: all cells in one vectorised evaluation, or the per-cell "
+                          "reference loop (same map bit for bit; for the benchmark)")
     out.add_argument("--fig1-look-cone-deg", type=float, default=40.0,
                      help="Fig. 1 criterion: look cone on top of the plan options (0: none)")
     out.add_argument("--fig1-centre-latitude", choices=("track_point", "method", "strip_centre"),
                      default="track_point",
                      help="Fig. 1: what the latitude axis is the latitude of (track_point = eq. (2))")
+    pr = ap.add_argument_group("products (program.aem, program.csv, metrics.csv/.json)")
+    pr.add_argument("--no-products", action="store_true", help="write no AEM, CSV or metrics files")
+    pr.add_argument("--epoch", default="2026-03-20T12:00:00Z",
+                    help="UTC instant of the plan's t = 0 (u = --u0-deg), for the AEM and CSV time tags")
+    pr.add_argument("--object-name", default="SATSIM", help="AEM OBJECT_NAME")
+    pr.add_argument("--object-id", default="UNKNOWN", help="AEM OBJECT_ID (international designator)")
+    pr.add_argument("--focal-length-m", type=float, default=None,
+                    help="camera focal length, for the ground sample distance (with --pixel-pitch-um)")
+    pr.add_argument("--pixel-pitch-um", type=float, default=None,
+                    help="detector pixel pitch, for the ground sample distance")
+    tg = ap.add_argument_group("target list")
+    tg.add_argument("--targets", default=None, metavar="FILE",
+                    help="CSV or GeoJSON target list: read, validate and list it (targets.json); "
+                         "per-target planning needs the pass finder (docs/stereo_planner.md)")
     return ap.parse_args(argv)
 
 
@@ -98,6 +132,12 @@ def build(args):
         raise StereoInputError(f"--fig1-look-cone-deg must be >= 0 deg (got {args.fig1_look_cone_deg!r})")
     if not (math.isfinite(args.map_step_deg) and args.map_step_deg > 0):
         raise StereoInputError(f"--map-step-deg must be > 0 deg (got {args.map_step_deg!r})")
+    if (args.focal_length_m is None) != (args.pixel_pitch_um is None):
+        raise StereoInputError("ground sample distance: give both --focal-length-m and --pixel-pitch-um")
+    for name in ("focal_length_m", "pixel_pitch_um"):
+        v = getattr(args, name)
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise StereoInputError(f"--{name.replace('_', '-')} must be > 0 (got {v!r})")
     return task, opts, table
 
 
@@ -129,6 +169,17 @@ def run(args):
     from stereo_planner.verification import boresight_miss
 
     task, opts, table = build(args)
+    epoch = None
+    if not args.no_products:
+        from stereo_planner.products import _epoch, check_kvn_value
+        epoch = _epoch(args.epoch)                  # a bad epoch or name fails before any work
+        check_kvn_value("object_name", args.object_name)
+        check_kvn_value("object_id", args.object_id)
+    target_list = None
+    if args.targets is not None:
+        from stereo_planner.targets import read_targets
+        target_list = read_targets(args.targets)    # a malformed file: one line, exit 2
+        print_targets(target_list)
     plan = plan_stereo_pair(task, opts, table)
     print(plan_table(plan))
     summary = plan.summary()
@@ -147,7 +198,12 @@ def run(args):
     written = []
     if not args.no_plots and plan.timeline is not None:
         from stereo_planner.plots import plot_program
-        written.append(plot_program(plan, os.path.join(args.out, f"fig3_5_program_{opts.method}.png")))
+        written.append(plot_program(plan, os.path.join(args.out, f"fig3_5_program_{opts.method}.png"),
+                                    step_s=args.step_s))
+    if not args.no_products and plan.timeline is not None:
+        written += write_products(plan, args, epoch)
+    if target_list is not None:
+        written.append(write_targets(target_list, plan_targets(target_list.targets, args), args.out))
     if not args.no_maps:
         from stereo_planner.plots import plot_max_length_map, plot_roll_vs_offset
         reach = 90.0 - abs(90.0 - args.inclination_deg)
@@ -158,7 +214,7 @@ def run(args):
         t0 = time.perf_counter()
         cone = math.radians(args.fig1_look_cone_deg) if args.fig1_look_cone_deg > 0 else math.inf
         fig1_opts = fig1_options(opts, cone, args.fig1_centre_latitude)
-        lmax = max_strip_length_map(lats, offs, task, fig1_opts, table)
+        lmax = max_strip_length_map(lats, offs, task, fig1_opts, table, evaluation=args.map_evaluation)
         t_map = time.perf_counter() - t0
         crit = f"full plan verdict, retarget '{opts.retarget_criterion}'" + \
             (", descending half" if opts.require_descending else "") + \
@@ -181,7 +237,63 @@ def run(args):
     written.append(jpath)
     for w in written:
         print(f"wrote {w}")
+    if target_list is not None and target_list.rejected:
+        for line in target_list.rejected:
+            print(f"plan_stereo: error: {line}", file=sys.stderr)
+        return 2                                     # everything else was written
     return 0
+
+
+def write_products(plan, args, epoch):
+    """program.aem, program.csv (sampled every --step-s) and metrics.csv/.json of the plan."""
+    from stereo_planner.planner import sample_program
+    from stereo_planner import products as pr
+
+    prog = sample_program(plan, args.step_s)
+    paths = [pr.write_aem(os.path.join(args.out, "program.aem"), plan, epoch, program=prog,
+                          object_name=args.object_name, object_id=args.object_id),
+             pr.write_program_csv(os.path.join(args.out, "program.csv"), plan, epoch, program=prog)]
+    if plan.images is not None:
+        pitch = None if args.pixel_pitch_um is None else args.pixel_pitch_um * 1e-6
+        paths += list(pr.write_metrics(args.out, pr.stereo_metrics(plan, epoch, args.focal_length_m, pitch)))
+    return paths
+
+
+def print_targets(target_list):
+    """The valid targets of a list, one line each (degrees at this edge)."""
+    print(f"targets from {target_list.path}: {len(target_list.targets)} valid, "
+          f"{len(target_list.rejected)} rejected")
+    for t in target_list.targets:
+        d = t.to_dict()
+        extra = ""
+        if t.kind == "strip":
+            extra = f", strip azimuth {d['strip_azimuth_deg']:.3f} deg, length {t.strip_length_m / 1e3:.3f} km"
+        elif t.kind == "strip_ends":
+            extra = f", strip to {d['end_lat_deg']:.5f}, {d['end_lon_deg']:.5f} deg"
+        print(f"  {t.name}: {t.kind} at {d['lat_deg']:.5f}, {d['lon_deg']:.5f} deg, "
+              f"h {t.height_m:.1f} m{extra} ({t.source})")
+
+
+def plan_targets(targets, args):
+    """Seam for per-target planning (issue 17 items 1-3).
+
+    Each `stereo_planner.targets.Target` (geodetic WGS-84, radians) will go to the pass finder
+    and the pair planner on the ellipsoid (the WGS-84 work of issue 17), which return its feasible
+    pairs or the reason why not; the products of each (`write_products`) then go into a
+    sub-directory per target. Until then every target is listed as not planned, with that reason,
+    and only the paper's case is planned.
+    """
+    return [{"name": t.name, "planned": False,
+             "reason": "per-target planning needs the WGS-84 pass finder (issue 17 items 1-2)"}
+            for t in targets]
+
+
+def write_targets(target_list, results, out_dir):
+    path = os.path.join(out_dir, "targets.json")
+    with open(path, "w") as fh:
+        json.dump({"file": target_list.path, "targets": [t.to_dict() for t in target_list.targets],
+                   "rejected": list(target_list.rejected), "plans": results}, fh, indent=1)
+    return path
 
 
 def main(argv=None):

@@ -39,7 +39,7 @@ from .attitude import body_quaternion
 from .errors import StereoInputError
 from .planner import StereoPlan, sample_program
 
-__all__ = ["AemFormatError", "AemSegment", "AemMessage", "ORBITAL_FRAME_NAME", "write_aem",
+__all__ = ["AemFormatError", "AemSegment", "check_kvn_value", "AemMessage", "ORBITAL_FRAME_NAME", "write_aem",
            "aem_text", "parse_aem", "read_aem", "program_csv_text", "write_program_csv",
            "pair_metrics", "stereo_metrics", "metrics_csv_text", "write_metrics"]
 
@@ -141,6 +141,12 @@ def _fmt_time(label):
     return label if "." in label else label + ".000000"
 
 
+def check_kvn_value(name, value):
+    """A KVN value must be a non-empty single line without '=' (else `StereoInputError`)."""
+    if not str(value).strip() or any(c in str(value) for c in "\n\r="):
+        raise StereoInputError(f"AEM {name} must be a non-empty single line without '=' (got {value!r})")
+
+
 def aem_text(plan: StereoPlan, epoch, step_s: float = 1.0, object_name: str = "SATSIM",
              object_id: str = "UNKNOWN", originator: str = "SATSIM", creation_date=None,
              program=None) -> str:
@@ -167,8 +173,7 @@ def aem_text(plan: StereoPlan, epoch, step_s: float = 1.0, object_name: str = "S
         The message text.
     """
     for name, v in (("object_name", object_name), ("object_id", object_id), ("originator", originator)):
-        if not str(v).strip() or "\n" in str(v) or "=" in str(v):
-            raise StereoInputError(f"AEM {name} must be a non-empty single line without '=' (got {v!r})")
+        check_kvn_value(name, v)
     prog = sample_program(plan, step_s) if program is None else program
     q_ob = body_quaternion(prog.angles_rad)                 # R_OB: body -> orbital components
     q = np.concatenate([-q_ob[:, :3], q_ob[:, 3:]], axis=1)  # A2B with A = orbital, B = body
