@@ -118,6 +118,10 @@ def max_strip_length(task: StereoTask, options: PlannerOptions | None = None,
 _PASS_FIELDS = ("u_z_rad", "track_angle_rad", "ground_speed_m_s", "t_z_s", "nadir_roll_rad")
 
 
+#: Grid lengths evaluated per pass of `max_strip_lengths`, from the longest down.
+_GRID_BLOCK = 16
+
+
 def _batch(tasks, passes, sel, trailing):
     """Task and pass of the cells ``sel`` with the per-cell fields as arrays of shape
     ``(len(sel),) + (1,) * trailing`` (the common orbit fields stay scalars)."""
@@ -145,7 +149,9 @@ def max_strip_lengths(tasks, options: PlannerOptions | None = None, table: Retar
 
     The same grid, bracket and refinement as `max_strip_length`, cell by cell, with the
     evaluation of all cells in one vectorised call per stage instead of one per cell (the
-    per-cell work is small, numpy's call overhead dominated): identical results, bit for bit
+    per-cell work is small, numpy's call overhead dominated), and the grid searched in blocks
+    from its longest length down (a cell stops at the first block with a feasible length, which
+    then holds the largest one): identical results, bit for bit
     (tests/unit/stereo_planner/test_maps_batch.py).
 
     Parameters
@@ -176,17 +182,26 @@ def max_strip_lengths(tasks, options: PlannerOptions | None = None, table: Retar
         return out
     grid = np.arange(min_length_m, max_length_m + 0.5 * grid_step_m, grid_step_m)
     grid = np.minimum(grid, max_length_m)
-    ok = _codes(tasks, passes, live, options, table, np.broadcast_to(grid, (len(live), grid.size))) == 0
+    # the largest feasible grid length of each cell: blocks of the grid from the top down, a cell
+    # leaves as soon as a block has a feasible length (the lengths above it were all infeasible),
+    # so most cells evaluate one block instead of the whole grid, with the same answer
     lo, hi, refine = {}, {}, []
-    for row, k in enumerate(live):
-        if not ok[row].any():
-            continue
-        j = int(np.nonzero(ok[row])[0][-1])
-        if j == grid.size - 1:
-            out[k] = float(grid[j])
-        else:
-            lo[k], hi[k] = float(grid[j]), float(grid[j + 1])
-            refine.append(k)
+    todo, top = list(live), grid.size
+    while todo and top > 0:
+        block = np.arange(max(0, top - _GRID_BLOCK), top)
+        ok = _codes(tasks, passes, todo, options, table, np.broadcast_to(grid[block], (len(todo), block.size))) == 0
+        left = []
+        for row, k in enumerate(todo):
+            if not ok[row].any():
+                left.append(k)
+                continue
+            j = int(block[np.nonzero(ok[row])[0][-1]])
+            if j == grid.size - 1:
+                out[k] = float(grid[j])
+            else:
+                lo[k], hi[k] = float(grid[j]), float(grid[j + 1])
+                refine.append(k)
+        todo, top = left, top - _GRID_BLOCK
     for _ in range(3):
         refine = [k for k in refine if hi[k] - lo[k] > tol_m]
         if not refine:
