@@ -118,8 +118,9 @@ def max_strip_length(task: StereoTask, options: PlannerOptions | None = None,
 _PASS_FIELDS = ("u_z_rad", "track_angle_rad", "ground_speed_m_s", "t_z_s", "nadir_roll_rad")
 
 
-#: Grid lengths evaluated per pass of `max_strip_lengths`, from the longest down.
+#: Lengths evaluated per block of `max_strip_lengths` (grid, refinement), from the longest down.
 _GRID_BLOCK = 16
+_REFINE_BLOCK = 6
 
 
 def _batch(tasks, passes, sel, trailing):
@@ -140,6 +141,23 @@ def _codes(tasks, passes, sel, options, table, lengths):
     task1, op1 = _batch(tasks, passes, sel, 1)
     (code, _), _ = _evaluate_ends(task1, options, table, op1, lengths, lines=_batch(tasks, passes, sel, 2))
     return code
+
+
+def _last_feasible(tasks, passes, cells, options, table, lengths, block):
+    """Index of the largest feasible length of each cell's row of ``lengths`` (ascending), -1 if
+    none. The rows are evaluated in blocks of ``block`` columns from the top down; a cell leaves
+    at the first block with a feasible length (the columns above it were all infeasible), so
+    most cells evaluate one block instead of the whole row, with the same answer."""
+    lengths = np.asarray(lengths, dtype=float)
+    last = np.full(len(cells), -1)
+    todo, top = np.arange(len(cells)), lengths.shape[1]
+    while todo.size and top > 0:
+        cols = np.arange(max(0, top - block), top)
+        ok = _codes(tasks, passes, [cells[r] for r in todo], options, table, lengths[np.ix_(todo, cols)]) == 0
+        found = ok.any(axis=1)
+        last[todo[found]] = cols[ok.shape[1] - 1 - np.argmax(ok[found][:, ::-1], axis=1)]
+        todo, top = todo[~found], top - block
+    return last
 
 
 def max_strip_lengths(tasks, options: PlannerOptions | None = None, table: RetargetTable | None = None,
@@ -182,35 +200,25 @@ def max_strip_lengths(tasks, options: PlannerOptions | None = None, table: Retar
         return out
     grid = np.arange(min_length_m, max_length_m + 0.5 * grid_step_m, grid_step_m)
     grid = np.minimum(grid, max_length_m)
-    # the largest feasible grid length of each cell: blocks of the grid from the top down, a cell
-    # leaves as soon as a block has a feasible length (the lengths above it were all infeasible),
-    # so most cells evaluate one block instead of the whole grid, with the same answer
     lo, hi, refine = {}, {}, []
-    todo, top = list(live), grid.size
-    while todo and top > 0:
-        block = np.arange(max(0, top - _GRID_BLOCK), top)
-        ok = _codes(tasks, passes, todo, options, table, np.broadcast_to(grid[block], (len(todo), block.size))) == 0
-        left = []
-        for row, k in enumerate(todo):
-            if not ok[row].any():
-                left.append(k)
-                continue
-            j = int(block[np.nonzero(ok[row])[0][-1]])
-            if j == grid.size - 1:
-                out[k] = float(grid[j])
-            else:
-                lo[k], hi[k] = float(grid[j]), float(grid[j + 1])
-                refine.append(k)
-        todo, top = left, top - _GRID_BLOCK
+    last = _last_feasible(tasks, passes, live, options, table,
+                          np.broadcast_to(grid, (len(live), grid.size)), _GRID_BLOCK)
+    for k, j in zip(live, last):
+        if j < 0:
+            continue
+        if j == grid.size - 1:
+            out[k] = float(grid[j])
+        else:
+            lo[k], hi[k] = float(grid[j]), float(grid[j + 1])
+            refine.append(k)
     for _ in range(3):
         refine = [k for k in refine if hi[k] - lo[k] > tol_m]
         if not refine:
             break
         sub = np.stack([np.linspace(lo[k], hi[k], 17) for k in refine])
-        code = _codes(tasks, passes, refine, options, table, sub)
-        for row, k in enumerate(refine):
-            good = np.nonzero(code[row] == 0)[0]
-            j = int(good[-1]) if good.size else 0
+        last = _last_feasible(tasks, passes, refine, options, table, sub, _REFINE_BLOCK)
+        for row, (k, j) in enumerate(zip(refine, last)):
+            j = max(int(j), 0)
             lo[k], hi[k] = float(sub[row, j]), float(sub[row, min(j + 1, sub.shape[1] - 1)])
     for k in lo:
         out[k] = lo[k]
