@@ -21,7 +21,9 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from .planner import (PlannerOptions, StereoTask, _evaluate_ends, orbit_pass, plan_stereo_pair)
+from .constants import LINE_SPACING_M
+from .planner import (PlannerOptions, StereoTask, _evaluate_ends, line_attitudes, orbit_pass,
+                      pitch_retarget_angle, stereo_pair_timeline)
 from .retarget import RetargetTable, bang_bang_retarget_table
 
 __all__ = ["max_strip_length", "max_strip_lengths", "max_strip_length_map", "roll_vs_offset", "fig1_options",
@@ -300,13 +302,30 @@ def roll_vs_offset(offsets_m, task: StereoTask | None = None, options: PlannerOp
         Roll [rad]; NaN where the plan has no timeline.
     """
     base = StereoTask(length_m=400e3) if task is None else task
+    options = PlannerOptions() if options is None else options
+    table = bang_bang_retarget_table() if table is None else table
     offs = np.atleast_1d(np.asarray(offsets_m, dtype=float))
     r1 = np.full(offs.size, np.nan)
     r2 = np.full(offs.size, np.nan)
     for k, p in enumerate(offs):
-        plan = plan_stereo_pair(dataclasses.replace(base, offset_m=float(p)), options, table)
-        if plan.images is not None:
-            c = plan.images[0].angles_rad.shape[0] // 2
-            r1[k] = plan.images[0].angles_rad[c, 1]
-            r2[k] = plan.images[1].angles_rad[c, 1]
+        rolls = _centre_line_rolls(dataclasses.replace(base, offset_m=float(p)), options, table)
+        if rolls is not None:
+            r1[k], r2[k] = rolls
     return r1, r2
+
+
+def _centre_line_rolls(task, options, table):
+    """Roll [rad] of the centre line (index m // 2) of image 1 and image 2 as `plan_stereo_pair`
+    computes it: the same steps up to `line_attitudes`, for that one line only (the same values
+    bit for bit, tests/unit/stereo_planner/test_maps_batch.py); None without a timeline."""
+    op = orbit_pass(task, options)
+    if math.isnan(op.u_z_rad):
+        return None
+    x = pitch_retarget_angle(task.length_m, op.ground_speed_m_s, op.radius_m, table, task.earth_radius_m)
+    if np.isnan(x):
+        return None
+    dt, _, ts = (float(v) for v in stereo_pair_timeline(task.length_m, op.ground_speed_m_s, op.t_z_s,
+                                                        x, table)[:3])
+    n = np.array([int(math.floor(task.length_m / LINE_SPACING_M + 1e-9)) // 2 + 1])
+    return tuple(float(line_attitudes(task, options, op, task.length_m, dt, ts, n, j)["roll_rad"][0])
+                 for j in (0, 1))

@@ -41,3 +41,28 @@ def test_unknown_evaluation_is_an_error():
 def test_empty_batch():
     assert max_strip_lengths([]).shape == (0,)
     assert math.isnan(max_strip_length_map([math.radians(89.0)], [0.0])[0, 0])
+
+
+@pytest.mark.parametrize("task, options", [
+    (StereoTask(length_m=400e3), PlannerOptions()),
+    (StereoTask(length_m=400e3), PlannerOptions(method="printed")),
+    (StereoTask(length_m=550e3, latitude_rad=math.radians(81.9), earth_rotation=False),
+     PlannerOptions(centre_latitude="strip_centre")),
+    (StereoTask(length_m=640e3), PlannerOptions()),                        # no root of (11): NaN
+])
+def test_fig2_centre_line_equals_full_plans(task, options):
+    """Fig. 2 computes the centre line only; the full plans give the same rolls, bit for bit."""
+    import dataclasses
+
+    from stereo_planner.maps import roll_vs_offset
+    from stereo_planner.planner import plan_stereo_pair
+    offs = np.linspace(-440e3, 440e3, 23)
+    r1, r2 = roll_vs_offset(offs, task, options)
+    for k, p in enumerate(offs):
+        plan = plan_stereo_pair(dataclasses.replace(task, offset_m=float(p)), options)
+        if plan.images is None:
+            assert np.isnan(r1[k]) and np.isnan(r2[k])
+            continue
+        c = plan.images[0].angles_rad.shape[0] // 2
+        assert r1[k] == plan.images[0].angles_rad[c, 1] and r2[k] == plan.images[1].angles_rad[c, 1]
+    assert np.isnan(r1).all() == (task.length_m > 630e3)
