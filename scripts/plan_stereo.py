@@ -77,9 +77,6 @@ def parse_args(argv):
                      help="Fig. 1 offsets p (comma-separated)")
     out.add_argument("--map-step-deg", type=float, default=1.0,
                      help="Fig. 1 latitude step (plus 0.5 ... 0.02 deg below pi - i)")
-    out.add_argument("--map-evaluation", choices=("batched", "per_cell"), default="batched",
-                     help="Fig. 1: all cells in one vectorised evaluation, or the per-cell "
-                          "reference loop (same map bit for bit; for the benchmark)")
     out.add_argument("--fig1-look-cone-deg", type=float, default=40.0,
                      help="Fig. 1 criterion: look cone on top of the plan options (0: none)")
     out.add_argument("--fig1-centre-latitude", choices=("track_point", "method", "strip_centre"),
@@ -214,7 +211,7 @@ def run(args):
         t0 = time.perf_counter()
         cone = math.radians(args.fig1_look_cone_deg) if args.fig1_look_cone_deg > 0 else math.inf
         fig1_opts = fig1_options(opts, cone, args.fig1_centre_latitude)
-        lmax = max_strip_length_map(lats, offs, task, fig1_opts, table, evaluation=args.map_evaluation)
+        lmax = max_strip_length_map(lats, offs, task, fig1_opts, table)
         t_map = time.perf_counter() - t0
         crit = f"full plan verdict, retarget '{opts.retarget_criterion}'" + \
             (", descending half" if opts.require_descending else "") + \

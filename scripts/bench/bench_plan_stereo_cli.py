@@ -2,21 +2,24 @@
 import os, sys; sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # noqa: E401
 import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the project's 3.12 venv)
 """Benchmark of the default `scripts/plan_stereo.py` run, before and after issue 17 item 6, in one
-run: each is the CLI as a user starts it (a fresh process through scripts/_bootstrap.py, so the
-start-up is included), wall and CPU time (user + sys of the child).
+run: each variant is a fresh CLI process (interpreter start-up and imports included; the venv
+check of scripts/_bootstrap.py, ~0.3 s, is skipped in both because the benchmark itself runs in
+the venv), wall and CPU time (user + sys of the child).
 
-before: ``--map-evaluation per_cell --no-products`` (the Fig. 1 map as one evaluation per cell,
-        the loop before issue 17; no AEM/CSV products, which did not exist);
-after:  the default run (batched map, products written).
+before: the CLI and the stereo_planner package of ``--before-ref`` (default a82681d, the last
+        commit before issue 17), extracted with ``git archive`` into a temporary directory and
+        run with the venv's python, that package first on PYTHONPATH;
+after:  the default run of this checkout (batched Fig. 1 map, centre-line Fig. 2, products).
 
-Both must give the same plan.json (the Fig. 1 and Fig. 2 data included; only the map's own
-compute time differs): the benchmark checks it and fails (exit 1) otherwise. The figures depend
-on the load of the 2 shared cores; the load average is printed with them.
+Both must give the same plan.json (Fig. 1 and Fig. 2 data included; only the map's own compute
+time differs): the benchmark checks it and fails (exit 1) otherwise. The figures depend on the
+load of the 2 shared cores; the load average is printed with them.
 """
 import argparse  # noqa: E402
 import json  # noqa: E402
 import resource  # noqa: E402
 import subprocess  # noqa: E402
+import tarfile  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 
@@ -24,33 +27,48 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 SCRIPT = os.path.join(ROOT, "scripts", "plan_stereo.py")
 
 
-def timed_run(args, out_dir):
-    """Wall and CPU (user + sys) seconds of one CLI run in a fresh process."""
+def timed_run(cmd, out_dir, env=None):
+    """Wall and CPU (user + sys) seconds of one CLI run in a fresh process, and its plan.json."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    res = subprocess.run([SCRIPT, "--out", out_dir, *args], capture_output=True, text=True, timeout=900)
+    res = subprocess.run([*cmd, "--out", out_dir], capture_output=True, text=True, timeout=900, env=env)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if res.returncode != 0:
-        sys.exit(f"bench_plan_stereo_cli: {' '.join(args) or 'default'} run failed: {res.stderr.strip()[-300:]}")
+        sys.exit(f"bench_plan_stereo_cli: {' '.join(cmd)} failed: {res.stderr.strip()[-300:]}")
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     with open(os.path.join(out_dir, "plan.json")) as fh:
         plan = json.load(fh)
     return wall, cpu, plan
 
 
+def extract(ref, dest):
+    """scripts/ and src/stereo_planner of git ref ``ref`` into ``dest``."""
+    git = subprocess.run(["git", "-C", ROOT, "archive", "--format=tar", ref, "scripts", "src/stereo_planner"],
+                         capture_output=True, timeout=120)
+    if git.returncode != 0:
+        sys.exit(f"bench_plan_stereo_cli: cannot extract {ref!r}: {git.stderr.decode().strip()[:200]}")
+    with tarfile.open(fileobj=__import__("io").BytesIO(git.stdout)) as tar:
+        tar.extractall(dest, filter="data")
+
+
 def main():
     ap = argparse.ArgumentParser(prog="bench_plan_stereo_cli", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=1, help="runs of each variant (median reported)")
+    ap.add_argument("--before-ref", default="a82681d", help="git ref of the 'before' code")
     a = ap.parse_args()
-    variants = (("before", ["--map-evaluation", "per_cell", "--no-products"]), ("after", []))
-    res = {name: [] for name, _ in variants}
+    res = {"before": [], "after": []}
     print(f"load average at start: {os.getloadavg()[0]:.2f} (2 cores)")
     with tempfile.TemporaryDirectory() as tmp:
+        old = os.path.join(tmp, "before_src")
+        extract(a.before_ref, old)
+        env_old = dict(os.environ, PYTHONPATH=os.path.join(old, "src", "stereo_planner"))
+        variants = {"before": ([sys.executable, os.path.join(old, "scripts", "plan_stereo.py")], env_old),
+                    "after": ([SCRIPT], None)}
         for k in range(max(1, a.repeats)):
-            for name, args in variants:
-                res[name].append(timed_run(args, os.path.join(tmp, f"{name}{k}")))
+            for name, (cmd, env) in variants.items():
+                res[name].append(timed_run(cmd, os.path.join(tmp, f"{name}{k}"), env))
     plans = {}
     for name, runs in res.items():
         runs.sort(key=lambda r: r[0])

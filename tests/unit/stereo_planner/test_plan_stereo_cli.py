@@ -41,7 +41,7 @@ def test_help_shows_every_default():
     for opt, text in entries.items():        # every option shows its default
         assert "(default: " in " ".join(text.split()), opt
     for opt, default in (("--step-s", "1.0"), ("--altitude-km", "650.0"), ("--epoch", "2026-03-20T12:00:00Z"),
-                         ("--map-evaluation", "batched"), ("--out", "out/stereo"), ("--method", "exact")):
+                         ("--map-step-deg", "1.0"), ("--out", "out/stereo"), ("--method", "exact")):
         assert f"(default: {default})" in " ".join(entries[opt].split()), opt
 
 
