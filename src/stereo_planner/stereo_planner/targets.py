@@ -22,14 +22,13 @@ list is kept (`TargetList.rejected`).
 from __future__ import annotations
 
 import csv
-import io
 import json
 import math
 import os
 from dataclasses import dataclass
 
 from .errors import StereoInputError
-from .planner import MIN_LENGTH_M
+from .planner import MIN_LENGTH_M, _finite
 
 __all__ = ["Target", "TargetList", "TargetFileError", "read_targets", "parse_targets_csv",
            "parse_targets_geojson", "HEIGHT_RANGE_M"]
@@ -116,14 +115,11 @@ def _number(text, what):
     if text is None or (isinstance(text, str) and not text.strip()):
         raise _RowError(f"missing {what}")
     if isinstance(text, bool):
-        raise _RowError(f"{what} is not a number ({text!r})")
+        raise _RowError(f"{what} must be a number (got {text!r})")
     try:
-        v = float(text)
-    except (TypeError, ValueError):
-        raise _RowError(f"{what} is not a number ({text!r})") from None
-    if not math.isfinite(v):
-        raise _RowError(f"{what} is not finite ({text!r})")
-    return v
+        return _finite(what, text)
+    except StereoInputError as exc:
+        raise _RowError(str(exc)) from None
 
 
 def _position(lat_deg, lon_deg, height_m):
@@ -188,7 +184,7 @@ def parse_targets_csv(text: str, source: str = "<csv>") -> TargetList:
     TargetFileError
         No header, a required column missing, an unknown column, or no target rows.
     """
-    lines = [ln for ln in io.StringIO(text).read().splitlines()]
+    lines = text.splitlines()
     numbered = [(k, ln) for k, ln in enumerate(lines, start=1)
                 if ln.strip() and not ln.lstrip().startswith("#")]
     if not numbered:
