@@ -125,16 +125,23 @@ def _offsets_s(labels, epoch):
     a1, a2 = e.jd_tai(0.0)
     out = np.empty(len(labels))
     for k, lab in enumerate(labels):
-        b1, b2 = Epoch.from_iso(lab).jd_tai(0.0)
+        try:
+            b1, b2 = Epoch.from_iso(lab).jd_tai(0.0)
+        except ValueError as exc:                     # e.g. second 60 outside a leap second
+            raise AemFormatError(str(exc)) from None
         out[k] = ((b1 - a1) + (b2 - a2)) * 86400.0
     return out
 
 
 def _utc_labels(epoch, t_s):
-    """UTC labels ``YYYY-MM-DDThh:mm:ss.ffffff`` of epoch + t_s (microseconds, rounded)."""
+    """UTC labels ``YYYY-MM-DDThh:mm:ss.ffffff`` of epoch + t_s (microseconds, rounded; a time
+    inside a leap second is labelled 23:59:60.ffffff, as UTC and the AEM's time format allow)."""
+    import erfa
     e = _epoch(epoch)
-    d64 = e.datetime64_utc(np.asarray(t_s, dtype=float))
-    return [str(v) for v in np.atleast_1d(d64).astype("datetime64[us]")]
+    u1, u2 = e.jd_utc(np.atleast_1d(np.asarray(t_s, dtype=float)))
+    y, mo, d, hmsf = erfa.d2dtf("UTC", 6, u1, u2)
+    return [f"{int(y[k]):04d}-{int(mo[k]):02d}-{int(d[k]):02d}T{int(h):02d}:{int(mi):02d}:{int(sec):02d}.{int(f):06d}"
+            for k, (h, mi, sec, f) in enumerate(np.reshape(hmsf, (-1,)).tolist())]
 
 
 def _fmt_time(label):
@@ -342,8 +349,9 @@ def parse_aem(text: str, source: str = "<aem>") -> AemMessage:
 
 
 def _check_time(label, err):
-    """Seconds of a UTC label since 1970 (microseconds) as an integer, for ordering; ValueError ->
-    ``err(message)`` raised."""
+    """Ordering key of a UTC label, (year, month, day, hour, minute, second, microsecond): UTC
+    labels order as these tuples, a leap second (second 60) included; a bad label raises
+    ``err(message)``."""
     m = _TIME_RE.match(label)
     if m is None:
         raise err(f"time {label!r} is not YYYY-MM-DDThh:mm:ss[.f] (UTC)")
@@ -351,13 +359,13 @@ def _check_time(label, err):
     sec = m.group(6)
     whole, _, frac = sec.partition(".")
     try:
-        base = datetime.datetime(y, mo, d, h, mi, min(int(whole), 59), tzinfo=datetime.timezone.utc)
+        datetime.datetime(y, mo, d, h, mi, min(int(whole), 59))
     except ValueError as exc:
         raise err(f"time {label!r}: {exc}") from None
     if int(whole) > 60:
         raise err(f"time {label!r}: seconds {whole} > 60")
     us = int((frac + "000000")[:6]) if frac else 0
-    return (int(base.timestamp()) + (int(whole) - min(int(whole), 59))) * 1_000_000 + us
+    return (y, mo, d, h, mi, int(whole), us)
 
 
 def read_aem(path) -> AemMessage:

@@ -177,3 +177,31 @@ def test_stereo_metrics_of_the_paper_case(fig35_exact, tmp_path):
     assert json.load(open(pj))["convergence_angle_deg"] == m["convergence_angle_deg"]
     rows = dict(csv.reader(open(pc)))
     assert float(rows["base_to_height"]) == m["base_to_height"]
+
+
+def test_aem_across_a_leap_second(fig35_exact):
+    """2016-12-31T23:59:60 was a leap second: a programme that spans it is labelled with it
+    (23:59:60.x), parses back in order and the offsets count it (times still to 1 us)."""
+    prog = sample_program(fig35_exact, 1.0)
+    epoch = "2016-12-31T23:40:00Z"                      # t_n1 ~ 1101.5 s later: 23:58:21.5 UTC
+    seg = P.parse_aem(P.aem_text(fig35_exact, epoch, 1.0)).segments[0]
+    labels = seg.epochs_utc
+    assert any(lab.startswith("2016-12-31T23:59:60.") for lab in labels)
+    assert any(lab.startswith("2017-01-01T00:00:00.") for lab in labels)
+    np.testing.assert_allclose(seg.t_s(epoch), prog.t_s, rtol=0, atol=1e-6)
+    # a UTC label after the leap second is one second behind epoch + t
+    k = next(i for i, lab in enumerate(labels) if lab.startswith("2017"))
+    naive = datetime.datetime(2016, 12, 31, 23, 40) + datetime.timedelta(seconds=float(prog.t_s[k]))
+    label = datetime.datetime.strptime(labels[k], "%Y-%m-%dT%H:%M:%S.%f")
+    assert (naive - label).total_seconds() == pytest.approx(1.0, abs=1e-6)
+
+
+def test_second_60_outside_a_leap_second_is_an_error(aem):
+    lines = aem.splitlines()
+    data = lines[lines.index("DATA_START") + 1:lines.index("DATA_STOP")]
+    last = data[-1].split()[0]                      # also STOP_TIME
+    bad = aem.replace(last, last[:17] + "60.9")     # hh:mm:60.9, not a leap second
+    assert bad.count(last[:17] + "60.9") >= 2
+    seg = P.parse_aem(bad).segments[0]              # the format allows second 60 ...
+    with pytest.raises(P.AemFormatError, match="past the end of that UTC day|leap second"):
+        seg.t_s(EPOCH)                              # ... only a real leap second is a time
