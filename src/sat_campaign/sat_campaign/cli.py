@@ -14,6 +14,7 @@ import time
 from sat_common.requirement import REQUIREMENT
 
 from . import statistics as st
+from .sensitivity import SWEEP_MULTIPLES
 
 PROG = "accuracy_campaign"
 
@@ -55,6 +56,26 @@ def _add_common(ap):
                    help="override a scenario parameter (repeatable)")
 
 
+THREEAXIS_REPORT_FACTORS = ("dgyro_z", "dI_x")
+
+
+def _add_sensitivity_options(ap, sweep_default):
+    ap.add_argument("--factors", default=None,
+                    help=f"comma-separated factors to sweep (default: {sweep_default} effects; 'none' = no sweep)")
+    ap.add_argument("--multiples", default=",".join(f"{k:g}" for k in SWEEP_MULTIPLES),
+                    help="sweep sizes in multiples of the Table 2 bound (default %(default)s; write --multiples=-1,1 when the list starts with a minus)")
+
+
+def _sweep_names(a, model, tab, summ, n_top):
+    from .sensitivity import top_factors
+    if a.factors is None:
+        return ([f.name for f in model.factors] if model.name == "pitch" else
+                [e["factor"] for e in top_factors(tab, summ, model, n_top)])
+    if a.factors.strip() == "none":
+        return []
+    return [x.strip() for x in a.factors.split(",") if x.strip()]
+
+
 def parse_args(argv):
     ap = argparse.ArgumentParser(prog=PROG, description="Accuracy campaigns of paper A: the "
                                  "error-budget method (steps 1-4, eq. (12)) and a full Monte Carlo, "
@@ -72,12 +93,24 @@ def parse_args(argv):
     rp = sub.add_parser("report", help="design-review report of the pitch budget: paper side by side, "
                         "error classes and indices, summation rules, Monte Carlo, margins (one HTML)")
     _add_common(rp)
-    rp.add_argument("-n", type=int, default=500, help="Monte Carlo runs (an upper CI bound of the 99.73 %% quantile needs n >= 1365)")
+    rp.add_argument("-n", type=int, default=None, help="Monte Carlo runs (default 500 pitch, 0 three-axis; "
+                    "an upper CI bound of the 99.73 %% quantile needs n >= 1365)")
     rp.add_argument("--distribution", choices=("uniform", "gaussian"), default="uniform")
     rp.add_argument("--confidence", type=float, default=0.95, help="CI level of the quantile")
     rp.add_argument("--rpe-window-s", type=float, default=60.0, help="RPE/MPE block length [s]")
+    _add_sensitivity_options(rp, sweep_default="all pitch factors; three-axis: the largest")
+    rp.add_argument("--budget-factors", default=",".join(THREEAXIS_REPORT_FACTORS),
+                    help="three-axis: comma-separated factors of the budget ('all' = the 20; default "
+                         "%(default)s, a small budget for CI: the full one is 41 runs)")
     rp.add_argument("--paper-readings", choices=("all", "supported", "none"), default="all",
                     help="readings set beside the paper's Table 3 (all = supported + search)")
+    sv = sub.add_parser("sensitivity", help="sensitivities: sweep of each factor's size, ranked effects "
+                        "(tornado), regression on the Monte Carlo draws, absolute contributions")
+    _add_common(sv)
+    sv.add_argument("-n", type=int, default=None,
+                    help="Monte Carlo runs for the regression (default 200 pitch, 0 three-axis; 0 = none)")
+    _add_sensitivity_options(sv, sweep_default="all pitch factors; three-axis: the 2 largest")
+    sv.add_argument("--distribution", choices=("uniform", "gaussian"), default="uniform")
     ab = sub.add_parser("apply-budget", help="eq. (12) and the summation rules on a user's error table (CSV)")
     ab.add_argument("table", help="CSV: factor, D_pert [, class, mean, sigma, amplitude]; a row 'nominal' gives D_nom")
     ab.add_argument("--d-nom", type=float, help="D_nom (instead of a 'nominal' row)")
@@ -131,7 +164,7 @@ def _check_common(a):
         raise UsageError("--workers must be >= 0")
     if a.chunk < 0:
         raise UsageError("--chunk must be >= 0")
-    if getattr(a, "n", 1) is not None and getattr(a, "n", 1) < 1:
+    if getattr(a, "n", 1) is not None and getattr(a, "n", 1) < (0 if a.command == "sensitivity" else 1):
         raise UsageError("-n must be >= 1")
     if not 0 < getattr(a, "confidence", 0.5) < 1:
         raise UsageError("--confidence must be in (0, 1)")
@@ -209,10 +242,12 @@ def cmd_report(a, model, out):
     from .plots import budget_bars, mc_histograms, pitch_trace
     from .pitch_model import simulate
     from .report import write_report
-    if model.name != "pitch":
-        raise UsageError("report: only --model pitch so far (the three-axis report is issue 16 item 6)")
     if not a.rpe_window_s > 0:
         raise UsageError("--rpe-window-s must be > 0")
+    multiples = _parse_multiples(a.multiples)
+    if model.name != "pitch":
+        return cmd_report_threeaxis(a, model, out, multiples)
+    a.n = 500 if a.n is None else a.n
     specs = model.budget_specs(a.seed) + model.mc_specs(a.n, a.seed)
     rows, info = execute(model, specs, out, chunk_size=a.chunk or 200, workers=a.workers,
                          scheduler=a.scheduler, progress=not a.no_progress, fresh=a.fresh, label="report")
@@ -232,14 +267,115 @@ def cmd_report(a, model, out):
         plots.append(mc_histograms(rows, mc, summ, model, out, a.metric))
         r = simulate(model.deltas(specs[0])[None, :], model.data, model.options, record_every=10)
         plots.append(pitch_trace(r["t_s"], r["record"][0], out, "nominal run: theta settles on a constant offset"))
+    sens = _sensitivity(a, model, out, rows, tab, summ, multiples, 1)
+    plots += sens["plots"]
     settle = next(r["settle_s"] for r in rows if r["run_id"] == "nominal")
     path = write_report(out, model=model, command=" ".join([PROG] + sys.argv[1:]), table=tab, summary=summ,
                         mc=mc, settle_s=settle, index_rows=index_rows, paper_factor_rows=fr,
                         paper_summary_rows=sr, plots=plots, rpe_window_s=a.rpe_window_s,
-                        distribution=a.distribution)
+                        distribution=a.distribution, sensitivity=sens)
     totals = I.summation(index_rows, summ, mc, a.distribution)
     for t in totals:
         _print(f"{t['channel']:<10} {t['rule']:<30} {t['value']:>11.4g} {t['unit']:<5} requirement "
+               f"{t['requirement']:g}, margin {t['margin']:.4g}: {t['passed']}", a)
+    _print(_exec_line(info, out), a)
+    return {"command": "report", "report": path, "config": model.config(), "budget": summ,
+            "montecarlo": mc, "totals": totals, "execution": info}
+
+
+def _parse_multiples(text):
+    try:
+        ks = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise UsageError(f"--multiples {text!r}: a comma-separated list of numbers") from None
+    if not ks or not all(k == k and abs(k) < 1e6 for k in ks):
+        raise UsageError(f"--multiples {text!r}: give at least one finite number")
+    return ks
+
+
+def cmd_sensitivity(a, model, out):
+    """Budget (resumed), sweep, ranked effects, regression on the Monte Carlo draws; warnings on
+    stderr when a relative xi is meaningless (sensitivity.xi_warnings)."""
+    from .budget import budget_table, write_budget
+    from .distributed import execute
+    from . import sensitivity as S
+    multiples = _parse_multiples(a.multiples)
+    n = a.n if a.n is not None else (200 if model.name == "pitch" else 0)
+    if n < 0:
+        raise UsageError("-n must be >= 0")
+    kw = dict(chunk_size=a.chunk or (200 if model.name == "pitch" else 41), workers=a.workers,
+              scheduler=a.scheduler, progress=not a.no_progress)
+    specs = model.budget_specs(a.seed) + (model.mc_specs(n, a.seed) if n else [])
+    rows, info = execute(model, specs, out, fresh=a.fresh, label="sensitivity", **kw)
+    brows = [r for r in rows if r["kind"] != "mc"]
+    tab, summ = budget_table(brows, model, a.metric, a.sigma, a.combine)
+    write_budget(out, tab, summ, model)
+    names = _sweep_names(a, model, tab, summ, 2)
+    mc = [r for r in rows if r["kind"] == "mc"]
+    X, xnames = S.model_draws(model, mc) if mc else (None, None)
+    try:
+        res = S.analyse(model, out, brows, tab, summ, mc or None, X, names, multiples, a.metric, a.seed,
+                        plots=not a.no_plots, draw_names=xnames, **kw)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    for w in res["warnings"]:
+        print(f"{PROG}: {w}", file=sys.stderr)
+    _print(S.format_sensitivity(res, model), a)
+    _print(_exec_line(info, out), a)
+    return {"command": "sensitivity", "config": model.config(), "budget": summ,
+            "warnings": res["warnings"], "regression_R2": res.get("regression_R2"), "execution": info}
+
+
+def _sensitivity(a, model, out, rows, tab, summ, multiples, n_top):
+    """The sensitivities of a report (sensitivity.analyse) with the warnings on stderr."""
+    from . import sensitivity as S
+    brows = [r for r in rows if r["kind"] != "mc"]
+    mc = [r for r in rows if r["kind"] == "mc"]
+    X, xnames = S.model_draws(model, mc) if mc else (None, None)
+    try:
+        res = S.analyse(model, out, brows, tab, summ, mc or None, X, _sweep_names(a, model, tab, summ, n_top),
+                        multiples, a.metric, a.seed, plots=not a.no_plots, draw_names=xnames,
+                        chunk_size=a.chunk or (200 if model.name == "pitch" else 41), workers=a.workers,
+                        scheduler=a.scheduler, progress=not a.no_progress)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    for w in res["warnings"]:
+        print(f"{PROG}: {w}", file=sys.stderr)
+    return res
+
+
+def cmd_report_threeaxis(a, model, out, multiples):
+    """The design-review report of the three-axis hold (issue 16 item 6; threeaxis.py)."""
+    from . import threeaxis as T
+    from .budget import budget_table, write_budget
+    from .distributed import execute
+    from .montecarlo import mc_summary
+    from .factors import SIM_FACTORS
+    names = [x.strip() for x in a.budget_factors.split(",") if x.strip()]
+    if names == ["all"]:
+        names = [f.name for f in SIM_FACTORS]
+    bad = [x for x in names if x not in {f.name for f in SIM_FACTORS}]
+    if bad or not names:
+        raise UsageError(f"--budget-factors: unknown factor(s) {', '.join(bad) or '(none given)'} "
+                         f"(choose from {', '.join(f.name for f in SIM_FACTORS)}, or all)")
+    model.factors = tuple(f for f in SIM_FACTORS if f.name in names)
+    n = 0 if a.n is None else a.n
+    if n < 0:
+        raise UsageError("-n must be >= 0")
+    specs = model.budget_specs(a.seed) + (model.mc_specs(n, a.seed) if n else [])
+    rows, info = execute(model, specs, out, chunk_size=a.chunk or 41, workers=a.workers,
+                         scheduler=a.scheduler, progress=not a.no_progress, fresh=a.fresh, label="report")
+    tab, summ = budget_table([r for r in rows if r["kind"] != "mc"], model, a.metric, a.sigma, a.combine)
+    write_budget(out, tab, summ, model)
+    mc = mc_summary(rows, model, a.metric, st.P_3SIGMA, a.confidence) if n else None
+    index_rows = T.index_runs(model, names, a.rpe_window_s, a.seed)
+    sens = _sensitivity(a, model, out, rows, tab, summ, multiples, 1)
+    path = T.write_report(out, model=model, command=" ".join([PROG] + sys.argv[1:]), table=tab, summary=summ,
+                          mc=mc, rows=rows, index_rows=index_rows, sensitivity=sens, rpe_window_s=a.rpe_window_s,
+                          distribution=a.distribution, plots=not a.no_plots)
+    totals = T.summation(index_rows, summ, mc, a.distribution, model)
+    for t in totals:
+        _print(f"{t['channel']:<7} {t['rule']:<30} {t['value']:>11.4g} {t['unit']:<5} requirement "
                f"{t['requirement']:g}, margin {t['margin']:.4g}: {t['passed']}", a)
     _print(_exec_line(info, out), a)
     return {"command": "report", "report": path, "config": model.config(), "budget": summ,
@@ -345,6 +481,8 @@ def main(argv=None):
             s = cmd_budget(a, model, out)
         elif a.command == "report":
             s = cmd_report(a, model, out)
+        elif a.command == "sensitivity":
+            s = cmd_sensitivity(a, model, out)
         else:
             s = cmd_montecarlo(a, model, out)
         if a.json:

@@ -44,6 +44,8 @@ def _parse(col, s):
     if col in STR_COLS:
         return s
     if col in INT_COLS:
+        if col == "sign" and not s.lstrip("+-").isdigit():
+            return float(s)          # a sweep's multiple of the bound (sensitivity.sweep_specs)
         return int(s)
     return float(s)
 

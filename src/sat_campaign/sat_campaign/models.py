@@ -75,7 +75,7 @@ class PitchModel:
     def deltas(self, s):
         names = [f.name for f in self.factors]
         d = np.zeros(len(names))
-        if s["kind"] == "budget":
+        if s["kind"] in ("budget", "sweep"):      # sweep: sign = the multiple of the bound
             i = names.index(s["factor"])
             d[i] = s["sign"] * self.factors[i].bound
         elif s["kind"] == "mc":

@@ -68,7 +68,7 @@ def _img(path, alt):
 CSS = ("body{font-family:sans-serif;max-width:1200px;margin:auto;font-size:13px}"
        "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #999;padding:2px 5px;"
        "text-align:right}th{background:#eee}td.fail{background:#f99}td.pass{background:#cfc}"
-       "caption{text-align:left;font-weight:bold}@media print{img{max-width:100%}}")
+       "caption{text-align:left;font-weight:bold}.warn{color:#a00}@media print{img{max-width:100%}}")
 
 
 def budget_rows_with_margin(table, summary):
@@ -97,7 +97,7 @@ def budget_rows_with_margin(table, summary):
 
 def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index_rows,
                  paper_factor_rows=None, paper_summary_rows=None, plots=(), rpe_window_s=60.0,
-                 distribution="uniform"):
+                 distribution="uniform", sensitivity=None):
     """Writes report.html, report.json, indices.csv, contributions.csv, totals.csv and
     budget_margins.csv into out_dir; returns the HTML path."""
     contrib = I.factor_contributions(index_rows, distribution)
@@ -116,7 +116,9 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
     from .budget import dump_json
     dump_json(os.path.join(out_dir, "report.json"),
               {**meta, "budget": summary, "montecarlo": mc, "totals": totals, "contributions": contrib,
-               "paper_summary": paper_summary_rows})
+               "paper_summary": paper_summary_rows,
+               "sensitivity_warnings": (sensitivity or {}).get("warnings"),
+               "regression_R2": (sensitivity or {}).get("regression_R2")})
     s = summary
     h = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Pitch accuracy budget</title>"
          f"<style>{CSS}</style></head><body>",
@@ -157,6 +159,9 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
         h.append(html_table([{"channel": ch, **{k: q[k] for k in ("n", "quantile", "rank", "lower", "upper",
                                                               "coverage", "max", "mean")}}
                              for ch, q in mc.items()], caption="Monte Carlo: 99.73 % quantile of the per-run max |x|"))
+    if sensitivity:
+        from .sensitivity import html_section
+        h += html_section(sensitivity, model)
     if paper_summary_rows:
         h += ["<h2>Paper A side by side</h2>",
               f"<p>{html.escape(P.PAPER_SOURCE)}. Why the numbers differ: docs/campaigns.md, "
@@ -165,6 +170,8 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
                                               "M_percent", "sigma_percent", "D_lim_deg", "rms_xi_diff_percent",
                                               "R1_margin", "R1_pass", "R2_margin", "R2_pass", "settle_min", "R3_pass"]),
               html_table(P.xi_matrix(paper_factor_rows), caption="xi per case [%]")]
+    if sensitivity and sensitivity.get("warnings"):
+        h[6:6] = [f"<p class='warn'><b>{html.escape(w)}</b></p>" for w in sensitivity["warnings"]]
     h.append("<h2>Plots</h2>")
     for p in plots:
         if p and os.path.exists(p):

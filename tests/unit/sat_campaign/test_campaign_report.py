@@ -45,14 +45,18 @@ def test_report_writes_one_html_with_margins(tmp_path, capsys):
     assert bm[0]["factor"] == "nominal" and bm[0]["R1 pass"] in ("pass", "FAIL") and "R2 margin" in bm[0]
     idx = _csv(os.path.join(out, "indices.csv"))
     assert len(idx) == 2 * 25 and {"ape", "rpe", "mpe", "ptp", "knowledge", "margin"} <= set(idx[0])
+    assert "Sensitivities" in page and "below 1% of the requirement" in page   # the rate's xi flagged
+    sens = _csv(os.path.join(out, "sensitivity_ranked.csv"))
+    assert {r["channel"] for r in sens} == {"pitch", "pitch_rate"} and len(sens) == 24
     summ = _csv(os.path.join(out, "paper_summary.csv"))
     assert summ[0]["reading"] == "paper [A]" and len(summ) == 13
 
 
-def test_report_threeaxis_is_one_line_exit_2(tmp_path, capsys):
-    assert main(["report", "--model", "threeaxis", "--out", str(tmp_path / "x"), "--no-progress"]) == 2
+def test_report_threeaxis_unknown_budget_factor_is_one_line_exit_2(tmp_path, capsys):
+    assert main(["report", "--model", "threeaxis", "--budget-factors", "dI_x,nope", "--out", str(tmp_path / "x"),
+                 "--workers", "0", "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "only --model pitch" in err[0]
+    assert len(err) == 1 and "--budget-factors: unknown factor(s) nope" in err[0]
 
 
 def test_apply_budget_on_the_papers_table(tmp_path, capsys):
