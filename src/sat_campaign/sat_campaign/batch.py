@@ -81,6 +81,20 @@ def merge_drivers(drivers):
     return merged
 
 
+def channel_values(q, w, r, v_body, with_attitude=False):
+    """The six channels of a tick (N, 6): roll, pitch, yaw of the body relative to the orbital
+    frame [deg] (pitch -> roll -> yaw, A-3) and the body rate relative to it [deg/s] (A-1), from
+    the truth q (N, 4) body -> ECI, w (N, 3) [rad/s], r (N, 3) [m], v_body (N, 3) [m/s];
+    `with_attitude`: also the body -> orbital quaternion (N, 4)."""
+    v_eci = quat_rotate(q, v_body).reshape(-1, 3)
+    q_bo = attitude_to_orbital(q, r, v_eci)
+    pry = pitch_roll_yaw(q_bo) * RAD2DEG
+    x = np.empty((pry.shape[0], 6))
+    x[:, 0], x[:, 1], x[:, 2] = pry[:, 1], pry[:, 0], pry[:, 2]
+    x[:, 3:] = relative_rate_body(w, q, r, v_eci) * RAD2DEG
+    return (x, q_bo) if with_attitude else x
+
+
 class WindowMetrics:
     """Per-run running moments of the six channels over the window, and the detumble and
     settle times (R3 with R1/R2 limits), updated once per control tick. The limits default to
@@ -101,11 +115,7 @@ class WindowMetrics:
         self.final_rate = np.zeros((n_runs, 3))
 
     def __call__(self, t_s, q, w, r, v_body):
-        v_eci = quat_rotate(q, v_body).reshape(-1, 3)
-        pry = pitch_roll_yaw(attitude_to_orbital(q, r, v_eci)) * RAD2DEG
-        x = np.empty_like(self.s1)
-        x[:, 0], x[:, 1], x[:, 2] = pry[:, 1], pry[:, 0], pry[:, 2]
-        x[:, 3:] = relative_rate_body(w, q, r, v_eci) * RAD2DEG
+        x = channel_values(q, w, r, v_body)
         spin = np.sqrt(np.sum(w * w, axis=1)) * RAD2DEG
         self.last_spin = np.where(spin >= self.limits[2], t_s, self.last_spin)
         bad = np.any(np.abs(x[:, :3]) > self.limits[0], axis=1) | np.any(np.abs(x[:, 3:]) > self.limits[1], axis=1)

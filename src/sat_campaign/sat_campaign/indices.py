@@ -115,9 +115,15 @@ def budget_indices(options=None, data=None, rpe_window_s=60.0, record_every=10):
         row["knowledge_pitch_deg"] = math.degrees(P[k, pm._DTH])
         row["knowledge_rate_deg_s"] = math.degrees(P[k, pm._DOM] - (P[k, pm._W0E] - P[k, pm._W0T]))
         rows.append(row)
-    nom = rows[0]
+    return add_effect_split(rows, CHANNELS)
+
+
+def add_effect_split(rows, channels=CHANNELS):
+    """Adds to every run row (rows[0] or the row 'nominal' is the nominal) per channel the shift
+    of the signed mean and the change of the std against the nominal, and the effect class."""
+    nom = next((r for r in rows if r["run_id"] == "nominal"), rows[0])
     for row in rows:
-        for ch, _, _ in CHANNELS:
+        for ch, _, _ in channels:
             dm = row[f"{ch}_mean"] - nom[f"{ch}_mean"]
             ds = row[f"{ch}_std"] - nom[f"{ch}_std"]
             row[f"{ch}_effect_mean_shift"] = dm
@@ -148,7 +154,8 @@ def _with_margin(row, value, req):
     return row
 
 
-def summation(index_rows, budget_summary, mc=None, distribution="uniform"):
+def summation(index_rows, budget_summary, mc=None, distribution="uniform", channels=CHANNELS,
+              factors=PITCH_FACTORS, classes=None):
     """Totals per channel by each rule, with the requirement (R1 +-5 deg, R2 +-0.01 deg/s), the
     margin and pass/fail.
 
@@ -166,14 +173,16 @@ def summation(index_rows, budget_summary, mc=None, distribution="uniform"):
     parts share the orbit's phase, so they add linearly at their amplitude); 'ECSS sum |mu| + ...'
     the same with |mu_0| + sum |mu_i| (bias means of unknown sign added in magnitude);
     'Monte Carlo q99.73' the quantile of the per-run max |x| with its CI (from `mc`, the output of
-    `montecarlo.mc_summary`)."""
+    `montecarlo.mc_summary`). `channels`, `factors`, `classes`: the model's ((name, unit,
+    requirement), ...), its factors (those of index_rows) and their classes (default the pitch
+    model's)."""
     if distribution not in ("uniform", "gaussian"):
         raise ValueError(f"distribution {distribution!r}: choose uniform or gaussian")
     by_id = {r["run_id"]: r for r in index_rows}
     nom = by_id["nominal"]
-    contrib = factor_contributions(index_rows, distribution)
+    contrib = factor_contributions(index_rows, distribution, channels, factors, classes)
     out = []
-    for ch, unit, req in CHANNELS:
+    for ch, unit, req in channels:
         d_nom = nom[f"{ch}_max_abs"]
         mus = np.array([c[f"{ch}_mu"] for c in contrib])
         sigs = np.array([c[f"{ch}_sigma"] for c in contrib])
@@ -204,27 +213,35 @@ def summation(index_rows, budget_summary, mc=None, distribution="uniform"):
     return out
 
 
-def factor_contributions(index_rows, distribution="uniform"):
+def factor_contributions(index_rows, distribution="uniform", channels=CHANNELS, factors=PITCH_FACTORS,
+                         classes=None):
     """Per factor and channel: class, mean shifts at +-bound, mu_i, sigma_i (see `summation`), the
     change of max |x| (dmax) and of the periodic amplitude (damp) at the worse bound, the effect
-    class measured, and the knowledge errors at +bound."""
+    class measured, and the knowledge errors at +bound. Factors without +-bound runs in
+    index_rows are left out (a partial three-axis budget)."""
     div = math.sqrt(3.0) if distribution == "uniform" else 3.0
+    classes = classes or ERROR_CLASSES
     by_id = {r["run_id"]: r for r in index_rows}
     nom = by_id["nominal"]
     out = []
-    for f in PITCH_FACTORS:
+    for f in factors:
+        if f.name + "+" not in by_id or f.name + "-" not in by_id:
+            continue
         p, m = by_id[f.name + "+"], by_id[f.name + "-"]
         row = {"case": f.case, "factor": f.name, "bound": f.bound, "unit": f.unit,
-               "class": ERROR_CLASSES[f.name]["class"]}
-        for ch, unit, req in CHANNELS:
+               "class": classes[f.name]["class"]}
+        for ch, unit, req in channels:
             mp, mm = p[f"{ch}_effect_mean_shift"], m[f"{ch}_effect_mean_shift"]
             row.update({f"{ch}_mean_shift_plus": mp, f"{ch}_mean_shift_minus": mm,
                         f"{ch}_mu": 0.5 * (mp + mm), f"{ch}_sigma": 0.5 * abs(mp - mm) / div,
                         f"{ch}_dmax": max(p[f"{ch}_max_abs"], m[f"{ch}_max_abs"]) - nom[f"{ch}_max_abs"],
                         f"{ch}_damp": max(p[f"{ch}_amp"], m[f"{ch}_amp"]) - nom[f"{ch}_amp"],
                         f"{ch}_effect": p[f"{ch}_effect_class"]})
-        row["knowledge_pitch_deg"] = p["knowledge_pitch_deg"]
-        row["knowledge_rate_deg_s"] = p["knowledge_rate_deg_s"]
+            if f"knowledge_{ch}" in p:
+                row[f"{ch}_knowledge_plus"] = p[f"knowledge_{ch}_mean"]
+        if "knowledge_pitch_deg" in p:
+            row["knowledge_pitch_deg"] = p["knowledge_pitch_deg"]
+            row["knowledge_rate_deg_s"] = p["knowledge_rate_deg_s"]
         out.append(row)
     return out
 

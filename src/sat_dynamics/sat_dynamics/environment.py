@@ -333,6 +333,19 @@ def flow_body(q_body_to_eci, r_eci, v_eci, earth_rate):
     return quat_rotate_inverse(q_body_to_eci, v_rel).reshape(-1, 3)
 
 
+def aero_solar_spreads(p, seeds):
+    """Table 2 #7 and #8 per run: the relative spreads (N, 3) of the aerodynamic and the
+    solar-pressure torque components, drawn from each run's stream 'environment.plant' (the
+    coefficients are scaled by 1 + spread)."""
+    aero = np.empty((len(seeds), 3))
+    solar = np.empty((len(seeds), 3))
+    for i, s in enumerate(seeds):
+        rng = stream_rng(s, "environment.plant")
+        aero[i] = bounded_draw(rng, p["aerodynamic.spread_bound"], 3, p["aerodynamic.spread_distribution"])
+        solar[i] = bounded_draw(rng, p["solar.spread_bound"], 3, p["solar.spread_distribution"])
+    return aero, solar
+
+
 @dataclass
 class EnvironmentModel:
     """Per-run environment configuration (Table 2 spreads of aero and solar drawn per seed)."""
@@ -451,14 +464,9 @@ class EnvironmentModel:
     @classmethod
     def from_parameters(cls, p, plant, seeds):
         n = plant.n_runs
-        aero_scale = np.empty((n, 3))
-        solar_scale = np.empty((n, 3))
-        for i, s in enumerate(seeds):
-            rng = stream_rng(s, "environment.plant")
-            aero_scale[i] = 1.0 + bounded_draw(rng, p["aerodynamic.spread_bound"], 3,
-                                               p["aerodynamic.spread_distribution"])
-            solar_scale[i] = 1.0 + bounded_draw(rng, p["solar.spread_bound"], 3,
-                                                p["solar.spread_distribution"])
+        aero_spread, solar_spread = aero_solar_spreads(p, seeds)
+        aero_scale = 1.0 + aero_spread
+        solar_scale = 1.0 + solar_spread
         # Table 2 #7/#8 "spreads of the torque components": scale the coefficients per component
         q_aero = 0.5 * p["aerodynamic.density_kg_m3"] * p["aerodynamic.speed_m_s"] ** 2
         model = cls(
