@@ -54,12 +54,14 @@ def _stack(objs, sizes, memo, name="driver"):
     elif hasattr(first, "__dict__") and not isinstance(first, type) and not callable(first):
         out = copy.copy(first)
         memo[key] = out
+        # a frozen dataclass (the realistic scenario's facet geometry) is set field by field too
+        put = object.__setattr__ if getattr(getattr(first, "__dataclass_params__", None), "frozen", False) else setattr
         for attr in vars(first):
             vals = [getattr(o, attr) for o in objs]
             if attr == "n_runs" and all(isinstance(v, int) for v in vals):
-                setattr(out, attr, sum(vals))
+                put(out, attr, sum(vals))
             else:
-                setattr(out, attr, _stack(vals, sizes, memo, f"{name}.{attr}"))
+                put(out, attr, _stack(vals, sizes, memo, f"{name}.{attr}"))
     else:
         try:
             equal = all(o == first for o in objs)

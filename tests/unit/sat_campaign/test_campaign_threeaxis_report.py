@@ -97,3 +97,18 @@ def test_report_threeaxis_smoke(tmp_path, capsys):
     with open(os.path.join(out, "sensitivity.json"), encoding="utf-8") as f:
         sens = json.load(f)
     assert sens["sweep_factors"] == ["dgyro_x"] and len(sens["sweep"]) == 3
+
+
+def test_realistic_budget_cases_merge_and_equal_separate_drivers():
+    # the realistic scenario's frozen facet geometry used to make merge_drivers raise
+    # FrozenInstanceError (budget --model threeaxis --scenario realistic crashed)
+    from sat_campaign.batch import run_threeaxis
+    params = resolve_threeaxis("realistic", [("run.duration_s", 20.0)])[0]
+    model = ThreeAxisModel(params, "realistic", window_start_s=0.0)
+    specs = [s for s in model.budget_specs() if s["run_id"] in ("nominal", "dI_x+", "dMa_y-")]
+    ps = [model.run_params(s) for s in specs]
+    merged = run_threeaxis(ps, [1, 1, 1], 0.0, merge=True)
+    apart = run_threeaxis(ps, [1, 1, 1], 0.0, merge=False)
+    for k in ("pitch_max_abs", "roll_3rms", "rate_z_max_abs"):
+        assert np.array_equal(merged[k], apart[k]), k
+    assert merged["roll_max_abs"][0] != merged["roll_max_abs"][1]     # the factor acts
