@@ -275,10 +275,7 @@ def cmd_report(a, model, out):
                         paper_summary_rows=sr, plots=plots, rpe_window_s=a.rpe_window_s,
                         distribution=a.distribution, sensitivity=sens)
     totals = I.summation(index_rows, summ, mc, a.distribution)
-    for t in totals:
-        _print(f"{t['channel']:<10} {t['rule']:<30} {t['value']:>11.4g} {t['unit']:<5} requirement "
-               f"{t['requirement']:g}, margin {t['margin']:.4g}: {t['passed']}", a)
-    _print(_exec_line(info, out), a)
+    _print_totals(totals, info, out, a)
     return {"command": "report", "report": path, "config": model.config(), "budget": summ,
             "montecarlo": mc, "totals": totals, "execution": info}
 
@@ -324,6 +321,13 @@ def cmd_sensitivity(a, model, out):
     _print(_exec_line(info, out), a)
     return {"command": "sensitivity", "config": model.config(), "budget": summ,
             "warnings": res["warnings"], "regression_R2": res.get("regression_R2"), "execution": info}
+
+
+def _print_totals(totals, info, out, a):
+    for t in totals:
+        _print(f"{t['channel']:<10} {t['rule']:<30} {t['value']:>11.4g} {t['unit']:<5} requirement "
+               f"{t['requirement']:g}, margin {t['margin']:.4g}: {t['passed']}", a)
+    _print(_exec_line(info, out), a)
 
 
 def _sensitivity(a, model, out, rows, tab, summ, multiples, n_top):
@@ -374,10 +378,7 @@ def cmd_report_threeaxis(a, model, out, multiples):
                           mc=mc, rows=rows, index_rows=index_rows, sensitivity=sens, rpe_window_s=a.rpe_window_s,
                           distribution=a.distribution, plots=not a.no_plots)
     totals = T.summation(index_rows, summ, mc, a.distribution, model)
-    for t in totals:
-        _print(f"{t['channel']:<7} {t['rule']:<30} {t['value']:>11.4g} {t['unit']:<5} requirement "
-               f"{t['requirement']:g}, margin {t['margin']:.4g}: {t['passed']}", a)
-    _print(_exec_line(info, out), a)
+    _print_totals(totals, info, out, a)
     return {"command": "report", "report": path, "config": model.config(), "budget": summ,
             "montecarlo": mc, "totals": totals, "execution": info}
 

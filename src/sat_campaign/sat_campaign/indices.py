@@ -246,14 +246,20 @@ def factor_contributions(index_rows, distribution="uniform", channels=CHANNELS, 
     return out
 
 
-def index_table(index_rows):
-    """Per run and channel the indices with the requirement, margin (on the APE) and pass/fail."""
+def index_table(index_rows, channels=CHANNELS):
+    """Per run and channel the indices with the requirement, margin (on the APE) and pass/fail;
+    the knowledge error (pitch model: its constant; three-axis: knowledge_max and _mean over the
+    window, `threeaxis.index_runs`)."""
     out = []
     for r in index_rows:
-        for ch, unit, req in CHANNELS:
+        for ch, unit, req in channels:
             row = {"run_id": r["run_id"], "channel": ch, "unit": unit}
             row.update({k: r[f"{ch}_{k}"] for k in INDEX_KEYS})
-            row["knowledge"] = r["knowledge_pitch_deg"] if ch == "pitch" else r["knowledge_rate_deg_s"]
+            if f"knowledge_{ch}" in r:
+                row["knowledge_max"] = r[f"knowledge_{ch}"]
+                row["knowledge_mean"] = r[f"knowledge_{ch}_mean"]
+            else:
+                row["knowledge"] = r["knowledge_pitch_deg"] if ch == "pitch" else r["knowledge_rate_deg_s"]
             row["effect_class"] = r[f"{ch}_effect_class"]
             out.append(_with_margin(row, r[f"{ch}_ape"], req))
     return out

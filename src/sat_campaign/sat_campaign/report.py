@@ -172,6 +172,12 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
               html_table(P.xi_matrix(paper_factor_rows), caption="xi per case [%]")]
     if sensitivity and sensitivity.get("warnings"):
         h[6:6] = [f"<p class='warn'><b>{html.escape(w)}</b></p>" for w in sensitivity["warnings"]]
+    return finish_html(h, plots, out_dir)
+
+
+def finish_html(h, plots, out_dir):
+    """Appends the Plots section (the PNGs embedded) to the page `h` (list of HTML strings) and
+    writes out_dir/report.html; returns its path."""
     h.append("<h2>Plots</h2>")
     for p in plots:
         if p and os.path.exists(p):

@@ -168,20 +168,6 @@ def index_runs(model, factor_names, rpe_window_s=60.0, seed=0):
     return rows
 
 
-def index_table(index_rows):
-    """Per run and channel the indices, the knowledge error, requirement, margin (on the APE)."""
-    out = []
-    for r in index_rows:
-        for ch, unit, req in CHANNEL_SPECS:
-            row = {"run_id": r["run_id"], "channel": ch, "unit": unit}
-            row.update({k: r[f"{ch}_{k}"] for k in I.INDEX_KEYS})
-            row["knowledge_max"] = r[f"knowledge_{ch}"]
-            row["knowledge_mean"] = r[f"knowledge_{ch}_mean"]
-            row["effect_class"] = r[f"{ch}_effect_class"]
-            out.append(I._with_margin(row, r[f"{ch}_ape"], req))
-    return out
-
-
 def summation(index_rows, summary, mc, distribution, model):
     """`indices.summation` on the three-axis channels and the budget's factors."""
     return I.summation(index_rows, summary, mc, distribution, CHANNEL_SPECS, model.factors, ERROR_CLASSES)
@@ -208,10 +194,10 @@ def write_report(out_dir, *, model, command, table, summary, mc, rows, index_row
     import os
     from .budget import dump_json
     from .paper import margin_columns, write_csv
-    from .report import CSS, _img, git_commit, html_table
+    from .report import CSS, finish_html, git_commit, html_table
     contrib = I.factor_contributions(index_rows, distribution, CHANNEL_SPECS, model.factors, ERROR_CLASSES)
     totals = summation(index_rows, summary, mc, distribution, model)
-    idx = index_table(index_rows)
+    idx = I.index_table(index_rows, CHANNEL_SPECS)
     brows = []
     nominal = {"factor": "nominal", **{f"{ch}_pert": summary[ch]["D_nom"] for ch in model.channels}}
     for r in [nominal] + table + [{"factor": "D_lim (12)", **{f"{ch}_pert": summary[ch]["D_lim"]
@@ -301,12 +287,4 @@ def write_report(out_dir, *, model, command, table, summary, mc, rows, index_row
         paths.append(budget_bars(table, summary, model, out_dir, "max_abs"))
         if mc:
             paths.append(mc_histograms(rows, mc, summary, model, out_dir, "max_abs"))
-    h.append("<h2>Plots</h2>")
-    for q in paths:
-        if q and os.path.exists(q):
-            h.append(_img(q, os.path.basename(q)))
-    h.append("</body></html>")
-    path = os.path.join(out_dir, "report.html")
-    with open(path, "w", encoding="utf-8") as f:
-        f.write("\n".join(h))
-    return path
+    return finish_html(h, paths, out_dir)
