@@ -33,6 +33,7 @@ import numpy as np
 from .plots import _margin_text, plt, requirement_of
 
 SWEEP_MULTIPLES = (-2.0, -1.0, -0.5, 0.5, 1.0, 2.0)
+REGRESSION_RUNS_PER_FACTOR = 10
 XI_MEANINGFUL_FRACTION = 0.01
 
 
@@ -182,8 +183,10 @@ def draws_matrix(rows, model):
 
 def regression(X, y, names):
     """Linear least squares y = b_0 + X b. X (n, p) normalised draws, y (n,). Returns
-    {R2, intercept, n, rows: per factor b (per bound), beta (standardised), rank by |beta|}.
-    Needs n > p + 1 runs."""
+    {R2, R2_adjusted = 1 - (1 - R2) (n - 1) / (n - p - 1), intercept, n, rows: per factor b (per
+    bound), beta (standardised), rank by |beta|}. Needs n > p + 1 runs; with fewer than
+    `REGRESSION_RUNS_PER_FACTOR` runs per factor the coefficients are noise-dominated (the
+    adjusted R^2 shows it) and `analyse` warns."""
     X, y = np.asarray(X, float), np.asarray(y, float)
     n, p = X.shape
     if n <= p + 1:
@@ -199,7 +202,8 @@ def regression(X, y, names):
             for nm, b, s in zip(names, coef[1:], sx)]
     for i, r in enumerate(sorted(rows, key=lambda r: -abs(r["beta"]) if math.isfinite(r["beta"]) else 0), 1):
         r["rank"] = i
-    return {"R2": r2, "intercept": float(coef[0]), "n": n, "rows": rows}
+    r2_adj = 1.0 - (1.0 - r2) * (n - 1) / (n - p - 1)
+    return {"R2": r2, "R2_adjusted": r2_adj, "intercept": float(coef[0]), "n": n, "rows": rows}
 
 
 def regression_table(X, rows, model, metric="max_abs", names=None):
@@ -213,7 +217,7 @@ def regression_table(X, rows, model, metric="max_abs", names=None):
         g = regression(X, y, names)
         r2[ch] = g["R2"]
         for r in g["rows"]:
-            out.append({"channel": ch, "unit": unit, **r, "R2": g["R2"]})
+            out.append({"channel": ch, "unit": unit, **r, "R2": g["R2"], "R2_adjusted": g["R2_adjusted"]})
     return out, r2
 
 
@@ -294,7 +298,13 @@ def analyse(model, out_dir, budget_rows, table, summary, mc_rows=None, X=None, f
     res["warnings"] = xi_warnings(summary, model)
     if mc_rows is not None and X is not None and len(X) > X.shape[1] + 1:
         reg, r2 = regression_table(X, mc_rows, model, metric, draw_names)
-        res.update(regression=reg, regression_R2=r2)
+        res.update(regression=reg, regression_R2=r2,
+                   regression_R2_adjusted={r["channel"]: r["R2_adjusted"] for r in reg})
+        n, p = X.shape
+        if n < REGRESSION_RUNS_PER_FACTOR * p:
+            res["warnings"].append(f"warning: regression on {n} Monte Carlo runs for {p} factors (fewer than "
+                                   f"{REGRESSION_RUNS_PER_FACTOR} per factor): its coefficients are dominated by "
+                                   "noise, read the adjusted R^2 and the one-at-a-time effects")
         write_csv(os.path.join(out_dir, "sensitivity_regression.csv"), reg)
     if plots:
         res["plots"].append(tornado_plot(ranked, out_dir))
@@ -312,7 +322,8 @@ def format_sensitivity(res, model, top=5):
                                for e in eff))
         if "regression" in res:
             reg = sorted((r for r in res["regression"] if r["channel"] == ch), key=lambda r: r["rank"])[:top]
-            lines.append(f"  regression R^2 = {res['regression_R2'][ch]:.3f}; standardised: " +
+            lines.append(f"  regression R^2 = {res['regression_R2'][ch]:.3f} (adjusted "
+                         f"{res['regression_R2_adjusted'][ch]:.3f}); standardised: " +
                          ", ".join(f"{r['factor']} {r['beta']:+.3f}" for r in reg))
     return "\n".join(lines)
 
@@ -376,7 +387,8 @@ def html_section(res, model):
                              "beta": g.get("beta")})
         h.append(html_table(rows, caption="Sweep slopes beside the regression coefficients"))
     if res.get("regression"):
-        h.append(html_table([{"channel": ch, "R2": r2} for ch, r2 in res["regression_R2"].items()],
+        h.append(html_table([{"channel": ch, "R2": r2, "R2 adjusted": res["regression_R2_adjusted"][ch]}
+                             for ch, r2 in res["regression_R2"].items()],
                             caption="Regression on the Monte Carlo draws: R^2 per channel"))
         top = [r for r in sorted(res["regression"], key=lambda r: (r["channel"], r["rank"])) if r["rank"] <= 5]
         h.append(html_table(top, ["channel", "rank", "factor", "b_per_bound", "beta", "R2"],

@@ -29,6 +29,7 @@ def test_regression_on_a_full_factorial_by_hand():
     g = S.regression(X, 1 + 3 * x1 + 4 * x2 + x1 * x2, ["a", "b"])
     assert [r["b_per_bound"] for r in g["rows"]] == pytest.approx([3.0, 4.0])
     assert g["R2"] == pytest.approx(100.0 / 104.0)
+    assert g["R2_adjusted"] == pytest.approx(1.0 - (4.0 / 104.0) * 3.0 / 1.0)     # n = 4, p = 2
     assert g["rows"][0]["beta"] == pytest.approx(3.0 / np.sqrt(26.0))
     with pytest.raises(ValueError, match="more runs than factors"):
         S.regression(X[:3], np.ones(3), ["a", "b"])
@@ -108,7 +109,8 @@ def test_sweep_slopes_and_regression_agree_on_a_linear_model(tmp_path):
     assert [r["factor"] for r in rk] == ["fa", "fb", "fc"]
     assert rk[0]["plus_bound_change"] == pytest.approx(0.3) and rk[0]["minus_bound_change"] == pytest.approx(-0.3)
     assert rk[1]["of_requirement"] == pytest.approx(0.1 / 5.0)
-    # the rate nominal 5e-6 deg/s is 0.05 % of R2: its xi (40 %) are flagged, the angle's are not
+    # the rate nominal 5e-6 deg/s is 0.05 % of R2: its xi (40 %) are flagged, the angle's are not;
+    # 40 runs for 3 factors (more than 10 per factor): no regression warning
     assert len(res["warnings"]) == 1 and res["warnings"][0].startswith("warning: rate:")
     ab = {r["factor"]: r for r in res["absolute"]}
     assert ab["fa"]["rate_abs"] == pytest.approx(2e-6) and ab["fa"]["rate_xi"] == pytest.approx(40.0)
@@ -138,6 +140,8 @@ def test_cli_sensitivity_smoke(tmp_path, capsys):
         res = json.load(f)
     assert res["sweep_factors"] == ["dtheta", "domega"] and len(res["sweep"]) == 2 * 4
     assert {r["channel"] for r in res["regression"]} == {"pitch", "pitch_rate"}
+    assert any("16 Monte Carlo runs for 12 factors" in w for w in res["warnings"])
+    assert "16 Monte Carlo runs for 12 factors" in cap.err
     for name in ("sensitivity_tornado.png", "sensitivity_sweep.png", "sensitivity_regression.csv"):
         assert os.path.exists(os.path.join(out, name))
 
