@@ -54,12 +54,14 @@ def _stack(objs, sizes, memo, name="driver"):
     elif hasattr(first, "__dict__") and not isinstance(first, type) and not callable(first):
         out = copy.copy(first)
         memo[key] = out
+        # a frozen dataclass (the realistic scenario's facet geometry) is set field by field too
+        put = object.__setattr__ if getattr(getattr(first, "__dataclass_params__", None), "frozen", False) else setattr
         for attr in vars(first):
             vals = [getattr(o, attr) for o in objs]
             if attr == "n_runs" and all(isinstance(v, int) for v in vals):
-                setattr(out, attr, sum(vals))
+                put(out, attr, sum(vals))
             else:
-                setattr(out, attr, _stack(vals, sizes, memo, f"{name}.{attr}"))
+                put(out, attr, _stack(vals, sizes, memo, f"{name}.{attr}"))
     else:
         try:
             equal = all(o == first for o in objs)
@@ -79,6 +81,20 @@ def merge_drivers(drivers):
     if merged.n_ticks != drivers[0].n_ticks or any(d.n_ticks != merged.n_ticks for d in drivers):
         raise MergeError("cannot merge drivers of different run lengths")
     return merged
+
+
+def channel_values(q, w, r, v_body, with_attitude=False):
+    """The six channels of a tick (N, 6): roll, pitch, yaw of the body relative to the orbital
+    frame [deg] (pitch -> roll -> yaw, A-3) and the body rate relative to it [deg/s] (A-1), from
+    the truth q (N, 4) body -> ECI, w (N, 3) [rad/s], r (N, 3) [m], v_body (N, 3) [m/s];
+    `with_attitude`: also the body -> orbital quaternion (N, 4)."""
+    v_eci = quat_rotate(q, v_body).reshape(-1, 3)
+    q_bo = attitude_to_orbital(q, r, v_eci)
+    pry = pitch_roll_yaw(q_bo) * RAD2DEG
+    x = np.empty((pry.shape[0], 6))
+    x[:, 0], x[:, 1], x[:, 2] = pry[:, 1], pry[:, 0], pry[:, 2]
+    x[:, 3:] = relative_rate_body(w, q, r, v_eci) * RAD2DEG
+    return (x, q_bo) if with_attitude else x
 
 
 class WindowMetrics:
@@ -101,11 +117,7 @@ class WindowMetrics:
         self.final_rate = np.zeros((n_runs, 3))
 
     def __call__(self, t_s, q, w, r, v_body):
-        v_eci = quat_rotate(q, v_body).reshape(-1, 3)
-        pry = pitch_roll_yaw(attitude_to_orbital(q, r, v_eci)) * RAD2DEG
-        x = np.empty_like(self.s1)
-        x[:, 0], x[:, 1], x[:, 2] = pry[:, 1], pry[:, 0], pry[:, 2]
-        x[:, 3:] = relative_rate_body(w, q, r, v_eci) * RAD2DEG
+        x = channel_values(q, w, r, v_body)
         spin = np.sqrt(np.sum(w * w, axis=1)) * RAD2DEG
         self.last_spin = np.where(spin >= self.limits[2], t_s, self.last_spin)
         bad = np.any(np.abs(x[:, :3]) > self.limits[0], axis=1) | np.any(np.abs(x[:, 3:]) > self.limits[1], axis=1)
