@@ -16,5 +16,6 @@ setup(
     maintainer_email="dev@satsim.invalid",
     description="Run tooling: scenarios and parameters, lockstep launcher, MCAP recorder, in-process driver.",
     license="Apache-2.0",
-    entry_points={"console_scripts": ["recorder_node = sat_sim.recorder_node:main", "satsim_run = sat_sim.launcher:main"]},
+    entry_points={"console_scripts": ["recorder_node = sat_sim.recorder_node:main", "satsim_run = sat_sim.launcher:main",
+                                      "foxglove_bridge_node = sat_sim.foxglove_bridge_node:main"]},
 )

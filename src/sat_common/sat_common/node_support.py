@@ -57,9 +57,11 @@ class StopRequested(Exception):
 
 
 class SimNode(Node):
-    """Base class: schema-declared parameters, counted publishers, exit stats."""
+    """Base class: schema-declared parameters, counted publishers, exit stats. An `observer`
+    (the live view's bridge) publishes neither its parameters nor its exit stats: it only
+    listens, so the graph and its bag are the same with or without it."""
 
-    def __init__(self, name, schema, cross_check=None, **node_kwargs):
+    def __init__(self, name, schema, cross_check=None, observer=False, **node_kwargs):
         super().__init__(name, **node_kwargs)
         self.schema = schema
         values = {}
@@ -81,6 +83,9 @@ class SimNode(Node):
         except (ValueError, AttributeError, TypeError):
             raise ParameterError("parameter 'startup.expected_subscribers': must be a JSON object "
                                  "{topic: count}") from None
+        self.observer = bool(observer)
+        if self.observer:
+            return
         self._stats_pub = self.create_publisher(msg_class("std_msgs/msg/String"), "/satsim/node_stats",
                                                 qos_profile(TOPIC_BY_NAME["/satsim/node_stats"].qos))
         self._param_pub = self.create_publisher(msg_class("std_msgs/msg/String"),
@@ -134,6 +139,8 @@ class SimNode(Node):
         return {"node": self.get_name(), "published": dict(self.published), "faults": dict(self.faults)}
 
     def publish_stats(self, timeout_s=5.0):
+        if self.observer:
+            return
         String = msg_class("std_msgs/msg/String")
         self._stats_pub.publish(String(data=json.dumps(self.stats(), sort_keys=True)))
         for pub in list(self._pubs.values()) + [self._stats_pub]:

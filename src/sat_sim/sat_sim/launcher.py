@@ -22,6 +22,7 @@ from sat_common.parameters import ParameterError
 from sat_common.requirement import REQUIREMENT
 
 from .domain import DomainError, domain_for_run
+from .live_view import PortError, check_port
 from .run_files import RECORDER, TICKING_NODE, write_run_files
 from .scenario import parse_overrides, planner_section, resolve_scenario, scenario_path
 
@@ -240,15 +241,16 @@ def current_tick(progress_file):
 
 def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None, quiet=False,
               extra_nodes=(), controller_inputs=("/sensors/magnetometer",), faults=(), monitor=None,
-              domain=None):
+              domain=None, live_view=None):
     """Start recorder, environment, sensors, controller (or `controller_cmd`) and dynamics;
     wait for the end of the run; return a dict with wall time, exit codes and the bag path.
     `faults`: [(sim tick, 'kill'|'term'|'restart', node)], injected in order once the dynamics
     has reached the tick (tests of the fault policy). `domain`: (id, reservation) from
-    `pick_domain_id()` if the caller reserved it already (else reserved here)."""
+    `pick_domain_id()` if the caller reserved it already (else reserved here). `live_view`:
+    {"foxglove.port": P, "foxglove.host": H} adds the live view's bridge (`--foxglove`)."""
     files = write_run_files(resolved, run_dir, scenario, controller_cmd=controller_cmd,
                             provenance_extra=provenance_extra, extra_nodes=extra_nodes,
-                            controller_inputs=controller_inputs)
+                            controller_inputs=controller_inputs, live_view=live_view)
     env = node_environment(run_dir)
     domain_id, reservation = domain if domain is not None else pick_domain_id()
     env["ROS_DOMAIN_ID"] = str(domain_id)
@@ -470,6 +472,11 @@ def main(argv=None):
     ap.add_argument("--controller-inputs", default="/sensors/magnetometer",
                     help="comma-separated sensor topics the replacement controller subscribes to "
                          "(the graph waits for them before the first tick)")
+    ap.add_argument("--foxglove", nargs="?", const="8765", metavar="PORT",
+                    help="live view: stream the running graph over the Foxglove WebSocket protocol "
+                         "on this port (default 8765); open ws://localhost:PORT in Foxglove")
+    ap.add_argument("--foxglove-host", default="127.0.0.1",
+                    help="address the live view listens on (0.0.0.0: every interface)")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
     a = ap.parse_args(argv)
     try:
@@ -488,8 +495,9 @@ def main(argv=None):
         resolved = resolve_scenario(path, over)
         planner = planner_section(path, over)
         ctrl = controller_command(a.controller_cmd) if a.controller_cmd is not None else None
+        live_view = live_view_option(a.foxglove, a.foxglove_host)
         domain = pick_domain_id()      # before anything is written: a held id starts nothing
-    except (ParameterError, DomainError) as e:
+    except (ParameterError, DomainError, PortError) as e:
         print(f"run_sim: error: {e}", file=sys.stderr)
         return 2
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
@@ -501,13 +509,29 @@ def main(argv=None):
         return 2
     if not a.json:
         print(f"run_sim: scenario {name}, seed {resolved['dynamics']['seed']}, run folder {run_dir}", flush=True)
+        if live_view:
+            print(f"run_sim: live view on ws://{live_view['foxglove.host']}:{live_view['foxglove.port']} "
+                  "(Foxglove: Open connection -> Foxglove WebSocket)", flush=True)
     result = run_graph(resolved, run_dir, name, controller_cmd=ctrl, domain=domain,
                        controller_inputs=tuple(t for t in a.controller_inputs.split(",") if t),
-                       extra_nodes=[("stereo_planner", planner)] if planner else ())
+                       extra_nodes=[("stereo_planner", planner)] if planner else (), live_view=live_view)
     try:
         return report(result, name, run_dir, planner, a.json)
     except OSError:   # the terminal went away (SIGHUP): the run folder holds everything
         return 128 + result["signal"] if result["signal"] else 1
+
+
+def live_view_option(port_text, host):
+    """The bridge's foxglove.* parameters of `--foxglove [PORT]` (None without it), the port
+    checked now (range; free to listen on): PortError, one line, before anything starts."""
+    if port_text is None:
+        return None
+    try:
+        port = int(port_text)
+    except ValueError:
+        raise PortError(f"--foxglove: port {port_text!r} is not an integer") from None
+    check_port(host, port)
+    return {"foxglove.port": port, "foxglove.host": host}
 
 
 def report(result, name, run_dir, planner, as_json):

@@ -16,7 +16,11 @@ The graph from the contract:
   wheel-tracking controller and a planner, also the latched stereo program;
 - each publisher's first-message wait (`startup.expected_subscribers`): the tick-chain
   subscribers of each topic plus the recorder where it records it;
-- the recorder's topics: the scenario's list, or every topic with `Topic.recorded`.
+- the recorder's topics: the scenario's list, or every topic with `Topic.recorded`;
+- with a live view (`run_sim.sh --foxglove`), the bridge node (`sat_sim.foxglove_bridge_node`),
+  started right after the recorder; it subscribes to the recorded DDS topics (`live_view.live_topics`),
+  so both start-up waits count it once more on each of them: it never stands in for one of the
+  graph's own subscribers.
 """
 import datetime
 import importlib.metadata
@@ -47,6 +51,7 @@ PACKAGES = ("ros-jazzy-rclpy", "numpy", "scipy", "numba", "rosbags", "mcap", "sa
             "sat_sensors", "sat_controller", "sat_sim", "sat_common")
 
 RECORDER = "recorder"
+BRIDGE_NODE = "foxglove_bridge"
 PUBLISHERS = tuple(dict.fromkeys(t.publisher for t in TOPICS if t.publisher != "every node"))
 TICKING_NODE = TOPIC_BY_NAME["/clock"].publisher
 CORE_NODES = tuple(n for n in PUBLISHERS if any(t.lockstep and t.publisher == n for t in TOPICS))
@@ -114,6 +119,25 @@ def versions():
     return out
 
 
+def bridge_waits(wait, expected, recorded):
+    """The start-up waits of a graph with the live view's bridge: one more subscriber on every
+    topic it subscribes to (the DDS topics of the `recorded` set, `live_view.live_topics`)."""
+    from .live_view import live_topics
+    bridged = set(live_topics(recorded)[0])
+    return ({t: [npub, nsub + (t in bridged)] for t, (npub, nsub) in wait.items()},
+            {t: n + (t in bridged) for t, n in expected.items()})
+
+
+def bridge_section(recorder_params, live_view, camera=False):
+    """The bridge's parameters: the recorder's that its schema knows (the shared ones and
+    viewer.*, so its derived topics are the bag's) and the live view's foxglove.* ones."""
+    from .schemas import BRIDGE
+    section = {k: v for k, v in recorder_params.items() if k in BRIDGE}
+    section.update(live_view)
+    section["foxglove.camera"] = bool(camera)
+    return dict(BRIDGE.resolve(section), use_sim_time=True)
+
+
 @dataclass
 class RunFiles:
     """What `write_run_files` built: paths (bag folder, params.yaml, provenance.json, the
@@ -133,12 +157,13 @@ class RunFiles:
 
 
 def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None,
-                    extra_nodes=(), controller_inputs=("/sensors/magnetometer",)):
+                    extra_nodes=(), controller_inputs=("/sensors/magnetometer",), live_view=None):
     """Build the run's graph and write params.yaml and provenance.json in `run_dir` (see the
     module docstring). `resolved`: the scenario's node sections (its recorder section gets the
     bag path, provenance file and the nodes to expect stats from); `controller_cmd`: a
     replacement controller's argv subscribing to `controller_inputs`; `extra_nodes`:
-    [(optional node, its parameters)]."""
+    [(optional node, its parameters)]; `live_view`: the bridge's foxglove.* parameters (port,
+    host) to add the live view's bridge, None for none."""
     bag = os.path.join(run_dir, "bag")
     params_file = os.path.join(run_dir, "params.yaml")
     prov_file = os.path.join(run_dir, "provenance.json")
@@ -159,6 +184,8 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
     wait, expected = startup_waits(
         graph, recorded, wait_for_program=not controller_cmd and resolved["controller"]["mode"] == "wheel_track"
         and any(n == "stereo_planner" for n, _ in extra_nodes))
+    if live_view is not None:
+        wait, expected = bridge_waits(wait, expected, recorded)
     sections[TICKING_NODE]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
     progress_file = os.path.join(run_dir, "logs", "dynamics.tick")
     sections[TICKING_NODE]["progress_file"] = progress_file
@@ -169,6 +196,9 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
         if name not in OPTIONAL_NODES:
             raise ValueError(f"unknown optional node {name!r} (known: {', '.join(OPTIONAL_NODES)})")
         sections[name] = dict(params, use_sim_time=True)
+    if live_view is not None:
+        sections[BRIDGE_NODE] = bridge_section(resolved[RECORDER], live_view,
+                                               camera=any(n == "stereo_planner" for n, _ in extra_nodes))
     dump_parameter_file(sections, params_file)
     provenance = {
         "scenario": scenario, "seed": resolved["dynamics"]["seed"],
@@ -178,11 +208,13 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
         "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(),
         "controller": controller_cmd or "sat_controller/controller_node",
     }
+    if live_view is not None:
+        provenance["live_view"] = sections[BRIDGE_NODE]["foxglove.port"]
     provenance.update(provenance_extra or {})
     with open(prov_file, "w", encoding="utf-8") as f:
         json.dump(provenance, f, indent=1, sort_keys=True)
     ros_args = ["--ros-args", "--params-file", params_file]
-    order = [RECORDER] + [n for n in CORE_NODES if n != TICKING_NODE] + [n for n, _ in extra_nodes] + [TICKING_NODE]
+    order = [RECORDER] + ([BRIDGE_NODE] if live_view is not None else []) + [n for n in CORE_NODES if n != TICKING_NODE] + [n for n, _ in extra_nodes] + [TICKING_NODE]
     commands = {n: [bin_path(node_executable(n))] + ros_args for n in order}
     if controller_cmd:
         commands["controller"] = list(controller_cmd) + ros_args

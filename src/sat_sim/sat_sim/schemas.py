@@ -23,6 +23,20 @@ RECORDER = ParameterSchema("recorder", [
           "sim time, so a view that seeks finds it", "s", positive),
 ])
 
+def _port(v):
+    return None if 1 <= v <= 65535 else "must be in [1, 65535]"
+
+
+# The live view's bridge (sat_sim.foxglove_bridge_node, `run_sim.sh --foxglove`): its own
+# parameters beside the recorder's viewer.* ones, which it shares (the same derived topics).
+LIVE_VIEW = ParameterSchema("foxglove_bridge", [
+    Param("foxglove.port", 8765, "TCP port of the Foxglove WebSocket server (1 .. 65535)", "", _port),
+    Param("foxglove.host", "127.0.0.1", "address the server listens on (0.0.0.0: every interface)"),
+    Param("foxglove.camera", False, "draw the camera's boresight and ground point (a stereo run)"),
+    Param("foxglove.batch_ticks", 5, "ticks of truth the derived topics are computed from at once "
+          "(the recorder: 100)", "", positive),
+])
+
 NODE_SCHEMAS = {
     "dynamics": SHARED.merged(DYNAMICS),
     "environment": SHARED.merged(ENVIRONMENT),
@@ -31,6 +45,10 @@ NODE_SCHEMAS = {
     "recorder": SHARED.merged(RECORDER),
 }
 
+# not a node of NODE_SCHEMAS (a scenario does not configure it): its section is the recorder's
+# resolved one plus the foxglove.* values of the launcher's --foxglove option
+BRIDGE = SHARED.merged(RECORDER, LIVE_VIEW)
+
 ALL = SHARED.merged(DYNAMICS, ENVIRONMENT, SENSORS, CONTROLLER)
 
-__all__ = ["NODE_SCHEMAS", "ALL", "SHARED", "cross_check", "RECORDER"]
+__all__ = ["NODE_SCHEMAS", "ALL", "SHARED", "cross_check", "RECORDER", "LIVE_VIEW", "BRIDGE"]

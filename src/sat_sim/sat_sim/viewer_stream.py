@@ -82,10 +82,14 @@ class ViewerStream:
         The derived topics to produce (the others are not computed).
     camera : bool
         Draw the camera's boresight and ground point (a run with an imaging program).
+    batch_ticks : int
+        Ticks processed at once (the recorder: BATCH_TICKS; the live view fewer, so a watcher
+        sees the frames within a few ticks of the truth).
     """
 
-    def __init__(self, p, topics, camera=False, req=REQUIREMENT):
+    def __init__(self, p, topics, camera=False, req=REQUIREMENT, batch_ticks=BATCH_TICKS):
         self.topics = set(topics)
+        self.batch_ticks = int(batch_ticks)
         self.camera = bool(camera)
         self.req = req
         self.epoch_utc = p["epoch_utc"]
@@ -111,7 +115,7 @@ class ViewerStream:
             t_ns, pos, ori, lin, ang = cdr.odometry(data)
             self.rows.append((t_ns, pos, ori, lin, ang))
             self.latest_ns = t_ns if self.latest_ns is None else max(self.latest_ns, t_ns)
-            if len(self.rows) >= BATCH_TICKS + LAG_TICKS:
+            if len(self.rows) >= self.batch_ticks + LAG_TICKS:
                 return self.flush()
         elif topic in (FIELD, DIPOLE):
             t_ns, vec = cdr.vector_after_header(data)

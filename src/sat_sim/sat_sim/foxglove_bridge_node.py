@@ -1,0 +1,103 @@
+"""Live-view bridge node (`run_sim.sh --foxglove [PORT]`): a Foxglove WebSocket server
+(`foxglove-sdk`) fed with the running graph's topics, so a user watches the run in Foxglove while
+it flies (what it forwards and how: `sat_sim.live_view`).
+
+Thin and a pure observer: raw (serialized) subscriptions, best effort on the per-tick topics (a
+slow or absent viewer never holds a publisher back), the contract's QoS on the latched ones; it
+publishes nothing on DDS, not even its parameters or exit stats (`SimNode(observer=True)`), so
+the graph, its lockstep and the recorded bag are the same with or without it. The launcher
+counts its subscriptions in the graph's start-up waits, so it never stands in for one of the
+graph's own subscribers.
+"""
+import struct
+
+import foxglove
+
+from sat_common.interface import TOPIC_BY_NAME, Qos
+from sat_common.node_support import SimNode, run_node
+from sat_common.parameters import ParameterError
+
+from .live_view import LiveChannels, live_topics
+from .recorder_node import _UNSTAMPED, cdr_stamp_ns
+from .run_files import recorded_topics
+from .schemas import BRIDGE
+from .viewer_stream import ViewerStream
+
+NAME = "foxglove_bridge"
+
+
+class _Listener(foxglove.ServerListener):
+    """A client's subscription re-sends the latched messages (the other events: the SDK's
+    defaults, which ignore them)."""
+
+    def __init__(self, live):
+        self.live = live
+
+    def on_subscribe(self, client, channel):  # noqa: ARG002
+        self.live.subscribed(channel.topic)
+
+
+class FoxgloveBridgeNode(SimNode):
+    def __init__(self, **node_kwargs):
+        super().__init__(NAME, BRIDGE, observer=True, **node_kwargs)
+        from rosbags.typesys import Stores, get_typestore
+        p = self.params
+        forwarded, derived = live_topics(recorded_topics(p))
+        # every channel before the server: a client's first advertisement lists them all
+        self.live = LiveChannels(self._channel, get_typestore(Stores.ROS2_JAZZY), forwarded + derived)
+        host, port = p["foxglove.host"], p["foxglove.port"]
+        try:
+            self.server = foxglove.start_server(name="satsim", host=host, port=port,
+                                                capabilities=[foxglove.Capability.Time],
+                                                server_listener=_Listener(self.live))
+        except Exception as e:  # noqa: BLE001 - the SDK raises its own error types
+            raise ParameterError(f"parameter 'foxglove.port': cannot serve on {host}:{port}: "
+                                 f"{str(e).splitlines()[0] if str(e) else type(e).__name__}") from None
+        self.viewer = ViewerStream(p, derived, camera=p["foxglove.camera"], batch_ticks=p["foxglove.batch_ticks"])
+        self.viewer_sources = {s for t in derived for s in TOPIC_BY_NAME[t].derived_from}
+        self.clock_ns = 0
+        for topic in forwarded:
+            t = TOPIC_BY_NAME[topic]
+            qos = t.qos if t.qos.transient_local else Qos(reliable=False, depth=t.qos.depth)
+            self.make_subscription(topic, self._forward_cb(topic, t.type not in _UNSTAMPED), raw=True, qos=qos)
+        self.get_logger().info(f"Foxglove WebSocket server on ws://{host}:{self.server.port}")
+
+    def _channel(self, topic, type_name, definition):
+        return foxglove.Channel(topic, schema=foxglove.Schema(name=type_name, encoding="ros2msg", data=definition.encode()),
+                         message_encoding="cdr")
+
+    def _forward_cb(self, topic, stamped):
+        def cb(data):
+            t_ns = cdr_stamp_ns(data) if stamped else None
+            if t_ns is None:
+                t_ns = self.clock_ns
+            elif topic == "/clock":
+                self.clock_ns = t_ns
+                self.server.broadcast_time(t_ns)
+            self.live.log(topic, t_ns, data)
+            if topic in self.viewer_sources:
+                try:
+                    derived = self.viewer.add(topic, data)
+                except (struct.error, ValueError, IndexError):   # as the recorder: counted, skipped
+                    self.count_fault("viewer_undecodable")
+                    derived = []
+                for out in derived:
+                    self.live.log(*out)
+        return cb
+
+    def step(self, executor):
+        executor.spin_once(timeout_sec=0.05)
+        self.live.send_latched()
+
+    def on_exit(self):
+        try:
+            for out in self.viewer.flush(final=True):
+                self.live.log(*out)
+        finally:
+            self.server.stop()
+        self.get_logger().info(f"forwarded: {sum(self.live.sent.values())} messages on "
+                               f"{len(self.live.sent)} topics; faults {self.faults}")
+
+
+def main(args=None):
+    raise SystemExit(run_node(FoxgloveBridgeNode, args))
