@@ -512,13 +512,27 @@ def main(argv=None):
         if live_view:
             print(f"run_sim: live view on ws://{live_view['foxglove.host']}:{live_view['foxglove.port']} "
                   "(Foxglove: Open connection -> Foxglove WebSocket)", flush=True)
+    line = progress_line(resolved, enabled=not a.json)
     result = run_graph(resolved, run_dir, name, controller_cmd=ctrl, domain=domain,
                        controller_inputs=tuple(t for t in a.controller_inputs.split(",") if t),
-                       extra_nodes=[("stereo_planner", planner)] if planner else (), live_view=live_view)
+                       extra_nodes=[("stereo_planner", planner)] if planner else (), live_view=live_view,
+                       monitor=lambda pids, tick: line.update(tick))
+    line.close()
     try:
         return report(result, name, run_dir, planner, a.json)
     except OSError:   # the terminal went away (SIGHUP): the run folder holds everything
         return 128 + result["signal"] if result["signal"] else 1
+
+
+def progress_line(resolved, enabled=True):
+    """The run's progress line on stdout (`sat_sim.progress`; silent unless stdout is a
+    terminal and `enabled`)."""
+    from sat_dynamics.plant import duration_s
+    from .progress import ProgressLine
+    p = resolved["dynamics"]
+    line = ProgressLine(duration_s(p), p["time.control_period_s"])
+    line.enabled = line.enabled and enabled
+    return line
 
 
 def live_view_option(port_text, host):
