@@ -360,9 +360,10 @@ def summarise(runs, c, p, wall_s):
     return s
 
 
-def run_campaign(c, p, progress=None):
+def run_campaign(c, p, progress=None, bar=None):
     """Fly every run of campaign `c` on parameters `p`, `c.chunk` at a time; returns (report,
-    per-run results). `progress(line)` gets one line per chunk."""
+    per-run results). `progress(line)` gets one line per chunk; `bar` (a tqdm bar, total = the
+    number of runs) is advanced by each chunk's runs, with the passes so far as its postfix."""
     seeds = c.seeds
     t0 = time.time()
     runs = []
@@ -373,6 +374,9 @@ def run_campaign(c, p, progress=None):
         if progress is not None:
             progress(f"  chunk seeds {part[0]}..{part[-1]}: {done}/{len(runs)} passed so far "
                      f"({time.time() - t0:.0f} s)")
+        if bar is not None:
+            bar.set_postfix_str(f"{done}/{len(runs)} passed", refresh=False)
+            bar.update(len(part))
     return summarise(runs, c, p, time.time() - t0), runs
 
 
@@ -457,8 +461,8 @@ def format_report(s):
 
 
 def main(c, scenario_dir, out, prog="requirement_montecarlo"):
-    """The whole campaign as the command line runs it: parameters, runs (a progress line per
-    chunk), outputs in folder `out`, the report on stdout. Returns the exit code: 0, or 2 with
+    """The whole campaign as the command line runs it: parameters, runs (a progress bar on a
+    terminal, else a progress line per chunk), outputs in folder `out`, the report on stdout. Returns the exit code: 0, or 2 with
     one line "<prog>: error: ..." on stderr for a bad scenario, override or combination."""
     try:
         p = campaign_parameters(c, scenario_dir)
@@ -466,7 +470,12 @@ def main(c, scenario_dir, out, prog="requirement_montecarlo"):
         msg = " ".join(str(exc).split())
         print(f"{prog}: error: {msg}", file=sys.stderr)
         return 2
-    s, runs = run_campaign(c, p, progress=lambda line: print(line, flush=True))
+    if sys.stderr.isatty():    # a progress bar on a terminal, the chunk lines elsewhere (logs, CI)
+        from tqdm import tqdm
+        with tqdm(total=len(c.seeds), unit="run", desc=prog, file=sys.stderr, dynamic_ncols=True) as bar:
+            s, runs = run_campaign(c, p, bar=bar)
+    else:
+        s, runs = run_campaign(c, p, progress=lambda line: print(line, flush=True))
     s["outputs"] = write_outputs(out, s, runs)
     with open(s["outputs"]["json"], "w", encoding="utf-8") as f:
         json.dump(s, f, indent=1)

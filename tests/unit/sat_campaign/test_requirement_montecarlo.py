@@ -225,3 +225,42 @@ def test_momentum_bias_wheel_in_the_real_world(tmp_path):
     assert "magnetorquer max |m_i|" in r.stdout
     # 29 min from the R4/R5 tumble: nobody is in the +-0.01 deg/s box yet
     assert s["passed"] == 0 and "wheel |h| peak" in r.stdout
+
+
+def test_a_progress_bar_on_a_terminal_and_chunk_lines_elsewhere(tmp_path):
+    """stderr a terminal (a pseudo-terminal here): a tqdm bar over the runs, no chunk lines;
+    the smoke run above (pipes) prints the chunk lines and no bar."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+    env = dict(os.environ, SATSIM_ENV_READY="1", SATSIM_VENV=sys.prefix)
+    cmd = [sys.executable, SCRIPT, "-n", "4", "--orbits", "0.02", "--seed", "7", "--chunk", "2",
+           "--disturbance", "constant", "--window-start-s", "60", "--out", str(tmp_path)]
+    main_fd, tty_fd = pty.openpty()
+    fcntl.ioctl(tty_fd, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 120, 0, 0))   # a 120-column terminal
+    try:
+        r = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=tty_fd, text=True, env=env)
+        os.close(tty_fd)
+        seen = b""
+        while True:
+            try:
+                chunk = os.read(main_fd, 4096)
+            except OSError:          # the other end closed: the script has exited
+                break
+            if not chunk:
+                break
+            seen += chunk
+        out, _ = r.communicate(timeout=300)
+    finally:
+        os.close(main_fd)
+    assert r.returncode == 0, seen.decode(errors="replace")[-2000:]
+    bar = seen.decode(errors="replace")
+    assert "requirement_montecarlo: 100%" in bar and "4/4" in bar and "0/4 passed" in bar
+    assert "2/4" in bar                    # advanced chunk by chunk
+    assert "chunk seeds" not in out and "95 % CI Wilson" in out
+
+
+def test_no_progress_bar_when_not_a_terminal(smoke):
+    _, stdout = smoke
+    assert "chunk seeds 7..9" in stdout and "chunk seeds 10..11" in stdout and "%|" not in stdout
