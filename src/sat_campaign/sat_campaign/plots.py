@@ -113,13 +113,28 @@ def pitch_trace(t_s, rec, out_dir, title):
     return path
 
 
+def acquisition_bins(acq_min, n=30):
+    """Bin edges [min] for the acquisition times `acq_min`: `n` bins over their range, widened
+    to 1 min when they (nearly) coincide, so every acquired run lands in a bar; without any,
+    the bins span 0 .. the acquisition limit (an empty axis that says so)."""
+    if not len(acq_min):
+        return np.linspace(0.0, REQUIREMENT["acquisition_s"] / 60, n + 1)
+    lo, hi = float(np.min(acq_min)), float(np.max(acq_min))
+    if hi - lo < 1.0:
+        lo, hi = lo - 0.5, hi + 0.5
+    return np.linspace(lo, hi, n + 1)
+
+
 def requirement_histograms(runs, s, path, axes=("roll", "pitch", "yaw")):
     """montecarlo.png of the requirement Monte Carlo (sat_campaign.requirement): the
     acquisition times [min] of the runs that acquired for good, and each axis' max |angle| [deg]
     and max |rate| [deg/s] in the window per run, against the requirement's limits."""
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
-    acq = [r["acquisition_time_s"] / 60 for r in runs if r["acquisition_time_s"] is not None]
-    ax[0].hist(acq, bins=30, color="C0")
+    acq = np.array([r["acquisition_time_s"] / 60 for r in runs if r["acquisition_time_s"] is not None], dtype=float)
+    acq = acq[np.isfinite(acq)]
+    ax[0].hist(acq, bins=acquisition_bins(acq), color="C0")
+    if not acq.size:
+        ax[0].text(0.5, 0.5, "no run acquired for good", transform=ax[0].transAxes, ha="center")
     ax[0].axvline(REQUIREMENT["acquisition_s"] / 60, color="r", ls="--")
     ax[0].set_xlabel("acquisition time [min]")
     ax[0].set_title(f"acquired for good: {len(acq)}/{len(runs)}")
@@ -132,7 +147,9 @@ def requirement_histograms(runs, s, path, axes=("roll", "pitch", "yaw")):
             ax[j + 1].set_xscale("log")
             ax[j + 1].legend()
         ax[j + 1].set_xlabel(f"max |{key}| in the window")
-    fig.suptitle(f"success {s['passed']}/{s['runs']} ({s['config']['disturbance']} disturbances)")
+    cfg = s["config"]
+    fig.suptitle(f"success {s['passed']}/{s['runs']} ({cfg['disturbance']} disturbances; scenario "
+                 f"{cfg.get('scenario', '?')}, seeds {cfg['seeds'][0]}..{cfg['seeds'][1]})")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -18,7 +18,7 @@ from sat_dynamics.attitude import attitude_to_orbital, pitch_roll_yaw, quat_rota
 
 from sat_common.requirement import REQUIREMENT
 
-from .bag import BagError, _stamp, read_messages
+from .bag import BagError, _stamp, read_messages, strings
 AXES = ("roll", "pitch", "yaw")
 TORQUES = ("/environment/torque/gravity_gradient", "/environment/torque/body_magnetism",
            "/environment/torque/aerodynamic", "/environment/torque/solar_pressure")
@@ -125,8 +125,27 @@ def analyse_bag(bag_path, out_dir=None, plots=True, req=REQUIREMENT):
         s["mode_changes"] = [(i, modes[i]) for i in range(len(modes)) if i == 0 or modes[i] != modes[i - 1]]
         s["final_mode"] = modes[-1]
     out_dir = out_dir or os.path.dirname(bag_path.rstrip(os.sep))
+    d["label"] = run_label(bag_path)
     s["outputs"] = write_report(s, out_dir, d, angles, rates, plots)
     return s
+
+
+def run_label(bag_path):
+    """'scenario default, seed 7' from the bag's recorded provenance ('' without one): the
+    plots' titles say which run they show."""
+    try:
+        prov = strings(bag_path, "/satsim/provenance")
+    except Exception:  # noqa: BLE001 - a bag without (readable) provenance still gets its plots
+        return ""
+    if not prov or not isinstance(prov[0], dict):
+        return ""
+    return f"scenario {prov[0].get('scenario', '?')}, seed {prov[0].get('seed', '?')}"
+
+
+def modes_in_order(modes):
+    """The distinct controller modes in the order the run first entered them (detumble,
+    acquire, hold; align or the wheel modes where the controller has them)."""
+    return list(dict.fromkeys(modes))
 
 
 def format_summary(s):
@@ -176,8 +195,13 @@ def _plots(out_dir, d, angles, rates, s):
     t = d["t_s"] / 60.0
     files = []
 
+    label = d.get("label", "")
+
     def save(fig, name):
         p = os.path.join(out_dir, name)
+        if label:
+            fig.axes[0].set_title(f"{fig.axes[0].get_title()} ({label})" if fig.axes[0].get_title() else label,
+                                  fontsize=9)
         fig.tight_layout()
         fig.savefig(p, dpi=90)
         plt.close(fig)
@@ -210,13 +234,15 @@ def _plots(out_dir, d, angles, rates, s):
         fig, ax = plt.subplots(figsize=(9, 3.5))
         for tp in tq:
             tt, v = d[tp]
-            ax.semilogy(tt / 60, np.linalg.norm(v, axis=1) + 1e-12, lw=0.5, label=tp.rsplit("/", 1)[-1])
+            n = np.linalg.norm(v, axis=1)
+            # a zero torque (the solar pressure in eclipse) has no place on a log axis: a gap
+            ax.semilogy(tt / 60, np.where(n > 0, n, np.nan), lw=0.5, label=tp.rsplit("/", 1)[-1])
         ax.set_xlabel("t [min]")
         ax.set_ylabel("|torque| [N m]")
-        ax.legend(loc="upper right")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)   # beside the curves
         save(fig, "analysis_torques.png")
     if "mode" in d:
-        names = sorted(set(d["mode"]))
+        names = modes_in_order(d["mode"])
         fig, ax = plt.subplots(figsize=(9, 2.5))
         ax.step(d["dipole"][0] / 60 if "dipole" in d and len(d["dipole"][0]) == len(d["mode"]) else np.arange(len(d["mode"])) / 60,
                 [names.index(m) for m in d["mode"]], where="post")
