@@ -95,6 +95,19 @@ def test_live_messages_are_the_recorded_ones(runs):
         assert np.allclose([a.x, a.y, a.z], [b.x, b.y, b.z], rtol=0, atol=1e-12)
 
 
+def test_sensor_messages_carry_the_noise_covariance(runs):
+    """(issue 15 item 6, checked on this run's bag) the magnetometer and gyro messages carry
+    diag(std^2) of the default scenario's white noise."""
+    from satsim_testing import scenario_params
+    p = scenario_params("default")
+    msgs = B.read_messages(runs["plain_bag"], ["/sensors/magnetometer", "/sensors/gyro"])
+    mag = np.array(msgs["/sensors/magnetometer"][-1][1].magnetic_field_covariance).reshape(3, 3)
+    gyro = np.array(msgs["/sensors/gyro"][-1][1].angular_velocity_covariance).reshape(3, 3)
+    assert p["magnetometer.noise_std_T"] > 0
+    assert np.array_equal(mag, np.diag([p["magnetometer.noise_std_T"] ** 2] * 3))
+    assert np.allclose(gyro, np.diag([np.radians(p["gyro.noise_std_deg_s"]) ** 2] * 3), rtol=1e-14, atol=0)
+
+
 def test_the_bag_is_unchanged_by_the_live_view(runs):
     live, plain = runs["live_bag"], runs["plain_bag"]
     t_live, t_plain = B.truth_arrays(live), B.truth_arrays(plain)

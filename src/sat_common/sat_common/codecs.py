@@ -85,11 +85,15 @@ def eci_odometry_msg(t_ns, r_m, v_m_s):
 
 
 # --- vectors: fields, torques, commands ------------------------------------------------------
-def magnetic_field_msg(t_ns, frame_id, field_T):
-    """sensor_msgs/MagneticField of one field vector [T] (the true field, the magnetometer)."""
+def magnetic_field_msg(t_ns, frame_id, field_T, covariance_T2=None):
+    """sensor_msgs/MagneticField of one field vector [T] (the true field, the magnetometer);
+    `covariance_T2` (3, 3) [T^2] fills magnetic_field_covariance (row-major; default zeros:
+    unknown)."""
     msg = _stamped(MagneticField, t_ns, frame_id)
     f = msg.magnetic_field
     f.x, f.y, f.z = _xyz(field_T)
+    if covariance_T2 is not None:
+        msg.magnetic_field_covariance = [float(c) for c in np.ravel(covariance_T2)]
     return msg
 
 
@@ -127,12 +131,15 @@ def wrench_torque_array(msg):
 
 
 # --- /sensors/gyro (sensor_msgs/Imu), /sensors/attitude (QuaternionStamped) --------------------
-def gyro_msg(t_ns, omega_rad_s):
+def gyro_msg(t_ns, omega_rad_s, covariance_rad2_s2=None):
     """sensor_msgs/Imu of a gyro sample [rad/s] in body axes; orientation and acceleration
-    marked absent (covariance[0] = -1, REP 145)."""
+    marked absent (covariance[0] = -1, REP 145); `covariance_rad2_s2` (3, 3) [(rad/s)^2] fills
+    angular_velocity_covariance (row-major; default zeros: unknown)."""
     imu = _stamped(Imu, t_ns, "body")
     imu.orientation_covariance[0] = -1.0
     imu.linear_acceleration_covariance[0] = -1.0
+    if covariance_rad2_s2 is not None:
+        imu.angular_velocity_covariance = [float(c) for c in np.ravel(covariance_rad2_s2)]
     av = imu.angular_velocity
     av.x, av.y, av.z = _xyz(omega_rad_s)
     return imu

@@ -68,10 +68,12 @@ TOPICS = [
     Topic("/environment/torque/total", "geometry_msgs/msg/WrenchStamped", "body", "N m", STREAM,
           "environment", "sum of all environment torques [A, eq. (1)] at the tick"),
     Topic("/sensors/magnetometer", "sensor_msgs/msg/MagneticField", "body", "T", STREAM, "sensors",
-          "measured field: (1 + scale error) B + noise",
+          "measured field: (1 + scale error) B + noise; magnetic_field_covariance = "
+          "diag(magnetometer.noise_std_T^2) [T^2]",
           subscribers=("controller",), lockstep=True),
     Topic("/sensors/gyro", "sensor_msgs/msg/Imu", "body", "rad/s", STREAM, "sensors",
-          "measured omega_BN_B (angular_velocity only; orientation_covariance[0] = -1)",
+          "measured omega_BN_B (angular_velocity only; orientation_covariance[0] = -1); "
+          "angular_velocity_covariance = diag(gyro.noise_std^2) [(rad/s)^2]",
           subscribers=("controller",), lockstep=True),
     Topic("/sensors/attitude", "geometry_msgs/msg/QuaternionStamped", "orbital", "-", STREAM,
           "sensors", "attitude determination: rotation body -> orbital frame, with error",

@@ -84,6 +84,14 @@ class SensorSuite:
         gyro [rad/s], attitude [rad]); a zero std draws nothing."""
         return (self.mag_noise, self.gyro_noise, self.att_noise)
 
+    @property
+    def noise_covariances(self):
+        """{"magnetometer": (3, 3) [T^2], "gyro": (3, 3) [(rad/s)^2]}: the covariance of each
+        sample's white noise, diag(std^2) (independent axes; what the sensor messages carry in
+        their covariance fields). The constant errors of a run (scale factor, bias) are not in
+        it: they are fixed for the run, not noise of the sample."""
+        return {"magnetometer": np.eye(3) * self.mag_noise ** 2, "gyro": np.eye(3) * self.gyro_noise ** 2}
+
     def _draw_noise(self, n_ticks):
         """Draw the white noise of `n_ticks` ticks from each run's stream: (N, n_ticks, 3, 3)."""
         stds = self.noise_stds

@@ -31,6 +31,7 @@ class SensorsNode(SimNode):
     def __init__(self, **node_kwargs):
         super().__init__("sensors", SHARED.merged(SENSORS), _cross_check, **node_kwargs)
         self.suite = SensorSuite.from_parameters(self.params, [self.params["seed"]])
+        self.covariances = self.suite.noise_covariances     # the noise model's, in every message
         from sat_dynamics.wheels import WheelSet
         self.wheels = WheelSet.from_parameters(self.params)
         self.odom = {}
@@ -89,8 +90,9 @@ class SensorsNode(SimNode):
             for old in [k for k in d if k < t_ns]:
                 del d[old]
         m = self.suite.measure(B, q, w, r, quat_rotate(q, vb).reshape(-1, 3), t_s=ns_to_seconds(t_ns))
-        self.publish("/sensors/magnetometer", magnetic_field_msg(t_ns, "body", m.magnetometer[0]))
-        self.publish("/sensors/gyro", gyro_msg(t_ns, m.gyro[0]))
+        cov = self.covariances
+        self.publish("/sensors/magnetometer", magnetic_field_msg(t_ns, "body", m.magnetometer[0], cov["magnetometer"]))
+        self.publish("/sensors/gyro", gyro_msg(t_ns, m.gyro[0], cov["gyro"]))
         self.publish("/sensors/attitude", quaternion_stamped_msg(t_ns, "orbital", m.attitude[0]))
         self.publish("/sensors/orbit", eci_odometry_msg(t_ns, m.orbit_position[0], m.orbit_velocity[0]))
         if self.publish_error:
