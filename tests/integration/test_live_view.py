@@ -108,6 +108,20 @@ def test_sensor_messages_carry_the_noise_covariance(runs):
     assert np.allclose(gyro, np.diag([np.radians(p["gyro.noise_std_deg_s"]) ** 2] * 3), rtol=1e-14, atol=0)
 
 
+def test_the_recorded_bag_offers_the_contract_qos(runs):
+    """(issue 15 item 6) metadata.yaml records each topic's offered QoS from the contract: the
+    latched topics transient local, so a replay latches them again."""
+    import yaml
+    meta = yaml.safe_load(open(os.path.join(runs["plain_bag"], "metadata.yaml")))["rosbag2_bagfile_information"]
+    qos = {t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
+           for t in meta["topics_with_message_count"]}
+    for topic in ("/tf_static", "/satsim/provenance", "/satsim/node_stats"):
+        assert qos[topic]["durability"] == "transient_local", topic
+    for topic in ("/truth/odom", "/tf", "/sensors/magnetometer"):
+        assert (qos[topic]["durability"], qos[topic]["reliability"]) == ("volatile", "reliable"), topic
+    assert set(qos) == set(B.topic_counts(runs["plain_bag"]))
+
+
 def test_the_bag_is_unchanged_by_the_live_view(runs):
     live, plain = runs["live_bag"], runs["plain_bag"]
     t_live, t_plain = B.truth_arrays(live), B.truth_arrays(plain)

@@ -5,7 +5,8 @@ message's sim-time stamp (header stamp, or /clock time for messages without a he
 It reports progress on /satsim/recorder_progress (the dynamics' back-pressure, so a slow disk
 cannot make the graph lose messages) and closes the bag once every node's exit stats have
 arrived and it holds as many messages per topic as their publishers sent (or after a timeout).
-SIGINT/SIGTERM close the bag cleanly.
+SIGINT/SIGTERM close the bag cleanly. Each topic's offered QoS (the contract's) goes into the
+bag's metadata (`sat_sim.bag_qos`), so a replay latches again what was latched.
 
 It also writes the contract's derived topics (`Topic.derived_from`: /tf, /tf_static, the attitude
 relative to the orbital frame and its margins, the viewer's markers), computed from the truth it
@@ -25,6 +26,7 @@ from sat_common.parameters import ParameterError
 from sat_common.simtime import ns_from_stamp, tick_of_ns
 from sat_common.shared_parameters import SHARED
 
+from .bag_qos import offered_qos_profiles
 from .schemas import RECORDER
 from .viewer_stream import ViewerStream
 
@@ -75,7 +77,8 @@ class RecorderNode(SimNode):
         self.viewer_sources = {s for t in derived for s in TOPIC_BY_NAME[t].derived_from}
         for topic in topics:
             ttype = TOPIC_BY_NAME[topic].type
-            self.conn[topic] = self.writer.add_connection(topic, ttype, typestore=store)
+            self.conn[topic] = self.writer.add_connection(
+                topic, ttype, typestore=store, offered_qos_profiles=offered_qos_profiles(TOPIC_BY_NAME[topic].qos))
             self.count[topic] = 0
             if topic in subscribed:
                 self.make_subscription(topic, self._writer_cb(topic, ttype not in _UNSTAMPED), raw=True)

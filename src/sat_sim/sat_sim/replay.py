@@ -28,7 +28,7 @@ import re
 import time
 from dataclasses import dataclass, field
 
-from sat_common.interface import STREAM, TOPIC_BY_NAME
+from sat_common.interface import STREAM, TOPIC_BY_NAME, Qos
 from sat_common.simtime import stamp_from_ns
 
 from .bag import BagError, open_reader
@@ -192,6 +192,19 @@ def _wait_condition(node, pubs_by_out, counts, nodes):
     return unmet
 
 
+def publisher_qos(connection):
+    """The QoS a replayed topic is published with: the durability and history depth of the
+    offered profile its bag recorded (`sat_sim.bag_qos.recorded_qos`: a latched topic is
+    latched again), always reliable (the replay's delivery check counts acknowledgements); for
+    a bag without profiles the contract's, else the per-tick stream's."""
+    from .bag_qos import recorded_qos
+    recorded = recorded_qos(connection)
+    if recorded is not None:
+        return Qos(reliable=True, transient_local=recorded.transient_local, depth=recorded.depth)
+    contract = TOPIC_BY_NAME.get(connection.topic)
+    return contract.qos if contract else STREAM
+
+
 def replay(bag, topics=None, remaps=(), rate=0.0, wait_s=10.0, node_name="bag_replay", log=print,
            wait_for="", ack_timeout_s=30.0):
     """Republish the bag; returns {output topic: TopicReport} (see the module docstring).
@@ -212,8 +225,7 @@ def replay(bag, topics=None, remaps=(), rate=0.0, wait_s=10.0, node_name="bag_re
     try:
         for c in conns:
             out = remap.get(c.topic, c.topic)
-            contract = TOPIC_BY_NAME.get(c.topic)
-            qos = contract.qos if contract else STREAM
+            qos = publisher_qos(c)
             pubs[c.topic] = (out, node.create_publisher(msg_class(c.msgtype), out, qos_profile(qos)))
             reports[out] = TopicReport(out, qos.depth if qos.transient_local else 0)
             depth[out] = qos.depth
