@@ -477,6 +477,9 @@ def main(argv=None):
                          "on this port (default 8765); open ws://localhost:PORT in Foxglove")
     ap.add_argument("--foxglove-host", default="127.0.0.1",
                     help="address the live view listens on (0.0.0.0: every interface)")
+    ap.add_argument("--compression", choices=("none", "chunk", "message"),
+                    help="zstd-compress the bag per MCAP chunk or per message (default: the "
+                         "scenario's recorder.compression, none)")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
     a = ap.parse_args(argv)
     try:
@@ -488,6 +491,8 @@ def main(argv=None):
             over += [("run.orbits", a.orbits), ("run.duration_s", 0.0)]
         if a.seed is not None:
             over.append(("seed", a.seed))
+        if a.compression is not None:
+            over.append(("recorder:compression", a.compression))
         if a.free_run is not None:
             over += [("lockstep.enabled", False), ("free_run.real_time_factor", a.free_run)]
         name = os.path.splitext(os.path.basename(path))[0]

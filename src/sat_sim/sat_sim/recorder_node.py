@@ -17,7 +17,7 @@ import json
 import struct
 import time
 
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from sat_common.interface import META_TOPICS, STREAM, TOPIC_BY_NAME, default_recorded_topics
@@ -33,6 +33,8 @@ from .viewer_stream import ViewerStream
 String = msg_class("std_msgs/msg/String")
 _UNSTAMPED = {"std_msgs/msg/String"}
 _TIME = struct.Struct("<iI")
+# recorder parameter `compression` -> rosbags' mode (STORAGE: the MCAP writer's chunk compression)
+COMPRESSION = {"chunk": CompressionMode.STORAGE, "message": CompressionMode.MESSAGE}
 
 
 def cdr_stamp_ns(data):
@@ -64,6 +66,8 @@ class RecorderNode(SimNode):
         self.tick_ns = int(round(p["time.control_period_s"] * 1e9))
         self.chunk_bytes = int(p["chunk_kib"] * 1024)
         self.writer = Writer(p["output_dir"], version=9, storage_plugin=StoragePlugin.MCAP)
+        if p["compression"] != "none":
+            self.writer.set_compression(COMPRESSION[p["compression"]], CompressionFormat.ZSTD)
         try:
             self.writer.open()
         except Exception as e:  # noqa: BLE001

@@ -15,6 +15,9 @@ RECORDER = ParameterSchema("recorder", [
     Param("chunk_kib", 32.0, "MCAP chunk size: closed and flushed to the OS when reached, so a "
           "SIGKILL loses at most one chunk (recover with scripts/recover_bag.py); 1 .. 1048576 "
           "(1 GiB)", "KiB", lambda v: None if 1.0 <= v <= 1048576.0 else "must be in [1, 1048576]"),
+    Param("compression", "none", "bag compression with zstd: none, chunk (each MCAP chunk, as "
+          "rosbag2's MCAP storage compresses) or message (each message, rosbag2's "
+          "compression_mode message)", choices=("none", "chunk", "message")),
     # the derived topics the recorder writes (sat_sim.viewer_stream), in sim time
     Param("viewer.tf_period_s", 1.0, "/tf every this much sim time (0: every tick)", "s", non_negative),
     Param("viewer.marker_period_s", 10.0, "/viewer/vectors (field, Sun, dipole arrows; camera ray) "
