@@ -9,8 +9,6 @@ the graph, its lockstep and the recorded bag are the same with or without it. Th
 counts its subscriptions in the graph's start-up waits, so it never stands in for one of the
 graph's own subscribers.
 """
-import struct
-
 import foxglove
 
 from sat_common.interface import TOPIC_BY_NAME, Qos
@@ -18,7 +16,7 @@ from sat_common.node_support import SimNode, run_node
 from sat_common.parameters import ParameterError
 
 from .live_view import LiveChannels, live_topics
-from .recorder_node import _UNSTAMPED, cdr_stamp_ns
+from .recorder_node import _UNSTAMPED, derived_messages, log_time_ns
 from .run_files import recorded_topics
 from .schemas import BRIDGE
 from .viewer_stream import ViewerStream
@@ -63,25 +61,17 @@ class FoxgloveBridgeNode(SimNode):
         self.get_logger().info(f"Foxglove WebSocket server on ws://{host}:{self.server.port}")
 
     def _channel(self, topic, type_name, definition):
-        return foxglove.Channel(topic, schema=foxglove.Schema(name=type_name, encoding="ros2msg", data=definition.encode()),
-                         message_encoding="cdr")
+        schema = foxglove.Schema(name=type_name, encoding="ros2msg", data=definition.encode())
+        return foxglove.Channel(topic, schema=schema, message_encoding="cdr")
 
     def _forward_cb(self, topic, stamped):
         def cb(data):
-            t_ns = cdr_stamp_ns(data) if stamped else None
-            if t_ns is None:
-                t_ns = self.clock_ns
-            elif topic == "/clock":
-                self.clock_ns = t_ns
+            t_ns = log_time_ns(self, topic, data, stamped)       # the bag's log time
+            if topic == "/clock":
                 self.server.broadcast_time(t_ns)
             self.live.log(topic, t_ns, data)
             if topic in self.viewer_sources:
-                try:
-                    derived = self.viewer.add(topic, data)
-                except (struct.error, ValueError, IndexError):   # as the recorder: counted, skipped
-                    self.count_fault("viewer_undecodable")
-                    derived = []
-                for out in derived:
+                for out in derived_messages(self, topic, data):
                     self.live.log(*out)
         return cb
 

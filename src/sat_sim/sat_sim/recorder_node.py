@@ -46,6 +46,30 @@ def cdr_stamp_ns(data):
     return ns_from_stamp(sec, nsec) if sec >= 0 and nsec < 1_000_000_000 else None
 
 
+def log_time_ns(node, topic, data, stamped):
+    """Log time [ns] of a raw message as the bag holds it: its header stamp, or for a message
+    without one (`stamped` false, or no valid stamp) the sim time of the last /clock
+    (`node.clock_ns`, which each /clock message advances)."""
+    t_ns = cdr_stamp_ns(data) if stamped else None
+    if t_ns is None:
+        return node.clock_ns
+    if topic == "/clock":
+        node.clock_ns = t_ns
+    return t_ns
+
+
+def derived_messages(node, topic, data):
+    """[(topic, t_ns, bytes)] that `node.viewer` (a ViewerStream) derives from one raw source
+    message. A malformed one yields none and is counted (`viewer_undecodable`): the source is
+    recorded or forwarded as it came. A narrow catch: a stop request raised by the signal
+    handler inside the callback must reach run_node."""
+    try:
+        return node.viewer.add(topic, data)
+    except (struct.error, ValueError, IndexError):
+        node.count_fault("viewer_undecodable")
+        return []
+
+
 class RecorderNode(SimNode):
     def __init__(self, **node_kwargs):
         super().__init__("recorder", SHARED.merged(RECORDER), **node_kwargs)
@@ -113,22 +137,10 @@ class RecorderNode(SimNode):
 
     def _writer_cb(self, topic, stamped):
         def cb(data):
-            t_ns = cdr_stamp_ns(data) if stamped else None
-            if t_ns is None:
-                t_ns = self.clock_ns
-            elif topic == "/clock":
-                self.clock_ns = t_ns
+            t_ns = log_time_ns(self, topic, data, stamped)
             self._write(topic, t_ns, data)
             if topic in self.viewer_sources:
-                try:
-                    derived = self.viewer.add(topic, data)
-                except (struct.error, ValueError, IndexError):
-                    # a malformed source message: recorded as it came (above), counted, and no
-                    # derived topics from it (a narrow catch: a stop request raised by the signal
-                    # handler inside this callback must reach run_node)
-                    self.count_fault("viewer_undecodable")
-                    derived = []
-                for out in derived:
+                for out in derived_messages(self, topic, data):
                     self._write(*out)
             if topic in self.stream_topics:
                 k = tick_of_ns(t_ns, self.tick_ns)
