@@ -5,7 +5,8 @@ message's sim-time stamp (header stamp, or /clock time for messages without a he
 It reports progress on /satsim/recorder_progress (the dynamics' back-pressure, so a slow disk
 cannot make the graph lose messages) and closes the bag once every node's exit stats have
 arrived and it holds as many messages per topic as their publishers sent (or after a timeout).
-SIGINT/SIGTERM close the bag cleanly.
+SIGINT/SIGTERM close the bag cleanly. Each topic's offered QoS (the contract's) goes into the
+bag's metadata (`sat_sim.bag_qos`), so a replay latches again what was latched.
 
 It also writes the contract's derived topics (`Topic.derived_from`: /tf, /tf_static, the attitude
 relative to the orbital frame and its margins, the viewer's markers), computed from the truth it
@@ -16,7 +17,7 @@ import json
 import struct
 import time
 
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from sat_common.interface import META_TOPICS, STREAM, TOPIC_BY_NAME, default_recorded_topics
@@ -25,12 +26,15 @@ from sat_common.parameters import ParameterError
 from sat_common.simtime import ns_from_stamp, tick_of_ns
 from sat_common.shared_parameters import SHARED
 
+from .bag_qos import offered_qos_profiles
 from .schemas import RECORDER
 from .viewer_stream import ViewerStream
 
 String = msg_class("std_msgs/msg/String")
 _UNSTAMPED = {"std_msgs/msg/String"}
 _TIME = struct.Struct("<iI")
+# recorder parameter `compression` -> rosbags' mode (STORAGE: the MCAP writer's chunk compression)
+COMPRESSION = {"chunk": CompressionMode.STORAGE, "message": CompressionMode.MESSAGE}
 
 
 def cdr_stamp_ns(data):
@@ -40,6 +44,30 @@ def cdr_stamp_ns(data):
         return None
     sec, nsec = _TIME.unpack_from(data, 4) if data[1] == 1 else struct.unpack_from(">iI", data, 4)
     return ns_from_stamp(sec, nsec) if sec >= 0 and nsec < 1_000_000_000 else None
+
+
+def log_time_ns(node, topic, data, stamped):
+    """Log time [ns] of a raw message as the bag holds it: its header stamp, or for a message
+    without one (`stamped` false, or no valid stamp) the sim time of the last /clock
+    (`node.clock_ns`, which each /clock message advances)."""
+    t_ns = cdr_stamp_ns(data) if stamped else None
+    if t_ns is None:
+        return node.clock_ns
+    if topic == "/clock":
+        node.clock_ns = t_ns
+    return t_ns
+
+
+def derived_messages(node, topic, data):
+    """[(topic, t_ns, bytes)] that `node.viewer` (a ViewerStream) derives from one raw source
+    message. A malformed one yields none and is counted (`viewer_undecodable`): the source is
+    recorded or forwarded as it came. A narrow catch: a stop request raised by the signal
+    handler inside the callback must reach run_node."""
+    try:
+        return node.viewer.add(topic, data)
+    except (struct.error, ValueError, IndexError):
+        node.count_fault("viewer_undecodable")
+        return []
 
 
 class RecorderNode(SimNode):
@@ -62,6 +90,8 @@ class RecorderNode(SimNode):
         self.tick_ns = int(round(p["time.control_period_s"] * 1e9))
         self.chunk_bytes = int(p["chunk_kib"] * 1024)
         self.writer = Writer(p["output_dir"], version=9, storage_plugin=StoragePlugin.MCAP)
+        if p["compression"] != "none":
+            self.writer.set_compression(COMPRESSION[p["compression"]], CompressionFormat.ZSTD)
         try:
             self.writer.open()
         except Exception as e:  # noqa: BLE001
@@ -75,7 +105,8 @@ class RecorderNode(SimNode):
         self.viewer_sources = {s for t in derived for s in TOPIC_BY_NAME[t].derived_from}
         for topic in topics:
             ttype = TOPIC_BY_NAME[topic].type
-            self.conn[topic] = self.writer.add_connection(topic, ttype, typestore=store)
+            self.conn[topic] = self.writer.add_connection(
+                topic, ttype, typestore=store, offered_qos_profiles=offered_qos_profiles(TOPIC_BY_NAME[topic].qos))
             self.count[topic] = 0
             if topic in subscribed:
                 self.make_subscription(topic, self._writer_cb(topic, ttype not in _UNSTAMPED), raw=True)
@@ -106,22 +137,10 @@ class RecorderNode(SimNode):
 
     def _writer_cb(self, topic, stamped):
         def cb(data):
-            t_ns = cdr_stamp_ns(data) if stamped else None
-            if t_ns is None:
-                t_ns = self.clock_ns
-            elif topic == "/clock":
-                self.clock_ns = t_ns
+            t_ns = log_time_ns(self, topic, data, stamped)
             self._write(topic, t_ns, data)
             if topic in self.viewer_sources:
-                try:
-                    derived = self.viewer.add(topic, data)
-                except (struct.error, ValueError, IndexError):
-                    # a malformed source message: recorded as it came (above), counted, and no
-                    # derived topics from it (a narrow catch: a stop request raised by the signal
-                    # handler inside this callback must reach run_node)
-                    self.count_fault("viewer_undecodable")
-                    derived = []
-                for out in derived:
+                for out in derived_messages(self, topic, data):
                     self._write(*out)
             if topic in self.stream_topics:
                 k = tick_of_ns(t_ns, self.tick_ns)
