@@ -5,11 +5,81 @@ Encoders take the tick's stamp t_ns [ns since the epoch], the header frame and a
 (the nodes fly N = 1: a (3,) vector or a (1, 3) row) and return a message; decoders return numpy
 arrays with a leading run axis of 1, as the cores take them. Values pass through as float (an
 IEEE double each way), so a quantity that crosses a topic arrives with the bits it left with.
-Imports rclpy message classes (through node_support): nodes only, never the cores.
+Imports the ROS message packages (the rosidl-generated classes, not rclpy), so the planner's
+message module and the in-process driver build the nodes' messages without rclpy; the cores that
+decode a message (the wheel_track controller) import this module only when a message arrives.
 """
+import importlib
+import math
+
 import numpy as np
 
-from .node_support import finite, msg_class, set_stamp, stamp_ns
+from .simtime import ns_from_stamp, stamp_from_ns
+
+
+def msg_class(type_name):
+    """Message class of a ROS type name (rosidl_runtime_py is not available here).
+
+    Parameters
+    ----------
+    type_name : str
+        ROS interface name 'pkg/msg/Name', e.g. 'nav_msgs/msg/Odometry'.
+
+    Returns
+    -------
+    type
+        The rosidl-generated Python message class.
+    """
+    pkg, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+def stamp_ns(msg):
+    """Header stamp of a message as integer nanoseconds (sat_common.simtime).
+
+    Parameters
+    ----------
+    msg : message with a std_msgs/Header ``header``
+        Any stamped message.
+
+    Returns
+    -------
+    int
+        sec * 1e9 + nanosec [ns].
+    """
+    return ns_from_stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
+
+
+def set_stamp(header, t_ns, frame_id):
+    """Stamp a std_msgs/Header in place with an integer nanosecond time and a frame.
+
+    Parameters
+    ----------
+    header : std_msgs/Header
+        The header to fill.
+    t_ns : int
+        Time [ns], non-negative.
+    frame_id : str
+        Frame the message's values are in ("eci", "body", "orbital", ...).
+    """
+    header.stamp.sec, header.stamp.nanosec = stamp_from_ns(t_ns)
+    header.frame_id = frame_id
+
+
+def finite(*values):
+    """True when every value is a finite float (no NaN, no infinity).
+
+    Parameters
+    ----------
+    *values : float
+        The scalars of a message to check.
+
+    Returns
+    -------
+    bool
+        All values finite.
+    """
+    return all(math.isfinite(v) for v in values)
 
 Odometry = msg_class("nav_msgs/msg/Odometry")
 MagneticField = msg_class("sensor_msgs/msg/MagneticField")
@@ -18,6 +88,13 @@ JointState = msg_class("sensor_msgs/msg/JointState")
 QuaternionStamped = msg_class("geometry_msgs/msg/QuaternionStamped")
 Vector3Stamped = msg_class("geometry_msgs/msg/Vector3Stamped")
 WrenchStamped = msg_class("geometry_msgs/msg/WrenchStamped")
+MultiDOFJointTrajectory = msg_class("trajectory_msgs/msg/MultiDOFJointTrajectory")
+MultiDOFJointTrajectoryPoint = msg_class("trajectory_msgs/msg/MultiDOFJointTrajectoryPoint")
+Transform = msg_class("geometry_msgs/msg/Transform")
+Twist = msg_class("geometry_msgs/msg/Twist")
+Quaternion = msg_class("geometry_msgs/msg/Quaternion")
+Vector3 = msg_class("geometry_msgs/msg/Vector3")
+Duration = msg_class("builtin_interfaces/msg/Duration")
 
 MIN_RADIUS_M = 6.0e6      # below the Earth's surface: not a physical orbit
 
@@ -183,3 +260,100 @@ def joint_state_msg(t_ns, names, velocity=None, effort=None, position=None):
 def joint_velocity_array(msg):
     """The velocities of a JointState message as an (n_joints,) array [rad/s]."""
     return np.array(msg.velocity, dtype=float)
+
+
+# --- /stereo/program (trajectory_msgs/MultiDOFJointTrajectory, frame orbital, joint body) ------
+def _sec_nanosec(t_s):
+    """(whole seconds, nanoseconds in [0, 1e9)) of t_s [s], the ns rounded to nearest."""
+    sec = math.floor(t_s)
+    ns = int(round((t_s - sec) * 1e9))
+    if ns >= 1_000_000_000:
+        sec, ns = sec + 1, ns - 1_000_000_000
+    return int(sec), ns
+
+
+def stereo_program_msg(t0_s, times_from_start_s, q_xyzw, w_rad_s, dw_rad_s2):
+    """/stereo/program of an attitude program (the planner's output, paper B).
+
+    header.stamp = t0_s (the plan's t = 0 in sim time), frame_id "orbital", one joint "body";
+    point k: transforms[0].rotation = q_xyzw[k], velocities[0].angular = w_rad_s[k],
+    accelerations[0].angular = dw_rad_s2[k], time_from_start = times_from_start_s[k]. Times
+    are rounded to whole nanoseconds (stamp and durations); the rotations and rates pass as
+    float64, exactly.
+
+    Parameters
+    ----------
+    t0_s : float
+        Sim time of the plan's t = 0 [s] (the ascending node time), >= 0.
+    times_from_start_s : array_like, shape (K,)
+        Time of each point after t0_s [s].
+    q_xyzw : array_like, shape (K, 4)
+        Attitude of the body relative to the orbital frame (maps body vectors to orbital
+        vectors), (x, y, z, w).
+    w_rad_s : array_like, shape (K, 3)
+        Body rate relative to the orbital frame, body axes [rad/s].
+    dw_rad_s2 : array_like, shape (K, 3)
+        Body angular acceleration relative to the orbital frame, body axes [rad/s^2].
+
+    Returns
+    -------
+    trajectory_msgs/MultiDOFJointTrajectory
+        The message (no points when K = 0: no feasible plan).
+    """
+    msg = MultiDOFJointTrajectory()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = _sec_nanosec(t0_s)
+    msg.header.frame_id = "orbital"
+    msg.joint_names = ["body"]
+    q, w, dw = (np.asarray(a, dtype=float) for a in (q_xyzw, w_rad_s, dw_rad_s2))
+    for k, t_s in enumerate(np.asarray(times_from_start_s, dtype=float)):
+        pt = MultiDOFJointTrajectoryPoint()
+        tr = Transform()
+        tr.rotation = Quaternion(x=float(q[k, 0]), y=float(q[k, 1]), z=float(q[k, 2]), w=float(q[k, 3]))
+        vel = Twist()
+        vel.angular = Vector3(x=float(w[k, 0]), y=float(w[k, 1]), z=float(w[k, 2]))
+        acc = Twist()
+        acc.angular = Vector3(x=float(dw[k, 0]), y=float(dw[k, 1]), z=float(dw[k, 2]))
+        pt.transforms = [tr]
+        pt.velocities = [vel]
+        pt.accelerations = [acc]
+        sec, ns = _sec_nanosec(float(t_s))
+        pt.time_from_start = Duration(sec=sec, nanosec=ns)
+        msg.points.append(pt)
+    return msg
+
+
+def stereo_program_arrays(msg):
+    """The arrays of a /stereo/program message, the one decoder of the controllers.
+
+    Duck-typed (an rclpy message or a rosbags-deserialised one): a point without velocities or
+    accelerations gets zeros there; a point without a transform raises IndexError. No check of
+    the values: the consumer (sat_controller.wheel_control.AttitudeProgram) validates them.
+
+    Parameters
+    ----------
+    msg : trajectory_msgs/MultiDOFJointTrajectory
+        As `stereo_program_msg` builds it.
+
+    Returns
+    -------
+    times_s : ndarray, shape (K,)
+        Sim time of each point [s]: stamp + time_from_start.
+    q_xyzw : ndarray, shape (K, 4)
+        Attitude body -> orbital (x, y, z, w).
+    w_rad_s : ndarray, shape (K, 3)
+        Body rate relative to the orbital frame, body axes [rad/s].
+    dw_rad_s2 : ndarray, shape (K, 3)
+        Body angular acceleration relative to the orbital frame, body axes [rad/s^2].
+    """
+    t0 = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+    t, q, w, dw = [], [], [], []
+    for pt in msg.points:
+        r = pt.transforms[0].rotation
+        t.append(t0 + pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec)
+        q.append((r.x, r.y, r.z, r.w))
+        v = pt.velocities[0].angular if pt.velocities else None
+        a = pt.accelerations[0].angular if pt.accelerations else None
+        w.append((v.x, v.y, v.z) if v is not None else (0.0, 0.0, 0.0))
+        dw.append((a.x, a.y, a.z) if a is not None else (0.0, 0.0, 0.0))
+    return (np.array(t, dtype=float), np.array(q, dtype=float).reshape(-1, 4),
+            np.array(w, dtype=float).reshape(-1, 3), np.array(dw, dtype=float).reshape(-1, 3))

@@ -6,9 +6,7 @@ contract's QoS, counts what it publishes and rejects, publishes its resolved par
 and, at exit, its counts on /satsim/node_stats. `run_node` is the common main(): no traceback on
 bad parameters or signals, clean shutdown on SIGINT/SIGTERM with the stats delivered.
 """
-import importlib
 import json
-import math
 import os
 import signal
 import sys
@@ -21,9 +19,10 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
+# the message helpers live with the codecs (no rclpy there); re-exported for the nodes
+from .codecs import finite, msg_class, set_stamp, stamp_ns  # noqa: F401
 from .interface import TOPIC_BY_NAME, Qos
 from .parameters import ParameterError
-from .simtime import ns_from_stamp, stamp_from_ns
 
 
 def qos_profile(q: Qos):
@@ -31,25 +30,6 @@ def qos_profile(q: Qos):
         history=HistoryPolicy.KEEP_LAST, depth=q.depth,
         reliability=ReliabilityPolicy.RELIABLE if q.reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if q.transient_local else DurabilityPolicy.VOLATILE)
-
-
-def msg_class(type_name):
-    """Message class from 'pkg/msg/Name' (rosidl_runtime_py is not available here)."""
-    pkg, _, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.msg"), name)
-
-
-def stamp_ns(msg):
-    return ns_from_stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
-
-
-def set_stamp(header, t_ns, frame_id):
-    header.stamp.sec, header.stamp.nanosec = stamp_from_ns(t_ns)
-    header.frame_id = frame_id
-
-
-def finite(*values):
-    return all(math.isfinite(v) for v in values)
 
 
 class StopRequested(Exception):

@@ -224,18 +224,25 @@ class AttitudeProgram:
 
     @classmethod
     def from_trajectory_msg(cls, msg, **kw):
-        """From a trajectory_msgs/MultiDOFJointTrajectory (stamp = plan t = 0)."""
-        t0 = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-        t, q, w, dw = [], [], [], []
-        for pt in msg.points:
-            r = pt.transforms[0].rotation
-            t.append(t0 + pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec)
-            q.append((r.x, r.y, r.z, r.w))
-            v = pt.velocities[0].angular if pt.velocities else None
-            a = pt.accelerations[0].angular if pt.accelerations else None
-            w.append((v.x, v.y, v.z) if v is not None else (0.0, 0.0, 0.0))
-            dw.append((a.x, a.y, a.z) if a is not None else (0.0, 0.0, 0.0))
-        return cls(t, q, w, dw, **kw)
+        """The program of a /stereo/program message.
+
+        Parameters
+        ----------
+        msg : trajectory_msgs/MultiDOFJointTrajectory
+            stamp = plan t = 0, decoded by `sat_common.codecs.stereo_program_arrays`.
+        **kw
+            The other arguments of `AttitudeProgram` (lead_in_s, settle_s, lead_out_s,
+            imaging).
+
+        Returns
+        -------
+        AttitudeProgram
+            The program of the message's points.
+        """
+        # the codecs load the ROS message packages: imported once a message exists, so that
+        # the controller core (and the in-process driver) imports no ROS package
+        from sat_common.codecs import stereo_program_arrays
+        return cls(*stereo_program_arrays(msg), **kw)
 
 
 # --------------------------------------------------------------------------- the controller
@@ -306,7 +313,8 @@ class WheelTrackController(ControllerBase):
         if len(msg.points) < 2:
             self.program = None
             return
-        self.program = AttitudeProgram.from_trajectory_msg(msg, imaging=self.imaging, **self.slews)
+        from sat_common.codecs import stereo_program_arrays   # see from_trajectory_msg
+        self.set_program(*stereo_program_arrays(msg))
 
     def set_imaging(self, imaging):
         self.imaging = tuple(imaging)

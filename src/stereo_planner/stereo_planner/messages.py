@@ -1,6 +1,8 @@
 """Messages of the stereo planner's topics (the wire format of the contract's /stereo/program and
 /stereo/timeline, sat_common.interface), from a plan of the core; used by the planner node and
-by the in-process driver, which hands a tracking controller the same messages.
+by the in-process driver, which hands a tracking controller the same messages. The program's
+wire format is the codec pair `sat_common.codecs.stereo_program_msg` / `stereo_program_arrays`
+(the controllers decode with the latter).
 
 * ``/stereo/program`` (trajectory_msgs/MultiDOFJointTrajectory): header.stamp = sim time of the
   plan's t = 0 (``ascending_node_time_s``), frame_id "orbital", joint "body"; one point per
@@ -16,58 +18,43 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
+
+from sat_common.codecs import stereo_program_msg
+
 from .attitude import body_acceleration, body_quaternion, body_rate
 from .planner import StereoPlan
 
 
-def _sec_nanosec(t_s: float):
-    """(whole seconds, nanoseconds in [0, 1e9)) of t_s [s], the ns rounded to nearest."""
-    sec = math.floor(t_s)
-    ns = int(round((t_s - sec) * 1e9))
-    if ns >= 1_000_000_000:
-        sec, ns = sec + 1, ns - 1_000_000_000
-    return int(sec), ns
-
-
-def _time_msg(t_s: float):
-    from builtin_interfaces.msg import Time
-    sec, ns = _sec_nanosec(t_s)
-    return Time(sec=sec, nanosec=ns)
-
-
-def _duration_msg(t_s: float):
-    from builtin_interfaces.msg import Duration
-    sec, ns = _sec_nanosec(t_s)
-    return Duration(sec=sec, nanosec=ns)
-
-
 def program_to_msg(plan: StereoPlan, step_s: float, t0_s: float):
-    """MultiDOFJointTrajectory of the whole-pass programme (empty points if no timeline)."""
-    from geometry_msgs.msg import Quaternion, Transform, Twist, Vector3
-    from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+    """/stereo/program of a plan: its whole-pass programme as a MultiDOFJointTrajectory.
 
-    msg = MultiDOFJointTrajectory()
-    msg.header.stamp = _time_msg(t0_s)
-    msg.header.frame_id = "orbital"
-    msg.joint_names = ["body"]
+    The programme (`StereoPlan.program`, one point per `step_s` over [t_n1, t_k2]) in the body
+    quaternion, rate and acceleration relative to the orbital frame (`stereo_planner.attitude`),
+    encoded by the one codec of the topic (`sat_common.codecs.stereo_program_msg`).
+
+    Parameters
+    ----------
+    plan : StereoPlan
+        The planner's result (`planner.plan_stereo_pair`).
+    step_s : float
+        Spacing of the programme's points [s] (`program_step_s`).
+    t0_s : float
+        Sim time of the plan's t = 0 [s] (`ascending_node_time_s`), the header stamp.
+
+    Returns
+    -------
+    trajectory_msgs/MultiDOFJointTrajectory
+        The message; no points when the plan has no timeline (infeasible).
+    """
     if plan.timeline is None:
-        return msg
+        return stereo_program_msg(t0_s, np.zeros(0), np.zeros((0, 4)), np.zeros((0, 3)),
+                                  np.zeros((0, 3)))
     prog = plan.program(step_s)
     q = body_quaternion(prog.angles_rad)
     w = body_rate(prog.angles_rad, prog.rates_rad_s)
     dw = body_acceleration(prog.angles_rad, prog.rates_rad_s, prog.accels_rad_s2)
-    for k in range(prog.t_s.size):
-        pt = MultiDOFJointTrajectoryPoint()
-        tr = Transform()
-        tr.rotation = Quaternion(x=float(q[k, 0]), y=float(q[k, 1]), z=float(q[k, 2]), w=float(q[k, 3]))
-        vel = Twist(); vel.angular = Vector3(x=float(w[k, 0]), y=float(w[k, 1]), z=float(w[k, 2]))
-        acc = Twist(); acc.angular = Vector3(x=float(dw[k, 0]), y=float(dw[k, 1]), z=float(dw[k, 2]))
-        pt.transforms = [tr]
-        pt.velocities = [vel]
-        pt.accelerations = [acc]
-        pt.time_from_start = _duration_msg(float(prog.t_s[k]))
-        msg.points.append(pt)
-    return msg
+    return stereo_program_msg(t0_s, prog.t_s, q, w, dw)
 
 
 def timeline_to_json(plan: StereoPlan, t0_s: float) -> str:
