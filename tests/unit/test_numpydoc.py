@@ -1,10 +1,13 @@
-"""numpydoc validation of the public functions of the core modules (issue 13 item 5).
+"""numpydoc validation of the public functions, classes and methods (issue 13 item 5).
 
 numpydoc's own validator (``numpydoc.validate``, pinned in requirements.txt) runs over every
-public module-level function of the modules in ``CHECKED`` (names in ``__all__`` when the module
-has one, otherwise every name without a leading underscore defined in the module; numba kernels
-are checked through their Python function). The checks are the ones about content, i.e. what a
-caller needs to know:
+public object of the modules in ``CHECKED``: the module-level functions and classes (names in
+``__all__`` when the module has one, otherwise every name without a leading underscore defined
+in the module; numba kernels are checked through their Python function) and the public methods
+of those classes (names without a leading underscore defined in the class itself: plain,
+static and class methods; properties and inherited methods are not checked there). A class's
+``__init__`` parameters are documented in the class docstring, as numpydoc does. The checks are
+the ones about content, i.e. what a caller needs to know:
 
 - GL08 the object has no docstring;
 - SS01 no summary;
@@ -14,26 +17,24 @@ caller needs to know:
 numpydoc's style checks (summary verb mood SS05, full stops PR09/RT05, capitals, Examples EX01,
 See Also SA01, extended summary ES01) are not enforced: they add no content.
 
-Not covered yet:
-
-- other work in progress moves or rewrites these files (issue 13 items 3-4), so their docstrings
-  are left to that work: ``sat_dynamics.plant``, ``sat_dynamics.dynamics_node``,
-  ``sat_dynamics.environment_node``, ``sat_sensors.sensors_node``,
-  ``stereo_planner.planner_node``, ``sat_common.interface`` and the packages ``sat_controller``,
-  ``sat_sim`` (but for its viewer modules ``sat_sim.viewer`` and ``sat_sim.cdr``) and
-  ``sat_campaign``;
-- ``sat_common.node_support`` (the node base): the stereo planner's node moves onto it and the
-  message codecs move into ``sat_common`` (issue 13 item 4), so it is left to that work;
-- class methods are not checked in any module yet; ``sat_sensors.parameters`` and the
-  ``constants``/``errors`` modules have no functions.
+``CHECKED`` must name every module of the project's packages that has a public function,
+class or method (`test_every_module_with_public_callables_is_checked` finds them by walking the
+packages), except the modules in ``PENDING``, each with its reason; a pending module must still
+fail the check (`test_pending_modules_are_still_pending`), so the list only shrinks. Modules
+without public functions or classes (``constants``, ``requirement``, ``schemas``, the
+``*.parameters`` tables of sat_controller and sat_sensors, ``wheel_parameters``) have nothing
+to check.
 """
 import importlib
 import inspect
+import pkgutil
 
 import pytest
 from numpydoc.docscrape import get_doc_object
 from numpydoc.validate import validate
 
+PACKAGES = ("sat_common", "sat_dynamics", "sat_sensors", "sat_controller", "sat_sim",
+            "sat_campaign", "stereo_planner")
 CHECKED = (
     "sat_common.parameters",
     "sat_common.random_streams",
@@ -65,6 +66,8 @@ CHECKED = (
     "stereo_planner.retarget",
     "stereo_planner.verification",
 )
+PENDING = {}
+
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")
 
 
@@ -73,16 +76,41 @@ def _python_function(obj):
     return getattr(obj, "py_func", obj)
 
 
+def _methods(cls):
+    """(name, function) of the public methods defined in `cls` itself (not its bases)."""
+    out = []
+    for name, attr in vars(cls).items():
+        if name.startswith("_") or isinstance(attr, property):
+            continue
+        fn = _python_function(attr.__func__ if isinstance(attr, (staticmethod, classmethod)) else attr)
+        if inspect.isfunction(fn):
+            out.append((name, getattr(cls, name)))
+    return out
+
+
 def public_functions(module_name):
-    """(qualified name, function) of the public module-level functions of a module."""
+    """(qualified name, object) of the public functions, classes and methods of a module."""
     mod = importlib.import_module(module_name)
     names = getattr(mod, "__all__", None) or [n for n in vars(mod) if not n.startswith("_")]
     out = []
     for name in names:
-        fn = _python_function(getattr(mod, name))
+        obj = getattr(mod, name)
+        fn = _python_function(obj)
         if inspect.isfunction(fn) and fn.__module__ == module_name:
             out.append((f"{module_name}.{name}", fn))
+        elif inspect.isclass(obj) and obj.__module__ == module_name:
+            out.append((f"{module_name}.{name}", obj))
+            out.extend((f"{module_name}.{name}.{m}", meth) for m, meth in _methods(obj))
     return out
+
+
+def project_modules():
+    """Every module of the project's packages (the names, imported)."""
+    out = []
+    for pkg in PACKAGES:
+        for info in pkgutil.iter_modules(importlib.import_module(pkg).__path__):
+            out.append(f"{pkg}.{info.name}")
+    return sorted(out)
 
 
 def content_errors(fn):
@@ -92,12 +120,30 @@ def content_errors(fn):
     return [f"{code} {msg}" for code, msg in result["errors"] if code in CODES]
 
 
+def module_errors(module_name):
+    """{qualified name: errors} of the public objects of a module that fail the checks."""
+    return {name: errs for name, fn in public_functions(module_name) if (errs := content_errors(fn))}
+
+
 @pytest.mark.parametrize("module_name", CHECKED)
 def test_public_functions_have_numpydoc_parameters_and_returns(module_name):
-    functions = public_functions(module_name)
-    assert functions, f"{module_name}: no public functions found (wrong module list?)"
-    bad = {name: errs for name, fn in functions if (errs := content_errors(fn))}
+    assert module_name not in PENDING, f"{module_name} is both checked and pending"
+    assert public_functions(module_name), f"{module_name}: no public functions found (wrong module list?)"
+    bad = module_errors(module_name)
     assert not bad, "numpydoc: " + "; ".join(f"{n}: {', '.join(e)}" for n, e in sorted(bad.items()))
+
+
+def test_every_module_with_public_callables_is_checked():
+    missing = [m for m in project_modules()
+               if public_functions(m) and m not in CHECKED and m not in PENDING]
+    assert not missing, f"modules neither in CHECKED nor in PENDING: {missing}"
+
+
+@pytest.mark.parametrize("module_name", sorted(PENDING))
+def test_pending_modules_are_still_pending(module_name):
+    """A pending module that passes belongs in CHECKED (the exclusions only shrink)."""
+    assert PENDING[module_name], f"{module_name}: no reason given"
+    assert module_errors(module_name), f"{module_name} passes: move it from PENDING to CHECKED"
 
 
 def _undocumented(a, b):
@@ -131,8 +177,44 @@ def _wrong_parameter(a):
     return 2 * a
 
 
+class _Documented:
+    """A class with its ``__init__`` parameter documented.
+
+    Parameters
+    ----------
+    n : int
+        Count.
+    """
+
+    def __init__(self, n):
+        self.n = n
+
+    def twice(self):
+        """Twice the count.
+
+        Returns
+        -------
+        int
+            2 n.
+        """
+        return 2 * self.n
+
+    def undocumented(self, k):
+        return k * self.n
+
+
+class _Undocumented:
+    def __init__(self, n):
+        self.n = n
+
+
 def test_the_validator_reports_what_is_missing():
     """The check can fail: hand-written functions with known defects give the expected codes."""
     assert [e[:4] for e in content_errors(_undocumented)] == ["GL08"]
     assert content_errors(_documented) == []
     assert sorted(e[:4] for e in content_errors(_wrong_parameter)) == ["PR01", "PR02", "RT01"]
+    # classes and their own public methods
+    assert [name for name, _ in _methods(_Documented)] == ["twice", "undocumented"]
+    assert content_errors(_Documented) == [] and content_errors(_Documented.twice) == []
+    assert [e[:4] for e in content_errors(_Documented.undocumented)] == ["GL08"]
+    assert [e[:4] for e in content_errors(_Undocumented)] == ["GL08"]

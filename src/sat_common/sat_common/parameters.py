@@ -46,8 +46,23 @@ _TYPES = {bool: "bool", int: "int", float: "double", str: "string"}
 
 @dataclass(frozen=True)
 class Param:
-    """One parameter: name (dotted), default (its type is the parameter's type), unit, description
-    and an optional check(value) -> error text or None."""
+    """One parameter of a node's schema.
+
+    Parameters
+    ----------
+    name : str
+        Dotted name (``orbit.altitude_km``), as in the YAML ros__parameters.
+    default : bool, int, float, str or list
+        Default value; its type is the parameter's type (`type_name`).
+    description : str, optional
+        What the parameter sets.
+    unit : str, optional
+        Unit of the value ("km", "deg", "s", ...), empty when dimensionless.
+    check : callable, optional
+        check(value) -> error text ("must ...") or None when valid; None: no check.
+    choices : tuple, optional
+        The admissible values (empty: any value of the type).
+    """
 
     name: str
     default: object
@@ -65,7 +80,24 @@ class Param:
         return _TYPES[type(d)]
 
     def coerce(self, value):
-        """Return `value` converted to this parameter's type, or raise ParameterError."""
+        """Convert a value to this parameter's type and check it.
+
+        Parameters
+        ----------
+        value : object
+            The value as given (YAML, command line, ROS parameter).
+
+        Returns
+        -------
+        bool, int, float, str or list
+            The value in the parameter's type (int -> float for a double, tuples -> lists).
+
+        Raises
+        ------
+        ParameterError
+            Wrong type, not finite, outside the 64-bit range, not one of `choices`, or failing
+            `check`; the message names the parameter.
+        """
         t = self.type_name
         try:
             if t == "bool":
@@ -205,7 +237,15 @@ def each_positive(v):
 
 @dataclass
 class ParameterSchema:
-    """The parameters of one node (or of a shared group), by name."""
+    """The parameters of one node (or of a shared group), by name.
+
+    Parameters
+    ----------
+    node : str
+        Name of the node (or group), used in the error messages.
+    params : list of Param
+        The parameters; names must be unique.
+    """
 
     node: str
     params: list = field(default_factory=list)
@@ -222,13 +262,40 @@ class ParameterSchema:
         return self._by_name[name]
 
     def names(self):
+        """Names of the parameters, in declaration order.
+
+        Returns
+        -------
+        list of str
+            The dotted names.
+        """
         return list(self._by_name)
 
     def defaults(self):
+        """Default value of every parameter.
+
+        Returns
+        -------
+        dict
+            {name: default}.
+        """
         return {p.name: p.default for p in self.params}
 
     def resolve(self, overrides, strict=True):
-        """Defaults updated with `overrides` (validated). Unknown names raise when strict."""
+        """Defaults updated with validated overrides.
+
+        Parameters
+        ----------
+        overrides : Mapping[str, object]
+            {name: value} to apply, each coerced by its `Param.coerce`.
+        strict : bool, optional
+            True: an unknown name raises ParameterError; False: it is ignored.
+
+        Returns
+        -------
+        dict
+            {name: value} of every parameter of the schema.
+        """
         out = self.defaults()
         for name, value in overrides.items():
             if name not in self._by_name:
@@ -239,6 +306,18 @@ class ParameterSchema:
         return out
 
     def merged(self, *others):
+        """This schema with the parameters of other schemas appended (first definition wins).
+
+        Parameters
+        ----------
+        *others : ParameterSchema
+            Schemas whose parameters not already named here are added, in order.
+
+        Returns
+        -------
+        ParameterSchema
+            A new schema under this schema's node name.
+        """
         params = list(self.params)
         seen = set(self._by_name)
         for o in others:

@@ -31,7 +31,13 @@ class NamedRecord:
     __slots__ = ()
 
     def keys(self):
-        """Names of the fields that hold a value, in declaration order."""
+        """Names of the fields that hold a value, in declaration order.
+
+        Returns
+        -------
+        list of str
+            The field names whose value is not None.
+        """
         return [f.name for f in fields(self) if getattr(self, f.name) is not None]
 
     def __getitem__(self, key):
@@ -44,15 +50,46 @@ class NamedRecord:
         return isinstance(key, str) and getattr(self, key, None) is not None
 
     def get(self, key, default=None):
+        """The value of a field, or `default` when it is absent (None) or not a field.
+
+        Parameters
+        ----------
+        key : str
+            Field name.
+        default : object, optional
+            Returned when the field holds no value.
+
+        Returns
+        -------
+        object
+            The field's value (the array itself) or `default`.
+        """
         value = getattr(self, key, None) if isinstance(key, str) else None
         return default if value is None else value
 
     def as_dict(self):
-        """{name: value} of the fields that hold a value (the arrays themselves, not copies)."""
+        """The fields that hold a value as a dict.
+
+        Returns
+        -------
+        dict
+            {name: value}, the arrays themselves (not copies).
+        """
         return {k: getattr(self, k) for k in self.keys()}
 
     def replace(self, **changes):
-        """A copy with the given fields changed (dataclasses.replace)."""
+        """A copy with the given fields changed (dataclasses.replace).
+
+        Parameters
+        ----------
+        **changes
+            {field name: new value}.
+
+        Returns
+        -------
+        NamedRecord
+            A new record of the same class; unchanged fields share their arrays.
+        """
         return replace(self, **changes)
 
 
@@ -60,11 +97,26 @@ class NamedRecord:
 class Environment(NamedRecord):
     """The environment at a tick, body axes unless named otherwise, each (N, 3).
 
-    field_eci [T]: true geomagnetic field in ECI; field_body [T]: the same in body axes;
-    torques [N m] by source: gravity_gradient [A, eq. (2)], body_magnetism [A, eq. (4)],
-    aerodynamic [A, eq. (5)], solar_pressure [A, eq. (6)]; held [N m] = body_magnetism +
-    aerodynamic + solar_pressure, the sum the dynamics holds over the tick (the gravity gradient
-    is evaluated at every RK4 stage instead); total [N m] = held + gravity_gradient."""
+    Parameters
+    ----------
+    field_eci : ndarray, shape (N, 3)
+        True geomagnetic field in ECI [T].
+    field_body : ndarray, shape (N, 3)
+        The same field in body axes [T].
+    gravity_gradient : ndarray, shape (N, 3)
+        Gravity-gradient torque [N m], paper A eq. (2).
+    body_magnetism : ndarray, shape (N, 3)
+        Residual-dipole torque [N m], paper A eq. (4).
+    aerodynamic : ndarray, shape (N, 3)
+        Aerodynamic torque [N m], paper A eq. (5).
+    solar_pressure : ndarray, shape (N, 3)
+        Solar radiation pressure torque [N m], paper A eq. (6).
+    held : ndarray, shape (N, 3)
+        body_magnetism + aerodynamic + solar_pressure [N m], the sum the dynamics holds over
+        the tick (the gravity gradient is evaluated at every RK4 stage instead).
+    total : ndarray, shape (N, 3)
+        held + gravity_gradient [N m].
+    """
     field_eci: np.ndarray
     field_body: np.ndarray
     gravity_gradient: np.ndarray
@@ -79,14 +131,32 @@ class Environment(NamedRecord):
 class Measurements(NamedRecord):
     """The sensors' samples of one tick, as the sensor messages carry them.
 
-    magnetometer (N, 3) [T] body axes; gyro (N, 3) [rad/s] body rate; attitude (N, 4) the
-    determined body -> orbital quaternion (x, y, z, w); orbit_position (N, 3) [m] and
-    orbit_velocity (N, 3) [m/s] the orbit knowledge in ECI; t_s [s since the epoch] the tick
-    time (None where a consumer does not need it). Optional (None when absent):
-    orbit_position_error (N, 3) [m], orbit_velocity_error (N, 3) [m/s] the orbit knowledge's
-    error against the truth (a truth-side diagnostic, never a controller input); with wheels
-    wheel_speed (N, n_w) [rad/s] the tachometers' speeds relative to the body and
-    wheel_momentum (N, n_w) [N m s] the spin momenta derived from them and the gyro."""
+    Every field but `magnetometer` is optional (None when absent).
+
+    Parameters
+    ----------
+    magnetometer : ndarray, shape (N, 3)
+        Measured field, body axes [T].
+    gyro : ndarray, shape (N, 3), optional
+        Measured body rate, body axes [rad/s].
+    attitude : ndarray, shape (N, 4), optional
+        Determined body -> orbital quaternion (x, y, z, w).
+    orbit_position : ndarray, shape (N, 3), optional
+        Orbit knowledge: position in ECI [m].
+    orbit_velocity : ndarray, shape (N, 3), optional
+        Orbit knowledge: velocity in ECI [m/s].
+    t_s : float, optional
+        Tick time [s since the epoch] (None where a consumer does not need it).
+    orbit_position_error : ndarray, shape (N, 3), optional
+        Orbit knowledge's position error against the truth [m] (a truth-side diagnostic,
+        never a controller input).
+    orbit_velocity_error : ndarray, shape (N, 3), optional
+        Orbit knowledge's velocity error against the truth [m/s] (diagnostic).
+    wheel_speed : ndarray, shape (N, n_w), optional
+        With wheels: the tachometers' speeds relative to the body [rad/s].
+    wheel_momentum : ndarray, shape (N, n_w), optional
+        With wheels: the spin momenta derived from them and the gyro [N m s].
+    """
     magnetometer: np.ndarray
     gyro: np.ndarray = None
     attitude: np.ndarray = None
@@ -103,10 +173,17 @@ class Measurements(NamedRecord):
 class Command(NamedRecord):
     """The controller's command for [t_k, t_k+1), before the plant's limits.
 
-    dipole (N, 3) [A m^2] the magnetorquer dipole in body axes; wheel_torque (N, n_w) [N m] the
-    wheels' motor torque command (None: no wheel, or a law that drives none: zero torque);
-    mode (N,) the controller's mode index (None where it is not carried, e.g. the dynamics
-    node's command from /actuators/*)."""
+    Parameters
+    ----------
+    dipole : ndarray, shape (N, 3)
+        Magnetorquer dipole, body axes [A m^2].
+    wheel_torque : ndarray, shape (N, n_w), optional
+        The wheels' motor torque command [N m] (None: no wheel, or a law that drives none:
+        zero torque).
+    mode : ndarray of int, shape (N,), optional
+        The controller's mode index (None where it is not carried, e.g. the dynamics node's
+        command from /actuators/*).
+    """
     dipole: np.ndarray
     wheel_torque: np.ndarray = None
     mode: np.ndarray = None

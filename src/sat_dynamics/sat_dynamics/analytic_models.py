@@ -69,9 +69,22 @@ def orbit_elements(p):
 
 @dataclass(frozen=True)
 class FieldModel:
-    """The analytic field model of a scenario: kernels.field_eci's arguments. vector: the dipole
-    in the Earth-fixed frame (mode FIELD_DIPOLE) or the frozen ECI field (FIELD_FROZEN_ECI) [T];
-    earth_rate [rad/s] and angle0 [rad]: Earth rotation angle earth_angle0 + earth_rate t."""
+    """The analytic field model of a scenario: kernels.field_eci's arguments.
+
+    Parameters
+    ----------
+    vector : tuple of 3 float
+        The dipole in the Earth-fixed frame (mode FIELD_DIPOLE) or the frozen ECI field
+        (FIELD_FROZEN_ECI) [T] (at the reference radius for the dipole).
+    r_ref_m : float
+        Reference radius of the dipole [m].
+    mode : int
+        kernels.FIELD_DIPOLE or kernels.FIELD_FROZEN_ECI.
+    earth_rate_rad_s : float
+        Earth rotation rate [rad/s] (0 with earth.rotation off).
+    angle0_rad : float
+        Earth rotation angle at the epoch [rad]; the angle is angle0 + earth_rate t.
+    """
     vector: tuple
     r_ref_m: float
     mode: int
@@ -79,7 +92,13 @@ class FieldModel:
     angle0_rad: float
 
     def row(self):
-        """A row of `Plant.field`: (f0, f1, f2, earth rate, angle at epoch)."""
+        """The model as a row of `Plant.field`.
+
+        Returns
+        -------
+        ndarray, shape (5,)
+            (vector[0], vector[1], vector[2] [T], earth rate [rad/s], angle at epoch [rad]).
+        """
         return np.array([*self.vector, self.earth_rate_rad_s, self.angle0_rad])
 
 

@@ -79,6 +79,13 @@ class SpaceWeather:
         81-day centred mean of F10.7 [sfu].
     ap : float
         Daily planetary geomagnetic index Ap [-] (NRLMSIS daily-Ap mode).
+    source : str, optional
+        Where the indices come from ("constant", "preset:NAME", "file:PATH"), for reports.
+    _day0 : numpy.datetime64, optional
+        First day of a file's table (set by `from_file`, None for constants).
+    _table : ndarray, shape (D, 3), optional
+        A file's (F10.7, F10.7a, Ap) per day from `_day0`, NaN for a missing day (set by
+        `from_file`).
     """
 
     f107_sfu: float
@@ -97,7 +104,18 @@ class SpaceWeather:
     def preset(cls, name):
         """Preset activity level: ``solar_min`` (65, 65, 0), ``moderate`` (140, 140, 15) or
         ``solar_max`` (250, 250, 45) as (F10.7, F10.7a, Ap): the long-term low, moderate and
-        high levels of ECSS-E-ST-10-04C Table 6-3."""
+        high levels of ECSS-E-ST-10-04C Table 6-3.
+
+        Parameters
+        ----------
+        name : str
+            "solar_min", "moderate" or "solar_max" (ValueError otherwise).
+
+        Returns
+        -------
+        SpaceWeather
+            Constant indices of the preset.
+        """
         if name not in _PRESETS:
             raise ValueError(f"space weather: unknown preset {name!r} (one of {', '.join(_PRESETS)})")
         f, fa, ap = _PRESETS[name]
@@ -112,6 +130,16 @@ class SpaceWeather:
         centred on that day [sfu]), ``ap`` (daily Ap of that day). Lines starting with ``#`` are
         comments. Days must be strictly increasing; a missing day is allowed in the file but any
         date whose lookup needs it is an error (see :meth:`indices`).
+
+        Parameters
+        ----------
+        path : str or path-like
+            The CSV file.
+
+        Returns
+        -------
+        SpaceWeather
+            The table's indices (the constants are the first day's).
 
         Raises
         ------
@@ -160,6 +188,16 @@ class SpaceWeather:
         For a file, the previous UTC day's F10.7 and the date's own F10.7a and Ap are used (the
         NRLMSIS convention); every day needed must be in the file.
 
+        Parameters
+        ----------
+        dates : array_like of datetime64 or ISO str, shape (M,)
+            UTC instants.
+
+        Returns
+        -------
+        f107_sfu, f107a_sfu, ap : ndarray, shape (M,)
+            F10.7 of the previous day [sfu], the 81-day mean F10.7a [sfu], the daily Ap [-].
+
         Raises
         ------
         ValueError
@@ -189,7 +227,13 @@ class SpaceWeather:
 
     def check_span(self, start, end):
         """Raise the one-line ValueError of :meth:`indices` unless every day from ``start`` to
-        ``end`` (dates as for :meth:`indices`) can be looked up; for validating a scenario."""
+        ``end`` can be looked up; for validating a scenario.
+
+        Parameters
+        ----------
+        start, end : datetime64 or ISO str
+            First and last UTC instants of the run (dates as for :meth:`indices`).
+        """
         s, e = _as_datetime64_ns([start, end]).astype("datetime64[D]")
         n = int((e - s).astype(int)) + 1
         self.indices(s + np.arange(max(n, 1)).astype("timedelta64[D]"))

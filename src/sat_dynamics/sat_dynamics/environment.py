@@ -335,7 +335,58 @@ def flow_body(q_body_to_eci, r_eci, v_eci, earth_rate):
 
 @dataclass
 class EnvironmentModel:
-    """Per-run environment configuration (Table 2 spreads of aero and solar drawn per seed)."""
+    """Per-run environment configuration (Table 2 spreads of aero and solar drawn per seed).
+
+    Built by `from_parameters`; `evaluate` gives the field and the disturbance torques of a
+    tick (paper A eqs. (2), (4)-(6)).
+
+    Parameters
+    ----------
+    plant : sat_dynamics.plant.Plant
+        The runs' plant (orbits, inertia, field model, optional trajectory table).
+    body_magnetism : bool
+        Residual-dipole torque on [A, eq. (4)].
+    residual_dipole : ndarray, shape (N, 3)
+        Residual dipole per run, body axes [A m^2].
+    induced : ndarray, shape (N, 3, 3)
+        Induced-dipole matrix per run [A m^2 / T].
+    aero : bool
+        Aerodynamic torque on [A, eq. (5)].
+    aero_moment : ndarray, shape (N, 3)
+        Aerodynamic moment coefficients m_a with the run's Table 2 spread applied (-) [A,
+        eq. (5)]; scaled by `calibrate` for the physical model.
+    aero_force : ndarray, shape (N, 3)
+        Aerodynamic force coefficients c_a with the run's spread applied (-).
+    cm_offset : ndarray, shape (N, 3)
+        Centre of mass in the design frame [m] (`coefficient_torque`).
+    aero_pressure : float
+        Dynamic pressure rho V^2 / 2 of the constant model [N/m^2].
+    solar : bool
+        Solar radiation pressure torque on [A, eq. (6)].
+    solar_moment : ndarray, shape (N, 3)
+        Solar moment coefficients m_C with the run's spread applied (-) [A, eq. (6)]; scaled
+        by `calibrate` for the physical model.
+    solar_force : ndarray, shape (N, 3)
+        Solar force coefficients c_C with the run's spread applied (-).
+    solar_pressure : float
+        Light pressure q_S [N/m^2].
+    area : float
+        Characteristic area A_k [m^2].
+    length : float
+        Characteristic length l_k [m].
+    aero_model, solar_model : str, optional
+        "constant" (Table 1 amplitudes), "physical" or "facets".
+    epoch_utc : str, optional
+        UTC epoch of t = 0 (ISO), for the analytic Sun.
+    atmosphere : tuple of 4 float, optional
+        (rho_ref [kg/m^3], h_ref [m], scale height H [m], diurnal amplitude) of the exponential
+        atmosphere.
+    cp_direction : ndarray, shape (3,), optional
+        Unit direction of the solar centre of pressure from the centre of mass, body axes
+        (physical model).
+    facets : sat_dynamics.facets.Facets, optional
+        The flat plates of the "facets" models (geometry.facet_*).
+    """
 
     plant: object
     body_magnetism: bool
@@ -422,7 +473,18 @@ class EnvironmentModel:
         of the scenario's orbit, in the orbital hold, equal Table 1 (the paper gives none).
         Analytic mode: along run 0's orbit (every run flies the same one); table mode: each run
         along its own first orbit (so a run's coefficients do not depend on the other runs).
-        Returns the calibrated per-axis maxima, (1, 3) or (N, 3) [N m]."""
+
+        Parameters
+        ----------
+        p : dict
+            Resolved dynamics parameters (unused but for the caller's symmetry with
+            `from_parameters`).
+
+        Returns
+        -------
+        aero_Nm, solar_Nm : ndarray, shape (1, 3) or (N, 3)
+            The calibrated per-axis maxima of the aerodynamic and solar torques [N m].
+        """
         from .parameters import TABLE1_AERO_NM, TABLE1_SOLAR_NM
         from .attitude import orbital_frame, quat_from_matrix
         plant = self.plant
@@ -450,6 +512,25 @@ class EnvironmentModel:
 
     @classmethod
     def from_parameters(cls, p, plant, seeds):
+        """The environment of the runs from the resolved dynamics parameters.
+
+        Draws each run's Table 2 spreads from its seed's "environment.plant" stream and calibrates
+        the physical models (`calibrate`).
+
+        Parameters
+        ----------
+        p : dict
+            Resolved dynamics parameters (aerodynamic.*, solar.*, body_magnetism.*, geometry.*).
+        plant : sat_dynamics.plant.Plant
+            The runs' plant.
+        seeds : sequence of int
+            One seed per run (N).
+
+        Returns
+        -------
+        EnvironmentModel
+            The model for the N runs.
+        """
         n = plant.n_runs
         aero_scale = np.empty((n, 3))
         solar_scale = np.empty((n, 3))
@@ -502,8 +583,22 @@ class EnvironmentModel:
         return model
 
     def evaluate(self, t_s, r_eci, q_body_to_eci):
-        """Field and torques of every run at a tick (sat_common.records.Environment: (N, 3)
-        arrays [T], [N m]); r_eci (N, 3) [m], q_body_to_eci (N, 4) the truth of the tick."""
+        """Field and disturbance torques of every run at a tick.
+
+        Parameters
+        ----------
+        t_s : float
+            Sim time of the tick [s].
+        r_eci : ndarray, shape (N, 3)
+            True positions in ECI [m].
+        q_body_to_eci : ndarray, shape (N, 4)
+            True attitudes body -> ECI (x, y, z, w).
+
+        Returns
+        -------
+        sat_common.records.Environment
+            Field [T] and torques [N m] by source, (N, 3) each (paper A eqs. (2), (4)-(6)).
+        """
         plant = self.plant
         n = plant.n_runs
         B_eci = magnetic_field_eci(plant, t_s, r_eci)

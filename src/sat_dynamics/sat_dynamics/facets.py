@@ -46,9 +46,10 @@ PARAMETER_KEYS = ("geometry.facet_areas_m2", "geometry.facet_normals", "geometry
 class Facets:
     """A set of F flat plates (see the module docstring for the model).
 
-    Attributes
+    Parameters
     ----------
     areas_m2 : ndarray (F,)
+        Plate areas [m^2].
     normals : ndarray (F, 3)
         Outward unit normals, body axes.
     centers_m : ndarray (F, 3)
@@ -76,6 +77,26 @@ class Facets:
         """Build and validate a facet set from plain (flat) lists, as a scenario carries them.
 
         ``normals`` and ``centers_m`` are flat lists of 3 numbers per facet (or (F, 3) nested).
+
+        Parameters
+        ----------
+        areas_m2 : sequence of float, length F
+            Plate areas [m^2].
+        normals : sequence of float, length 3 F (or F x 3)
+            Outward unit normals, body axes.
+        centers_m : sequence of float, length 3 F (or F x 3)
+            Centres of pressure relative to the centre of mass, body axes [m].
+        specular, diffuse : sequence of float, length F
+            rho_s and rho_d of each plate, in [0, 1], rho_s + rho_d <= 1.
+        drag_coefficient : sequence of float, length F
+            Cd of each plate, >= 0.
+        prefix : str, optional
+            Parameter-name prefix used in the error messages.
+
+        Returns
+        -------
+        Facets
+            The validated set (contiguous float64 arrays).
 
         Raises
         ------
@@ -136,14 +157,31 @@ class Facets:
 
     @classmethod
     def from_parameters(cls, p):
-        """Facet set from a parameter dict holding the ``geometry.facet_*`` keys (PARAMETER_KEYS)."""
+        """Facet set from a parameter dict holding the ``geometry.facet_*`` keys (PARAMETER_KEYS).
+
+        Parameters
+        ----------
+        p : Mapping[str, list]
+            Parameters with every key of PARAMETER_KEYS (ValueError naming a missing one).
+
+        Returns
+        -------
+        Facets
+            As `from_lists`.
+        """
         missing = [k for k in PARAMETER_KEYS if k not in p]
         if missing:
             raise ValueError(f"{missing[0]}: missing (a faceted geometry needs {', '.join(PARAMETER_KEYS)})")
         return cls.from_lists(*(p[k] for k in PARAMETER_KEYS))
 
     def to_parameters(self):
-        """The ``geometry.facet_*`` flat lists of this facet set (the inverse of from_parameters)."""
+        """The ``geometry.facet_*`` flat lists of this facet set (the inverse of from_parameters).
+
+        Returns
+        -------
+        dict
+            {PARAMETER_KEYS name: list of float}.
+        """
         vals = (self.areas_m2, self.normals.reshape(-1), self.centers_m.reshape(-1), self.specular,
                 self.diffuse, self.drag_coefficient)
         return {k: [float(x) for x in v] for k, v in zip(PARAMETER_KEYS, vals)}

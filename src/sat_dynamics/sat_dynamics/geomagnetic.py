@@ -204,7 +204,7 @@ def _field_batch_timed(r_m, year, epochs, G_T, H_T, nmax, r_ref_m, out):
 class GaussCoefficients:
     """Schmidt semi-normalised Gauss coefficients of one model at one epoch.
 
-    Attributes
+    Parameters
     ----------
     model : str
         "igrf14" or "wmm2025".

@@ -69,7 +69,7 @@ def _field_ok(text, kind):
 class Tle:
     """A parsed two-line element set (use `Tle.parse`).
 
-    Attributes
+    Parameters
     ----------
     line1, line2 : str
         The two 69-column lines.
@@ -85,7 +85,18 @@ class Tle:
     def parse(cls, line1, line2):
         """Parse and check a TLE; raises ValueError (one line naming the problem) for a wrong
         line number, length, checksum, catalogue-number mismatch, a field SGP4 cannot read,
-        or elements SGP4 rejects at initialisation."""
+        or elements SGP4 rejects at initialisation.
+
+        Parameters
+        ----------
+        line1, line2 : str
+            The two 69-column lines.
+
+        Returns
+        -------
+        Tle
+            The element set with SGP4's initialised record.
+        """
         lines = []
         for k, line in ((1, line1), (2, line2)):
             s = str(line).rstrip("\r\n").rstrip()
