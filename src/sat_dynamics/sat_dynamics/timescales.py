@@ -59,15 +59,15 @@ def _offsets(t_s):
 class Epoch:
     """A UTC instant, the anchor of a run's time t_s [SI s].
 
-    Attributes
+    Construct with `Epoch.from_iso` or `Epoch.from_jd_utc`.
+
+    Parameters
     ----------
     jd_utc1, jd_utc2 : float
         Two-part UTC quasi Julian date in ERFA's convention (jd_utc1 + jd_utc2; jd_utc1 is the
         midnight-based day number, jd_utc2 the fraction of the UTC day).
     iso : str
-        Canonical ISO 8601 label, ``YYYY-MM-DDTHH:MM:SS.ssssssZ``.
-
-    Construct with `Epoch.from_iso` or `Epoch.from_jd_utc`.
+        Canonical ISO 8601 label, ``YYYY-MM-DDTHH:MM:SS.ssssssZ`` (derived when empty).
     """
 
     jd_utc1: float
@@ -103,6 +103,16 @@ class Epoch:
         a ``Z`` or ``+00:00`` suffix (no suffix: UTC). Seconds = 60 is accepted only inside a
         leap second. Raises ValueError (one line) for anything else, and for years outside
         1960..2100 (UTC before 1960 is not defined; ERFA's leap-second table ends in 2017).
+
+        Parameters
+        ----------
+        text : str
+            The ISO 8601 instant.
+
+        Returns
+        -------
+        Epoch
+            The instant.
         """
         s = str(text).strip()
         m = _ISO_RE.match(s)
@@ -128,17 +138,52 @@ class Epoch:
 
     @classmethod
     def from_jd_utc(cls, jd1, jd2=0.0):
-        """Epoch from a two-part UTC (quasi) Julian date, ERFA convention."""
+        """Epoch from a two-part UTC (quasi) Julian date, ERFA convention.
+
+        Parameters
+        ----------
+        jd1, jd2 : float
+            The two parts (jd1 + jd2; jd2 may be 0).
+
+        Returns
+        -------
+        Epoch
+            The instant.
+        """
         return cls(float(jd1), float(jd2))
 
     # ------------------------------------------------------------------ time scales
     def jd_tai(self, t_s):
-        """Two-part TAI Julian date at t_s [s] after the epoch: (jd1 scalar, jd2 array like t_s)."""
+        """Two-part TAI Julian date at t_s [s] after the epoch.
+
+        Parameters
+        ----------
+        t_s : float or ndarray
+            SI seconds after the epoch.
+
+        Returns
+        -------
+        jd1 : float
+            First part (the epoch's).
+        jd2 : float or ndarray
+            Second part, shaped like t_s [d].
+        """
         t = _offsets(t_s)
         return self._tai[0], self._tai[1] + t / SECONDS_PER_DAY
 
     def jd_tt(self, t_s):
-        """Two-part TT Julian date (TT = TAI + 32.184 s)."""
+        """Two-part TT Julian date (TT = TAI + 32.184 s).
+
+        Parameters
+        ----------
+        t_s : float or ndarray
+            SI seconds after the epoch.
+
+        Returns
+        -------
+        jd1, jd2 : float, float or ndarray
+            The two parts (as `jd_tai`).
+        """
         t = _offsets(t_s)
         return self._tai[0], self._tai[1] + (t + TT_MINUS_TAI_S) / SECONDS_PER_DAY
 
@@ -147,6 +192,16 @@ class Epoch:
 
         Leap seconds inside the run are applied: after an inserted leap second the UTC label is
         one second behind epoch + t_s.
+
+        Parameters
+        ----------
+        t_s : float or ndarray
+            SI seconds after the epoch.
+
+        Returns
+        -------
+        jd1, jd2 : float or ndarray
+            The two parts, shaped like t_s.
         """
         a, b = self.jd_tai(t_s)
         with _Quiet():
@@ -155,13 +210,37 @@ class Epoch:
 
     def jd_ut1(self, t_s, dut1_s=0.0):
         """Two-part UT1 Julian date: UT1(epoch) = UTC(epoch) + dut1_s, then UT1 - TAI constant
-        over the run (continuous across a leap second; see the module docstring)."""
+        over the run (continuous across a leap second; see the module docstring).
+
+        Parameters
+        ----------
+        t_s : float or ndarray
+            SI seconds after the epoch.
+        dut1_s : float, optional
+            UT1 - UTC at the epoch [s].
+
+        Returns
+        -------
+        jd1, jd2 : float, float or ndarray
+            The two parts (as `jd_tai`).
+        """
         a, b = self.jd_tai(t_s)
         return a, b + (float(dut1_s) - self._tai_minus_utc_s) / SECONDS_PER_DAY
 
     def decimal_year(self, t_s):
         """UTC decimal year (year + fraction of that calendar year elapsed), as field models
-        (IGRF, WMM) take it; array like t_s."""
+        (IGRF, WMM) take it.
+
+        Parameters
+        ----------
+        t_s : float or ndarray
+            SI seconds after the epoch.
+
+        Returns
+        -------
+        float or ndarray
+            Decimal year, shaped like t_s.
+        """
         u1, u2 = self.jd_utc(t_s)
         with _Quiet():
             iy, _, _, _ = erfa.jd2cal(u1, u2)
@@ -172,7 +251,18 @@ class Epoch:
     def datetime_utc(self, t_s):
         """UTC labels as timezone-aware `datetime.datetime` (microseconds), object array like
         t_s (a 0-d array for a scalar). A label inside a leap second (23:59:60.x) cannot be a
-        datetime: it is clamped to 23:59:59.999999."""
+        datetime: it is clamped to 23:59:59.999999.
+
+        Parameters
+        ----------
+        t_s : float or ndarray
+            SI seconds after the epoch.
+
+        Returns
+        -------
+        ndarray of datetime.datetime
+            UTC labels, shaped like t_s.
+        """
         labels = self.datetime64_utc(t_s)
         out = np.empty(labels.shape, dtype=object)
         flat = out.reshape(-1)
@@ -182,7 +272,18 @@ class Epoch:
 
     def datetime64_utc(self, t_s):
         """The labels of `datetime_utc` as numpy datetime64[us] (naive UTC), array like t_s,
-        built without a Python loop (NRLMSIS takes one per table node)."""
+        built without a Python loop (NRLMSIS takes one per table node).
+
+        Parameters
+        ----------
+        t_s : float or ndarray
+            SI seconds after the epoch.
+
+        Returns
+        -------
+        ndarray of datetime64[us]
+            Naive UTC labels, shaped like t_s.
+        """
         u1, u2 = self.jd_utc(t_s)
         with _Quiet():
             y, mo, d, hmsf = erfa.d2dtf("UTC", 6, u1, u2)
@@ -199,11 +300,37 @@ class Epoch:
 
     # ------------------------------------------------------------------ Earth rotation
     def earth_rotation_angle_rad(self, t_s, dut1_s=0.0):
-        """Earth rotation angle (IAU 2000, erfa.era00 of UT1) [rad] in [0, 2 pi)."""
+        """Earth rotation angle (IAU 2000, erfa.era00 of UT1) [rad] in [0, 2 pi).
+
+        Parameters
+        ----------
+        t_s : float or ndarray
+            SI seconds after the epoch.
+        dut1_s : float, optional
+            UT1 - UTC at the epoch [s].
+
+        Returns
+        -------
+        float or ndarray
+            ERA [rad], shaped like t_s.
+        """
         return erfa.era00(*self.jd_ut1(t_s, dut1_s))
 
     def gmst_rad(self, t_s, dut1_s=0.0):
-        """Greenwich mean sidereal time (IAU 2006, erfa.gmst06 of UT1 and TT) [rad] in [0, 2 pi)."""
+        """Greenwich mean sidereal time (IAU 2006, erfa.gmst06 of UT1 and TT) [rad] in [0, 2 pi).
+
+        Parameters
+        ----------
+        t_s : float or ndarray
+            SI seconds after the epoch.
+        dut1_s : float, optional
+            UT1 - UTC at the epoch [s].
+
+        Returns
+        -------
+        float or ndarray
+            GMST [rad], shaped like t_s.
+        """
         u1, u2 = self.jd_ut1(t_s, dut1_s)
         t1, t2 = self.jd_tt(t_s)
         return erfa.gmst06(u1, u2, t1, t2)
@@ -225,6 +352,11 @@ class Epoch:
             s' are exact at every time. At 600 s the interpolation error is < 2e-12 rad
             (0.01 mm at 7000 km; the fastest nutation terms, 0.2 arcsec over 13.7 days, set
             it). None: erfa.c2t06a at every time.
+
+        Returns
+        -------
+        ndarray, shape (M, 3, 3) or (3, 3)
+            C(t) for every time.
         """
         t = np.asarray(t_s, dtype=float)
         u1, u2 = self.jd_ut1(t, dut1_s)

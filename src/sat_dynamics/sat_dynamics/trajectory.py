@@ -373,10 +373,39 @@ def check_trajectory_parameters(p):
 @dataclass
 class Trajectory:
     """Per-run tables at nodes t_j = j node_step_s, j = 0 .. n_nodes - 1 [s since the run's
-    epoch]. Runs with the same epoch share a table row: row `run_row[i]` of every channel is run
-    i's; channels are (U, M, 3) or (U, M) arrays (U distinct epochs, M nodes), None while not
-    built (`require` names what is missing). r_eci_m [m], v_eci_m_s [m/s], field_eci_T [T],
-    sun_eci_m [m] (Earth -> Sun), lit_fraction [-], density_kg_m3."""
+    epoch].
+
+    Runs with the same epoch share a table row: row `run_row[i]` of every channel is run i's;
+    channels are (U, M, 3) or (U, M) arrays (U distinct epochs, M nodes), None while not built
+    (`require` names what is missing). Built by `build_trajectory`.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters the providers are called with.
+    node_step_s : float
+        Node spacing h [s].
+    n_nodes : int
+        Number of nodes M.
+    epochs_utc : tuple of str
+        The U distinct epochs (ISO UTC), one per table row.
+    run_row : ndarray of int, shape (N,)
+        Table row of every run.
+    r_eci_m : ndarray, shape (U, M, 3)
+        Position in ECI (GCRS) [m].
+    v_eci_m_s : ndarray, shape (U, M, 3)
+        Velocity in ECI [m/s].
+    field_eci_T : ndarray, shape (U, M, 3), optional
+        Geomagnetic field in ECI [T].
+    sun_eci_m : ndarray, shape (U, M, 3), optional
+        Earth -> Sun position in ECI [m].
+    lit_fraction : ndarray, shape (U, M), optional
+        Fraction of the solar disc seen [-] (1 sunlit, 0 umbra).
+    density_kg_m3 : ndarray, shape (U, M), optional
+        Atmospheric density [kg/m^3].
+    sources : dict, optional
+        {channel kind: provider name} of the channels built.
+    """
 
     p: dict
     node_step_s: float
@@ -405,11 +434,29 @@ class Trajectory:
         return (self.n_nodes - 3) * self.node_step_s
 
     def check_covers(self, t_s):
+        """Raise ValueError unless the 4-point stencils at t_s stay inside the table.
+
+        Parameters
+        ----------
+        t_s : float
+            Time [s since the run's epoch].
+        """
         if t_s > self.end_s + 1e-9:
             raise ValueError(f"trajectory table ends at {self.end_s} s; asked for t = {t_s} s")
 
     def require(self, kind):
-        """The table of `kind`'s channel (the first, for the orbit); a clear error if not built."""
+        """The table of `kind`'s channel (the first, for the orbit); a clear error if not built.
+
+        Parameters
+        ----------
+        kind : str
+            A channel kind of KINDS ("orbit", "field", "sun", "shadow", "density").
+
+        Returns
+        -------
+        ndarray, shape (U, M, 3) or (U, M)
+            The channel's table (ValueError naming what is built if it is not).
+        """
         tab = getattr(self, CHANNELS[kind][0])
         if tab is None:
             raise ValueError(f"trajectory table has no {kind} channel (built: "
@@ -419,7 +466,20 @@ class Trajectory:
     def add(self, kinds, p=None):
         """Evaluate the providers of `kinds` (orbit first, as the others need r) at the nodes of
         every row, unless already built, with parameters p (default: those the table was built
-        with; the environment passes its own, which hold the atmosphere's); returns self."""
+        with; the environment passes its own, which hold the atmosphere's).
+
+        Parameters
+        ----------
+        kinds : iterable of str
+            Channel kinds of KINDS to build.
+        p : dict, optional
+            Parameters for the providers (default: the table's `p`, which they replace).
+
+        Returns
+        -------
+        Trajectory
+            self, with the channels built.
+        """
         if p is not None:
             self.p = p
         t = self.t_nodes_s
@@ -450,7 +510,20 @@ class Trajectory:
 
     # interpolation at one time t_s for every run ((N, ...) arrays)
     def state(self, t_s):
-        """Position [m] and velocity [m/s] (N, 3): cubic Hermite of the (r, v) nodes."""
+        """Position and velocity of every run: cubic Hermite of the (r, v) nodes.
+
+        Parameters
+        ----------
+        t_s : float
+            Time [s since the run's epoch].
+
+        Returns
+        -------
+        r_eci_m : ndarray, shape (N, 3)
+            Position [m].
+        v_eci_m_s : ndarray, shape (N, 3)
+            Velocity [m/s].
+        """
         r = np.empty((self.n_runs, 3))
         v = np.empty((self.n_runs, 3))
         _state_batch(self.r_eci_m, self.v_eci_m_s, self.run_row, float(t_s), self.node_step_s, r, v)
@@ -462,22 +535,68 @@ class Trajectory:
         return out
 
     def field_eci(self, t_s):
-        """Geomagnetic field along the run's orbit [T] (N, 3), 4-point Lagrange."""
+        """Geomagnetic field along the run's orbit [T] (N, 3), 4-point Lagrange.
+
+        Parameters
+        ----------
+        t_s : float
+            Time [s since the run's epoch].
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Field in ECI [T].
+        """
         return self._vector("field", t_s)
 
     def sun_eci(self, t_s):
-        """Earth -> Sun position [m] (N, 3), 4-point Lagrange."""
+        """Earth -> Sun position [m] (N, 3), 4-point Lagrange.
+
+        Parameters
+        ----------
+        t_s : float
+            Time [s since the run's epoch].
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Earth -> Sun in ECI [m].
+        """
         return self._vector("sun", t_s)
 
     def density(self, t_s):
-        """Atmospheric density at the run's position [kg/m^3] (N,), 4-point Lagrange."""
+        """Atmospheric density at the run's position [kg/m^3] (N,), 4-point Lagrange.
+
+        Parameters
+        ----------
+        t_s : float
+            Time [s since the run's epoch].
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            Density [kg/m^3].
+        """
         out = np.empty(self.n_runs)
         _scalar_batch(self.require("density"), self.run_row, float(t_s), self.node_step_s, out)
         return out
 
     def lit_fraction_at(self, r_eci_m, sun_eci_m):
         """The shadow provider evaluated at given positions (the environment calls it at the
-        tick's exact position: a node table would smear the penumbra over a node step)."""
+        tick's exact position: a node table would smear the penumbra over a node step).
+
+        Parameters
+        ----------
+        r_eci_m : ndarray, shape (N, 3)
+            Spacecraft positions in ECI [m].
+        sun_eci_m : ndarray, shape (N, 3)
+            Earth -> Sun positions in ECI [m].
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            Lit fraction [-].
+        """
         return np.asarray(provider(self.p, "shadow")(self.p, r_eci_m, sun_eci_m), dtype=float)
 
 

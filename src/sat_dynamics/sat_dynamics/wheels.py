@@ -65,6 +65,26 @@ def spin_axes(configuration, pyramid_elevation_deg=30.0):
 
 @dataclass
 class WheelSet:
+    """The reaction wheels of the spacecraft (n_w of them, 0 with wheels.configuration none).
+
+    Parameters
+    ----------
+    configuration : str
+        "none", "orthogonal3" or "pyramid4" (`spin_axes`).
+    axes : ndarray, shape (3, n_w)
+        Spin axes a_i, body axes (columns).
+    spin_inertia : ndarray, shape (n_w,)
+        Spin inertia I_s,i [kg m^2].
+    max_torque : ndarray, shape (n_w,)
+        Motor torque limit [N m].
+    max_momentum : ndarray, shape (n_w,)
+        Spin momentum limit [N m s].
+    friction : float
+        Viscous friction coefficient c [N m s/rad].
+    initial_momentum : ndarray, shape (n_w,)
+        Spin momenta at t = 0 [N m s].
+    """
+
     configuration: str
     axes: np.ndarray            # (3, n_w) body axes
     spin_inertia: np.ndarray    # (n_w,) kg m^2
@@ -83,6 +103,18 @@ class WheelSet:
 
     @classmethod
     def from_parameters(cls, p):
+        """The wheel set of the resolved dynamics parameters (wheels.*).
+
+        Parameters
+        ----------
+        p : dict
+            Resolved parameters; without ``wheels.configuration`` (or "none"): no wheel.
+
+        Returns
+        -------
+        WheelSet
+            The wheels.
+        """
         if p.get("wheels.configuration", "none") == "none":   # also parameter sets from before wheels
             z = np.zeros(0)
             return cls("none", np.zeros((3, 0)), z, z, z, 0.0, z)
@@ -97,30 +129,115 @@ class WheelSet:
                    h0 if n else np.zeros(0))
 
     def initial_state(self, n_runs):
-        """(N, n_w) initial wheel momenta [N m s]."""
+        """Initial wheel momenta of N runs.
+
+        Parameters
+        ----------
+        n_runs : int
+            Number of runs N.
+
+        Returns
+        -------
+        ndarray, shape (N, n_w)
+            Spin momenta [N m s].
+        """
         return np.ascontiguousarray(np.tile(self.initial_momentum, (n_runs, 1)), dtype=float)
 
     def speed(self, h, omega):
-        """Wheel speeds relative to the body Omega_i = h_i / I_s,i - a_i . omega [rad/s], (N, n_w)."""
+        """Wheel speeds relative to the body Omega_i = h_i / I_s,i - a_i . omega.
+
+        Parameters
+        ----------
+        h : ndarray, shape (N, n_w)
+            Spin momenta [N m s].
+        omega : ndarray, shape (N, 3)
+            Body rate, body axes [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (N, n_w)
+            Omega [rad/s].
+        """
         return h / self.spin_inertia - omega @ self.axes
 
     def momentum(self, wheel_speed, omega):
-        """Spin momenta h_i = I_s,i (a_i . omega + Omega_i) [N m s], (N, n_w)."""
+        """Spin momenta h_i = I_s,i (a_i . omega + Omega_i).
+
+        Parameters
+        ----------
+        wheel_speed : ndarray, shape (N, n_w)
+            Wheel speeds relative to the body Omega [rad/s].
+        omega : ndarray, shape (N, 3)
+            Body rate, body axes [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (N, n_w)
+            h [N m s].
+        """
         return self.spin_inertia * (omega @ self.axes + wheel_speed)
 
     def applied_torque(self, command, h, tick_s):
-        """Motor torques the plant applies over a tick for `command` (N, n_w) at momenta h."""
+        """Motor torques the plant applies over a tick for a command at momenta h.
+
+        The command clipped to the torque limit, and further so that no wheel passes its
+        momentum limit within the tick (a torque towards zero momentum is always allowed).
+
+        Parameters
+        ----------
+        command : array_like, shape (N, n_w)
+            Commanded motor torque [N m].
+        h : ndarray, shape (N, n_w)
+            Spin momenta at the tick [N m s].
+        tick_s : float
+            Tick length [s].
+
+        Returns
+        -------
+        ndarray, shape (N, n_w)
+            Applied motor torque [N m].
+        """
         u = np.clip(np.asarray(command, dtype=float), -self.max_torque, self.max_torque)
         lo = (-self.max_momentum - h) / tick_s
         hi = (self.max_momentum - h) / tick_s
         return np.ascontiguousarray(np.minimum(np.maximum(u, np.minimum(lo, 0.0)), np.maximum(hi, 0.0)))
 
     def total_momentum_body(self, J, omega, h):
-        """J omega + A h in body axes, (N, 3)."""
+        """Total angular momentum J omega + A h in body axes.
+
+        Parameters
+        ----------
+        J : ndarray, shape (N, 3, 3)
+            Inertia [kg m^2].
+        omega : ndarray, shape (N, 3)
+            Body rate [rad/s].
+        h : ndarray, shape (N, n_w)
+            Spin momenta [N m s].
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Momentum [N m s].
+        """
         return np.einsum("nij,nj->ni", J, omega) + h @ self.axes.T
 
     def kinetic_energy(self, J, omega, h):
-        """1/2 omega.J omega + sum h_i^2 / (2 I_s,i) [J], (N,)."""
+        """Kinetic energy 1/2 omega.J omega + sum h_i^2 / (2 I_s,i).
+
+        Parameters
+        ----------
+        J : ndarray, shape (N, 3, 3)
+            Inertia [kg m^2].
+        omega : ndarray, shape (N, 3)
+            Body rate [rad/s].
+        h : ndarray, shape (N, n_w)
+            Spin momenta [N m s].
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            Energy [J].
+        """
         return 0.5 * np.einsum("ni,nij,nj->n", omega, J, omega) + np.sum(
             h * h / (2.0 * self.spin_inertia), axis=1)
 

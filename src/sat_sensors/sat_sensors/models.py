@@ -32,6 +32,47 @@ DEG = np.pi / 180.0
 
 @dataclass
 class SensorSuite:
+    """The sensor models of N runs: magnetometer, gyro, attitude determination, orbit knowledge
+    and wheel tachometers, with per-run constant errors (paper A Table 2) and white noise.
+
+    Built by `from_parameters`; `measure` gives one tick's samples.
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs N.
+    mag_scale : ndarray, shape (N, 3)
+        Magnetometer scale error per axis [-].
+    gyro_bias : ndarray, shape (N, 3)
+        Gyro bias [rad/s].
+    att_error : ndarray, shape (N, 3)
+        Constant attitude-determination error, a rotation vector in body axes [rad].
+    dr : ndarray, shape (N,)
+        Orbit knowledge's radius error [m].
+    di : ndarray, shape (N,)
+        Orbit knowledge's inclination error [rad].
+    mag_noise : float
+        Magnetometer white-noise std [T].
+    gyro_noise : float
+        Gyro white-noise std [rad/s].
+    att_noise : float
+        Attitude white-noise std [rad].
+    noise_rngs : list of numpy.random.Generator
+        Each run's "sensors.noise" stream.
+    wheel_noise : float, optional
+        Tachometer white-noise std [rad/s].
+    wheel_rngs : list of numpy.random.Generator, optional
+        Each run's "sensors.wheel_noise" stream.
+    onboard_orbit : OnboardSgp4Orbit, optional
+        The SGP4 orbit knowledge (orbit_knowledge.model: sgp4); None: the Table 2 errors.
+    noise_block_ticks : int, optional
+        Ticks of white noise each run's stream is drawn ahead by.
+    _noise_buffer : ndarray, shape (N, B, 3, 3), optional
+        The noise drawn ahead (internal).
+    _noise_used : int, optional
+        Ticks of `_noise_buffer` already handed out (internal).
+    """
+
     n_runs: int
     mag_scale: np.ndarray      # (N, 3)
     gyro_bias: np.ndarray      # (N, 3) rad/s
@@ -51,8 +92,23 @@ class SensorSuite:
 
     @classmethod
     def from_parameters(cls, p, seeds, run_parameters=None):
-        """Per-run constant errors from the seeds; `run_parameters` (one dict per run, optional):
-        each run's own epoch and TLEs for the sgp4 orbit knowledge (default: p for every run)."""
+        """Per-run constant errors drawn from the seeds' "sensors.bias" streams.
+
+        Parameters
+        ----------
+        p : dict
+            Resolved sensors parameters (magnetometer.*, gyro.*, attitude.*, orbit_knowledge.*).
+        seeds : sequence of int
+            One seed per run (N).
+        run_parameters : sequence of dict, optional
+            One dict per run: each run's own epoch and TLEs for the sgp4 orbit knowledge
+            (default: p for every run).
+
+        Returns
+        -------
+        SensorSuite
+            The sensors of the N runs.
+        """
         n = len(seeds)
         arr = {k: np.zeros((n, 3)) for k in ("mag", "gyro", "att")}
         dr = np.zeros(n)
@@ -119,12 +175,34 @@ class SensorSuite:
         axis 2 = (magnetometer, gyro, attitude), zeros where a std is zero. Each run's stream
         gives the samples `n_ticks` calls of `measure` would get (one standard-normal draw of 3
         per sensor with a non-zero std, in that order, per tick), so samples stay bit-identical;
-        measure and draw_noise_block share the buffer drawn ahead (_next_noise)."""
+        measure and draw_noise_block share the buffer drawn ahead (_next_noise).
+
+        Parameters
+        ----------
+        n_ticks : int
+            Number of ticks.
+
+        Returns
+        -------
+        ndarray, shape (N, n_ticks, 3, 3)
+            The noise (a copy).
+        """
         return np.array(self._next_noise(n_ticks))
 
     def tachometer(self, wheel_speed):
         """Measured wheel speeds relative to the body [rad/s] (N, n_w): truth + white noise
-        (its own stream, so wheels never change the other sensors' noise)."""
+        (its own stream, so wheels never change the other sensors' noise).
+
+        Parameters
+        ----------
+        wheel_speed : ndarray, shape (N, n_w)
+            True wheel speeds relative to the body [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (N, n_w)
+            Measured speeds [rad/s].
+        """
         speed = np.asarray(wheel_speed, dtype=float)
         if self.wheel_noise == 0.0:
             return speed.copy()
@@ -135,7 +213,28 @@ class SensorSuite:
         sat_common.records.Measurements: magnetometer (N,3) [T], gyro (N,3) [rad/s], attitude (N,4) body->orbital quaternion,
         orbit_position (N,3) [m], orbit_velocity (N,3) [m/s], and the orbit estimate's error
         against the truth orbit_position_error (N,3) [m], orbit_velocity_error (N,3) [m/s].
-        t_s [s since the epoch]: needed by the sgp4 orbit knowledge."""
+        t_s [s since the epoch]: needed by the sgp4 orbit knowledge.
+
+        Parameters
+        ----------
+        field_body_T : ndarray, shape (N, 3)
+            True field, body axes [T].
+        q_body_to_eci : ndarray, shape (N, 4)
+            True attitude body -> ECI (x, y, z, w).
+        omega_body : ndarray, shape (N, 3)
+            True body rate [rad/s].
+        r_eci : ndarray, shape (N, 3)
+            True position [m].
+        v_eci : ndarray, shape (N, 3)
+            True velocity [m/s].
+        t_s : float, optional
+            Tick time [s since the epoch].
+
+        Returns
+        -------
+        sat_common.records.Measurements
+            The tick's samples.
+        """
         noise = self._next_noise(1)[:, 0]
         return self.apply((noise[:, 0], noise[:, 1], noise[:, 2]), field_body_T, q_body_to_eci, omega_body, r_eci, v_eci, t_s=t_s)
 
@@ -144,7 +243,24 @@ class SensorSuite:
         """The error models of `measure` for given white noise (magnetometer, gyro, attitude),
         each (M, 3). Rows are runs (M = N), or, with `runs` (M,) the run index of every row,
         any set of (run, tick) samples (the compiled driver applies a whole run at once; the
-        sgp4 orbit knowledge, a function of the tick time, needs rows = runs)."""
+        sgp4 orbit knowledge, a function of the tick time, needs rows = runs).
+
+        Parameters
+        ----------
+        noise : tuple of 3 ndarray, shape (M, 3)
+            White noise of the magnetometer [T], gyro [rad/s] and attitude [rad].
+        field_body_T, q_body_to_eci, omega_body, r_eci, v_eci : ndarray, shape (M, ...)
+            The truth as for `measure`.
+        runs : ndarray of int, shape (M,), optional
+            Run index of every row (default: rows are the runs).
+        t_s : float, optional
+            Tick time [s since the epoch] (the sgp4 orbit knowledge needs it, rows = runs).
+
+        Returns
+        -------
+        sat_common.records.Measurements
+            The samples of the M rows.
+        """
         sel = slice(None) if runs is None else runs
         mag = (1.0 + self.mag_scale[sel]) * field_body_T + noise[0]
         gyro = omega_body + self.gyro_bias[sel] + noise[1]
@@ -223,7 +339,14 @@ class OnboardSgp4Orbit:
     of SGP4 evaluated at the tick, measured, because SGP4's velocity differs from its position's
     derivative by mm/s; SGP4 itself is km-level). The table covers the run plus one
     orbit and is rebuilt longer if asked past its end; the nodes, and so every value, do not
-    depend on how far it reaches, so the DDS node and the batch driver agree bit for bit."""
+    depend on how far it reaches, so the DDS node and the batch driver agree bit for bit.
+
+    Parameters
+    ----------
+    run_parameters : sequence of dict
+        One resolved parameter dict per run (epoch_utc, orbit_knowledge TLE, earth.dut1_s,
+        trajectory.node_step_s of the first).
+    """
 
     def __init__(self, run_parameters):
         from sat_dynamics.plant import duration_s
@@ -251,7 +374,18 @@ class OnboardSgp4Orbit:
                                 v_eci_m_s=np.ascontiguousarray(np.stack([x[1] for x in rv])))
 
     def state(self, t_s):
-        """On-board position [m] and velocity [m/s] (N, 3) at t_s [s after each run's epoch]."""
+        """On-board position and velocity of every run.
+
+        Parameters
+        ----------
+        t_s : float
+            Time [s after each run's epoch].
+
+        Returns
+        -------
+        r_m, v_m_s : ndarray, shape (N, 3)
+            Position [m] and velocity [m/s] in GCRS.
+        """
         if t_s > self.table.end_s:
             self._build(2.0 * t_s)
         return self.table.state(t_s)
