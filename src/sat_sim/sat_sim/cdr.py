@@ -32,43 +32,115 @@ class CdrWriter:
         self.b = bytearray(ENCAPSULATION)
 
     def align(self, n):
+        """Pad with zeros to a multiple of `n` bytes from the start of the payload.
+
+        Parameters
+        ----------
+        n : int
+            Alignment [bytes] (CDR: the primitive's size).
+        """
         pad = -(len(self.b) - 4) % n
         if pad:
             self.b += b"\x00" * pad
 
     def u32(self, v):
+        """Append an aligned little-endian uint32.
+
+        Parameters
+        ----------
+        v : int
+            Value.
+        """
         self.align(4)
         self.b += _U32.pack(v)
 
     def i32(self, v):
+        """Append an aligned little-endian int32.
+
+        Parameters
+        ----------
+        v : int
+            Value.
+        """
         self.align(4)
         self.b += struct.pack("<i", v)
 
     def u8(self, v):
+        """Append one byte.
+
+        Parameters
+        ----------
+        v : int
+            Value in [0, 255].
+        """
         self.b.append(v)
 
     def f64(self, *values):
+        """Append aligned little-endian float64 values.
+
+        Parameters
+        ----------
+        *values : float
+            Values, in order.
+        """
         self.align(8)
         self.b += struct.pack(f"<{len(values)}d", *values)
 
     def f32(self, *values):
+        """Append aligned little-endian float32 values.
+
+        Parameters
+        ----------
+        *values : float
+            Values, in order.
+        """
         self.align(4)
         self.b += struct.pack(f"<{len(values)}f", *values)
 
     def string(self, s):
+        """Append a CDR string: uint32 length (with the NUL), UTF-8 bytes, NUL.
+
+        Parameters
+        ----------
+        s : str
+            Text.
+        """
         e = s.encode() + b"\x00"
         self.u32(len(e))
         self.b += e
 
     def stamp(self, t_ns):
+        """Append a builtin_interfaces/Time (sec int32, nanosec uint32).
+
+        Parameters
+        ----------
+        t_ns : int
+            Time [ns].
+        """
         self.align(4)
         self.b += _STAMP.pack(*stamp_from_ns(int(t_ns)))
 
     def header(self, t_ns, frame_id):
+        """Append a std_msgs/Header.
+
+        Parameters
+        ----------
+        t_ns : int
+            Stamp [ns].
+        frame_id : str
+            Frame.
+        """
         self.stamp(t_ns)
         self.string(frame_id)
 
     def bytes(self):
+        """The serialised message.
+
+        Returns
+        -------
+        bytes
+            Encapsulation header and payload.
+        """
         return bytes(self.b)
 
 
@@ -182,7 +254,37 @@ def tf_message(t_ns, transforms):
 
 @dataclass
 class Marker:
-    """The fields of a visualization_msgs/msg/Marker the view sets (the others empty/zero)."""
+    """The fields of a visualization_msgs/msg/Marker the view sets (the others empty/zero).
+
+    Parameters
+    ----------
+    ns : str
+        Namespace.
+    id : int
+        Id within the namespace.
+    type : int
+        Marker type (ARROW, SPHERE, LINE_STRIP, TEXT_VIEW_FACING, ... of this module).
+    frame_id : str
+        Frame of the pose and points.
+    scale : tuple of 3 float, optional
+        Scale [m].
+    color : tuple of 4 float, optional
+        RGBA in [0, 1].
+    position : tuple of 3 float, optional
+        Pose position [m].
+    orientation : tuple of 4 float, optional
+        Pose orientation (x, y, z, w).
+    points : array_like, shape (P, 3), optional
+        Points [m] (line and list types).
+    colors : array_like, shape (P, 4), optional
+        Per-point RGBA, or empty.
+    text : str, optional
+        Text of a text marker.
+    action : int, optional
+        ADD or DELETE.
+    frame_locked : bool, optional
+        Re-transform with the frame as it moves.
+    """
     ns: str
     id: int
     type: int

@@ -58,7 +58,22 @@ def program_to_msg(plan: StereoPlan, step_s: float, t0_s: float):
 
 
 def timeline_to_json(plan: StereoPlan, t0_s: float) -> str:
-    """JSON of the timeline in sim seconds, feasibility, method and options."""
+    """/stereo/timeline text: the timeline in sim seconds, feasibility, method and options.
+
+    Parameters
+    ----------
+    plan : StereoPlan
+        The planner's result.
+    t0_s : float
+        Sim time of the plan's t = 0 [s], added to the plan's times.
+
+    Returns
+    -------
+    str
+        JSON: t_n1, t_k1, t_n2, t_k2 [s] (None when infeasible), slew_duration_s,
+        total_time_s, image_duration_s, look_angle_deg, n_lines, feasible, reason, method,
+        options, ascending_node_time_s.
+    """
     tl = plan.timeline
     out = {"feasible": plan.feasibility.feasible, "reason": plan.feasibility.reason,
            "method": plan.options.method, "options": plan.options.to_dict(),
@@ -76,5 +91,19 @@ def timeline_to_json(plan: StereoPlan, t0_s: float) -> str:
 
 
 def timeline_to_msg(plan: StereoPlan, t0_s: float):
+    """/stereo/timeline message (std_msgs/String) of a plan.
+
+    Parameters
+    ----------
+    plan : StereoPlan
+        The planner's result.
+    t0_s : float
+        Sim time of the plan's t = 0 [s].
+
+    Returns
+    -------
+    std_msgs/String
+        data = `timeline_to_json(plan, t0_s)`.
+    """
     from std_msgs.msg import String
     return String(data=timeline_to_json(plan, t0_s))

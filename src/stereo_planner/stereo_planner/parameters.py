@@ -60,7 +60,31 @@ PARAMETERS = STEREO_PLANNER.defaults()
 
 
 def build_inputs(p: dict):
-    """(task, options, table, step_s, t0_s) from a parameter dict (raises StereoInputError)."""
+    """The core's inputs from the planner node's parameters (degrees and km at the edge).
+
+    Parameters
+    ----------
+    p : dict
+        Every parameter of `STEREO_PLANNER` (`PARAMETERS` names and units).
+
+    Returns
+    -------
+    task : StereoTask
+        The imaging task (SI).
+    options : PlannerOptions
+        Method and reconstruction choices.
+    table : RetargetTable
+        The agility table W (bang-bang from the reference angle/time when no table is given).
+    step_s : float
+        Programme step [s].
+    t0_s : float
+        Sim time of the plan's t = 0 [s] (ascending_node_time_s).
+
+    Raises
+    ------
+    StereoInputError
+        A parameter is not a finite number or out of range (one line naming it).
+    """
     def num(name):
         v = p[name]
         if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -103,7 +127,22 @@ def build_inputs(p: dict):
 
 def plan_from_parameters(params: dict):
     """(plan, program step [s], t0 [s]) of the planner node's parameters: `params` over the
-    defaults (names the planner does not know are ignored), as the node plans them."""
+    defaults (names the planner does not know are ignored), as the node plans them.
+
+    Parameters
+    ----------
+    params : dict
+        Planner parameters (a scenario's planner section); missing ones take the defaults.
+
+    Returns
+    -------
+    plan : StereoPlan
+        The plan (`planner.plan_stereo_pair`).
+    step_s : float
+        Programme step [s].
+    t0_s : float
+        Sim time of the plan's t = 0 [s].
+    """
     p = dict(PARAMETERS)
     p.update({k: v for k, v in params.items() if k in PARAMETERS})
     task, options, table, step, t0 = build_inputs(p)

@@ -75,6 +75,29 @@ class StereoTask:
     as in B-2); times of the plan are counted from that instant. ``latitude_rad`` is delta_z, the
     latitude of the track point abeam the strip centre (eq. (2), (9)); ``offset_m`` is p, + left of
     the ground track; ``length_m`` is L_u.
+
+    Parameters
+    ----------
+    altitude_m : float
+        Orbit altitude h [m] (r = R_Z + h, eq. (3)).
+    inclination_rad : float
+        Orbit inclination i [rad], in (0, pi).
+    start_arg_lat_rad : float
+        Argument of latitude u at t = 0 [rad] (B-2).
+    latitude_rad : float
+        delta_z [rad], eq. (2), (9).
+    offset_m : float
+        Cross-track offset p of the strip [m], + left of the ground track.
+    length_m : float
+        Strip length L_u [m].
+    earth_rotation : bool
+        Earth rotation on (omega = -w_Z, eq. (4)).
+    earth_radius_m : float
+        R_Z [m].
+    earth_rate_rad_s : float
+        w_Z [rad/s].
+    mu_m3_s2 : float
+        Earth's gravitational parameter [m^3/s^2].
     """
 
     altitude_m: float = 650e3
@@ -122,6 +145,8 @@ class StereoTask:
 class PlannerOptions:
     """Method and reconstruction choices; defaults are the spec's reconstructions.
 
+    Parameters
+    ----------
     method : "exact" (default) | "printed" -- see the module docstring.
     timeline : "centred" (B-7, default) | "as_printed" -- ground time base of (24), (29), (46).
     u_mode : "offset" (B-2, default) | "as_printed" -- U(t) = u + du t, or du t as printed.
@@ -207,6 +232,13 @@ class PlannerOptions:
         return "track_point" if self.method == "printed" else "strip_centre"
 
     def to_dict(self) -> dict:
+        """The options as a JSON-ready dict (an infinite limit as None).
+
+        Returns
+        -------
+        dict
+            {field name: value}.
+        """
         d = asdict(self)
         d["max_roll_rad"] = None if math.isinf(self.max_roll_rad) else self.max_roll_rad
         d["max_look_angle_rad"] = None if math.isinf(self.max_look_angle_rad) else self.max_look_angle_rad
@@ -215,7 +247,29 @@ class PlannerOptions:
 
 @dataclass(frozen=True)
 class OrbitPass:
-    """Pass quantities that do not depend on the strip length [B, eq. (2)-(9)]."""
+    """Pass quantities that do not depend on the strip length [B, eq. (2)-(9)].
+
+    Parameters
+    ----------
+    radius_m : float
+        r [m], eq. (3).
+    du_rad_s : float
+        Orbital rate [rad/s], eq. (5).
+    omega_rad_s : float
+        omega = -w_Z [rad/s], eq. (4); 0 without Earth rotation.
+    earth_rate_rad_s : float
+        w_Z used [rad/s] (0 without Earth rotation).
+    u_z_rad : float
+        Argument of latitude of the track point abeam the centre [rad], eq. (2).
+    track_angle_rad : float
+        A_d [rad], eq. (7).
+    ground_speed_m_s : float
+        V_c [m/s], eq. (8) or exact (B-5).
+    t_z_s : float
+        Time of closest approach [s], eq. (9).
+    nadir_roll_rad : float
+        P [rad], eq. (12).
+    """
 
     radius_m: float              #: r (3)
     du_rad_s: float              #: orbital rate (5)
@@ -436,7 +490,17 @@ def _euler_matrix(pitch, roll, yaw):
 
 @dataclass(frozen=True)
 class Feasibility:
-    """Verdict of a plan: ``feasible`` and, when not, a one-line ``reason``."""
+    """Verdict of a plan: ``feasible`` and, when not, a one-line ``reason``.
+
+    Parameters
+    ----------
+    feasible : bool
+        The plan can be flown.
+    reason : str, optional
+        One line naming the violated condition (empty when feasible).
+    details : dict, optional
+        {name: float} of the quantities the verdict compared (margins, angles, times).
+    """
 
     feasible: bool
     reason: str = ""
@@ -595,7 +659,33 @@ def _ends_code(task, options, table, op, im0, im1, t2, i_m, i_1, i_2, dt, code):
 
 @dataclass(frozen=True)
 class Timeline:
-    """Imaging timeline [B, eq. (9), (10), (13)-(20)]; times in s from t = 0 (U = u)."""
+    """Imaging timeline [B, eq. (9), (10), (13)-(20)]; times in s from t = 0 (U = u).
+
+    Parameters
+    ----------
+    t_z_s : float
+        Time of closest approach [s], eq. (9).
+    t_n1_s, t_k1_s : float
+        Start and end of image 1 [s], eq. (13)-(20).
+    t_n2_s, t_k2_s : float
+        Start and end of image 2 [s].
+    image_duration_s : float
+        delta t = T_1 = T_3 [s], eq. (10).
+    slew_duration_s : float
+        T_2 = W(2x) [s], eq. (14).
+    total_s : float
+        t_s [s], eq. (16).
+    look_angle_rad : float
+        x [rad], root of eq. (11).
+    nadir_roll_rad : float
+        P [rad], eq. (12).
+    ground_speed_m_s : float
+        V_c [m/s], eq. (8) or exact.
+    line_interval_s : float
+        100 m / V_c [s] (B-1).
+    n_lines : int
+        m, eq. (21).
+    """
 
     t_z_s: float
     t_n1_s: float
@@ -619,6 +709,21 @@ class ImageLines:
     ``angles_rad``, ``rates_rad_s``, ``accels_rad_s2`` have shape (m, 3); rates and accelerations
     are the backward differences of (54)-(55) over 100 m / V_c (first entries repeated).
     ``ground_G_m`` (m, 3) is the Earth-fixed ground point (36) of each line.
+
+    Parameters
+    ----------
+    t_s : ndarray, shape (m,)
+        Line times [s from t = 0].
+    angles_rad : ndarray, shape (m, 3)
+        (pitch, roll, yaw) [rad].
+    rates_rad_s : ndarray, shape (m, 3)
+        Their rates [rad/s], eq. (54).
+    accels_rad_s2 : ndarray, shape (m, 3)
+        Their accelerations [rad/s^2], eq. (55).
+    ground_G_m : ndarray, shape (m, 3)
+        Earth-fixed ground point of each line [m], eq. (36).
+    sc_latitude_rad : ndarray, shape (m,)
+        Spacecraft latitude at each line [rad].
     """
 
     t_s: np.ndarray
@@ -631,7 +736,25 @@ class ImageLines:
 
 @dataclass(frozen=True, eq=False)
 class SlewProfile:
-    """Retarget between the images on the grid (56) [B, eq. (56)-(77)], columns pitch/roll/yaw."""
+    """Retarget between the images on the grid (56) [B, eq. (56)-(77)], columns pitch/roll/yaw.
+
+    Parameters
+    ----------
+    t_s : ndarray, shape (K,)
+        Grid times [s from t = 0], eq. (56).
+    angles_rad, rates_rad_s, accels_rad_s2 : ndarray, shape (K, 3)
+        Angles [rad], rates [rad/s], accelerations [rad/s^2] on the grid.
+    start_angles_rad : ndarray, shape (3,)
+        chi at line m of image 1 [rad].
+    end_angles_rad : ndarray, shape (3,)
+        chi at line 1 of image 2 [rad] (yaw: B-14).
+    start_rates_rad_s : ndarray, shape (3,)
+        Rates at the start [rad/s], eq. (57), (64), (71).
+    end_rates_rad_s : ndarray, shape (3,)
+        Rates at the end [rad/s], eq. (58), (65), (72).
+    accel_levels_rad_s2 : ndarray, shape (2, 3)
+        a1, a2 of eq. (59), (66), (73) [rad/s^2].
+    """
 
     t_s: np.ndarray
     angles_rad: np.ndarray
@@ -649,6 +772,15 @@ class Program:
     """The whole-pass programme sampled at a fixed step: t, angles, rates, accelerations.
 
     ``phase`` is 0 in image 1, 1 in the retarget, 2 in image 2.
+
+    Parameters
+    ----------
+    t_s : ndarray, shape (K,)
+        Sample times [s from t = 0].
+    angles_rad, rates_rad_s, accels_rad_s2 : ndarray, shape (K, 3)
+        (pitch, roll, yaw) [rad], rates [rad/s], accelerations [rad/s^2].
+    phase : ndarray of int, shape (K,)
+        0 image 1, 1 retarget, 2 image 2.
     """
 
     t_s: np.ndarray
@@ -661,7 +793,25 @@ class Program:
 @dataclass(frozen=True, eq=False)
 class StereoPlan:
     """Result of :func:`plan_stereo_pair`. ``timeline``, ``images`` and ``slew`` are None when
-    there is no root of (11)."""
+    there is no root of (11).
+
+    Parameters
+    ----------
+    task : StereoTask
+        The task planned.
+    options : PlannerOptions
+        The options used.
+    table : RetargetTable
+        The agility table W used.
+    feasibility : Feasibility
+        The verdict.
+    timeline : Timeline, optional
+        The imaging timeline.
+    images : tuple of 2 ImageLines, optional
+        The per-line programmes of the two images.
+    slew : SlewProfile, optional
+        The retarget between them.
+    """
 
     task: StereoTask
     options: PlannerOptions
@@ -672,11 +822,28 @@ class StereoPlan:
     slew: SlewProfile | None = None
 
     def program(self, step_s: float = 1.0) -> Program:
-        """Whole-pass programme sampled every ``step_s`` (see :func:`sample_program`)."""
+        """Whole-pass programme sampled every ``step_s`` (see :func:`sample_program`).
+
+        Parameters
+        ----------
+        step_s : float, optional
+            Sample step [s].
+
+        Returns
+        -------
+        Program
+            The programme over [t_n1, t_k2].
+        """
         return sample_program(self, step_s)
 
     def summary(self) -> dict:
-        """JSON-ready summary: timeline, feasibility, method and options (degrees added)."""
+        """JSON-ready summary: timeline, feasibility, method and options (degrees added).
+
+        Returns
+        -------
+        dict
+            The summary (task, retarget table, timeline, image angle ranges, details).
+        """
         out = {"feasible": self.feasibility.feasible, "reason": self.feasibility.reason,
                "method": self.options.method, "options": self.options.to_dict(),
                "task": asdict(self.task), "retarget_table": self.table.to_dict()}
@@ -697,6 +864,18 @@ class StereoPlan:
         return out
 
     def to_json(self, **kw) -> str:
+        """The `summary` as JSON text.
+
+        Parameters
+        ----------
+        **kw
+            Keyword arguments of json.dumps (indent, ...).
+
+        Returns
+        -------
+        str
+            JSON.
+        """
         return json.dumps(self.summary(), **kw)
 
 

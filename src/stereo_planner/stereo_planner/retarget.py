@@ -57,16 +57,16 @@ def _parabolic_runout_second_derivatives(x: np.ndarray, y: np.ndarray) -> np.nda
 class RetargetTable:
     """Retarget time W(angle) from a table, spline-interpolated as in [B, eq. (1)].
 
+    Calling the table, ``W(q_rad)``, evaluates the parabolic run-out cubic spline (vectorised);
+    angles outside ``[angles_rad[0], angles_rad[-1]]`` give NaN (beyond the table: the planner
+    reports that as infeasible instead of extrapolating).
+
     Parameters
     ----------
     angles_rad : sequence of float
         Retarget angles, strictly ascending, >= 0 [rad].
     times_s : sequence of float
         Retarget times for those angles, >= 0 [s].
-
-    Calling the table, ``W(q_rad)``, evaluates the parabolic run-out cubic spline (vectorised);
-    angles outside ``[angles_rad[0], angles_rad[-1]]`` give NaN (beyond the table: the planner
-    reports that as infeasible instead of extrapolating).
     """
 
     angles_rad: tuple
@@ -116,7 +116,13 @@ class RetargetTable:
         return s if s.ndim else float(s)
 
     def to_dict(self) -> dict:
-        """Table in degrees and seconds (for JSON output)."""
+        """Table in degrees and seconds (for JSON output).
+
+        Returns
+        -------
+        dict
+            {"angles_deg": list of float, "times_s": list of float}.
+        """
         return {"angles_deg": [math.degrees(a) for a in self.angles_rad],
                 "times_s": list(self.times_s)}
 

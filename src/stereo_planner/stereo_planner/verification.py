@@ -224,7 +224,15 @@ def great_circle_distance_m(task, a, b):
 
 @dataclass(frozen=True, eq=False)
 class MissReport:
-    """Miss distance [m] of every line of both images (arrays of shape (m,))."""
+    """Miss distance [m] of every line of both images (arrays of shape (m,)).
+
+    Parameters
+    ----------
+    miss_m : tuple of 2 ndarray, shape (m,)
+        Distance of each line's boresight ground point from its strip line [m], image 1, 2.
+    t_z_s : float
+        Time of closest approach the lines are counted from [s].
+    """
 
     miss_m: tuple
     t_z_s: float
