@@ -114,9 +114,29 @@ def _xyz(v):
 
 # --- /truth/odom (nav_msgs/Odometry, frame eci, child body) ----------------------------------
 def truth_odometry_msg(t_ns, r_eci_m, q_body_to_eci, omega_body_rad_s, v_body_m_s):
-    """/truth/odom of one run: pose.position r_eci [m], pose.orientation q body -> ECI
-    (x, y, z, w), twist.angular omega in body axes [rad/s], twist.linear the orbital velocity in
-    body axes [m/s] (sat_dynamics.plant.odometry_fields)."""
+    """/truth/odom of one run (nav_msgs/Odometry, frame eci, child body).
+
+    pose.position r_eci, pose.orientation q body -> ECI, twist.angular omega in body axes,
+    twist.linear the orbital velocity in body axes (sat_dynamics.plant.odometry_fields).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    r_eci_m : array_like, shape (3,) or (1, 3)
+        Position in ECI [m].
+    q_body_to_eci : array_like, shape (4,) or (1, 4)
+        Attitude body -> ECI (x, y, z, w).
+    omega_body_rad_s : array_like, shape (3,) or (1, 3)
+        Body rate, body axes [rad/s].
+    v_body_m_s : array_like, shape (3,) or (1, 3)
+        Orbital velocity in body axes [m/s].
+
+    Returns
+    -------
+    nav_msgs/Odometry
+        The message.
+    """
     odom = _stamped(Odometry, t_ns, "eci")
     odom.child_frame_id = "body"
     pp, o, tw = odom.pose.pose.position, odom.pose.pose.orientation, odom.twist.twist
@@ -128,7 +148,26 @@ def truth_odometry_msg(t_ns, r_eci_m, q_body_to_eci, omega_body_rad_s, v_body_m_
 
 
 def odometry_arrays(msg):
-    """(t_ns, r_eci, q_body_to_eci, omega_body, v_body) of a /truth/odom message, as (1, n)."""
+    """The arrays of a /truth/odom message (the inverse of `truth_odometry_msg`).
+
+    Parameters
+    ----------
+    msg : nav_msgs/Odometry
+        A /truth/odom message.
+
+    Returns
+    -------
+    t_ns : int
+        Stamp [ns].
+    r_eci : ndarray, shape (1, 3)
+        Position in ECI [m].
+    q_body_to_eci : ndarray, shape (1, 4)
+        Attitude body -> ECI (x, y, z, w).
+    omega_body : ndarray, shape (1, 3)
+        Body rate, body axes [rad/s].
+    v_body : ndarray, shape (1, 3)
+        Orbital velocity in body axes [m/s].
+    """
     pp, o, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
     return (stamp_ns(msg), np.array([[pp.x, pp.y, pp.z]]), np.array([[o.x, o.y, o.z, o.w]]),
             np.array([[tw.angular.x, tw.angular.y, tw.angular.z]]),
@@ -136,7 +175,19 @@ def odometry_arrays(msg):
 
 
 def odometry_is_valid(msg):
-    """Frame eci, finite values, a unit quaternion and a radius above the Earth's surface."""
+    """Whether a /truth/odom message can be used: frame eci, finite values, no component above
+    1e12, a unit quaternion (within 1e-6) and a radius above 6000 km (MIN_RADIUS_M).
+
+    Parameters
+    ----------
+    msg : nav_msgs/Odometry
+        A /truth/odom message.
+
+    Returns
+    -------
+    bool
+        True when valid.
+    """
     pp, o, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
     if msg.header.frame_id != "eci" or not finite(pp.x, pp.y, pp.z, o.x, o.y, o.z, o.w, tw.angular.x,
                                                   tw.angular.y, tw.angular.z, tw.linear.x, tw.linear.y,
@@ -150,7 +201,23 @@ def odometry_is_valid(msg):
 
 # --- /sensors/orbit, /sensors/orbit_error (nav_msgs/Odometry, frame eci) ----------------------
 def eci_odometry_msg(t_ns, r_m, v_m_s):
-    """Odometry in frame eci: pose.position r [m], twist.linear v [m/s], identity orientation."""
+    """Odometry in frame eci (/sensors/orbit, /sensors/orbit_error): position, velocity,
+    identity orientation.
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    r_m : array_like, shape (3,) or (1, 3)
+        Position (or its error) in ECI [m].
+    v_m_s : array_like, shape (3,) or (1, 3)
+        Velocity (or its error) in ECI [m/s].
+
+    Returns
+    -------
+    nav_msgs/Odometry
+        The message (child frame eci).
+    """
     orb = _stamped(Odometry, t_ns, "eci")
     orb.child_frame_id = "eci"
     pos = orb.pose.pose.position
@@ -163,7 +230,22 @@ def eci_odometry_msg(t_ns, r_m, v_m_s):
 
 # --- vectors: fields, torques, commands ------------------------------------------------------
 def magnetic_field_msg(t_ns, frame_id, field_T):
-    """sensor_msgs/MagneticField of one field vector [T] (the true field, the magnetometer)."""
+    """sensor_msgs/MagneticField of one field vector (the true field, the magnetometer).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    frame_id : str
+        Frame of the vector ("body", "eci").
+    field_T : array_like, shape (3,) or (1, 3)
+        Field [T].
+
+    Returns
+    -------
+    sensor_msgs/MagneticField
+        The message (covariance left zero: unknown).
+    """
     msg = _stamped(MagneticField, t_ns, frame_id)
     f = msg.magnetic_field
     f.x, f.y, f.z = _xyz(field_T)
@@ -171,20 +253,61 @@ def magnetic_field_msg(t_ns, frame_id, field_T):
 
 
 def magnetic_field_array(msg):
-    """The field of a MagneticField message as a (1, 3) array [T]."""
+    """The field of a MagneticField message.
+
+    Parameters
+    ----------
+    msg : sensor_msgs/MagneticField
+        The message.
+
+    Returns
+    -------
+    ndarray, shape (1, 3)
+        Field [T] in the message's frame.
+    """
     f = msg.magnetic_field
     return np.array([[f.x, f.y, f.z]])
 
 
 def vector3_stamped_msg(t_ns, frame_id, vector):
-    """geometry_msgs/Vector3Stamped of one vector (the ECI field [T], a dipole [A m^2])."""
+    """geometry_msgs/Vector3Stamped of one vector (the ECI field [T], a dipole [A m^2]).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    frame_id : str
+        Frame of the vector.
+    vector : array_like, shape (3,) or (1, 3)
+        The vector, in its unit.
+
+    Returns
+    -------
+    geometry_msgs/Vector3Stamped
+        The message.
+    """
     msg = _stamped(Vector3Stamped, t_ns, frame_id)
     msg.vector.x, msg.vector.y, msg.vector.z = _xyz(vector)
     return msg
 
 
 def wrench_torque_msg(t_ns, frame_id, torque_Nm):
-    """geometry_msgs/WrenchStamped carrying a torque [N m] (force zero)."""
+    """geometry_msgs/WrenchStamped carrying a torque (force zero).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    frame_id : str
+        Frame of the torque ("body").
+    torque_Nm : array_like, shape (3,) or (1, 3)
+        Torque [N m].
+
+    Returns
+    -------
+    geometry_msgs/WrenchStamped
+        The message.
+    """
     msg = _stamped(WrenchStamped, t_ns, frame_id)
     t = msg.wrench.torque
     t.x, t.y, t.z = _xyz(torque_Nm)
@@ -192,21 +315,56 @@ def wrench_torque_msg(t_ns, frame_id, torque_Nm):
 
 
 def vector3_array(msg):
-    """The vector of a Vector3Stamped message as a (3,) array."""
+    """The vector of a Vector3Stamped message.
+
+    Parameters
+    ----------
+    msg : geometry_msgs/Vector3Stamped
+        The message.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        The vector, in the topic's unit.
+    """
     v = msg.vector
     return np.array([v.x, v.y, v.z])
 
 
 def wrench_torque_array(msg):
-    """The torque of a WrenchStamped message as a (3,) array [N m]."""
+    """The torque of a WrenchStamped message.
+
+    Parameters
+    ----------
+    msg : geometry_msgs/WrenchStamped
+        The message.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Torque [N m].
+    """
     v = msg.wrench.torque
     return np.array([v.x, v.y, v.z])
 
 
 # --- /sensors/gyro (sensor_msgs/Imu), /sensors/attitude (QuaternionStamped) --------------------
 def gyro_msg(t_ns, omega_rad_s):
-    """sensor_msgs/Imu of a gyro sample [rad/s] in body axes; orientation and acceleration
-    marked absent (covariance[0] = -1, REP 145)."""
+    """sensor_msgs/Imu of a gyro sample in body axes; orientation and acceleration marked
+    absent (covariance[0] = -1, REP 145).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    omega_rad_s : array_like, shape (3,) or (1, 3)
+        Measured body rate [rad/s].
+
+    Returns
+    -------
+    sensor_msgs/Imu
+        The message (frame body).
+    """
     imu = _stamped(Imu, t_ns, "body")
     imu.orientation_covariance[0] = -1.0
     imu.linear_acceleration_covariance[0] = -1.0
@@ -216,26 +374,73 @@ def gyro_msg(t_ns, omega_rad_s):
 
 
 def gyro_array(msg):
-    """The rate of a gyro sample (sensor_msgs/Imu) as a (3,) array [rad/s], body axes."""
+    """The rate of a gyro sample.
+
+    Parameters
+    ----------
+    msg : sensor_msgs/Imu
+        A /sensors/gyro message.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Body rate, body axes [rad/s].
+    """
     w = msg.angular_velocity
     return np.array([w.x, w.y, w.z])
 
 
 def quaternion_array(msg):
-    """The quaternion of a QuaternionStamped message as a (4,) array (x, y, z, w)."""
+    """The quaternion of a QuaternionStamped message.
+
+    Parameters
+    ----------
+    msg : geometry_msgs/QuaternionStamped
+        The message (/sensors/attitude: body -> orbital).
+
+    Returns
+    -------
+    ndarray, shape (4,)
+        (x, y, z, w).
+    """
     q = msg.quaternion
     return np.array([q.x, q.y, q.z, q.w])
 
 
 def eci_odometry_array(msg):
-    """Position [m] and velocity [m/s] of an odometry message (the orbit knowledge) as one (6,)
-    array (r, v)."""
+    """Position and velocity of an odometry message (the orbit knowledge) as one array.
+
+    Parameters
+    ----------
+    msg : nav_msgs/Odometry
+        A /sensors/orbit message.
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        (r [m], v [m/s]) in ECI.
+    """
     r, v = msg.pose.pose.position, msg.twist.twist.linear
     return np.array([r.x, r.y, r.z, v.x, v.y, v.z])
 
 
 def quaternion_stamped_msg(t_ns, frame_id, q_xyzw):
-    """geometry_msgs/QuaternionStamped of a quaternion (x, y, z, w)."""
+    """geometry_msgs/QuaternionStamped of a quaternion.
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    frame_id : str
+        Frame the quaternion maps into ("orbital" for /sensors/attitude).
+    q_xyzw : array_like, shape (4,) or (1, 4)
+        (x, y, z, w).
+
+    Returns
+    -------
+    geometry_msgs/QuaternionStamped
+        The message.
+    """
     msg = _stamped(QuaternionStamped, t_ns, frame_id)
     q = msg.quaternion
     q.x, q.y, q.z, q.w = (float(c) for c in np.ravel(q_xyzw))
@@ -244,8 +449,27 @@ def quaternion_stamped_msg(t_ns, frame_id, q_xyzw):
 
 # --- wheels (sensor_msgs/JointState, one joint per wheel) ---------------------------------------
 def joint_state_msg(t_ns, names, velocity=None, effort=None, position=None):
-    """sensor_msgs/JointState in frame body: velocity [rad/s] and effort [N m] per wheel (a
-    field given as None is left empty)."""
+    """sensor_msgs/JointState in frame body, one joint per wheel (a field given as None is left
+    empty).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    names : sequence of str
+        Joint names (``wheel_0`` ...).
+    velocity : array_like, shape (n_w,), optional
+        Wheel speeds relative to the body [rad/s].
+    effort : array_like, shape (n_w,), optional
+        Motor torques [N m].
+    position : array_like, shape (n_w,), optional
+        Wheel angles [rad] (zeros on /truth/wheels: not simulated).
+
+    Returns
+    -------
+    sensor_msgs/JointState
+        The message.
+    """
     js = _stamped(JointState, t_ns, "body")
     js.name = list(names)
     if position is not None:
@@ -258,7 +482,18 @@ def joint_state_msg(t_ns, names, velocity=None, effort=None, position=None):
 
 
 def joint_velocity_array(msg):
-    """The velocities of a JointState message as an (n_joints,) array [rad/s]."""
+    """The velocities of a JointState message.
+
+    Parameters
+    ----------
+    msg : sensor_msgs/JointState
+        The message.
+
+    Returns
+    -------
+    ndarray, shape (n_joints,)
+        Velocities [rad/s].
+    """
     return np.array(msg.velocity, dtype=float)
 
 

@@ -9,6 +9,18 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Qos:
+    """QoS of a topic, without rclpy (node_support.qos_profile makes the rclpy profile).
+
+    Parameters
+    ----------
+    reliable : bool, optional
+        RELIABLE (True) or BEST_EFFORT.
+    transient_local : bool, optional
+        TRANSIENT_LOCAL (latched: a late joiner gets the last `depth` messages) or VOLATILE.
+    depth : int, optional
+        KEEP_LAST history depth.
+    """
+
     reliable: bool = True
     transient_local: bool = False
     depth: int = 5000
@@ -24,7 +36,36 @@ class Topic:
     """One topic of the standard graph. The launcher (sat_sim.run_files) derives the graph from
     these rows: the nodes it starts (the publishers), each node's subscriptions (`subscribers`;
     the controller's are narrowed to the inputs its mode reads), the start-up wait of the
-    dynamics (`lockstep` topics) and what the recorder records by default (`recorded`)."""
+    dynamics (`lockstep` topics) and what the recorder records by default (`recorded`).
+
+    Parameters
+    ----------
+    name : str
+        Topic name.
+    type : str
+        ROS type string pkg/msg/Name.
+    frame : str
+        header.frame_id of its messages (a FRAMES key), or "" when unstamped.
+    units : str
+        Units of its values.
+    qos : Qos
+        Its QoS.
+    publisher : str
+        Node that publishes it in the standard graph.
+    description : str
+        What it carries.
+    subscribers : tuple of str, optional
+        Nodes of the standard graph subscribing to it, besides the recorder.
+    lockstep : bool, optional
+        In the tick chain: the dynamics waits for its endpoints before tick 0.
+    needs_wheels : bool, optional
+        Exists only when the spacecraft has wheels.
+    recorded : bool, optional
+        Recorded when the scenario does not list the recorder's topics.
+    derived_from : tuple of str, optional
+        Not on DDS: the recorder computes it from these recorded topics and writes it into the
+        bag (sat_sim.viewer_stream).
+    """
     name: str
     type: str          # ROS type string pkg/msg/Name
     frame: str
@@ -168,7 +209,13 @@ TOPIC_BY_NAME = {t.name: t for t in TOPICS}
 
 
 def default_recorded_topics():
-    """The topics the recorder records when the scenario does not list them (`Topic.recorded`)."""
+    """The topics the recorder records when the scenario does not list them (`Topic.recorded`).
+
+    Returns
+    -------
+    list of str
+        Topic names, in TOPICS order.
+    """
     return [t.name for t in TOPICS if t.recorded]
 
 # Topics that are bookkeeping, excluded from "simulation data" counts.

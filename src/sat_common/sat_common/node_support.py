@@ -26,6 +26,18 @@ from .parameters import ParameterError
 
 
 def qos_profile(q: Qos):
+    """The rclpy QoSProfile of a contract QoS (KEEP_LAST history).
+
+    Parameters
+    ----------
+    q : sat_common.interface.Qos
+        Reliability, durability and depth.
+
+    Returns
+    -------
+    rclpy.qos.QoSProfile
+        The profile.
+    """
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST, depth=q.depth,
         reliability=ReliabilityPolicy.RELIABLE if q.reliable else ReliabilityPolicy.BEST_EFFORT,
@@ -33,11 +45,27 @@ def qos_profile(q: Qos):
 
 
 class StopRequested(Exception):
-    pass
+    """Raised by the SIGINT/SIGTERM handler inside the spin: `run_node` stops the node cleanly."""
 
 
 class SimNode(Node):
-    """Base class: schema-declared parameters, counted publishers, exit stats."""
+    """Base class: schema-declared parameters, counted publishers, exit stats.
+
+    Declares every parameter of `schema` (dynamically typed), resolves and validates them into
+    `params` (ParameterError: one line naming the parameter), runs `cross_check`, and publishes
+    the resolved parameters on the latched /satsim/node_parameters.
+
+    Parameters
+    ----------
+    name : str
+        Node name.
+    schema : sat_common.parameters.ParameterSchema
+        The node's parameters.
+    cross_check : callable, optional
+        cross_check(params) raising ParameterError for a combination that is invalid.
+    **node_kwargs
+        Keyword arguments of rclpy.node.Node (parameter_overrides, context, ...).
+    """
 
     def __init__(self, name, schema, cross_check=None, **node_kwargs):
         super().__init__(name, **node_kwargs)
@@ -72,6 +100,18 @@ class SimNode(Node):
 
     # --- topics -----------------------------------------------------------------------------
     def make_publisher(self, topic):
+        """Create the publisher of a contract topic (its type and QoS from sat_common.interface).
+
+        Parameters
+        ----------
+        topic : str
+            A name of TOPIC_BY_NAME.
+
+        Returns
+        -------
+        rclpy.publisher.Publisher
+            The publisher, counted in `published`.
+        """
         t = TOPIC_BY_NAME[topic]
         pub = self.create_publisher(msg_class(t.type), topic, qos_profile(t.qos))
         self._pubs[topic] = pub
@@ -79,6 +119,18 @@ class SimNode(Node):
         return pub
 
     def publish(self, topic, msg):
+        """Publish on a topic made by `make_publisher` and count it.
+
+        Before the first message on a topic it waits (bounded by startup.match_timeout_s) until the
+        subscriptions the graph expects (startup.expected_subscribers) are matched.
+
+        Parameters
+        ----------
+        topic : str
+            Topic name.
+        msg : message
+            A message of the topic's type.
+        """
         pub = self._pubs[topic]
         if topic not in self._armed:
             self._wait_matched(topic, pub)
@@ -101,19 +153,62 @@ class SimNode(Node):
             time.sleep(0.005)
 
     def make_subscription(self, topic, callback, type_name=None, qos=None, raw=False):
+        """Subscribe to a topic with the contract's type and QoS (or the given ones).
+
+        Parameters
+        ----------
+        topic : str
+            Topic name.
+        callback : callable
+            callback(msg) for every message.
+        type_name : str, optional
+            ROS type pkg/msg/Name (default: the contract's).
+        qos : sat_common.interface.Qos, optional
+            QoS (default: the contract's, or the default Qos for a topic outside it).
+        raw : bool, optional
+            Hand the callback the serialised bytes instead of a message.
+
+        Returns
+        -------
+        rclpy.subscription.Subscription
+            The subscription.
+        """
         t = TOPIC_BY_NAME.get(topic)
         type_name = type_name or t.type
         return self.create_subscription(msg_class(type_name), topic, callback,
                                         qos_profile(qos or (t.qos if t else Qos())), raw=raw)
 
     def count_fault(self, kind, n=1):
+        """Count a rejected input or a fault, reported in the exit stats.
+
+        Parameters
+        ----------
+        kind : str
+            "topic:reason" (e.g. "gyro:rejected_invalid").
+        n : int, optional
+            Increment.
+        """
         self.faults[kind] = self.faults.get(kind, 0) + n
 
     # --- exit ---------------------------------------------------------------------------------
     def stats(self):
+        """The node's counts, as /satsim/node_stats carries them.
+
+        Returns
+        -------
+        dict
+            {"node": name, "published": {topic: count}, "faults": {kind: count}}.
+        """
         return {"node": self.get_name(), "published": dict(self.published), "faults": dict(self.faults)}
 
     def publish_stats(self, timeout_s=5.0):
+        """Publish `stats` on /satsim/node_stats and wait until every publisher's messages are acked.
+
+        Parameters
+        ----------
+        timeout_s : float, optional
+            Wait per publisher [s] (best effort: a timeout is ignored).
+        """
         String = msg_class("std_msgs/msg/String")
         self._stats_pub.publish(String(data=json.dumps(self.stats(), sort_keys=True)))
         for pub in list(self._pubs.values()) + [self._stats_pub]:
@@ -123,10 +218,23 @@ class SimNode(Node):
                 pass
 
     def step(self, executor):
-        """One unit of work; default: process callbacks for up to 0.1 s."""
+        """One unit of work; default: process callbacks for up to 0.1 s.
+
+        Parameters
+        ----------
+        executor : rclpy.executors.Executor
+            The executor `run_node` spins the node with.
+        """
         executor.spin_once(timeout_sec=0.1)
 
     def done(self):
+        """Whether the node has finished its work (`run_node` then exits with 0); default never.
+
+        Returns
+        -------
+        bool
+            False.
+        """
         return False
 
     def on_exit(self):
@@ -142,12 +250,33 @@ def _request_stop(signum, frame):  # noqa: ARG001
 
 
 def stop_requested():
+    """Whether SIGINT/SIGTERM has been received.
+
+    Returns
+    -------
+    bool
+        True after a stop signal.
+    """
     return _STOP["flag"]
 
 
 def run_node(factory, args=None):
     """main() of a satsim node: init, build (one-line error, exit 2, on bad parameters), spin
-    until done or SIGINT/SIGTERM, publish exit stats, shut down cleanly."""
+    until done or SIGINT/SIGTERM, publish exit stats, shut down cleanly.
+
+    Parameters
+    ----------
+    factory : callable
+        factory() -> SimNode (the node class).
+    args : list of str, optional
+        Command-line arguments for rclpy.init (ROS arguments).
+
+    Returns
+    -------
+    int
+        Exit status: 2 for bad parameters (ParameterError), else the node's ``exit_code``
+        attribute (0 when it has none).
+    """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _request_stop)
     signal.signal(signal.SIGTERM, _request_stop)

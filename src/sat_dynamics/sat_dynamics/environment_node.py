@@ -19,6 +19,14 @@ TORQUE_TOPICS = {"gravity_gradient": "/environment/torque/gravity_gradient",
 
 
 class EnvironmentNode(SimNode):
+    """ROS 2 node ``environment``: the true field and the disturbance torques of every tick.
+
+    Thin over sat_dynamics.environment.EnvironmentModel (the in-process driver's model, N = 1):
+    on each valid, in-order /truth/odom it publishes /environment/magnetic_field (body),
+    /environment/magnetic_field_eci and the torques by source /environment/torque/* [N m]
+    (paper A eqs. (2), (4)-(6)); an invalid or out-of-order message is counted and dropped.
+    Parameters: the shared schema and sat_dynamics.parameters.ENVIRONMENT.
+    """
     def __init__(self):
         super().__init__("environment", SHARED.merged(ENVIRONMENT), cross_check)
         p = self.params
@@ -30,6 +38,13 @@ class EnvironmentNode(SimNode):
         self.make_subscription("/truth/odom", self.on_odom)
 
     def on_odom(self, msg):
+        """Evaluate the environment at a /truth/odom message and publish it.
+
+        Parameters
+        ----------
+        msg : nav_msgs/Odometry
+            The tick's truth (sat_common.codecs.truth_odometry_msg).
+        """
         if not odometry_is_valid(msg):
             self.count_fault("truth_odom:rejected_invalid")
             return
@@ -47,4 +62,11 @@ class EnvironmentNode(SimNode):
 
 
 def main(args=None):
+    """Console entry point of the environment node (`run_node`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        ROS command-line arguments (default: sys.argv).
+    """
     raise SystemExit(run_node(EnvironmentNode, args))

@@ -28,6 +28,18 @@ def _cross_check(p):
 
 
 class SensorsNode(SimNode):
+    """ROS 2 node ``sensors``: the sensor samples of every tick.
+
+    Thin over sat_sensors.models.SensorSuite (the in-process driver's models, N = 1): once it
+    holds a tick's /truth/odom, /environment/magnetic_field and (with wheels) /truth/wheels it
+    publishes /sensors/magnetometer, /sensors/gyro, /sensors/attitude, /sensors/orbit (and
+    /sensors/orbit_error with the sgp4 orbit knowledge, /sensors/wheels with wheels).
+
+    Parameters
+    ----------
+    **node_kwargs
+        Keyword arguments of rclpy.node.Node (parameter_overrides, ...).
+    """
     def __init__(self, **node_kwargs):
         super().__init__("sensors", SHARED.merged(SENSORS), _cross_check, **node_kwargs)
         self.suite = SensorSuite.from_parameters(self.params, [self.params["seed"]])
@@ -49,6 +61,13 @@ class SensorsNode(SimNode):
         self.make_subscription("/environment/magnetic_field", self.on_field)
 
     def on_wheels(self, msg):
+        """Hold a tick's true wheel speeds (/truth/wheels); invalid ones are counted and dropped.
+
+        Parameters
+        ----------
+        msg : sensor_msgs/JointState
+            velocity [rad/s] per wheel, relative to the body.
+        """
         v = list(msg.velocity)
         if len(v) != self.wheels.n or not finite(*v):
             self.count_fault("truth_wheels:rejected_invalid")
@@ -57,6 +76,13 @@ class SensorsNode(SimNode):
         self.try_publish(stamp_ns(msg))
 
     def on_odom(self, msg):
+        """Hold a tick's truth (/truth/odom); an invalid message is counted and dropped.
+
+        Parameters
+        ----------
+        msg : nav_msgs/Odometry
+            The tick's truth.
+        """
         if not odometry_is_valid(msg):
             self.count_fault("truth_odom:rejected_invalid")
             return
@@ -64,6 +90,13 @@ class SensorsNode(SimNode):
         self.try_publish(stamp_ns(msg))
 
     def on_field(self, msg):
+        """Hold a tick's true field in body axes (/environment/magnetic_field).
+
+        Parameters
+        ----------
+        msg : sensor_msgs/MagneticField
+            Field [T], frame body (another frame or a non-finite value is counted and dropped).
+        """
         B = magnetic_field_array(msg)
         if msg.header.frame_id != "body" or not finite(*B[0]):
             self.count_fault("magnetic_field:rejected_invalid")
@@ -72,6 +105,13 @@ class SensorsNode(SimNode):
         self.try_publish(stamp_ns(msg))
 
     def try_publish(self, t_ns):
+        """Measure and publish tick t_ns once every input of it is held (older ticks are dropped).
+
+        Parameters
+        ----------
+        t_ns : int
+            The tick's stamp [ns].
+        """
         if t_ns not in self.odom or t_ns not in self.field or (
                 self.wheels.n and t_ns not in self.wheel_speed):
             return
@@ -102,4 +142,11 @@ class SensorsNode(SimNode):
 
 
 def main(args=None):
+    """Console entry point of the sensors node (`run_node`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        ROS command-line arguments (default: sys.argv).
+    """
     raise SystemExit(run_node(SensorsNode, args))

@@ -25,6 +25,15 @@ TIMELINE_TOPIC = "/stereo/timeline"
 
 
 class PlannerNode(SimNode):
+    """ROS 2 node ``stereo_planner`` (see the module docstring): plans at start and after every
+    valid parameter change, and publishes the plan on the latched /stereo/program and
+    /stereo/timeline.
+
+    Parameters
+    ----------
+    **node_kwargs
+        Keyword arguments of rclpy.node.Node (parameter_overrides, ...).
+    """
     def __init__(self, **node_kwargs):
         super().__init__(NODE_NAME, STEREO_PLANNER, **node_kwargs)
         self.make_publisher(PROGRAM_TOPIC)
@@ -56,6 +65,9 @@ class PlannerNode(SimNode):
         self.replan()
 
     def replan(self):
+        """Plan with the current inputs (`planner.plan_stereo_pair`) and publish the programme and the
+        timeline; logs the timeline, or the reason when infeasible.
+        """
         task, options, table, step, t0 = self._inputs
         plan = plan_stereo_pair(task, options, table)
         self.publish(PROGRAM_TOPIC, program_to_msg(plan, step, t0))
@@ -70,6 +82,13 @@ class PlannerNode(SimNode):
 
 
 def main(args=None):
+    """Console entry point of the stereo_planner node (`run_node`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        ROS command-line arguments (default: sys.argv).
+    """
     raise SystemExit(run_node(PlannerNode, args))
 
 
