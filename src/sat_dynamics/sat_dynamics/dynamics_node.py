@@ -48,6 +48,16 @@ EXIT_NONFINITE_STATE = NODE_EXIT_NONFINITE_STATE   # the state became non-finite
 
 
 class DynamicsNode(SimNode):
+    """ROS 2 node ``dynamics`` (see the module docstring): owns sim time, publishes /clock,
+    /truth/odom (and /truth/wheels) at every tick and integrates the tick with
+    sat_dynamics.plant.Plant.step once it holds the tick's inputs (lockstep) or at a real-time
+    factor (free-running).
+
+    Parameters
+    ----------
+    **node_kwargs
+        Keyword arguments of rclpy.node.Node (parameter_overrides, ...).
+    """
     def __init__(self, **node_kwargs):
         super().__init__("dynamics", SHARED.merged(DYNAMICS), cross_check, **node_kwargs)
         p = self.params
@@ -143,13 +153,30 @@ class DynamicsNode(SimNode):
     def reject(self, key, text):
         """Count a rejected input and report it on /diagnostics at its 1st, 10th, 100th ...
         occurrence: every rejection is counted (node_stats), but a stream of them (e.g. stale
-        commands in free-running mode) does not flood the latched diagnostics history."""
+        commands in free-running mode) does not flood the latched diagnostics history.
+
+        Parameters
+        ----------
+        key : str
+            Fault kind ("topic:reason").
+        text : str
+            One-line description for /diagnostics and the log.
+        """
         self.count_fault(key)
         n = self.faults[key]
         if n == 10 ** int(round(math.log10(n))):
             self.diagnose(text if n == 1 else f"{text} ({n} so far)")
 
     def diagnose(self, text, level=1):
+        """Publish a DiagnosticStatus on /diagnostics (with every fault count) and log it.
+
+        Parameters
+        ----------
+        text : str
+            The message.
+        level : int, optional
+            1 WARN (logged as a warning), 2 ERROR (logged as an error).
+        """
         arr = DiagnosticArray()
         set_stamp(arr.header, self.k * self.plant.tick_ns, "")
         st = DiagnosticStatus(level=bytes([level]), name="dynamics: lockstep", message=text,
@@ -161,6 +188,14 @@ class DynamicsNode(SimNode):
 
     # --- ticking ------------------------------------------------------------------------------
     def wait_for_graph(self, executor):
+        """Before tick 0: wait until the lockstep.wait_topics endpoints and a publisher of every input
+        exist (RuntimeError after lockstep.startup_timeout_s), then 0.5 s for the matching to settle.
+
+        Parameters
+        ----------
+        executor : rclpy.executors.Executor
+            The node's executor (spun while waiting).
+        """
         spec = self.params["lockstep.wait_topics"]
         needs = json.loads(spec) if spec else {}
         deadline = time.monotonic() + self.params["lockstep.startup_timeout_s"]
@@ -180,6 +215,7 @@ class DynamicsNode(SimNode):
             executor.spin_once(timeout_sec=0.05)
 
     def publish_tick(self):
+        """Publish tick k's /clock, /truth/odom and (with wheels) /truth/wheels."""
         t_ns = self.k * self.plant.tick_ns
         t_s = t_ns / 1e9
         r, v = orbit_state(self.plant, t_s)
@@ -194,7 +230,14 @@ class DynamicsNode(SimNode):
                 velocity=self.wheels.speed(self.h_wheels, self.w)[0], effort=self.wheel_torque[0]))
 
     def recorder_blocks(self):
-        """Back-pressure: the recorder is alive and too far behind."""
+        """Back-pressure: the recorder is alive and too far behind.
+
+        Returns
+        -------
+        bool
+            True while the recorder lags more than lockstep.recorder_max_lag_ticks ticks
+            (and back-pressure is not suspended).
+        """
         max_lag = self.params["lockstep.recorder_max_lag_ticks"]
         return (self.progress_sub is not None and max_lag > 0 and self.k >= self.backpressure_resume
                 and self.k - self.recorder_tick > max_lag and self.progress_sub.get_publisher_count() > 0)
@@ -202,7 +245,13 @@ class DynamicsNode(SimNode):
     def wait_lockstep(self, executor):
         """Wait for tick k's inputs: up to lockstep.timeout_s for a healthy input (then it is
         declared lost: counted, diagnosed, the policy applies), only degraded_wait_s for a lost
-        one (so a dead controller does not stall the run, and a restarted one rejoins)."""
+        one (so a dead controller does not stall the run, and a restarted one rejoins).
+
+        Parameters
+        ----------
+        executor : rclpy.executors.Executor
+            The node's executor (spun while waiting).
+        """
         p = self.params
         t0 = time.monotonic()
         while True:
@@ -240,6 +289,14 @@ class DynamicsNode(SimNode):
             executor.spin_once(timeout_sec=min(left, 0.1))
 
     def take_inputs(self):
+        """Tick k's inputs: each topic's message of tick k, else its last valid value (zero for a
+        command under lockstep.timeout_policy zero); records when a lost input answers again.
+
+        Returns
+        -------
+        dict
+            {topic: ndarray} for every input topic.
+        """
         vals = {}
         for t in self.inputs:
             answered = self.k in self.pending[t]
@@ -260,6 +317,14 @@ class DynamicsNode(SimNode):
         return vals
 
     def step(self, executor):
+        """One tick: publish tick k, wait for its inputs (lockstep) or pace (free-running), integrate
+        [t_k, t_k+1) with Plant.step; a non-finite state stops the run (EXIT_NONFINITE_STATE).
+
+        Parameters
+        ----------
+        executor : rclpy.executors.Executor
+            The node's executor (spun while waiting).
+        """
         p = self.params
         if not self.started:
             try:
@@ -314,9 +379,24 @@ class DynamicsNode(SimNode):
             os.pwrite(self._progress_fd, f"{self.k:>12d}\n".encode(), 0)
 
     def done(self):
+        """Whether the run is over (past the last tick, or stopped on a non-finite state).
+
+        Returns
+        -------
+        bool
+            True when done.
+        """
         return self.k > self.n_ticks or self.stopped
 
     def stats(self):
+        """The exit stats: `SimNode.stats` plus ticks, lockstep timeouts, input gaps, per-axis dipole
+        saturations and the wall time.
+
+        Returns
+        -------
+        dict
+            As /satsim/node_stats carries it.
+        """
         s = super().stats()
         gaps = self.gaps + [{"topic": t, "from_tick": k0, "to_tick": None} for t, k0 in self.degraded.items()]
         s.update(ticks=min(self.k + self.stopped, self.n_ticks + 1), lockstep_timeouts=self.timeouts, input_gaps=gaps,
@@ -326,4 +406,11 @@ class DynamicsNode(SimNode):
 
 
 def main(args=None):
+    """Console entry point of the dynamics node (`run_node`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        ROS command-line arguments (default: sys.argv).
+    """
     raise SystemExit(run_node(DynamicsNode, args))

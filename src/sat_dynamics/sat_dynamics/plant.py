@@ -33,24 +33,74 @@ from .wheels import WheelSet
 class Actuation(NamedTuple):
     """What the actuators apply over a tick for a command (`Plant.actuate`).
 
-    dipole (N, 3) [A m^2]: the magnetorquer dipole after the per-axis limit;
-    dipole_saturated (N, 3) bool: the axes the limit clipped (a limit event each);
-    wheel_torque (N, n_w) [N m]: the motor torques after the torque and momentum limits
-    (n_w = 0 without wheels)."""
+    Parameters
+    ----------
+    dipole : ndarray, shape (N, 3)
+        The magnetorquer dipole after the per-axis limit [A m^2].
+    dipole_saturated : ndarray of bool, shape (N, 3)
+        The axes the limit clipped (a limit event each).
+    wheel_torque : ndarray, shape (N, n_w)
+        The motor torques after the torque and momentum limits [N m] (n_w = 0 without
+        wheels).
+    """
     dipole: np.ndarray
     dipole_saturated: np.ndarray
     wheel_torque: np.ndarray
 
 
 class StepResult(NamedTuple):
-    """One integrated tick (`Plant.step`): the actuation applied over it and the runs whose new
-    state is not finite (indices (M,), empty when all are: the caller stops the others)."""
+    """One integrated tick (`Plant.step`).
+
+    Parameters
+    ----------
+    actuation : Actuation
+        The actuation applied over the tick.
+    nonfinite : ndarray of int, shape (M,)
+        The runs whose new state is not finite (empty when all are: the caller stops the
+        others).
+    """
     actuation: Actuation
     nonfinite: np.ndarray
 
 
 @dataclass
 class Plant:
+    """The simulated spacecraft of N runs: what the integrator (sat_dynamics.rigid_body
+    .propagate) and the environment read, with the actuator limits (`actuate`) and one tick's
+    integration (`step`). Built by `build_plant`.
+
+    Parameters
+    ----------
+    inertia : ndarray, shape (N, 3, 3)
+        True inertia [kg m^2] (Table 2 spread applied, `true_inertia`).
+    inertia_inv : ndarray, shape (N, 3, 3)
+        Its inverse [1/(kg m^2)].
+    orbit : ndarray, shape (N, 5)
+        Circular orbit: a [m], n [rad/s], i, RAAN, u0 [rad].
+    field : ndarray, shape (N, 5)
+        Analytic field model rows (sat_dynamics.analytic_models.FieldModel.row).
+    r_ref_m : float
+        Reference radius of the dipole field [m].
+    field_mode : int
+        kernels.FIELD_DIPOLE or kernels.FIELD_FROZEN_ECI.
+    mu : float
+        Earth's gravitational parameter [m^3/s^2].
+    gravity_gradient : bool
+        Gravity-gradient torque on [A, eq. (2)].
+    dt_ns : int
+        Integration step [ns].
+    tick_ns : int
+        Control period [ns], a multiple of dt_ns.
+    wheels : sat_dynamics.wheels.WheelSet, optional
+        The wheels (n_w = 0 for configuration none).
+    trajectory : sat_dynamics.trajectory.Trajectory, optional
+        The truth tables in trajectory.mode table, else None.
+    max_dipole_Am2 : ndarray, shape (3,), optional
+        Magnetorquer limit per body axis [A m^2].
+    period_s : float, optional
+        Period of a real orbit source [s] (trajectory.orbital_period_s), else None.
+    """
+
     inertia: np.ndarray       # (N, 3, 3) true inertia [kg m^2]
     inertia_inv: np.ndarray   # (N, 3, 3)
     orbit: np.ndarray         # (N, 5): a [m], n [rad/s], i, RAAN, u0 [rad]
@@ -87,7 +137,20 @@ class Plant:
         dipole (N, 3) [A m^2], wheel_torque (N, n_w) [N m] or None for zero) with the wheels at
         spin momenta h_wheels (N, n_w) [N m s]: the dipole clipped per axis to max_dipole_Am2
         (`saturate_commanded_dipole`), the wheel torques limited by `WheelSet.applied_torque`
-        over the control period. Returns an `Actuation`; changes no state."""
+        over the control period. Changes no state.
+
+        Parameters
+        ----------
+        command : sat_common.records.Command
+            dipole (N, 3) [A m^2], wheel_torque (N, n_w) [N m] or None for zero.
+        h_wheels : ndarray, shape (N, n_w)
+            Wheel spin momenta [N m s].
+
+        Returns
+        -------
+        Actuation
+            What the actuators apply over the tick.
+        """
         dipole, saturated = saturate_commanded_dipole(command.dipole, self.max_dipole_Am2)
         h_wheels = np.asarray(h_wheels)
         if self.wheels.n:
@@ -105,7 +168,28 @@ class Plant:
         environment torques torque_held_Nm (N, 3) [N m] (zero-order hold over the tick; the
         gravity gradient is evaluated at every RK4 stage, sat_dynamics.rigid_body.propagate).
         Returns a `StepResult`: the applied actuation (its saturated axes are the tick's limit
-        events, the caller counts them) and the runs whose state became non-finite."""
+        events, the caller counts them) and the runs whose state became non-finite.
+
+        Parameters
+        ----------
+        k : int
+            Tick index (t_k = k tick).
+        q : ndarray, shape (N, 4)
+            Attitude body -> ECI (x, y, z, w), updated in place.
+        w : ndarray, shape (N, 3)
+            Body rate [rad/s], updated in place.
+        h_wheels : ndarray, shape (N, n_w)
+            Wheel spin momenta [N m s], updated in place.
+        command : sat_common.records.Command
+            The controller's command for the tick.
+        torque_held_Nm : ndarray, shape (N, 3)
+            Environment torques held over the tick [N m], body axes.
+
+        Returns
+        -------
+        StepResult
+            The actuation applied and the non-finite runs.
+        """
         act = self.actuate(command, h_wheels)
         S = self.steps_per_tick
         propagate(q, w, k * S, S, self, act.dipole, torque_held_Nm,
@@ -127,7 +211,22 @@ def saturate_commanded_dipole(command_Am2, max_dipole_Am2):
     command_Am2: (N, 3) commanded dipoles [A m^2]; max_dipole_Am2: (3,) per-axis limits.
     Returns (applied (N, 3), saturated (N, 3) bool). An axis within the limit (up to
     DIPOLE_LIMIT_ROUNDING) is returned exactly as commanded, so a controller that saturates to
-    the same limit gives bit-identical runs. Non-finite commands are the caller's to reject."""
+    the same limit gives bit-identical runs. Non-finite commands are the caller's to reject.
+
+    Parameters
+    ----------
+    command_Am2 : array_like, shape (N, 3)
+        Commanded dipoles [A m^2].
+    max_dipole_Am2 : array_like, shape (3,)
+        Per-axis limits [A m^2].
+
+    Returns
+    -------
+    applied : ndarray, shape (N, 3)
+        The dipole produced [A m^2].
+    saturated : ndarray of bool, shape (N, 3)
+        The axes clipped.
+    """
     m = np.asarray(command_Am2, dtype=float)
     lim = np.asarray(max_dipole_Am2, dtype=float)
     saturated = np.abs(m) > lim * (1.0 + DIPOLE_LIMIT_ROUNDING)
@@ -138,7 +237,22 @@ def saturate_commanded_dipole(command_Am2, max_dipole_Am2):
 
 def nonfinite_runs(q, w, h_wheels=None):
     """Indices of the runs whose state (quaternion, rate, wheel momenta) is not finite: the
-    integration diverged (step too long for the rates) and the run must stop."""
+    integration diverged (step too long for the rates) and the run must stop.
+
+    Parameters
+    ----------
+    q : ndarray, shape (N, 4)
+        Attitude quaternions.
+    w : ndarray, shape (N, 3)
+        Body rates [rad/s].
+    h_wheels : ndarray, shape (N, n_w), optional
+        Wheel spin momenta [N m s].
+
+    Returns
+    -------
+    ndarray of int, shape (M,)
+        Run indices.
+    """
     bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(w).all(axis=1))
     if h_wheels is not None and h_wheels.shape[1]:
         bad |= ~np.isfinite(h_wheels).all(axis=1)
@@ -147,7 +261,22 @@ def nonfinite_runs(q, w, h_wheels=None):
 
 def true_inertia(p, seed):
     """Nominal inertia with the Table 2 #6 spread: J = D J0 D, D = diag(sqrt(1 + delta)), so the
-    principal moments scale by (1 + delta_i) and the tensor stays positive definite."""
+    principal moments scale by (1 + delta_i) and the tensor stays positive definite.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters (plant.inertia_kg_m2, plant.inertia_spread_*).
+    seed : int
+        The run's seed (stream "dynamics.plant").
+
+    Returns
+    -------
+    J : ndarray, shape (3, 3)
+        True inertia [kg m^2].
+    delta : ndarray, shape (3,)
+        The drawn relative spreads.
+    """
     J0 = np.array(p["plant.inertia_kg_m2"], dtype=float).reshape(3, 3)
     delta = bounded_draw(stream_rng(seed, "dynamics.plant"), p["plant.inertia_spread_bound"], 3,
                          p["plant.inertia_spread_distribution"])
@@ -158,7 +287,20 @@ def true_inertia(p, seed):
 def duration_s(p, plant=None):
     """Run length [s]: run.duration_s, or run.orbits periods of the scenario's orbit (of
     `plant`, or from p when no plant is given: the same number; the real orbit's period for a
-    TLE or state-vector source, trajectory.orbital_period_s)."""
+    TLE or state-vector source, trajectory.orbital_period_s).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved parameters (run.duration_s, run.orbits, the orbit).
+    plant : Plant, optional
+        The runs' plant (its orbital_period_s).
+
+    Returns
+    -------
+    float
+        Duration [s].
+    """
     if p["run.duration_s"] > 0:
         return p["run.duration_s"]
     period = plant.orbital_period_s if plant is not None else orbital_period_s(p)
@@ -166,7 +308,20 @@ def duration_s(p, plant=None):
 
 
 def n_ticks(p, plant):
-    """Number of control ticks of the run (the run ends at tick n_ticks)."""
+    """Number of control ticks of the run (the run ends at tick n_ticks).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved parameters (as `duration_s`).
+    plant : Plant
+        The runs' plant (tick_ns).
+
+    Returns
+    -------
+    int
+        floor(duration / tick).
+    """
     return int(math.floor(duration_s(p, plant) * 1e9 / plant.tick_ns + 1e-9))
 
 
@@ -175,7 +330,24 @@ def build_plant(p, seeds, gravity_gradient=True, epochs_utc=None):
 
     With `trajectory.mode: table` the truth orbit and field are tabulated per run along the
     run (`sat_dynamics.trajectory`); `epochs_utc` (one ISO 8601 UTC string per run, default
-    `epoch_utc` for every run) is each run's t = 0 for the table's providers."""
+    `epoch_utc` for every run) is each run's t = 0 for the table's providers.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved dynamics parameters.
+    seeds : sequence of int
+        One seed per run (N).
+    gravity_gradient : bool, optional
+        Gravity-gradient torque on.
+    epochs_utc : sequence of str, optional
+        Each run's epoch (ISO 8601 UTC).
+
+    Returns
+    -------
+    Plant
+        The plant of the N runs.
+    """
     seeds = list(seeds)
     n = len(seeds)
     J = np.empty((n, 3, 3))
@@ -206,7 +378,23 @@ def build_plant(p, seeds, gravity_gradient=True, epochs_utc=None):
 
 
 def initial_state(p, plant):
-    """Initial quaternion (body -> ECI) and body rate [rad/s] of every run of `plant`."""
+    """Initial quaternion (body -> ECI) and body rate of every run of `plant`.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved parameters (initial.quaternion_xyzw in initial.attitude_frame,
+        initial.omega_deg_s).
+    plant : Plant
+        The runs' plant (the orbit, for an orbital-frame initial attitude).
+
+    Returns
+    -------
+    q : ndarray, shape (N, 4)
+        Body -> ECI (x, y, z, w).
+    w : ndarray, shape (N, 3)
+        Body rate [rad/s].
+    """
     n = plant.n_runs
     q0 = np.array(p["initial.quaternion_xyzw"], dtype=float)
     if p["initial.attitude_frame"] == "orbital":
@@ -219,5 +407,24 @@ def initial_state(p, plant):
 
 
 def odometry_fields(q, w, r_eci, v_eci):
-    """What /truth/odom carries: position ECI, q body->ECI, omega body, velocity in body axes."""
+    """What /truth/odom carries: position ECI, q body->ECI, omega body, velocity in body axes.
+
+    Parameters
+    ----------
+    q : ndarray, shape (N, 4)
+        Attitude body -> ECI.
+    w : ndarray, shape (N, 3)
+        Body rate [rad/s].
+    r_eci : ndarray, shape (N, 3)
+        Position [m].
+    v_eci : ndarray, shape (N, 3)
+        Velocity in ECI [m/s].
+
+    Returns
+    -------
+    r_eci, q, w : ndarray
+        As given.
+    v_body : ndarray, shape (N, 3)
+        The velocity in body axes [m/s].
+    """
     return r_eci, q, w, quat_rotate_inverse(q, v_eci).reshape(-1, 3)
