@@ -55,5 +55,16 @@ def make_controller(p, n_runs, time_offset_s=None, run_parameters=None):
 
 def controller_inputs(p):
     """Sensor topics the controller of parameters `p` needs for every tick (before the wheel
-    topics of sat_controller.wheel_control.controller_inputs_with_wheels)."""
+    topics of sat_controller.wheel_control.controller_inputs_with_wheels).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (``mode``).
+
+    Returns
+    -------
+    tuple of str
+        Topic names.
+    """
     return mode_inputs(p["mode"])

@@ -36,6 +36,12 @@ class Controller(Protocol):
         True when the law tracks the stereo planner's attitude program: the node then
         subscribes to /stereo/program and /stereo/timeline and hands them to
         `set_program_msg` and `set_imaging`.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        A protocol is not instantiated: each law has its own constructor (the factory,
+        sat_controller.factory.make_controller, builds them).
     """
 
     n_runs: int
@@ -66,13 +72,25 @@ class Controller(Protocol):
         """
 
     def set_program_msg(self, msg: Any) -> None:
-        """Follow the attitude program of a /stereo/program message
-        (trajectory_msgs/MultiDOFJointTrajectory; stamp = plan t = 0); fewer than two points
-        return to orbital hold. A law with `follows_program` False ignores it."""
+        """Follow the attitude program of a /stereo/program message; fewer than two points
+        return to orbital hold. A law with `follows_program` False ignores it.
+
+        Parameters
+        ----------
+        msg : trajectory_msgs/MultiDOFJointTrajectory
+            stamp = plan t = 0; decoded by the one codec of the topic,
+            sat_common.codecs.stereo_program_arrays.
+        """
 
     def set_imaging(self, imaging: Sequence[Tuple[float, float]]) -> None:
-        """The image windows [(t_start_s, t_end_s), ...] in sim time (from /stereo/timeline).
-        A law with `follows_program` False ignores them."""
+        """The image windows in sim time (from /stereo/timeline). A law with `follows_program`
+        False ignores them.
+
+        Parameters
+        ----------
+        imaging : sequence of (float, float)
+            [(t_start_s, t_end_s), ...] [s].
+        """
 
 
 class ControllerBase:
@@ -85,7 +103,19 @@ class ControllerBase:
     follows_program = False
 
     def set_program_msg(self, msg):
-        """No attitude program to follow: the message is ignored."""
+        """No attitude program to follow: the message is ignored.
+
+        Parameters
+        ----------
+        msg : trajectory_msgs/MultiDOFJointTrajectory
+            The /stereo/program message (unused).
+        """
 
     def set_imaging(self, imaging):
-        """No attitude program to follow: the image windows are ignored."""
+        """No attitude program to follow: the image windows are ignored.
+
+        Parameters
+        ----------
+        imaging : sequence of (float, float)
+            The image windows [s] (unused).
+        """
