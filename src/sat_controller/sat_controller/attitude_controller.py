@@ -55,7 +55,19 @@ class DisturbanceEstimator:
     d_raw,k = J0 (w_k - w_{k-1}) / T - [m_{k-1} x B_{k-1} + T_gg,k-1 - w_{k-1} x J0 w_{k-1}],
     low-passed with time constant tau: d_k = d_{k-1} + (T / tau)(d_raw,k - d_{k-1}). Whatever the
     model does not know (aero, solar, body magnetism left after compensation, gravity-gradient
-    error from the inertia spread) ends up in d; a constant gyro bias cancels in the difference."""
+    error from the inertia spread) ends up in d; a constant gyro bias cancels in the difference.
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs N.
+    J : array_like, shape (3, 3)
+        Nominal inertia J0 [kg m^2].
+    period_s : float
+        Control period T [s].
+    tau_s : float
+        Low-pass time constant tau [s].
+    """
 
     def __init__(self, n_runs, J, period_s, tau_s):
         self.J = np.asarray(J, dtype=float)
@@ -66,7 +78,20 @@ class DisturbanceEstimator:
 
     def update(self, w_meas, known_torque):
         """w_meas (N, 3) at tick k; known_torque (N, 3): the modelled torque of the tick that
-        starts now (used at the next update). Returns the estimate (N, 3)."""
+        starts now (used at the next update).
+
+        Parameters
+        ----------
+        w_meas : array_like, shape (N, 3)
+            Measured body rate at tick k [rad/s].
+        known_torque : array_like, shape (N, 3)
+            Modelled torque of the tick that starts now [N m].
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            The disturbance estimate d [N m], body axes.
+        """
         w = np.atleast_2d(w_meas)
         if self._prev is not None:
             w0, tk = self._prev
@@ -83,7 +108,19 @@ class AttitudeController(ControllerBase):
     carry them: magnetometer (N,3) [T], gyro (N,3) [rad/s], attitude (N,4) body->orbital,
     orbit_position (N,3) [m], orbit_velocity (N,3) [m/s]; returns the dipole (N,3) [A m^2].
     `mode` (N,) holds the mode codes after the step. A `Controller` (sat_controller.protocol):
-    it drives no wheel and follows no attitude program."""
+    it drives no wheel and follows no attitude program.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (sat_controller.parameters).
+    n_runs : int
+        Number of runs N.
+    time_offset_s : array_like, shape (N,), optional
+        Each run's separation time after the epoch [s] (see __init__).
+    run_parameters : sequence of dict, optional
+        Each run's own parameters where the spacecraft's knowledge differs (see __init__).
+    """
 
     mode_names = MODE_NAMES
 
@@ -295,10 +332,36 @@ class AttitudeController(ControllerBase):
         return np.where(ready[:, None], hold.adjoint_dipole(B, g), ff_instant)
 
     def step_measurements(self, meas):
-        """The `Controller` tick (sat_controller.protocol): `step`."""
+        """The `Controller` tick (sat_controller.protocol): `step`.
+
+        Parameters
+        ----------
+        meas : Mapping[str, ndarray]
+            The tick's samples (sat_common.records.Measurements).
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Dipole [A m^2], body axes.
+        """
         return self.step(meas)
 
     def step(self, meas):
+        """One control tick: mode switching (mode auto), then the law of every run's mode (B-dot
+        detumble, acquisition PD, LQR/paper hold with residual compensation and the disturbance
+        feed-forward), saturated to the dipole limit.
+
+        Parameters
+        ----------
+        meas : Mapping[str, ndarray]
+            "t_s" [s], "magnetometer" (N, 3) [T], "gyro" (N, 3) [rad/s], "attitude" (N, 4)
+            body -> orbital, "orbit_position" (N, 3) [m], "orbit_velocity" (N, 3) [m/s].
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Dipole [A m^2] held over the tick; `mode` holds the modes after it.
+        """
         t_s = float(meas.get("t_s", 0.0))
         B, w, q, n, u, a, angle, w_rel = measured_relative_state(meas)
         if self.law == "auto":

@@ -43,6 +43,15 @@ def _cross_check(p):
 
 
 class ControllerNode(SimNode):
+    """ROS 2 node ``controller`` (see the module docstring): builds the law with
+    sat_controller.factory.make_controller (N = 1), collects each tick's inputs and publishes the
+    dipole, the wheel torques (with wheels) and the mode.
+
+    Parameters
+    ----------
+    **node_kwargs
+        Keyword arguments of rclpy.node.Node (parameter_overrides, ...).
+    """
     def __init__(self, **node_kwargs):
         super().__init__("controller", SHARED.merged(CONTROLLER), _cross_check, **node_kwargs)
         self.law = make_controller(self.params, 1)
@@ -63,6 +72,14 @@ class ControllerNode(SimNode):
             self.make_subscription("/stereo/timeline", self.on_timeline)
 
     def on_program(self, msg):
+        """Hand a /stereo/program message to the law (`Controller.set_program_msg`); a message it
+        cannot use is counted (program:rejected_invalid) and logged.
+
+        Parameters
+        ----------
+        msg : trajectory_msgs/MultiDOFJointTrajectory
+            The stereo planner's programme.
+        """
         try:
             self.law.set_program_msg(msg)
         except (ValueError, AttributeError, IndexError, TypeError) as exc:
@@ -72,6 +89,14 @@ class ControllerNode(SimNode):
         self.get_logger().info(f"tracking the stereo program: {len(msg.points)} points")
 
     def on_timeline(self, msg):
+        """Hand the image windows of a /stereo/timeline message to the law (`set_imaging`); malformed
+        JSON or windows are counted (timeline:rejected_invalid).
+
+        Parameters
+        ----------
+        msg : std_msgs/String
+            JSON with t_n1, t_k1, t_n2, t_k2 [s].
+        """
         try:
             tl = json.loads(msg.data)
             windows = [(float(tl["t_n1"]), float(tl["t_k1"])), (float(tl["t_n2"]), float(tl["t_k2"]))]
@@ -82,6 +107,16 @@ class ControllerNode(SimNode):
         self.get_logger().info("stereo image windows: " + ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in windows))
 
     def on_input(self, topic, msg):
+        """Decode and hold one input of a tick (invalid frame or values, or an old tick, are counted);
+        compute once every input of the tick is held.
+
+        Parameters
+        ----------
+        topic : str
+            The input topic (a DECODE key).
+        msg : message
+            Its message.
+        """
         decode, frame = DECODE[topic]
         values = decode(msg)
         t_ns = stamp_ns(msg)
@@ -101,6 +136,16 @@ class ControllerNode(SimNode):
                 del self.pending[old]
 
     def compute(self, t_ns, got):
+        """Step the law with a tick's inputs and publish /actuators/dipole_cmd, (with wheels)
+        /actuators/wheel_torque_cmd and /controller/mode.
+
+        Parameters
+        ----------
+        t_ns : int
+            The tick's stamp [ns].
+        got : dict
+            {topic: ndarray, shape (1, k)} the tick's decoded inputs.
+        """
         self.last_ns = t_ns
         meas = {"magnetometer": got["/sensors/magnetometer"], "t_s": t_ns / 1e9}
         if "/sensors/gyro" in got:
@@ -130,4 +175,11 @@ class ControllerNode(SimNode):
 
 
 def main(args=None):
+    """Console entry point of the controller node (`run_node`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        ROS command-line arguments (default: sys.argv).
+    """
     raise SystemExit(run_node(ControllerNode, args))

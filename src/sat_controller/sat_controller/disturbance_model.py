@@ -43,7 +43,22 @@ BULGE_LAG_RAD = math.radians(30.0)
 
 def propagate_circular(r_eci, v_eci, dt_s):
     """Circular propagation of the orbit knowledge: r, v (N, 3) -> (N, L, 3) at dt_s (N, L) or
-    (L,) later, rotating in the plane of r and v at n = |r x v| / |r|^2."""
+    (L,) later, rotating in the plane of r and v at n = |r x v| / |r|^2.
+
+    Parameters
+    ----------
+    r_eci : array_like, shape (N, 3)
+        Position [m].
+    v_eci : array_like, shape (N, 3)
+        Velocity [m/s].
+    dt_s : array_like, shape (N, L) or (L,)
+        Times ahead [s].
+
+    Returns
+    -------
+    r, v : ndarray, shape (N, L, 3)
+        Propagated position [m] and velocity [m/s].
+    """
     r = np.atleast_2d(r_eci)[:, None, :]
     v = np.atleast_2d(v_eci)[:, None, :]
     rr = np.sum(r * r, -1, keepdims=True)
@@ -56,7 +71,24 @@ def propagate_circular(r_eci, v_eci, dt_s):
 def regressors(r_eci, v_eci, sun_eci, R_body_from_orbital=None):
     """phi (..., 5) = [1, cos psi, lit s_x, lit s_y, lit s_z] (see the module docstring); the Sun
     direction s in orbital axes (A-2), or in body axes when R_body_from_orbital (..., 3, 3)
-    (the transpose of the body -> orbital rotation of the attitude measurement) is given."""
+    (the transpose of the body -> orbital rotation of the attitude measurement) is given.
+
+    Parameters
+    ----------
+    r_eci : array_like, shape (..., 3)
+        Position [m].
+    v_eci : array_like, shape (..., 3)
+        Velocity [m/s].
+    sun_eci : array_like, shape (..., 3) or (3,)
+        Unit Earth -> Sun direction, inertial axes.
+    R_body_from_orbital : array_like, shape (..., 3, 3), optional
+        Rotation orbital -> body.
+
+    Returns
+    -------
+    ndarray, shape (..., 5)
+        phi.
+    """
     r = np.asarray(r_eci, dtype=float)
     v = np.asarray(v_eci, dtype=float)
     s = np.broadcast_to(np.asarray(sun_eci, dtype=float), r.shape)
@@ -80,7 +112,24 @@ def regressors(r_eci, v_eci, sun_eci, R_body_from_orbital=None):
 def forgetting_update(fit, active, info_term, rhs_term):
     """One step of the exponentially weighted least squares both fits share: for the active
     runs info <- lam info + info_term, rhs <- lam rhs + rhs_term (in place on `fit`); returns the
-    forgetting-weighted time of fit data, advanced by one period where active [s]."""
+    forgetting-weighted time of fit data, advanced by one period where active [s].
+
+    Parameters
+    ----------
+    fit : DisturbanceModelFit or FacetModelFit
+        The fit (its lam, info, rhs, fitted_s, T).
+    active : ndarray of bool, shape (N,)
+        Runs that take the tick's data.
+    info_term : ndarray
+        The tick's information term, shaped like fit.info.
+    rhs_term : ndarray
+        The tick's right-hand-side term, shaped like fit.rhs.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        The new fitted_s [s].
+    """
     lam = np.where(active, fit.lam, 1.0)
 
     def step(stored, term):
@@ -93,7 +142,21 @@ def forgetting_update(fit, active, info_term, rhs_term):
 
 class DisturbanceModelFit:
     """Exponentially weighted least squares of the low-passed residual d_hat (N, 3) onto the
-    regressors passed through the estimator's low-pass (alpha = T / tau): C (N, 3, 5)."""
+    regressors passed through the estimator's low-pass (alpha = T / tau): C (N, 3, 5).
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs N.
+    period_s : float
+        Control period T [s].
+    estimator_alpha : float
+        The disturbance estimator's low-pass factor T / tau.
+    tau_fit_s : float
+        Forgetting time constant [s] (lam = exp(-T / tau_fit)).
+    ridge : float, optional
+        Ridge relative to the information's trace.
+    """
 
     def __init__(self, n_runs, period_s, estimator_alpha, tau_fit_s, ridge=1e-6):
         self.alpha = estimator_alpha
@@ -106,7 +169,17 @@ class DisturbanceModelFit:
         self.fitted_s = np.zeros(n_runs)   # forgetting-weighted time of fit data [s]
 
     def update(self, phi, d_hat, active):
-        """phi (N, 5) at this tick, d_hat (N, 3) the estimate, active (N,) bool (in hold)."""
+        """Take a tick's regressors and estimate into the fit of the active runs.
+
+        Parameters
+        ----------
+        phi : ndarray, shape (N, 5)
+            The tick's regressors (`regressors`).
+        d_hat : ndarray, shape (N, 3)
+            The disturbance estimate [N m].
+        active : array_like of bool, shape (N,)
+            Runs in hold.
+        """
         self.phi_f = phi.copy() if self.phi_f is None else self.phi_f + self.alpha * (phi - self.phi_f)
         a = np.asarray(active, dtype=bool)
         if not a.any():
@@ -116,7 +189,14 @@ class DisturbanceModelFit:
                                           np.einsum("ni,nj->nij", f, d_hat))
 
     def coefficients(self):
-        """C (N, 3, 5): d = C phi (ridge-regularised relative to the information's trace)."""
+        """The fitted coefficients: d = C phi (ridge-regularised relative to the information's
+        trace).
+
+        Returns
+        -------
+        ndarray, shape (N, 3, 5)
+            C [N m per regressor unit].
+        """
         tr = np.trace(self.info, axis1=1, axis2=2)
         reg = (self.ridge * np.maximum(tr, 1e-30) / N_REGRESSORS)[:, None, None] * np.eye(N_REGRESSORS)
         return np.transpose(np.linalg.solve(self.info + reg, self.rhs), (0, 2, 1))
@@ -130,7 +210,28 @@ def adjoint_along_prediction(M_tab, N_tab, k0, d_pred, h2, group=None):
     start, d_pred (N, 2K+1, 3) the prediction at the table points k0 .. k0 + 2K.
     Returns g (N, K+1, 6) (6 = the state dimension of M_tab) at the table points k0 + 2j.
     group (N,), optional: M_tab, N_tab are stacked per design (G, M, ...) and run i reads
-    design group[i] (PeriodicGain's per-run designs)."""
+    design group[i] (PeriodicGain's per-run designs).
+
+    Parameters
+    ----------
+    M_tab : ndarray, shape (M, 6, 6) or (G, M, 6, 6)
+        -(A - S P)' on the design table.
+    N_tab : ndarray, shape (M, 6, 3) or (G, M, 6, 3)
+        -P E on the design table.
+    k0 : ndarray of int, shape (N,)
+        Design-table index of the start.
+    d_pred : ndarray, shape (N, 2K+1, 3)
+        Predicted disturbance [N m].
+    h2 : float
+        Step [s] (2 h of the design table).
+    group : ndarray of int, shape (N,), optional
+        Each run's design.
+
+    Returns
+    -------
+    ndarray, shape (N, K+1, 6)
+        g at the table points k0 + 2j.
+    """
     n_runs, L, _ = d_pred.shape
     K = (L - 1) // 2
     idx = np.minimum(k0[:, None] + np.arange(L)[None], M_tab.shape[-3] - 1)
@@ -278,7 +379,21 @@ class FacetModelFit:
     """Exponentially weighted least squares, one per body axis, of the low-passed residual d_hat
     (N, 3) onto the per-axis regressors psi (N, 3, 4) of `facet_regressors` passed through the
     estimator's low-pass (alpha = T / tau), as DisturbanceModelFit does for shared regressors:
-    coefficients (N, 3, 4)."""
+    coefficients (N, 3, 4).
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs N.
+    period_s : float
+        Control period T [s].
+    estimator_alpha : float
+        The disturbance estimator's low-pass factor T / tau.
+    tau_fit_s : float
+        Forgetting time constant [s] (lam = exp(-T / tau_fit)).
+    ridge : float, optional
+        Ridge relative to the information's trace.
+    """
 
     def __init__(self, n_runs, period_s, estimator_alpha, tau_fit_s, ridge=1e-6):
         self.alpha = estimator_alpha
@@ -291,7 +406,17 @@ class FacetModelFit:
         self.fitted_s = np.zeros(n_runs)
 
     def update(self, psi, d_hat, active):
-        """psi (N, 3, 4) at this tick, d_hat (N, 3), active (N,) bool (in hold)."""
+        """Take a tick's regressors and estimate into the fit of the active runs.
+
+        Parameters
+        ----------
+        psi : ndarray, shape (N, 3, 4)
+            The tick's per-axis regressors (`facet_regressors`).
+        d_hat : ndarray, shape (N, 3)
+            The disturbance estimate [N m].
+        active : array_like of bool, shape (N,)
+            Runs in hold.
+        """
         self.psi_f = psi.copy() if self.psi_f is None else self.psi_f + self.alpha * (psi - self.psi_f)
         a = np.asarray(active, dtype=bool)
         if not a.any():
@@ -301,7 +426,14 @@ class FacetModelFit:
                                           f * np.asarray(d_hat)[:, :, None])
 
     def coefficients(self):
-        """(N, 3, 4): d_i = coefficients[:, i] . psi_i (ridge relative to each axis' trace)."""
+        """The fitted coefficients: d_i = coefficients[:, i] . psi_i (ridge relative to each
+        axis' trace).
+
+        Returns
+        -------
+        ndarray, shape (N, 3, 4)
+            Coefficients.
+        """
         tr = np.trace(self.info, axis1=2, axis2=3)
         reg = (self.ridge * np.maximum(tr, 1e-30) / N_FACET_REGRESSORS)[..., None, None] * \
             np.eye(N_FACET_REGRESSORS)

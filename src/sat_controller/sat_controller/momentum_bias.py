@@ -52,7 +52,20 @@ ALIGN = 5
 
 class MomentumBiasController(ControllerBase):
     """`momentum_bias` for N runs (see the module): a `Controller` (sat_controller.protocol)
-    that sets `wheel_torque` (N, 1) [N m] every step and follows no attitude program."""
+    that sets `wheel_torque` (N, 1) [N m] every step and follows no attitude program.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (sat_controller.parameters; bias.*, wheels.*
+        with configuration pitch_bias, else ValueError).
+    n_runs : int
+        Number of runs N.
+    time_offset_s : array_like, shape (N,), optional
+        Each run's separation time after the epoch [s]; accepted and unused (see __init__).
+    run_parameters : sequence of dict, optional
+        Each run's own parameters; accepted and unused (see __init__).
+    """
 
     mode_names = {**MODE_NAMES, ALIGN: "align"}
 
@@ -99,7 +112,22 @@ class MomentumBiasController(ControllerBase):
                        "/sensors/orbit", "/sensors/wheels")
 
     def target_momentum(self, q_bo, n):
-        """(H*, Y) in body axes: H* = (J0 n + h0) Y [N m s], Y the orbit normal Y0, (N, 3) each."""
+        """The target momentum and the orbit normal in body axes.
+
+        Parameters
+        ----------
+        q_bo : ndarray, shape (N, 4)
+            Attitude body -> orbital.
+        n : ndarray, shape (N,)
+            Orbit rate [rad/s].
+
+        Returns
+        -------
+        H_star : ndarray, shape (N, 3)
+            H* = (J0 n + h0) Y [N m s].
+        Y : ndarray, shape (N, 3)
+            The orbit normal Y0 in body axes.
+        """
         y = np.zeros((len(n), 3))
         y[:, 1] = 1.0
         yb = quat_rotate_inverse(q_bo, y).reshape(-1, 3)
@@ -123,6 +151,20 @@ class MomentumBiasController(ControllerBase):
         self.mode = new
 
     def step_measurements(self, meas):
+        """The `Controller` tick (sat_controller.protocol): magnetorquer momentum servo and nutation
+        damping, wheel spin-up or pitch PD; sets `wheel_torque` (N, 1) [N m] and `mode`.
+
+        Parameters
+        ----------
+        meas : Mapping[str, ndarray]
+            The tick's samples (sat_common.records.Measurements) with "wheel_momentum" (N, 1)
+            [N m s].
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Dipole [A m^2], body axes.
+        """
         B, w, q, n, _, a, angle, w_rel = measured_relative_state(meas)
         h = np.atleast_2d(meas["wheel_momentum"]).astype(float)
         H_star, Y = self.target_momentum(q, n)

@@ -49,7 +49,22 @@ def carried_tle(p, prefix="onboard", selector="onboard.orbit_model: tle"):
     """A TLE the spacecraft carries: `<prefix>.tle_line1/2`, or when both are empty the
     scenario's truth TLE `orbit.tle_line1/2` (the controller's `onboard.*`, the sensors'
     `orbit_knowledge.*`). Raises ValueError (one line) when there is none or it does not parse
-    (sat_dynamics.orbits.Tle.parse names the problem)."""
+    (sat_dynamics.orbits.Tle.parse names the problem).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved parameters.
+    prefix : str, optional
+        Parameter prefix of the carried TLE ("onboard", "orbit_knowledge").
+    selector : str, optional
+        The setting that needs the TLE, named in the error.
+
+    Returns
+    -------
+    sat_dynamics.orbits.Tle
+        The parsed TLE.
+    """
     l1, l2 = p.get(f"{prefix}.tle_line1", ""), p.get(f"{prefix}.tle_line2", "")
     where = f"{prefix}.tle_line1/2"
     if not (l1 or l2):
@@ -65,7 +80,18 @@ def carried_tle(p, prefix="onboard", selector="onboard.orbit_model: tle"):
 
 
 def onboard_tle(p):
-    """The controller's on-board TLE (`onboard.tle_line1/2`, else `orbit.tle_line1/2`)."""
+    """The controller's on-board TLE (`onboard.tle_line1/2`, else `orbit.tle_line1/2`).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (onboard.*, epoch_utc, earth.*, orbit.*, field.*).
+
+    Returns
+    -------
+    sat_dynamics.orbits.Tle
+        The parsed TLE (ValueError as `carried_tle`).
+    """
     return carried_tle(p)
 
 
@@ -73,7 +99,20 @@ def predicted_orbit_eci(p, t_s):
     """On-board orbit: inertial position [m] and velocity [m/s] (M, 3) at times t_s (M,) [s
     after the epoch]. `elements`: the nominal circular orbit of the scenario's mean elements
     (sat_dynamics.trajectory.circular_orbit_provider, argument of latitude u0 + n t); `tle`:
-    SGP4 of the on-board TLE in the GCRS."""
+    SGP4 of the on-board TLE in the GCRS.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (onboard.*, epoch_utc, earth.*, orbit.*, field.*).
+    t_s : array_like, shape (M,)
+        Times [s after the epoch].
+
+    Returns
+    -------
+    r_m, v_m_s : ndarray, shape (M, 3)
+        Position [m] and velocity [m/s].
+    """
     t = np.asarray(t_s, dtype=float)
     if p.get("onboard.orbit_model", "elements") == "tle":
         return tle_state_gcrs(onboard_tle(p), _epoch(p), t, p.get("earth.dut1_s", 0.0))
@@ -90,14 +129,38 @@ def _dipole_parameters(p):
 
 
 def field_degree(p):
-    """`onboard.field_degree`, None (the model's full degree) when 0."""
+    """`onboard.field_degree`, None (the model's full degree) when 0.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (onboard.*, epoch_utc, earth.*, orbit.*, field.*).
+
+    Returns
+    -------
+    int or None
+        The truncation degree.
+    """
     d = int(p.get("onboard.field_degree", 0))
     return None if d == 0 else d
 
 
 def gcrs_to_earth_fixed(p, t_s):
     """The on-board GCRS -> Earth-fixed rotation (M, 3, 3) at t_s (M,): Epoch.gcrs_to_itrs, or
-    the identity with `earth.rotation: false`."""
+    the identity with `earth.rotation: false`.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (onboard.*, epoch_utc, earth.*, orbit.*, field.*).
+    t_s : array_like, shape (M,)
+        Times [s after the epoch].
+
+    Returns
+    -------
+    ndarray, shape (M, 3, 3)
+        r_ef = C r_gcrs.
+    """
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     if not p["earth.rotation"]:
         return np.broadcast_to(np.eye(3), (len(t), 3, 3))
@@ -109,7 +172,22 @@ def predicted_field_eci(p, t_s, r_eci_m):
     t_s (M,). `dipole`: the scenario's dipole (`field.model`) rotated with the Earth from the
     epoch's rotation angle (sat_dynamics.trajectory.dipole_field_provider); `igrf14` /
     `wmm2025`: the main field at the Earth-fixed position
-    (sat_dynamics.geomagnetic.field_earth_fixed_T) rotated back to the inertial axes."""
+    (sat_dynamics.geomagnetic.field_earth_fixed_T) rotated back to the inertial axes.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (onboard.*, epoch_utc, earth.*, orbit.*, field.*).
+    t_s : array_like, shape (M,)
+        Times [s after the epoch].
+    r_eci_m : array_like, shape (M, 3)
+        Positions [m], inertial axes.
+
+    Returns
+    -------
+    ndarray, shape (M, 3)
+        Field [T], inertial axes.
+    """
     t = np.asarray(t_s, dtype=float)
     model = p.get("onboard.field_model", "dipole")
     if model != "dipole":
@@ -126,7 +204,20 @@ def predicted_field_eci(p, t_s, r_eci_m):
 def predicted_field_orbital(p, t_s):
     """The on-board prediction of the field in orbital axes [T] (M, 3) along the on-board orbit
     at times t_s (M,), from the on-board orbit and field models (what the spacecraft knows
-    before flight): the time-varying LQR design and the model-preview feed-forward follow it."""
+    before flight): the time-varying LQR design and the model-preview feed-forward follow it.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (onboard.*, epoch_utc, earth.*, orbit.*, field.*).
+    t_s : array_like, shape (M,)
+        Times [s after the epoch].
+
+    Returns
+    -------
+    ndarray, shape (M, 3)
+        Field [T] in orbital axes (A-2).
+    """
     r, v = predicted_orbit_eci(p, t_s)
     return np.einsum("nij,nj->ni", orbital_frame(r, v), predicted_field_eci(p, t_s, r))
 
@@ -135,7 +226,20 @@ def parameters_at_epoch(p, epoch_utc):
     """One run's parameters when its t = 0 is `epoch_utc` instead of the scenario's epoch: the
     epoch replaced, and the papers' analytic models (the mean elements' argument of latitude,
     the typed Earth rotation angle) advanced by the offset, as the truth's analytic providers do
-    (sat_dynamics.trajectory.epoch_offset_s): what the spacecraft is told at its own epoch."""
+    (sat_dynamics.trajectory.epoch_offset_s): what the spacecraft is told at its own epoch.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (onboard.*, epoch_utc, earth.*, orbit.*, field.*).
+    epoch_utc : str
+        The run's epoch (ISO 8601 UTC).
+
+    Returns
+    -------
+    dict
+        The run's parameters.
+    """
     dt = epoch_offset_s(p, epoch_utc)
     q = dict(p, epoch_utc=str(epoch_utc))
     q["orbit.argument_of_latitude_deg"] = (p["orbit.argument_of_latitude_deg"]
@@ -150,7 +254,18 @@ def check_onboard_parameters(p):
     """Cross-parameter checks of the on-board models; an error text or None (exit 2 at the
     node/script edge). Builds the on-board TLE and evaluates the field once at the epoch, so an
     unparsable TLE, a TLE far from the epoch or an epoch outside the field model's validity is
-    reported before the run."""
+    reported before the run.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (onboard.*, epoch_utc, earth.*, orbit.*, field.*).
+
+    Returns
+    -------
+    str or None
+        "on-board model: ..." or None when valid.
+    """
     try:
         if p.get("onboard.orbit_model", "elements") == "tle":
             check_tle_epoch(onboard_tle(p), _epoch(p))

@@ -77,7 +77,26 @@ def riccati_sweep(A, Q, S_tab, h, out):
     """Backward RK4 of -P' = A'P + PA - P S P + Q (DIM x DIM) from P = 0 at t = steps h, S
     sampled every h / 2 in S_tab (2 steps + 1, DIM, DIM); writes P(t_j), j = 0 .. steps - 1,
     into out[j] (out (steps + 1, DIM, DIM); out[steps] is left as given, zeros by the caller)
-    and returns out. Each step is lqr_design.riccati_backward_step's, symmetrised."""
+    and returns out. Each step is lqr_design.riccati_backward_step's, symmetrised.
+
+    Parameters
+    ----------
+    A : ndarray, shape (DIM, DIM)
+        System matrix of the design model.
+    Q : ndarray, shape (DIM, DIM)
+        State weight.
+    S_tab : ndarray, shape (2 steps + 1, DIM, DIM)
+        S = B R^-1 B' sampled every h / 2.
+    h : float
+        Step [s].
+    out : ndarray, shape (steps + 1, DIM, DIM)
+        Output buffer.
+
+    Returns
+    -------
+    ndarray, shape (steps + 1, DIM, DIM)
+        `out`, with P(t_j) for j < steps.
+    """
     steps = (S_tab.shape[0] - 1) // 2
     P = np.zeros((DIM, DIM))
     X = np.empty((DIM, DIM))
