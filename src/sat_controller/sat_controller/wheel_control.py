@@ -71,7 +71,20 @@ WHEEL_TRACK_INPUTS = ("/sensors/magnetometer", "/sensors/gyro", "/sensors/attitu
 
 def controller_inputs_with_wheels(p, base_inputs):
     """Sensor topics of a controller: its law's (`base_inputs`) plus, when the spacecraft has
-    wheels, the tachometers and the gyro (the wheel momentum needs the body rate)."""
+    wheels, the tachometers and the gyro (the wheel momentum needs the body rate).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (wheels.*).
+    base_inputs : sequence of str
+        The law's topics (sat_controller.factory.controller_inputs).
+
+    Returns
+    -------
+    tuple of str
+        Topic names.
+    """
     inputs = tuple(base_inputs)
     if WheelSet.from_parameters(p).n:
         inputs += tuple(t for t in ("/sensors/gyro", WHEEL_INPUT) if t not in inputs)
@@ -79,7 +92,18 @@ def controller_inputs_with_wheels(p, base_inputs):
 
 
 def check_wheel_track(p):
-    """Error text if `controller.mode: wheel_track` cannot run with these wheels, else None."""
+    """Error text if `controller.mode: wheel_track` cannot run with these wheels, else None.
+
+    Parameters
+    ----------
+    p : dict
+        Resolved controller parameters (mode, wheels.*).
+
+    Returns
+    -------
+    str or None
+        The one-line error, or None.
+    """
     if p.get("mode") != "wheel_track":
         return None
     ws = WheelSet.from_parameters(p)
@@ -93,7 +117,24 @@ def check_wheel_track(p):
 def distribute_torque(axes, body_torque_Nm, max_torque_Nm=np.inf):
     """Motor torques u (N, n_w) whose reaction -A u is the body torque tau (N, 3): u = -A^+ tau
     (minimum norm for redundant sets), scaled down uniformly (direction kept) so no wheel
-    exceeds max_torque. Returns (u, scale (N,)), scale < 1 where the limit cut in."""
+    exceeds max_torque.
+
+    Parameters
+    ----------
+    axes : array_like, shape (3, n_w)
+        Spin axes A, body axes.
+    body_torque_Nm : array_like, shape (N, 3)
+        Desired body torque tau [N m].
+    max_torque_Nm : float, optional
+        Motor torque limit [N m].
+
+    Returns
+    -------
+    u : ndarray, shape (N, n_w)
+        Motor torques [N m].
+    scale : ndarray, shape (N,)
+        Uniform scale applied, < 1 where the limit cut in.
+    """
     A = np.asarray(axes, dtype=float)
     tau = np.atleast_2d(body_torque_Nm)
     u = -tau @ np.linalg.pinv(A).T
@@ -104,7 +145,22 @@ def distribute_torque(axes, body_torque_Nm, max_torque_Nm=np.inf):
 
 def dumping_dipole(B_T, h_excess_body_Nms, gain_per_s):
     """m = -k (B x h) / |B|^2 [A m^2]: torque m x B = -k h_perp (the part of the excess momentum
-    perpendicular to B, the only part magnetorquers can remove)."""
+    perpendicular to B, the only part magnetorquers can remove).
+
+    Parameters
+    ----------
+    B_T : array_like, shape (N, 3)
+        Measured field, body axes [T].
+    h_excess_body_Nms : array_like, shape (N, 3)
+        Wheel momentum to remove, body axes [N m s].
+    gain_per_s : float
+        Dumping gain k [1/s].
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Dipole [A m^2] (before saturation).
+    """
     B = np.atleast_2d(B_T)
     return -gain_per_s * cross(B, h_excess_body_Nms) / np.sum(B * B, axis=-1, keepdims=True)
 
@@ -119,8 +175,24 @@ def _quintic(s):
 class AttitudeProgram:
     """Reference attitude relative to the orbital frame from a program's points (see module).
 
-    times_s (K,) sim times, q (K, 4) body -> orbital (x, y, z, w), w, dw (K, 3) body axes.
-    `imaging` [(t_start, t_end), ...] sim-time windows (dumping is off there).
+    Parameters
+    ----------
+    times_s : array_like, shape (K,)
+        Sim times of the points [s], increasing (K >= 2, else ValueError).
+    q_xyzw : array_like, shape (K, 4)
+        Attitude body -> orbital (x, y, z, w) of each point.
+    w_rad_s : array_like, shape (K, 3)
+        Body rate relative to the orbital frame, body axes [rad/s].
+    dw_rad_s2 : array_like, shape (K, 3)
+        Body acceleration relative to the orbital frame, body axes [rad/s^2].
+    lead_in_s : float, optional
+        Slew from orbital hold into the first attitude [s].
+    settle_s : float, optional
+        Hold of the first attitude before the first point [s].
+    lead_out_s : float, optional
+        Slew back to orbital hold after the last point [s].
+    imaging : sequence of (float, float), optional
+        Sim-time image windows [s] (dumping is off there).
     """
 
     def __init__(self, times_s, q_xyzw, w_rad_s, dw_rad_s2, lead_in_s=120.0, settle_s=60.0,
@@ -157,7 +229,13 @@ class AttitudeProgram:
 
     def set_imaging(self, imaging):
         """Imaging windows [(t_start, t_end)] (sim s): dumping is off there, and their ends are
-        phase boundaries of the program (interpolation does not cross them)."""
+        phase boundaries of the program (interpolation does not cross them).
+
+        Parameters
+        ----------
+        imaging : sequence of (float, float)
+            [(t_start_s, t_end_s), ...] [s].
+        """
         self.imaging = tuple((float(a), float(b)) for a, b in imaging)
         self.breaks = tuple(x for ab in self.imaging for x in ab if self.t[0] < x < self.t[-1])
 
@@ -167,6 +245,19 @@ class AttitudeProgram:
         return (self.t_start - self.settle_s - self.lead_in_s, self.t_end + self.lead_out_s)
 
     def is_imaging(self, t_s):
+        """Whether t_s is in an image window (from `settle_s` before it), or, without windows, in the
+        program's span.
+
+        Parameters
+        ----------
+        t_s : float
+            Sim time [s].
+
+        Returns
+        -------
+        bool
+            True while imaging (no momentum dumping).
+        """
         return any(a - self.settle_s <= t_s <= b for a, b in self.imaging) if self.imaging \
             else self.t_start - self.settle_s <= t_s <= self.t_end
 
@@ -181,8 +272,24 @@ class AttitudeProgram:
                 e * ang * ddp / dur ** 2)
 
     def at(self, t_s):
-        """(q_ref (4,) body -> orbital, w_ref (3,), dw_ref (3,) relative to orbital, body axes,
-        phase code)."""
+        """The reference at a sim time.
+
+        Parameters
+        ----------
+        t_s : float
+            Sim time [s].
+
+        Returns
+        -------
+        q_ref : ndarray, shape (4,)
+            Reference attitude body -> orbital (x, y, z, w).
+        w_ref : ndarray, shape (3,)
+            Reference rate relative to the orbital frame, body axes [rad/s].
+        dw_ref : ndarray, shape (3,)
+            Reference acceleration [rad/s^2].
+        phase : int
+            WHEEL_HOLD, WHEEL_LEAD_IN, WHEEL_PROGRAM or WHEEL_LEAD_OUT.
+        """
         t0, t1 = self.span_s
         z = np.zeros(3)
         if t_s <= t0 or t_s >= t1:
@@ -251,7 +358,40 @@ class WheelTrackController(ControllerBase):
     magnetometer, gyro, attitude (body -> orbital), orbit_position/velocity and wheel_speed
     (N, n_w) [rad/s relative to the body]; returns the dipole (N, 3) [A m^2] and sets
     `wheel_torque` (N, n_w) [N m] (the `Controller` protocol, sat_controller.protocol; it
-    follows the stereo program: `set_program_msg`, `set_imaging`)."""
+    follows the stereo program: `set_program_msg`, `set_imaging`).
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs N.
+    J : array_like, shape (3, 3)
+        Nominal inertia [kg m^2].
+    axes : array_like, shape (3, n_w)
+        Spin axes, spanning three axes (else ValueError).
+    spin_inertia : float or array_like, shape (n_w,)
+        Spin inertia [kg m^2].
+    max_torque_Nm : float
+        Motor torque limit [N m].
+    period_s : float
+        Control period T [s].
+    bandwidth_rad_s : float, optional
+        w_n [rad/s].
+    damping : float, optional
+        zeta.
+    integral_time_s : float, optional
+        T_i [s] (0: PD).
+    dump_gain_per_s : float, optional
+        Momentum-dumping gain k [1/s].
+    dipole_limit_Am2 : float, optional
+        Per-axis dipole limit [A m^2].
+    saturation : {"clip", "scale"}, optional
+        Dipole saturation mode.
+    feed_forward : bool, optional
+        Feed the reference acceleration, gyroscopic, gravity-gradient and magnetorquer
+        torques forward.
+    lead_in_s, settle_s, lead_out_s : float, optional
+        The program's slews and hold [s] (`AttitudeProgram`).
+    """
 
     mode_names = WHEEL_MODE_NAMES
     required_inputs = WHEEL_TRACK_INPUTS
@@ -285,6 +425,20 @@ class WheelTrackController(ControllerBase):
 
     @classmethod
     def from_parameters(cls, p, n_runs):
+        """The wheel_track law of the resolved controller parameters (wheel_track.*, wheels.*).
+
+        Parameters
+        ----------
+        p : dict
+            Resolved parameters (ParameterError when the wheels cannot track three axes).
+        n_runs : int
+            Number of runs N.
+
+        Returns
+        -------
+        WheelTrackController
+            The law.
+        """
         msg = check_wheel_track(dict(p, mode="wheel_track"))
         if msg:
             raise ParameterError(msg)
@@ -298,8 +452,21 @@ class WheelTrackController(ControllerBase):
                    p["wheel_track.settle_s"], p["wheel_track.lead_out_s"])
 
     def set_program(self, times_s, q_xyzw, w_rad_s, dw_rad_s2, imaging=None):
-        """Track this program (sim times); an empty program returns to orbital hold.
-        `imaging`: the image windows (default: those last given to `set_imaging`)."""
+        """Track this program (sim times); fewer than two points return to orbital hold.
+
+        Parameters
+        ----------
+        times_s : array_like, shape (K,)
+            Sim times [s].
+        q_xyzw : array_like, shape (K, 4)
+            Attitude body -> orbital.
+        w_rad_s : array_like, shape (K, 3)
+            Rate relative to the orbital frame [rad/s].
+        dw_rad_s2 : array_like, shape (K, 3)
+            Acceleration relative to the orbital frame [rad/s^2].
+        imaging : sequence of (float, float), optional
+            The image windows (default: those last given to `set_imaging`).
+        """
         if imaging is not None:
             self.imaging = tuple(imaging)
         if len(times_s) < 2:
@@ -309,7 +476,14 @@ class WheelTrackController(ControllerBase):
                                        imaging=self.imaging, **self.slews)
 
     def set_program_msg(self, msg):
-        """From a /stereo/program message (trajectory_msgs/MultiDOFJointTrajectory)."""
+        """Track the program of a /stereo/program message (the `Controller` protocol).
+
+        Parameters
+        ----------
+        msg : trajectory_msgs/MultiDOFJointTrajectory
+            Decoded by sat_common.codecs.stereo_program_arrays; fewer than two points return
+            to orbital hold.
+        """
         if len(msg.points) < 2:
             self.program = None
             return
