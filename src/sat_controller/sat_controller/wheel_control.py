@@ -491,21 +491,67 @@ class WheelTrackController(ControllerBase):
         self.set_program(*stereo_program_arrays(msg))
 
     def set_imaging(self, imaging):
+        """The image windows (from /stereo/timeline), also for the current program.
+
+        Parameters
+        ----------
+        imaging : sequence of (float, float)
+            [(t_start_s, t_end_s), ...] [s].
+        """
         self.imaging = tuple(imaging)
         if self.program is not None:
             self.program.set_imaging(imaging)
 
     def reference(self, t_s):
+        """The reference at a sim time: the program's (`AttitudeProgram.at`), or orbital hold.
+
+        Parameters
+        ----------
+        t_s : float
+            Sim time [s].
+
+        Returns
+        -------
+        q_ref, w_ref, dw_ref, phase
+            As `AttitudeProgram.at`.
+        """
         if self.program is None:
             z = np.zeros(3)
             return np.array([0.0, 0.0, 0.0, 1.0]), z, z, WHEEL_HOLD
         return self.program.at(t_s)
 
     def wheel_momentum(self, wheel_speed, gyro):
-        """h_i = I_s,i (a_i . omega + Omega_i) [N m s], (N, n_w)."""
+        """Wheel spin momenta from the tachometers and the gyro: h_i = I_s,i (a_i . omega + Omega_i).
+
+        Parameters
+        ----------
+        wheel_speed : array_like, shape (N, n_w)
+            Wheel speeds relative to the body [rad/s].
+        gyro : array_like, shape (N, 3)
+            Body rate [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (N, n_w)
+            h [N m s].
+        """
         return self.Is * (np.atleast_2d(gyro) @ self.A + np.atleast_2d(wheel_speed))
 
     def step_measurements(self, meas):
+        """The `Controller` tick: the tracking torque distributed to the wheels (`wheel_torque`),
+        momentum dumping by the magnetorquers outside the image windows (see the module).
+
+        Parameters
+        ----------
+        meas : Mapping[str, ndarray]
+            "t_s", "magnetometer", "gyro", "attitude", "orbit_position", "orbit_velocity" and
+            "wheel_momentum" (or "wheel_speed") (sat_common.records.Measurements).
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Dipole [A m^2], body axes.
+        """
         t = float(meas.get("t_s", 0.0))
         N = self.n_runs
         B = np.atleast_2d(meas["magnetometer"]).astype(float)
