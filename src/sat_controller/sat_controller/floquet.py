@@ -64,20 +64,61 @@ def _rk4_steps(A_half, T, x0, b_half=None, keep=False):
 
 
 def monodromy(A_half, T):
-    """Phi(T) of x' = A(t) x over one period by RK4 (A sampled at the half steps)."""
+    """Phi(T) of x' = A(t) x over one period by RK4 (A sampled at the half steps).
+
+    Parameters
+    ----------
+    A_half : ndarray, shape (2M+1, k, k)
+        A(t) at the RK4 half steps t = j T / (2M).
+    T : float
+        Period [s].
+
+    Returns
+    -------
+    ndarray, shape (k, k)
+        The monodromy matrix.
+    """
     n = A_half.shape[-1]
     return _rk4_steps(A_half, T, np.eye(n))
 
 
 def multipliers(Phi):
-    """Floquet multipliers (eigenvalues of the monodromy matrix), sorted by decreasing modulus."""
+    """Floquet multipliers (eigenvalues of the monodromy matrix), sorted by decreasing modulus.
+
+    Parameters
+    ----------
+    Phi : ndarray, shape (k, k)
+        Monodromy matrix.
+
+    Returns
+    -------
+    ndarray of complex, shape (k,)
+        The multipliers (stable when all |mu| < 1).
+    """
     mu = np.linalg.eigvals(Phi)
     return mu[np.argsort(-np.abs(mu))]
 
 
 def periodic_response(A_half, b_half, T):
     """(t (M+1,), X (M+1, n)): the T-periodic solution of x' = A(t) x + b(t) at the RK4 points.
-    Requires no multiplier equal to 1 (for a stable system all |mu| < 1)."""
+    Requires no multiplier equal to 1 (for a stable system all |mu| < 1).
+
+    Parameters
+    ----------
+    A_half : ndarray, shape (2M+1, k, k)
+        A(t) at the RK4 half steps t = j T / (2M).
+    b_half : ndarray, shape (2M+1, k)
+        b(t) at the half steps.
+    T : float
+        Period [s].
+
+    Returns
+    -------
+    t : ndarray, shape (M+1,)
+        RK4 points [s].
+    X : ndarray, shape (M+1, k)
+        The periodic solution at them.
+    """
     n = A_half.shape[-1]
     M = (len(A_half) - 1) // 2
     Phi = monodromy(A_half, T)
@@ -92,7 +133,32 @@ def periodic_riccati_half(A, Jinv, Q, R, B_quarter, T, orbits=10):
     """P(t) of the hold's LQR at the half steps t = j T / (2M), j = 0..2M (M = RK4 steps of the
     closed loop): backward RK4 of -P' = A'P + PA - P G R^-1 G' P + Q with step T / (2M) from
     P = 0, `orbits` periods, the last period kept. B_quarter: the field (4M+1, 3) at t = j T/(4M).
-    Returns (P_half (2M+1, 6, 6), change of P(0) over the last period (relative))."""
+    Returns (P_half (2M+1, 6, 6), change of P(0) over the last period (relative)).
+
+    Parameters
+    ----------
+    A : ndarray, shape (6, 6)
+        Linear model (lqr_design.linear_model).
+    Jinv : ndarray, shape (3, 3)
+        Inverse inertia [1/(kg m^2)].
+    Q : ndarray, shape (6, 6)
+        State weight.
+    R : ndarray, shape (3, 3)
+        Dipole weight.
+    B_quarter : ndarray, shape (4M+1, 3)
+        The field at t = j T / (4M), orbital axes [T].
+    T : float
+        Period [s].
+    orbits : int, optional
+        Periods integrated backwards.
+
+    Returns
+    -------
+    P_half : ndarray, shape (2M+1, 6, 6)
+        P at the half steps.
+    change : float
+        Relative change of P(0) over the last period (convergence).
+    """
     Rinv = np.linalg.inv(R)
     G = input_matrix(B_quarter, Jinv)
     S = G @ Rinv @ np.transpose(G, (0, 2, 1))
@@ -116,7 +182,38 @@ def periodic_riccati_half(A, Jinv, Q, R, B_quarter, T, orbits=10):
 def hold_closed_loop(J, n, B_quarter, T, Q, R, variant="estimator", tau_s=600.0, orbits=10):
     """Tables of the linear closed-loop hold over one period: (A_half (2M+1, k, k), D_half
     (2M+1, k, 3) the disturbance input, info). k = 6 (none, perfect) or 9 (estimator,
-    preview_estimator)."""
+    preview_estimator).
+
+    Parameters
+    ----------
+    J : array_like, shape (3, 3)
+        Inertia [kg m^2].
+    n : float
+        Orbit rate [rad/s].
+    B_quarter : ndarray, shape (4M+1, 3)
+        The field at quarter steps, orbital axes [T].
+    T : float
+        Period [s].
+    Q : ndarray, shape (6, 6)
+        State weight.
+    R : ndarray, shape (3, 3)
+        Dipole weight.
+    variant : {"none", "perfect", "estimator", "preview_estimator"}, optional
+        Disturbance handling of the hold (VARIANTS).
+    tau_s : float, optional
+        Estimator time constant [s].
+    orbits : int, optional
+        Riccati periods (`periodic_riccati_half`).
+
+    Returns
+    -------
+    A_half : ndarray, shape (2M+1, k, k)
+        Closed-loop matrix at the half steps.
+    D_half : ndarray, shape (2M+1, k, 3)
+        Disturbance input.
+    info : dict
+        riccati_change, K, P, G, Rinv, E of the design.
+    """
     if variant not in VARIANTS:
         raise ValueError(f"unknown variant {variant!r}")
     J = np.asarray(J, dtype=float)
@@ -157,7 +254,25 @@ def hold_closed_loop(J, n, B_quarter, T, Q, R, variant="estimator", tau_s=600.0,
 def steady_error(A_half, D_half, d_half, T):
     """Periodic steady state of the closed loop under the disturbance d(t) (2M+1, 3) [N m]:
     dict with max |roll, pitch, yaw| [deg], max |w_rel| per axis [deg/s], the time series and
-    the multipliers."""
+    the multipliers.
+
+    Parameters
+    ----------
+    A_half : ndarray, shape (2M+1, k, k)
+        A(t) at the RK4 half steps t = j T / (2M).
+    D_half : ndarray, shape (2M+1, k, 3)
+        Disturbance input.
+    d_half : ndarray, shape (2M+1, 3)
+        Disturbance torque [N m] at the half steps.
+    T : float
+        Period [s].
+
+    Returns
+    -------
+    dict
+        angle_max_deg, rate_max_deg_s, angle_mean_deg, multipliers_abs_max, multipliers, t,
+        angles_deg, rates_deg_s.
+    """
     b = np.einsum("kij,kj->ki", D_half, d_half)
     t, X = periodic_response(A_half, b, T)
     mu = multipliers(monodromy(A_half, T))
@@ -174,7 +289,32 @@ def preview_feedforward(Acl_half, P_half, G_half, Rinv, E, d_half, T):
     adjoint -g' = (A - G K)' g + P E d, integrated backwards (stable, since A - G K is stable
     forwards). Unlike the instantaneous cancellation B x (-d) / |B|^2, it can counter the part of
     d along B earlier or later, while the field sweeps. Returns (u_ff (2M+1, 3) at the half
-    steps, g (2M+1, 6)); the half-step values of g are the mean of the neighbouring RK4 points."""
+    steps, g (2M+1, 6)); the half-step values of g are the mean of the neighbouring RK4 points.
+
+    Parameters
+    ----------
+    Acl_half : ndarray, shape (2M+1, 6, 6)
+        A - G K at the half steps.
+    P_half : ndarray, shape (2M+1, 6, 6)
+        Riccati solution.
+    G_half : ndarray, shape (2M+1, 6, 3)
+        Input matrix.
+    Rinv : ndarray, shape (3, 3)
+        R^-1.
+    E : ndarray, shape (6, 3)
+        Disturbance input matrix.
+    d_half : ndarray, shape (2M+1, 3)
+        Disturbance [N m].
+    T : float
+        Period [s].
+
+    Returns
+    -------
+    u_ff : ndarray, shape (2M+1, 3)
+        Feed-forward dipole [A m^2].
+    g : ndarray, shape (2M+1, 6)
+        The adjoint.
+    """
     n = Acl_half.shape[-1]
     Ar = np.ascontiguousarray(np.transpose(Acl_half[::-1], (0, 2, 1)))
     br = np.einsum("kij,jl,kl->ki", P_half[::-1], E, d_half[::-1])
@@ -191,7 +331,26 @@ def steady_error_preview(Acl_half, info, d_half, T, d_ff_half=None):
     """Periodic steady state of the hold with the preview feed-forward of d (known exactly, or
     of the prediction d_ff_half fed forward instead: hold.feed_forward = model_preview with the
     on-board model's prediction): x' = (A - G K) x + G u_ff(d_ff) + E d. Same dict as
-    steady_error."""
+    steady_error.
+
+    Parameters
+    ----------
+    Acl_half : ndarray, shape (2M+1, 6, 6)
+        Closed loop A - G K.
+    info : dict
+        The design's info (`hold_closed_loop`).
+    d_half : ndarray, shape (2M+1, 3)
+        True disturbance [N m].
+    T : float
+        Period [s].
+    d_ff_half : ndarray, shape (2M+1, 3), optional
+        Disturbance fed forward (default d_half).
+
+    Returns
+    -------
+    dict
+        As `steady_error`, with dipole_ff_max_Am2.
+    """
     d_ff = d_half if d_ff_half is None else d_ff_half
     u, _ = preview_feedforward(Acl_half, info["P"], info["G"], info["Rinv"], info["E"], d_ff, T)
     b = np.einsum("ij,kj->ki", info["E"], d_half) + np.einsum("kij,kj->ki", info["G"], u)
@@ -206,14 +365,50 @@ def steady_error_preview(Acl_half, info, d_half, T, d_ff_half=None):
 
 
 def hold_weights(p):
-    """(Q, R) of the controller's hold design from its parameters."""
+    """(Q, R) of the controller's hold design from its parameters.
+
+    Parameters
+    ----------
+    p : dict
+        Controller parameters (hold.lqr_angle_deg, hold.lqr_rate_deg_s, hold.lqr_dipole_Am2).
+
+    Returns
+    -------
+    Q, R : ndarray
+        Weights (lqr_design.lqr_weights).
+    """
     return lqr_weights(p["hold.lqr_angle_deg"], p["hold.lqr_rate_deg_s"], p["hold.lqr_dipole_Am2"])
 
 
 def rk4_points(T, M):
-    """Half-step sample times over one period for M RK4 steps: (2M+1,)."""
+    """Half-step sample times over one period for M RK4 steps.
+
+    Parameters
+    ----------
+    T : float
+        Period [s].
+    M : int
+        RK4 steps per period.
+
+    Returns
+    -------
+    ndarray, shape (2M+1,)
+        Times [s].
+    """
     return np.arange(2 * M + 1) * T / (2 * M)
 
 
 def period_s(n_rad_s):
+    """Orbital period 2 pi / n.
+
+    Parameters
+    ----------
+    n_rad_s : float
+        Orbit rate [rad/s].
+
+    Returns
+    -------
+    float
+        Period [s].
+    """
     return 2.0 * math.pi / n_rad_s
