@@ -26,7 +26,18 @@ from .onboard import predicted_field_orbital
 
 
 def skew(v):
-    """[v x] matrices (..., 3, 3)."""
+    """[v x] matrices (cross-product matrices).
+
+    Parameters
+    ----------
+    v : array_like, shape (..., 3)
+        Vectors.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        [v x], so that [v x] w = v x w.
+    """
     v = np.asarray(v, dtype=float)
     z = np.zeros(v.shape[:-1])
     return np.stack([np.stack([z, -v[..., 2], v[..., 1]], -1),
@@ -35,7 +46,23 @@ def skew(v):
 
 def linear_model(J, n):
     """A (6x6) of x' = A x about the orbital hold (gravity gradient + gyroscopic terms), by
-    central differences of the nonlinear relative dynamics (sign-safe, any inertia tensor)."""
+    central differences of the nonlinear relative dynamics (sign-safe, any inertia tensor).
+
+    The state is x = (a, w_rel): rotation-vector error [rad] and rate relative to the orbital
+    frame [rad/s].
+
+    Parameters
+    ----------
+    J : ndarray, shape (3, 3)
+        Inertia [kg m^2].
+    n : float
+        Orbit rate [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (6, 6)
+        A.
+    """
     Jinv = np.linalg.inv(J)
 
     def wdot(a, w):
@@ -57,7 +84,22 @@ def linear_model(J, n):
 
 
 def design_field_orbital(u, incl_rad, r_m):
-    """Axial dipole field [A, eq. (8)-(10)] in orbital axes (= body axes at the hold), (M, 3) [T]."""
+    """Axial dipole field [A, eq. (8)-(10)] in orbital axes (= body axes at the hold).
+
+    Parameters
+    ----------
+    u : array_like, shape (M,)
+        Argument of latitude [rad].
+    incl_rad : float
+        Inclination [rad].
+    r_m : float
+        Orbit radius [m].
+
+    Returns
+    -------
+    ndarray, shape (M, 3)
+        Field [T].
+    """
     B0 = PAPER_DIPOLE_SURFACE_T * (R_EARTH_M / r_m) ** 3
     u = np.asarray(u, dtype=float)
     return B0 * np.stack([math.sin(incl_rad) * np.cos(u), np.full_like(u, math.cos(incl_rad)),
@@ -65,7 +107,20 @@ def design_field_orbital(u, incl_rad, r_m):
 
 
 def input_matrix(B_T, Jinv):
-    """G(B) = [0; J^-1 (-[B x])] (..., 6, 3): x' = ... + G m, since m x B = -[B x] m."""
+    """G(B) = [0; J^-1 (-[B x])]: x' = ... + G m, since m x B = -[B x] m [A, eq. (7)].
+
+    Parameters
+    ----------
+    B_T : array_like, shape (..., 3)
+        Field [T].
+    Jinv : ndarray, shape (3, 3)
+        Inverse inertia [1/(kg m^2)].
+
+    Returns
+    -------
+    ndarray, shape (..., 6, 3)
+        G.
+    """
     B = np.asarray(B_T, dtype=float)
     G = np.zeros(B.shape[:-1] + (6, 3))
     G[..., 3:, :] = -np.einsum("ij,...jk->...ik", Jinv, skew(B))
@@ -74,7 +129,26 @@ def input_matrix(B_T, Jinv):
 
 def riccati_backward_step(P, A, Q, S_end, S_mid, S_start, h):
     """One backward RK4 step of -P' = A'P + PA - P S P + Q over [t - h, t], with S(t) = S_end,
-    S(t - h/2) = S_mid, S(t - h) = S_start; the result is symmetrised."""
+    S(t - h/2) = S_mid, S(t - h) = S_start; the result is symmetrised.
+
+    Parameters
+    ----------
+    P : ndarray, shape (6, 6)
+        P(t).
+    A : ndarray, shape (6, 6)
+        Linear model.
+    Q : ndarray, shape (6, 6)
+        State weight.
+    S_end, S_mid, S_start : ndarray, shape (6, 6)
+        G R^-1 G' at t, t - h/2, t - h.
+    h : float
+        Step [s].
+
+    Returns
+    -------
+    ndarray, shape (6, 6)
+        P(t - h).
+    """
     def rhs(P, S):
         return -(A.T @ P + P @ A - P @ S @ P + Q)
 
@@ -87,7 +161,22 @@ def riccati_backward_step(P, A, Q, S_end, S_mid, S_start, h):
 
 
 def riccati_input_weights(Jinv, R, B_half):
-    """S = G R^-1 G' (M, 6, 6) of the field samples B_half (M, 3) [T] (input_matrix)."""
+    """S = G R^-1 G' of field samples (input_matrix).
+
+    Parameters
+    ----------
+    Jinv : ndarray, shape (3, 3)
+        Inverse inertia [1/(kg m^2)].
+    R : ndarray, shape (3, 3)
+        Dipole weight.
+    B_half : ndarray, shape (M, 3)
+        Field samples [T].
+
+    Returns
+    -------
+    ndarray, shape (M, 6, 6)
+        S.
+    """
     G = input_matrix(B_half, Jinv)
     return G @ np.linalg.inv(R) @ np.transpose(G, (0, 2, 1))
 
@@ -99,7 +188,30 @@ def timevarying_riccati(A, Jinv, Q, R, B_half, h, out=None):
     The sweep is compiled (sat_controller.riccati_kernel.riccati_sweep: the steps of
     riccati_backward_step, the same bits as timevarying_riccati_numpy where numpy's BLAS sums
     6x6 products by FMA in k order). `out` (len(B_half) // 2 + 1, 6, 6), optional: filled in
-    place (zeros at the last point) and returned."""
+    place (zeros at the last point) and returned.
+
+    Parameters
+    ----------
+    A : ndarray, shape (6, 6)
+        Linear model (`linear_model`).
+    Jinv : ndarray, shape (3, 3)
+        Inverse inertia [1/(kg m^2)].
+    Q : ndarray, shape (6, 6)
+        State weight.
+    R : ndarray, shape (3, 3)
+        Dipole weight.
+    B_half : ndarray, shape (2 steps + 1, 3)
+        The predicted field every h / 2, orbital axes [T].
+    h : float
+        Step [s].
+    out : ndarray, shape (steps + 1, 6, 6), optional
+        Output buffer.
+
+    Returns
+    -------
+    ndarray, shape (steps + 1, 6, 6)
+        P(t_j).
+    """
     from .riccati_kernel import riccati_sweep
     S_tab = riccati_input_weights(Jinv, R, B_half)
     steps = (len(B_half) - 1) // 2
@@ -113,7 +225,28 @@ def timevarying_riccati(A, Jinv, Q, R, B_half, h, out=None):
 
 def timevarying_riccati_numpy(A, Jinv, Q, R, B_half, h):
     """timevarying_riccati step by step in numpy (riccati_backward_step): the reference the
-    compiled sweep is tested against, and the benchmarks' "before"."""
+    compiled sweep is tested against, and the benchmarks' "before".
+
+    Parameters
+    ----------
+    A : ndarray, shape (6, 6)
+        Linear model (`linear_model`).
+    Jinv : ndarray, shape (3, 3)
+        Inverse inertia [1/(kg m^2)].
+    Q : ndarray, shape (6, 6)
+        State weight.
+    R : ndarray, shape (3, 3)
+        Dipole weight.
+    B_half : ndarray, shape (2 steps + 1, 3)
+        Field every h / 2 [T].
+    h : float
+        Step [s].
+
+    Returns
+    -------
+    ndarray, shape (steps + 1, 6, 6)
+        P(t_j).
+    """
     S_tab = riccati_input_weights(Jinv, R, B_half)
     steps = (len(B_half) - 1) // 2
     P = np.zeros((6, 6))
@@ -131,7 +264,28 @@ def preview_adjoint_table(A, Jinv, R, B_half, P_table, h):
     The optimal input for x' = A x + G m + E d is then m = -R^-1 G' (P x + Gamma d): unlike the
     instantaneous cancellation B x (-d) / |B|^2 it counters the part of d along B before and
     after, while the field sweeps (the periodic version is sat_controller.floquet's `preview`).
-    P at the half steps is the mean of its neighbours."""
+    P at the half steps is the mean of its neighbours.
+
+    Parameters
+    ----------
+    A : ndarray, shape (6, 6)
+        Linear model.
+    Jinv : ndarray, shape (3, 3)
+        Inverse inertia [1/(kg m^2)].
+    R : ndarray, shape (3, 3)
+        Dipole weight.
+    B_half : ndarray, shape (2 steps + 1, 3)
+        Field every h / 2 [T].
+    P_table : ndarray, shape (steps + 1, 6, 6)
+        P(t_j) (`timevarying_riccati`).
+    h : float
+        Step [s].
+
+    Returns
+    -------
+    ndarray, shape (steps + 1, 6, 3)
+        Gamma(t_j).
+    """
     Rinv = np.linalg.inv(R)
     G = input_matrix(B_half, Jinv)
     S = G @ Rinv @ np.transpose(G, (0, 2, 1))
@@ -161,7 +315,32 @@ def periodic_riccati(A, Jinv, Q, R, n, B_table, n_table=360, orbits=8):
     """P(u) on n_table points of u in [0, 2 pi): the periodic solution of the Riccati equation
     -P' = A'P + PA - P S(u) P + Q, S(u) = mean over the field ensemble B_table (n_lambda, 2 sub
     n_table, 3; sub RK4 steps per table entry) of G R^-1 G', from backward RK4 integration over `orbits` orbits (P(end) = 0).
-    Returns (n_table, 6, 6)."""
+    Returns (n_table, 6, 6).
+
+    Parameters
+    ----------
+    A : ndarray, shape (6, 6)
+        Linear model (`linear_model`).
+    Jinv : ndarray, shape (3, 3)
+        Inverse inertia [1/(kg m^2)].
+    Q : ndarray, shape (6, 6)
+        State weight.
+    R : ndarray, shape (3, 3)
+        Dipole weight.
+    n : float
+        Orbit rate [rad/s].
+    B_table : ndarray, shape (n_lambda, 2 sub n_table, 3)
+        Field ensemble along u, orbital axes [T].
+    n_table : int, optional
+        Table points per orbit.
+    orbits : int, optional
+        Orbits integrated backwards.
+
+    Returns
+    -------
+    ndarray, shape (n_table, 6, 6)
+        P(u_j), u_j = 2 pi j / n_table.
+    """
     T = 2.0 * math.pi / n
     sub = B_table.shape[1] // (2 * n_table)
     h = T / (n_table * sub)
@@ -181,7 +360,24 @@ def periodic_riccati(A, Jinv, Q, R, n, B_table, n_table=360, orbits=8):
 
 
 def lqr_weights(angle_deg, rate_deg_s, dipole_Am2):
-    """Bryson weights: Q = diag(1/a^2 I, 1/w^2 I), R = I / m^2."""
+    """Bryson weights: Q = diag(1/a^2 I, 1/w^2 I), R = I / m^2.
+
+    Parameters
+    ----------
+    angle_deg : float
+        Acceptable angle a [deg].
+    rate_deg_s : float
+        Acceptable rate w [deg/s].
+    dipole_Am2 : float
+        Acceptable dipole m [A m^2].
+
+    Returns
+    -------
+    Q : ndarray, shape (6, 6)
+        State weight [1/rad^2, s^2/rad^2].
+    R : ndarray, shape (3, 3)
+        Dipole weight [1/(A m^2)^2].
+    """
     Q = np.diag([1.0 / (angle_deg * DEG) ** 2] * 3 + [1.0 / (rate_deg_s * DEG) ** 2] * 3)
     R = np.eye(3) / dipole_Am2 ** 2
     return Q, R
@@ -189,7 +385,32 @@ def lqr_weights(angle_deg, rate_deg_s, dipole_Am2):
 
 def averaged_riccati(A, Jinv, Q, R, n, incl_rad, r_m, n_avg=360):
     """Constant P of the orbit-averaged problem: A'P + PA - P <G R^-1 G'> P + Q = 0, <.> the
-    mean over one orbit of the design field. Returns (6, 6)."""
+    mean over one orbit of the design field.
+
+    Parameters
+    ----------
+    A : ndarray, shape (6, 6)
+        Linear model (`linear_model`).
+    Jinv : ndarray, shape (3, 3)
+        Inverse inertia [1/(kg m^2)].
+    Q : ndarray, shape (6, 6)
+        State weight.
+    R : ndarray, shape (3, 3)
+        Dipole weight.
+    n : float
+        Orbit rate [rad/s].
+    incl_rad : float
+        Inclination [rad].
+    r_m : float
+        Orbit radius [m].
+    n_avg : int, optional
+        Samples of the orbit mean.
+
+    Returns
+    -------
+    ndarray, shape (6, 6)
+        P.
+    """
     u = 2 * math.pi * np.arange(n_avg) / n_avg
     G = input_matrix(design_field_orbital(u, incl_rad, r_m), Jinv)
     S = np.mean(G @ np.linalg.inv(R) @ np.transpose(G, (0, 2, 1)), axis=0)
@@ -215,7 +436,24 @@ def onboard_design_field(p, m, h, uses=2):
     compiled Riccati sweep itself (SGP4, IGRF, the Earth's rotation at every half step): the
     prediction is computed once and handed to the next `uses - 1` designs of equal (p, m, h),
     then dropped (so nothing outlives the controller's construction). Read-only: the cached
-    array is not writeable."""
+    array is not writeable.
+
+    Parameters
+    ----------
+    p : dict
+        Parameters of the on-board prediction (sat_controller.onboard).
+    m : int
+        Table steps (2 m + 1 half-step samples).
+    h : float
+        Step [s].
+    uses : int, optional
+        Designs the prediction serves.
+
+    Returns
+    -------
+    ndarray, shape (2 m + 1, 3)
+        Field in orbital axes [T] (read-only).
+    """
     key = (_parameters_key(p), int(m), float(h))
     hit = _DESIGN_FIELDS.get(key)
     if hit is None:
@@ -236,7 +474,38 @@ class PeriodicGain:
     """m = -R^-1 G(B)' P(u) x, with P(u) the periodic Riccati solution over the design orbit
     (kind='periodic') or the constant P of the orbit-averaged problem (kind='averaged', the
     default: it does not assume the field pattern of the design, so it tolerates the tilted,
-    Earth-rotating field)."""
+    Earth-rotating field), or P(t) of the finite-horizon design along the on-board field
+    prediction (kind='timevarying').
+
+    Parameters
+    ----------
+    J : array_like, shape (3, 3)
+        Nominal inertia [kg m^2].
+    n : float
+        Orbit rate [rad/s].
+    incl_rad : float
+        Inclination [rad] (design field of the periodic and averaged kinds).
+    r_m : float
+        Orbit radius [m].
+    angle_deg, rate_deg_s, dipole_Am2 : float
+        Bryson weights (`lqr_weights`).
+    n_table : int, optional
+        Table points per orbit.
+    kind : {"periodic", "averaged", "timevarying"}, optional
+        The design.
+    B_table : ndarray, optional
+        Field ensemble of the periodic design (default: the axial dipole along the orbit).
+    p : dict or list of dict, optional
+        Parameters of the on-board prediction a time-varying design follows (see __init__).
+    span_s : float, optional
+        Length of the time-varying design [s].
+    preview : bool, optional
+        Also the preview adjoint table (`preview_adjoint_table`).
+    model_preview : bool, optional
+        Also the adjoint coefficients of the on-board model preview.
+    run_group : array_like of int, shape (N,), optional
+        The design each run reads when `p` is a list.
+    """
 
     def __init__(self, J, n, incl_rad, r_m, angle_deg, rate_deg_s, dipole_Am2, n_table=360,
                  kind="periodic", B_table=None, p=None, span_s=None, preview=False,
@@ -313,7 +582,20 @@ class PeriodicGain:
         return self.table.shape[-3]
 
     def rows(self, tab, i):
-        """Rows i (N,) of a time-varying table (each run's own design when grouped)."""
+        """Rows of a time-varying table (each run's own design when grouped).
+
+        Parameters
+        ----------
+        tab : ndarray, shape (L, ...) or (G, L, ...)
+            A table.
+        i : ndarray of int, shape (N,)
+            Row of every run.
+
+        Returns
+        -------
+        ndarray, shape (N, ...)
+            The rows.
+        """
         return tab[i] if self.group is None else tab[self.group, i]
 
     def _time_index(self, t_s, offset_s, n_runs):
@@ -326,7 +608,24 @@ class PeriodicGain:
 
     def preview_dipole(self, B_T, d_hat_Nm, t_s=0.0, offset_s=None):
         """Preview feed-forward of the estimated disturbance torque (held constant over the
-        horizon): m_ff = -R^-1 G(B)' Gamma(t) d_hat (see preview_adjoint_table)."""
+        horizon): m_ff = -R^-1 G(B)' Gamma(t) d_hat (see preview_adjoint_table).
+
+        Parameters
+        ----------
+        B_T : array_like, shape (N, 3)
+            Field [T].
+        d_hat_Nm : ndarray, shape (N, 3)
+            Estimated disturbance [N m].
+        t_s : float, optional
+            Time [s] on the design time axis (timevarying).
+        offset_s : array_like, shape (N,), optional
+            Per-run start on the design time axis [s].
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Feed-forward dipole [A m^2].
+        """
         B = np.atleast_2d(B_T)
         i0, f = self._time_index(t_s, offset_s, len(B))
         Gam = (1 - f) * self.rows(self.preview_table, i0) + f * self.rows(self.preview_table, i0 + 1)
@@ -336,14 +635,42 @@ class PeriodicGain:
 
     def adjoint_dipole(self, B_T, g):
         """Preview feed-forward m_ff = -R^-1 G(B)' g of an adjoint g (N, 6) (LQR tracking
-        solution): m_ff = -R^-1 [B x] J^-1 g_w, perpendicular to B when R is isotropic."""
+        solution): m_ff = -R^-1 [B x] J^-1 g_w, perpendicular to B when R is isotropic.
+
+        Parameters
+        ----------
+        B_T : array_like, shape (N, 3)
+            Field [T].
+        g : ndarray, shape (N, 6)
+            The adjoint.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Feed-forward dipole [A m^2].
+        """
         G = input_matrix(np.atleast_2d(B_T), self.Jinv)
         return -np.einsum("ij,njk,nk->ni", self.Rinv, np.transpose(G, (0, 2, 1)), g)
 
     def P_at(self, u, t_s=0.0, offset_s=None):
         """P(u) (periodic, averaged) or P(t) (timevarying) by linear interpolation, (N, 6, 6).
         `offset_s` (N,): per-run start of the run on the design time axis (timevarying only;
-        a run separated offset_s after the scenario's epoch and node passage)."""
+        a run separated offset_s after the scenario's epoch and node passage).
+
+        Parameters
+        ----------
+        u : array_like, shape (N,)
+            Argument of latitude [rad] (periodic, averaged).
+        t_s : float, optional
+            Time [s] on the design time axis (timevarying).
+        offset_s : array_like, shape (N,), optional
+            Per-run start on the design time axis [s].
+
+        Returns
+        -------
+        ndarray, shape (N, 6, 6)
+            P.
+        """
         if self.kind == "timevarying":
             if offset_s is None:
                 s = np.full(np.shape(u), min(t_s / self.h, self.length - 1.0))
@@ -360,6 +687,26 @@ class PeriodicGain:
         return (1 - f) * self.table[i0] + f * self.table[(i0 + 1) % m]
 
     def dipole(self, B_T, x, u, t_s=0.0, offset_s=None):
+        """The LQR dipole m = -R^-1 G(B)' P x.
+
+        Parameters
+        ----------
+        B_T : array_like, shape (N, 3)
+            Field [T].
+        x : ndarray, shape (N, 6)
+            State (a [rad], w_rel [rad/s]).
+        u : array_like, shape (N,)
+            Argument of latitude [rad].
+        t_s : float, optional
+            Time [s] on the design time axis (timevarying).
+        offset_s : array_like, shape (N,), optional
+            Per-run start on the design time axis [s].
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Dipole [A m^2].
+        """
         G = input_matrix(np.atleast_2d(B_T), self.Jinv)
         Px = np.einsum("nij,nj->ni", self.P_at(u, t_s, offset_s), x)
         return -np.einsum("ij,njk,nk->ni", self.Rinv, np.transpose(G, (0, 2, 1)), Px)
