@@ -25,7 +25,26 @@ TORQUES = ("/environment/torque/gravity_gradient", "/environment/torque/body_mag
 
 
 def attitude_errors(r_eci, q_body_to_eci, omega_body, v_body):
-    """(angles [deg] (K,3) roll, pitch, yaw; relative rates [deg/s] (K,3) body axes)."""
+    """Attitude errors of a truth time series against the orbital frame (A-2).
+
+    Parameters
+    ----------
+    r_eci : ndarray, shape (K, 3)
+        Position [m].
+    q_body_to_eci : ndarray, shape (K, 4)
+        Attitude body -> ECI.
+    omega_body : ndarray, shape (K, 3)
+        Body rate [rad/s].
+    v_body : ndarray, shape (K, 3)
+        Orbital velocity in body axes [m/s].
+
+    Returns
+    -------
+    angles_deg : ndarray, shape (K, 3)
+        Roll, pitch, yaw [deg].
+    rates_deg_s : ndarray, shape (K, 3)
+        Rate relative to the orbital frame, body axes [deg/s].
+    """
     v_eci = quat_rotate(q_body_to_eci, v_body).reshape(-1, 3)
     q_bo = attitude_to_orbital(q_body_to_eci, r_eci, v_eci)
     pry = np.degrees(pitch_roll_yaw(q_bo))
@@ -35,7 +54,20 @@ def attitude_errors(r_eci, q_body_to_eci, omega_body, v_body):
 
 
 def time_for_good(t, ok):
-    """First time from which `ok` holds to the end (None if it does not hold at the end)."""
+    """First time from which `ok` holds to the end (None if it does not hold at the end).
+
+    Parameters
+    ----------
+    t : ndarray, shape (K,)
+        Times [s].
+    ok : ndarray of bool, shape (K,)
+        The condition at each time.
+
+    Returns
+    -------
+    float or None
+        Time [s].
+    """
     bad = np.nonzero(~ok)[0]
     if len(bad) == 0:
         return float(t[0])
@@ -52,7 +84,30 @@ def _stats(x):
 
 
 def evaluate(t_s, angles_deg, rates_deg_s, omega_deg_s, req=REQUIREMENT, window_start_s=None):
-    """Requirement evaluation of one run from its time series (see module docstring)."""
+    """Requirement evaluation of one run from its time series (see module docstring).
+
+    Parameters
+    ----------
+    t_s : array_like, shape (K,)
+        Times [s].
+    angles_deg : ndarray, shape (K, 3)
+        Roll, pitch, yaw [deg].
+    rates_deg_s : ndarray, shape (K, 3)
+        Rates relative to the orbital frame [deg/s].
+    omega_deg_s : ndarray, shape (K, 3)
+        Inertial body rate [deg/s] (detumbling).
+    req : Mapping, optional
+        The requirement (sat_common.requirement.REQUIREMENT: angle_deg, rate_deg_s,
+        detumble_rate_deg_s, acquisition_s).
+    window_start_s : float, optional
+        Start of the steady-state window [s] (default: req["acquisition_s"]).
+
+    Returns
+    -------
+    dict
+        detumble_time_s, acquisition_time_s, duration_s, window, requirement, angle_deg and
+        rate_deg_s statistics, margins, passed, reason.
+    """
     t = np.asarray(t_s, dtype=float)
     ok = np.all(np.abs(angles_deg) <= req["angle_deg"], 1) & np.all(np.abs(rates_deg_s) <= req["rate_deg_s"], 1)
     t_det = time_for_good(t, np.linalg.norm(omega_deg_s, axis=1) < req["detumble_rate_deg_s"])
@@ -79,7 +134,19 @@ def evaluate(t_s, angles_deg, rates_deg_s, omega_deg_s, req=REQUIREMENT, window_
 
 
 def read_bag(path):
-    """Arrays of the topics the analysis uses. Raises BagError (one line) on a bad bag."""
+    """Arrays of the topics the analysis uses. Raises BagError (one line) on a bad bag.
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+
+    Returns
+    -------
+    dict
+        t_s (K,), r_eci, q, omega, v_body of /truth/odom; optionally dipole and the torque
+        topics as (t_s, (M, 3)) pairs, and mode (list of str).
+    """
     topics = ["/truth/odom", "/actuators/dipole_cmd", "/controller/mode"] + list(TORQUES)
     try:
         msgs = read_messages(path, topics)
@@ -114,7 +181,24 @@ def read_bag(path):
 
 def analyse_bag(bag_path, out_dir=None, plots=True, req=REQUIREMENT):
     """Analyse one bag; write analysis.json, analysis.md and PNG plots to `out_dir` (default:
-    the folder that holds the bag, i.e. the run folder). Returns the summary dict."""
+    the folder that holds the bag, i.e. the run folder).
+
+    Parameters
+    ----------
+    bag_path : str
+        The bag folder.
+    out_dir : str, optional
+        Where the report goes.
+    plots : bool, optional
+        Write the PNG plots.
+    req : Mapping, optional
+        The requirement (`evaluate`).
+
+    Returns
+    -------
+    dict
+        The summary (`evaluate` plus bag, mode_changes, final_mode, outputs).
+    """
     bag_path = os.path.abspath(bag_path)
     d = read_bag(bag_path)
     angles, rates = attitude_errors(d["r_eci"], d["q"], d["omega"], d["v_body"])
@@ -130,7 +214,18 @@ def analyse_bag(bag_path, out_dir=None, plots=True, req=REQUIREMENT):
 
 
 def format_summary(s):
-    """A few lines for the run summary."""
+    """A few lines for the run summary.
+
+    Parameters
+    ----------
+    s : dict
+        A summary of `evaluate` / `analyse_bag`.
+
+    Returns
+    -------
+    str
+        The lines.
+    """
     def tm(x):
         return "never" if x is None else f"{x:.0f} s ({x / 60:.1f} min)"
     lines = [f"  detumbling (|omega| < {s['requirement']['detumble_rate_deg_s']} deg/s for good): {tm(s['detumble_time_s'])}",
@@ -149,6 +244,26 @@ def format_summary(s):
 
 
 def write_report(s, out_dir, d=None, angles=None, rates=None, plots=True):
+    """Write analysis.json, analysis.md and (with the time series) the PNG plots.
+
+    Parameters
+    ----------
+    s : dict
+        The summary.
+    out_dir : str
+        Output folder (created).
+    d : dict, optional
+        The bag's arrays (`read_bag`), for the plots.
+    angles, rates : ndarray, shape (K, 3), optional
+        The attitude errors [deg, deg/s] (`attitude_errors`).
+    plots : bool, optional
+        Write the plots.
+
+    Returns
+    -------
+    dict
+        {kind: path} of the files written.
+    """
     os.makedirs(out_dir, exist_ok=True)
     out = {"json": os.path.join(out_dir, "analysis.json"), "markdown": os.path.join(out_dir, "analysis.md")}
     with open(out["json"], "w", encoding="utf-8") as f:

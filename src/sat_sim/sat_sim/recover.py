@@ -42,6 +42,18 @@ TMP_PREFIX = ".recover-"
 
 
 def find_mcap(bag_dir):
+    """The MCAP file of a bag folder (the first by name), or the file itself.
+
+    Parameters
+    ----------
+    bag_dir : str
+        A bag folder or an .mcap file.
+
+    Returns
+    -------
+    str
+        Path of the MCAP file (BagError when there is none).
+    """
     if os.path.isfile(bag_dir) and bag_dir.endswith(".mcap"):
         return bag_dir
     if not os.path.isdir(bag_dir):
@@ -53,7 +65,22 @@ def find_mcap(bag_dir):
 
 
 def read_complete_records(path):
-    """(schemas, channels, messages) of every complete record of a possibly truncated file."""
+    """Every complete record of a possibly truncated MCAP file.
+
+    Parameters
+    ----------
+    path : str
+        The MCAP file.
+
+    Returns
+    -------
+    schemas : dict
+        {id: mcap Schema}.
+    channels : dict
+        {id: mcap Channel}.
+    messages : list of (int, int, bytes)
+        (channel id, log time [ns], CDR data) in file order.
+    """
     schemas, channels, messages = {}, {}, []
     with open(path, "rb") as f:
         try:
@@ -71,7 +98,18 @@ def read_complete_records(path):
 
 
 def is_valid_bag(folder):
-    """True if `folder` opens as a rosbag2 bag (metadata.yaml and a complete MCAP file)."""
+    """True if `folder` opens as a rosbag2 bag (metadata.yaml and a complete MCAP file).
+
+    Parameters
+    ----------
+    folder : str
+        The bag folder.
+
+    Returns
+    -------
+    bool
+        Valid.
+    """
     if not os.path.isfile(os.path.join(folder, "metadata.yaml")):
         return False
     try:
@@ -82,7 +120,20 @@ def is_valid_bag(folder):
 
 
 def stored_types(schemas, channels):
-    """{channel id: (msgtype, msgdef, rihs01)} from the file's own schemas (no type store guess)."""
+    """The message types of the channels from the file's own schemas (no type store guess).
+
+    Parameters
+    ----------
+    schemas : dict
+        {id: mcap Schema}.
+    channels : dict
+        {id: mcap Channel}.
+
+    Returns
+    -------
+    dict
+        {channel id: (msgtype, msgdef, rihs01)} (BagError for a channel without a schema).
+    """
     store = get_typestore(Stores.EMPTY)
     out = {}
     for cid, ch in sorted(channels.items()):
@@ -135,8 +186,18 @@ def _sha256(path):
 
 def keep_backup(path):
     """Keep `path`'s current content as `<path>.orig` (or the first free `.orig.N`) without ever
-    replacing an existing file; reuses a backup that already holds the same bytes. Returns the
-    backup's path."""
+    replacing an existing file; reuses a backup that already holds the same bytes.
+
+    Parameters
+    ----------
+    path : str
+        The file to back up.
+
+    Returns
+    -------
+    str
+        The backup's path.
+    """
     n = 0
     while True:
         backup = path + (".orig" if n == 0 else f".orig.{n}")
@@ -240,7 +301,26 @@ def recover_bag(bag_dir, out_dir=None, force=False):
     """Rewrite a partial bag into a valid one. Returns (bag folder written, message count,
     backup path or None). Without `out_dir` the bag is repaired in place (see the module
     docstring); with it the source is left untouched and `out_dir` must not exist. A bag that is
-    already valid is refused (BagError) unless `force`."""
+    already valid is refused (BagError) unless `force`.
+
+    Parameters
+    ----------
+    bag_dir : str
+        The partial bag (folder or .mcap file).
+    out_dir : str, optional
+        Write the recovered bag here instead of in place.
+    force : bool, optional
+        Rewrite a bag that is already valid.
+
+    Returns
+    -------
+    folder : str
+        The bag folder written.
+    n_messages : int
+        Messages recovered.
+    backup : str or None
+        The backup of the original file (in-place repair), else None.
+    """
     src = find_mcap(bag_dir)
     folder = os.path.dirname(os.path.abspath(src))
     if not force and is_valid_bag(folder):

@@ -14,6 +14,20 @@ SIM_NODES = ("dynamics", "environment", "sensors", "controller")
 
 
 def scenario_path(name_or_path, scenario_dir):
+    """The file of a scenario given by name (``<scenario_dir>/<name>.yaml``) or by path.
+
+    Parameters
+    ----------
+    name_or_path : str
+        A scenario name or a YAML path.
+    scenario_dir : str
+        The directory of the named scenarios.
+
+    Returns
+    -------
+    str
+        The path (ParameterError naming the known scenarios when there is none).
+    """
     if os.path.sep in name_or_path or name_or_path.endswith((".yaml", ".yml")):
         path = name_or_path
     else:
@@ -32,7 +46,18 @@ def rotation_angle_from_epoch(p):
     """The Earth rotation angle at the epoch of a scenario that does not type it [deg]: the GMST
     of `epoch_utc` (erfa.gmst06, UT1 = UTC + earth.dut1_s) with Earth rotation, 0 without (the
     Earth-fixed frame aligned with the inertial frame). An unparsable epoch keeps the default
-    (the cross-check then names the epoch)."""
+    (the cross-check then names the epoch).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved parameters (earth.rotation, epoch_utc, earth.dut1_s).
+
+    Returns
+    -------
+    float
+        The angle [deg].
+    """
     if not p["earth.rotation"]:
         return 0.0
     try:
@@ -46,7 +71,22 @@ def resolve_scenario(path, overrides=(), nodes=SIM_NODES + ("recorder",)):
     """{node: resolved params} for `nodes`, from the scenario file and (name, value) overrides.
 
     Names in the '/**' section and un-prefixed overrides apply to every node whose schema has
-    them (and must exist in at least one); 'node:name' targets one node."""
+    them (and must exist in at least one); 'node:name' targets one node.
+
+    Parameters
+    ----------
+    path : str
+        Scenario YAML (ros__parameters per node).
+    overrides : sequence of (str, object), optional
+        (name or 'node:name', value) pairs (--set).
+    nodes : tuple of str, optional
+        The nodes to resolve.
+
+    Returns
+    -------
+    dict
+        {node: {name: value}} validated and cross-checked (ParameterError: one line).
+    """
     sections = load_parameter_file(path)
     per_node = {n: {} for n in nodes}
     known_nodes = set(NODE_SCHEMAS)
@@ -114,7 +154,18 @@ def resolve_scenario(path, overrides=(), nodes=SIM_NODES + ("recorder",)):
 def merged_node_parameters(resolved):
     """One flat parameter dict of a resolved scenario (the in-process and batch drivers' view):
     the sections of the simulation nodes merged, dynamics last (its values win, as in the graph
-    every node reads the shared `/**` group)."""
+    every node reads the shared `/**` group).
+
+    Parameters
+    ----------
+    resolved : dict
+        {node: params} of `resolve_scenario`.
+
+    Returns
+    -------
+    dict
+        {name: value}.
+    """
     merged = {}
     for n in ("recorder", "controller", "sensors", "environment", "dynamics"):
         merged.update(resolved[n])
@@ -124,7 +175,20 @@ def merged_node_parameters(resolved):
 def planner_section(path, overrides=()):
     """Parameters of the optional stereo_planner node of a scenario (None if the scenario has no
     'stereo_planner' section), checked against the planner node's schema
-    (stereo_planner.parameters.STEREO_PLANNER: names, types, option choices)."""
+    (stereo_planner.parameters.STEREO_PLANNER: names, types, option choices).
+
+    Parameters
+    ----------
+    path : str
+        Scenario YAML.
+    overrides : sequence of (str, object), optional
+        Overrides; the 'stereo_planner:name' ones apply.
+
+    Returns
+    -------
+    dict or None
+        The resolved planner parameters.
+    """
     from stereo_planner.parameters import STEREO_PLANNER
     sections = load_parameter_file(path)
     if "stereo_planner" not in sections:
@@ -135,4 +199,16 @@ def planner_section(path, overrides=()):
 
 
 def parse_overrides(set_options):
+    """The (name, value) pairs of --set options.
+
+    Parameters
+    ----------
+    set_options : sequence of str
+        'name=value' texts (value in YAML syntax).
+
+    Returns
+    -------
+    list of (str, object)
+        Overrides for `resolve_scenario`.
+    """
     return [parse_set_option(s) for s in set_options]

@@ -26,13 +26,35 @@ _PORT = re.compile(r"^fastrtps_port(\d{1,5})$")
 
 
 def domain_ports(domain_id):
-    """The shared-memory port numbers of a ROS domain: the RTPS ports 7400 + 250 d + [0, 250)."""
+    """The shared-memory port numbers of a ROS domain: the RTPS ports 7400 + 250 d + [0, 250).
+
+    Parameters
+    ----------
+    domain_id : int
+        ROS_DOMAIN_ID.
+
+    Returns
+    -------
+    range
+        The ports.
+    """
     base = 7400 + 250 * int(domain_id)
     return range(base, base + 250)
 
 
 def files_in_use(shm_dir=SHM_DIR):
-    """Every file under `shm_dir` that a live process (one we may inspect) has mapped or open."""
+    """Every file under `shm_dir` that a live process (one we may inspect) has mapped or open.
+
+    Parameters
+    ----------
+    shm_dir : str, optional
+        The shared-memory directory.
+
+    Returns
+    -------
+    set of str
+        Paths.
+    """
     used = set()
     prefix = shm_dir.rstrip("/") + "/"
     for pid in os.listdir("/proc"):
@@ -57,7 +79,18 @@ def files_in_use(shm_dir=SHM_DIR):
 
 
 def is_locked(path):
-    """Does a live process hold a lock on `path` (Fast DDS' liveness lock files)?"""
+    """Does a live process hold a lock on `path` (Fast DDS' liveness lock files)?
+
+    Parameters
+    ----------
+    path : str
+        The file.
+
+    Returns
+    -------
+    bool
+        True when locked (False when it cannot be opened).
+    """
     try:
         fd = os.open(path, os.O_RDONLY)
     except OSError:
@@ -73,7 +106,20 @@ def is_locked(path):
 
 def clean_dead_files(domain_id=None, shm_dir=SHM_DIR):
     """Remove the Fast DDS shared-memory files of dead processes (rules in the module
-    docstring); return the sorted names removed."""
+    docstring).
+
+    Parameters
+    ----------
+    domain_id : int, optional
+        Also the port files of this domain (default: only the dead processes' segments).
+    shm_dir : str, optional
+        The shared-memory directory.
+
+    Returns
+    -------
+    list of str
+        The sorted names removed.
+    """
     try:
         names = os.listdir(shm_dir)
     except OSError:

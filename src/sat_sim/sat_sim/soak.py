@@ -9,7 +9,27 @@ from .scenario import resolve_scenario
 
 
 def soak(scenario_path, run_dir, orbits, overrides=(), sample_every_ticks=200):
-    """Run `orbits` orbits; returns the summary plus per-node RSS samples [(orbit, rss_MB)]."""
+    """Run `orbits` orbits over DDS with each node's memory sampled.
+
+    Parameters
+    ----------
+    scenario_path : str
+        Scenario YAML.
+    run_dir : str
+        Directory of the run files and the bag.
+    orbits : float
+        Run length [orbits].
+    overrides : sequence of (str, object), optional
+        Parameter overrides (sat_sim.scenario.resolve_scenario).
+    sample_every_ticks : int, optional
+        Ticks between RSS samples.
+
+    Returns
+    -------
+    dict
+        The run summary (sat_sim.launcher.summarize) plus "rss_samples" {node: [(orbit,
+        rss_MB)]} (with the node's children) and "orbital_period_s".
+    """
     resolved = resolve_scenario(scenario_path, list(overrides) + [("run.orbits", float(orbits)),
                                                                  ("run.duration_s", 0.0)])
     from sat_dynamics.plant import build_plant
@@ -40,7 +60,20 @@ def soak(scenario_path, run_dir, orbits, overrides=(), sample_every_ticks=200):
 
 def rss_growth(samples, start_orbit, end_orbit):
     """RSS at the end minus RSS at the start of [start_orbit, end_orbit] (MB; the mean of the
-    samples within 0.25 orbit of each end, to smooth allocator noise)."""
+    samples within 0.25 orbit of each end, to smooth allocator noise).
+
+    Parameters
+    ----------
+    samples : sequence of (float, float)
+        (orbit, rss_MB) of one node.
+    start_orbit, end_orbit : float
+        The interval [orbits].
+
+    Returns
+    -------
+    float or None
+        Growth [MB], None when either end has no sample.
+    """
     def near(o):
         vals = [r for x, r in samples if abs(x - o) <= 0.25]
         return sum(vals) / len(vals) if vals else None

@@ -7,7 +7,20 @@ import json
 def attach_stereo_program(controller, planner_params):
     """Plan with the stereo_planner node's parameters (a `planner_section` dict) and give the
     program and the image windows to `controller` (one with `set_program_msg`, i.e.
-    `wheel_track`). Returns the plan."""
+    `wheel_track`).
+
+    Parameters
+    ----------
+    controller : sat_controller.protocol.Controller
+        The law (one with `follows_program`, i.e. wheel_track).
+    planner_params : dict
+        The stereo_planner node's parameters (sat_sim.scenario.planner_section).
+
+    Returns
+    -------
+    stereo_planner.planner.StereoPlan
+        The plan.
+    """
     from stereo_planner.messages import program_to_msg, timeline_to_json
     from stereo_planner.parameters import plan_from_parameters
     plan, step, t0 = plan_from_parameters(planner_params)

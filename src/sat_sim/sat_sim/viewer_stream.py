@@ -82,6 +82,8 @@ class ViewerStream:
         The derived topics to produce (the others are not computed).
     camera : bool
         Draw the camera's boresight and ground point (a run with an imaging program).
+    req : sat_common.requirement constants, optional
+        The pointing requirement the markers colour against.
     """
 
     def __init__(self, p, topics, camera=False, req=REQUIREMENT):
@@ -104,7 +106,20 @@ class ViewerStream:
         self._body = V.body_shape(self.geometry)
 
     def add(self, topic, data):
-        """Feed one raw CDR message of a source topic; returns [(topic, t_ns, bytes)] ready."""
+        """Feed one raw CDR message of a source topic.
+
+        Parameters
+        ----------
+        topic : str
+            The source topic (/truth/odom, the field or the dipole).
+        data : bytes
+            The CDR message.
+
+        Returns
+        -------
+        list of (str, int, bytes)
+            Derived messages ready (topic, t_ns, CDR), in time order.
+        """
         if not cdr.little_endian(data):
             return []
         if topic == TRUTH:
@@ -120,7 +135,18 @@ class ViewerStream:
 
     def flush(self, final=False):
         """Process the buffered ticks (all of them when `final`, else those LAG_TICKS behind the
-        newest truth); returns [(topic, t_ns, bytes)] in time order."""
+        newest truth).
+
+        Parameters
+        ----------
+        final : bool, optional
+            Process every buffered tick (at the end of the run).
+
+        Returns
+        -------
+        list of (str, int, bytes)
+            Derived messages (topic, t_ns, CDR), in time order.
+        """
         if not self.rows:
             return []
         self.rows.sort(key=lambda row: row[0])
