@@ -78,11 +78,13 @@ CHECKED = (
     "sat_sensors.models",
     "sat_sensors.sensors_node",
     "sat_sim.analysis",
+    "sat_sim.bag",
     "sat_sim.cdr",
     "sat_sim.recover",
     "sat_sim.scenario",
     "sat_sim.shm",
     "sat_sim.soak",
+    "sat_sim.stereo_analysis",
     "sat_sim.stereo_program",
     "sat_sim.viewer",
     "sat_sim.viewer_stream",
@@ -116,7 +118,6 @@ PENDING = {
     "sat_campaign.report": _NOT_YET,
     "sat_campaign.requirement": _NOT_YET,
     "sat_campaign.statistics": _NOT_YET,
-    "sat_sim.bag": _NOT_YET,
     "sat_sim.compiled_driver": _NOT_YET,
     "sat_sim.domain": _NOT_YET,
     "sat_sim.driver": _NOT_YET,
@@ -124,7 +125,6 @@ PENDING = {
     "sat_sim.recorder_node": _NOT_YET,
     "sat_sim.replay": _NOT_YET,
     "sat_sim.run_files": _NOT_YET,
-    "sat_sim.stereo_analysis": _NOT_YET,
 }
 
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")

@@ -14,6 +14,18 @@ class BagError(ValueError):
 
 
 def open_reader(path):
+    """Open a rosbag2 bag with rosbags' AnyReader (Jazzy type store).
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+
+    Returns
+    -------
+    rosbags.highlevel.AnyReader
+        The open reader (BagError, one line, when it cannot be read).
+    """
     if not os.path.exists(path):
         raise BagError(f"{path}: no such file or directory")
     try:
@@ -26,7 +38,18 @@ def open_reader(path):
 
 
 def topic_counts(path):
-    """{topic: message count} from the bag's index."""
+    """{topic: message count} from the bag's index.
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+
+    Returns
+    -------
+    dict
+        {topic: count}.
+    """
     with _reader(path) as r:
         return {c.topic: c.msgcount for c in r.connections}
 
@@ -44,7 +67,20 @@ class _reader:
 
 
 def read_messages(path, topics):
-    """{topic: [(log_time_ns, msg), ...]} for the requested topics (deserialised)."""
+    """The messages of the requested topics (deserialised).
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+    topics : sequence of str
+        Topic names.
+
+    Returns
+    -------
+    dict
+        {topic: [(log_time_ns, msg), ...]} (an empty list for a topic not in the bag).
+    """
     out = {t: [] for t in topics}
     with _reader(path) as r:
         conns = [c for c in r.connections if c.topic in out]
@@ -54,7 +90,20 @@ def read_messages(path, topics):
 
 
 def strings(path, topic):
-    """JSON payloads of a std_msgs/String topic."""
+    """JSON payloads of a std_msgs/String topic.
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+    topic : str
+        The topic.
+
+    Returns
+    -------
+    list
+        The decoded payloads, in log order.
+    """
     return [json.loads(m.data) for _, m in read_messages(path, [topic])[topic]]
 
 
@@ -63,7 +112,19 @@ def _stamp(m):
 
 
 def truth_arrays(path):
-    """/truth/odom as arrays: t_s (K,), r_eci (K,3), q (K,4) body->ECI, omega (K,3), v_body (K,3)."""
+    """/truth/odom as arrays.
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+
+    Returns
+    -------
+    dict
+        t_s (K,) [s], r_eci (K, 3) [m], q (K, 4) body -> ECI, omega (K, 3) [rad/s], v_body
+        (K, 3) [m/s].
+    """
     msgs = read_messages(path, ["/truth/odom"])["/truth/odom"]
     if not msgs:
         raise BagError(f"{path}: no /truth/odom messages")
@@ -77,7 +138,22 @@ def truth_arrays(path):
 
 
 def vector_arrays(path, topic):
-    """(t_s, (K, 3)) of a Vector3Stamped / MagneticField / WrenchStamped topic."""
+    """The stamps and vectors of a Vector3Stamped / MagneticField / WrenchStamped topic.
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+    topic : str
+        The topic.
+
+    Returns
+    -------
+    t_s : ndarray, shape (K,)
+        Header stamps [s].
+    values : ndarray, shape (K, 3)
+        The vectors, in the topic's unit.
+    """
     msgs = read_messages(path, [topic])[topic]
     vals = []
     for _, m in msgs:
@@ -87,13 +163,41 @@ def vector_arrays(path, topic):
 
 
 def joint_arrays(path, topic):
-    """(t_s (K,), velocity (K, n), effort (K, n)) of a sensor_msgs/JointState topic (wheels)."""
+    """The arrays of a sensor_msgs/JointState topic (wheels).
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+    topic : str
+        The topic.
+
+    Returns
+    -------
+    t_s, velocity, effort : ndarray
+        As `joint_fields`.
+    """
     return joint_fields(read_messages(path, [topic])[topic])
 
 
 def joint_fields(msgs):
     """(t_s, velocity, effort) of already read JointState messages [(t, msg), ...]; a field a
-    message leaves empty is NaN."""
+    message leaves empty is NaN.
+
+    Parameters
+    ----------
+    msgs : list of (int, message)
+        (log time [ns], sensor_msgs/JointState).
+
+    Returns
+    -------
+    t_s : ndarray, shape (K,)
+        Header stamps [s].
+    velocity : ndarray, shape (K, n)
+        Velocities [rad/s].
+    effort : ndarray, shape (K, n)
+        Efforts [N m].
+    """
     t = np.array([_stamp(m) for _, m in msgs]) / 1e9
     n = len(msgs[0][1].name) if msgs else 0
     vel = np.array([list(m.velocity) if len(m.velocity) else [np.nan] * n for _, m in msgs]).reshape(-1, n)

@@ -48,6 +48,18 @@ MISS_LIMIT_M = 1000.0
 
 
 def is_stereo_bag(path):
+    """Whether a bag holds a /stereo/program message (a stereo run).
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+
+    Returns
+    -------
+    bool
+        False also for an unreadable bag.
+    """
     try:
         return B.topic_counts(path).get(PROGRAM, 0) > 0
     except BagError:
@@ -67,7 +79,24 @@ def _rz(angle):
 
 def interpolate_truth(truth, t_s):
     """(r_eci (M,3), v_eci (M,3), q body->ECI (M,4)) at times t_s inside the ticks: cubic
-    Hermite of the position with the velocity, of the attitude with the body rate."""
+    Hermite of the position with the velocity, of the attitude with the body rate.
+
+    Parameters
+    ----------
+    truth : dict
+        t_s (K,), r_eci (K, 3), q (K, 4) body -> ECI, omega (K, 3), v_body (K, 3) (sat_sim.bag.truth_arrays).
+    t_s : array_like, shape (M,)
+        Times [s] inside the recorded span (ValueError otherwise).
+
+    Returns
+    -------
+    r_eci : ndarray, shape (M, 3)
+        Position [m].
+    v_eci : ndarray, shape (M, 3)
+        Velocity [m/s].
+    q : ndarray, shape (M, 4)
+        Attitude body -> ECI.
+    """
     t = truth["t_s"]
     tq = np.asarray(t_s, dtype=float)
     if tq.min() < t[0] or tq.max() > t[-1]:
@@ -89,7 +118,26 @@ def hermite_attitude(t, q, omega_body, tq, k=None):
     interval, R_k exp(phi(x)) with phi the cubic Hermite of the rotation vector (phi(0) = 0,
     phi(1) = log(R_k^T R_k+1), end derivatives h omega_k, h omega_k+1). A torque held over the tick
     gives a near-constant acceleration, which the cubic follows (slerp would not: 1e-4 rad at the
-    start of a 2.4e-3 rad/s^2 slew)."""
+    start of a 2.4e-3 rad/s^2 slew).
+
+    Parameters
+    ----------
+    t : ndarray, shape (K,)
+        Tick times [s].
+    q : ndarray, shape (K, 4)
+        Attitudes body -> ECI.
+    omega_body : ndarray, shape (K, 3)
+        Body rates [rad/s].
+    tq : ndarray, shape (M,)
+        Query times [s].
+    k : ndarray of int, shape (M,), optional
+        The tick interval of each query (default: searched).
+
+    Returns
+    -------
+    ndarray, shape (M, 4)
+        Attitudes body -> ECI.
+    """
     if k is None:
         k = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, len(t) - 2)
     rot = Rotation.from_quat(q)
@@ -102,6 +150,20 @@ def hermite_attitude(t, q, omega_body, tq, k=None):
 
 
 def read_stereo_bag(path):
+    """What the stereo analysis reads from a bag (BagError, one line, when it is not a stereo run).
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+
+    Returns
+    -------
+    dict
+        truth (sat_sim.bag.truth_arrays), program (the last /stereo/program message), timeline
+        and provenance (decoded JSON); with wheels wheel_t, wheel_speed, wheel_applied and
+        cmd_t, wheel_cmd (sat_sim.bag.joint_fields).
+    """
     topics = ["/truth/odom", PROGRAM, TIMELINE, "/satsim/provenance", TRUTH_WHEELS, WHEEL_CMD]
     try:
         msgs = B.read_messages(path, topics)
@@ -151,7 +213,32 @@ def program_demand(program, truth, J, A, h0_body, n_rad_s, t_s):
     and torque (M, n_w) at times t_s. Reference inertial rate w_r = w_ref + R_ref^T n Y0 (body
     axes), body momentum J w_r, the wheels hold the rest of the total momentum (inertial, fixed
     at its value at t_s[0], from h0_body and the reference attitude there); torque
-    tau = J w_r' + w_r x (J w_r + A h), u = -A^+ tau, h = A^+ h_w (minimum norm)."""
+    tau = J w_r' + w_r x (J w_r + A h), u = -A^+ tau, h = A^+ h_w (minimum norm).
+
+    Parameters
+    ----------
+    program : sat_controller.wheel_control.AttitudeProgram
+        The reference.
+    truth : dict
+        t_s (K,), r_eci (K, 3), q (K, 4) body -> ECI, omega (K, 3), v_body (K, 3) (sat_sim.bag.truth_arrays).
+    J : ndarray, shape (3, 3)
+        Inertia [kg m^2].
+    A : ndarray, shape (3, n_w)
+        Spin axes.
+    h0_body : ndarray, shape (3,)
+        Wheels' momentum in body axes at t_s[0] [N m s].
+    n_rad_s : float
+        Orbit rate [rad/s].
+    t_s : ndarray, shape (M,)
+        Times [s].
+
+    Returns
+    -------
+    h : ndarray, shape (M, n_w)
+        Per-wheel momentum [N m s].
+    u : ndarray, shape (M, n_w)
+        Per-wheel torque [N m].
+    """
     r, v, _ = interpolate_truth(truth, t_s)
     from sat_dynamics.attitude import orbital_frame
     C_oe = orbital_frame(r, v)                                     # (M, 3, 3) ECI -> orbital
@@ -172,7 +259,31 @@ def program_demand(program, truth, J, A, h0_body, n_rad_s, t_s):
 def image_metrics(plan, t0, truth, raan_rad, miss_limit_m=MISS_LIMIT_M):
     """Per image: pointing error, boresight error and ground miss of every line from a truth
     time series (dict t_s, r_eci, q body->ECI, omega, v_body: /truth/odom or the in-process
-    driver's record). Returns (per-image dicts, [(t_lines, error [rad], miss [m])], covered)."""
+    driver's record).
+
+    Parameters
+    ----------
+    plan : stereo_planner.planner.StereoPlan
+        The plan flown.
+    t0 : float
+        Sim time of the plan's t = 0 [s].
+    truth : dict
+        t_s (K,), r_eci (K, 3), q (K, 4) body -> ECI, omega (K, 3), v_body (K, 3) (sat_sim.bag.truth_arrays).
+    raan_rad : float
+        RAAN of the orbit [rad] (the planner's frame against ECI).
+    miss_limit_m : float, optional
+        Ground miss counted as within the limit [m].
+
+    Returns
+    -------
+    images : list of dict
+        Per image: covered, pointing/boresight error statistics [deg], miss statistics [m],
+        lines off the Earth and within the limit.
+    series : list of (ndarray, ndarray, ndarray)
+        Per image (line times [s], pointing error [rad], miss [m]).
+    covered : bool
+        Both images inside the run.
+    """
     from stereo_planner.attitude import body_quaternion
     from stereo_planner.verification import (great_circle_distance_m, ground_points_from_state,
                                              strip_line_centres)
@@ -217,7 +328,24 @@ def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M, out_dir=None, plots=Fals
     """The stereo analysis of a bag (see the module docstring); returns a JSON-ready dict.
     With `plots`, writes stereo_miss.png (miss per line), stereo_pointing.png (pointing error
     over the images) and stereo_wheels.png (wheel momenta and torques against their limits) to
-    `out_dir` (default: the folder holding the bag)."""
+    `out_dir` (default: the folder holding the bag).
+
+    Parameters
+    ----------
+    path : str
+        The bag folder.
+    miss_limit_m : float, optional
+        Ground miss limit [m].
+    out_dir : str, optional
+        Folder of the plots.
+    plots : bool, optional
+        Write the plots.
+
+    Returns
+    -------
+    dict
+        The analysis (timeline, images, wheels, ...), JSON-ready.
+    """
     d = read_stereo_bag(path)
     prov = d["provenance"].get("parameters", {})
     if "stereo_planner" not in prov:
@@ -311,13 +439,39 @@ def _wheel_report(d, dyn, ctl, truth, plan, t0):
 
 
 def ptl_start(plan, ctl, t0):
-    """Sim time at which the controller leaves orbital hold for the program (its lead-in)."""
+    """Sim time at which the controller leaves orbital hold for the program (its lead-in).
+
+    Parameters
+    ----------
+    plan : stereo_planner.planner.StereoPlan
+        The plan.
+    ctl : dict
+        The controller's parameters (wheel_track.settle_s, wheel_track.lead_in_s).
+    t0 : float
+        Sim time of the plan's t = 0 [s].
+
+    Returns
+    -------
+    float
+        Time [s].
+    """
     return t0 + plan.timeline.t_n1_s - ctl.get("wheel_track.settle_s", 60.0) \
         - ctl.get("wheel_track.lead_in_s", 120.0)
 
 
 def format_stereo_summary(s):
-    """A few lines for the run summary and scripts/analyze_bag.py."""
+    """A few lines for the run summary and scripts/analyze_bag.py.
+
+    Parameters
+    ----------
+    s : dict
+        An analysis of `analyse_stereo_bag`.
+
+    Returns
+    -------
+    str
+        The lines.
+    """
     lines = []
     tl = s.get("timeline", {})
     if tl.get("t_n1") is not None:
