@@ -36,6 +36,9 @@ from numpydoc.validate import validate
 PACKAGES = ("sat_common", "sat_dynamics", "sat_sensors", "sat_controller", "sat_sim",
             "sat_campaign", "stereo_planner")
 CHECKED = (
+    "sat_campaign.factors",
+    "sat_campaign.indices",
+    "sat_campaign.statistics",
     "sat_common.codecs",
     "sat_common.interface",
     "sat_common.node_support",
@@ -108,8 +111,6 @@ PENDING = {
     "sat_campaign.budget": _NOT_YET,
     "sat_campaign.cli": _NOT_YET,
     "sat_campaign.distributed": _NOT_YET,
-    "sat_campaign.factors": _NOT_YET,
-    "sat_campaign.indices": _NOT_YET,
     "sat_campaign.models": _NOT_YET,
     "sat_campaign.montecarlo": _NOT_YET,
     "sat_campaign.paper": _NOT_YET,
@@ -117,7 +118,6 @@ PENDING = {
     "sat_campaign.plots": _NOT_YET,
     "sat_campaign.report": _NOT_YET,
     "sat_campaign.requirement": _NOT_YET,
-    "sat_campaign.statistics": _NOT_YET,
     "sat_sim.compiled_driver": _NOT_YET,
     "sat_sim.domain": _NOT_YET,
     "sat_sim.driver": _NOT_YET,

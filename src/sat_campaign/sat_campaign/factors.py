@@ -12,6 +12,22 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Factor:
+    """A random factor of the pitch model (Table 3's first column).
+
+    Parameters
+    ----------
+    name : str
+        Column / case name.
+    case : int
+        Table 3 case number.
+    bound : float
+        Table 2 value, in `unit`.
+    unit : str
+        Unit of the bound ("rel", "m", "deg", "deg/s").
+    enters : str
+        How the factor enters the model (A-21).
+    """
+
     name: str         # column / case name
     case: int         # Table 3 case number (pitch model) or running number (three-axis)
     bound: float      # Table 2 value, in `unit`
@@ -42,6 +58,30 @@ PITCH_FACTORS = (
 # to 'max' with the bound on one component only (signed), every other bound to 0.
 @dataclass(frozen=True)
 class SimFactor:
+    """A random factor of the three-axis simulation: one component of a Table 2 row.
+
+    Parameters
+    ----------
+    name : str
+        Case name.
+    case : int
+        Running number.
+    table2 : int
+        Table 2 row.
+    param : str
+        Bound parameter of the simulation.
+    dist : str
+        Its distribution parameter.
+    component : int
+        Component index (-1: scalar).
+    bound : float
+        Table 2 value, in `unit`.
+    unit : str
+        Unit of the bound.
+    enters : str
+        How the factor enters the model (A-21).
+    """
+
     name: str
     case: int
     table2: int       # Table 2 row
@@ -94,12 +134,38 @@ SIM_BOUND_PARAMS = tuple(dict.fromkeys((f.param, f.dist) for f in SIM_FACTORS))
 
 
 def sim_nominal_overrides(params):
-    """Parameters of the nominal three-axis case: every Table 2 draw off ('none')."""
+    """Parameters of the nominal three-axis case: every Table 2 draw off ('none').
+
+    Parameters
+    ----------
+    params : dict
+        The simulation's resolved parameters.
+
+    Returns
+    -------
+    dict
+        {distribution parameter: "none"}.
+    """
     return {dist: "none" for _, dist in SIM_BOUND_PARAMS}
 
 
 def sim_factor_overrides(params, factor, sign):
-    """Parameters of one budget case: `factor` at sign * bound ('max' draw), all others off."""
+    """Parameters of one budget case: `factor` at sign * bound ('max' draw), all others off.
+
+    Parameters
+    ----------
+    params : dict
+        The simulation's resolved parameters.
+    factor : SimFactor
+        The factor.
+    sign : float
+        +1 or -1.
+
+    Returns
+    -------
+    dict
+        Overrides.
+    """
     over = sim_nominal_overrides(params)
     for param, dist in SIM_BOUND_PARAMS:
         if param == factor.param:
@@ -118,7 +184,20 @@ def sim_factor_overrides(params, factor, sign):
 
 
 def sim_montecarlo_overrides(params, distribution="uniform"):
-    """All Table 2 factors drawn together per run seed, each within its Table 2 bound."""
+    """All Table 2 factors drawn together per run seed, each within its Table 2 bound.
+
+    Parameters
+    ----------
+    params : dict
+        The simulation's resolved parameters.
+    distribution : str, optional
+        Distribution of every draw ("uniform", ...).
+
+    Returns
+    -------
+    dict
+        Overrides.
+    """
     over = {}
     for f in SIM_FACTORS:
         over[f.dist] = distribution

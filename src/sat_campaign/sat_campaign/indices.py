@@ -61,7 +61,24 @@ def pointing_indices(t_s, x, window_start_s, rpe_window_s=60.0):
     is max |x| (temporal interpretation, 100 %) and the temporal 99.73 % quantile of |x|.
     RPE: the window is cut into consecutive blocks of `rpe_window_s` (the last incomplete block
     dropped); the relative error is x minus its block mean, its index max |x - block mean|; MPE is
-    the largest |block mean|. NaN where the window holds no sample (or no full block)."""
+    the largest |block mean|. NaN where the window holds no sample (or no full block).
+
+    Parameters
+    ----------
+    t_s : array_like, shape (K,)
+        Record times [s].
+    x : array_like, shape (K,)
+        The channel's error (deg or deg/s).
+    window_start_s : float
+        Start of the evaluation window [s].
+    rpe_window_s : float, optional
+        RPE block length [s].
+
+    Returns
+    -------
+    dict
+        {INDEX_KEYS name: float} in x's unit.
+    """
     t_s, x = np.asarray(t_s, float), np.asarray(x, float)
     w = x[t_s >= window_start_s]
     out = dict.fromkeys(INDEX_KEYS, float("nan"))
@@ -88,7 +105,24 @@ def budget_indices(options=None, data=None, rpe_window_s=60.0, record_every=10):
     the effect split (shift of the signed mean, change of the std) and its class.
 
     Returns a list of rows (run_id, factor, sign, pitch_*, pitch_rate_*, knowledge_pitch_deg,
-    knowledge_rate_deg_s, effect_mean_shift, effect_std_change, effect_class)."""
+    knowledge_rate_deg_s, effect_mean_shift, effect_std_change, effect_class).
+
+    Parameters
+    ----------
+    options : sat_campaign.pitch_model.PitchOptions, optional
+        Model options (default: the paper's).
+    data : sat_campaign.pitch_model.PitchData, optional
+        Model data (default: the paper's).
+    rpe_window_s : float, optional
+        RPE block length [s] (`pointing_indices`).
+    record_every : int, optional
+        Record every this many steps.
+
+    Returns
+    -------
+    list of dict
+        One row per run.
+    """
     from . import pitch_model as pm
     options = options or pm.PitchOptions()
     data = data or pm.PitchData()
@@ -129,7 +163,24 @@ def budget_indices(options=None, data=None, rpe_window_s=60.0, record_every=10):
 def effect_class(mean_shift, std_change, std_nom, scale):
     """'bias' (the factor moves the mean), 'periodic' (it changes the periodic part), 'bias +
     periodic', or 'none' (both below 1e-4 of the nominal max |x|). A part counts when it is at
-    least a tenth of the other."""
+    least a tenth of the other.
+
+    Parameters
+    ----------
+    mean_shift : float
+        Shift of the signed mean against the nominal.
+    std_change : float
+        Change of the std against the nominal.
+    std_nom : float
+        Nominal std (unused by the rule; kept for the callers' symmetry).
+    scale : float
+        The nominal max |x|.
+
+    Returns
+    -------
+    str
+        "bias", "periodic", "bias + periodic" or "none".
+    """
     tiny = 1e-4 * scale
     am, ast_ = abs(mean_shift), abs(std_change)
     if am < tiny and ast_ < tiny:
@@ -166,7 +217,25 @@ def summation(index_rows, budget_summary, mc=None, distribution="uniform"):
     parts share the orbit's phase, so they add linearly at their amplitude); 'ECSS sum |mu| + ...'
     the same with |mu_0| + sum |mu_i| (bias means of unknown sign added in magnitude);
     'Monte Carlo q99.73' the quantile of the per-run max |x| with its CI (from `mc`, the output of
-    `montecarlo.mc_summary`)."""
+    `montecarlo.mc_summary`).
+
+    Parameters
+    ----------
+    index_rows : list of dict
+        The rows of `budget_indices`.
+    budget_summary : dict
+        {channel: statistics.budget_summary of the channel}.
+    mc : dict, optional
+        The Monte Carlo summary (montecarlo.mc_summary).
+    distribution : {"uniform", "gaussian"}, optional
+        How the Monte Carlo draws the factors (sigma_i = half range / sqrt(3) or / 3).
+
+    Returns
+    -------
+    list of dict
+        One row per channel and rule: rule, value (the total), CI bounds (Monte Carlo),
+        requirement, margin, used_fraction, passed.
+    """
     if distribution not in ("uniform", "gaussian"):
         raise ValueError(f"distribution {distribution!r}: choose uniform or gaussian")
     by_id = {r["run_id"]: r for r in index_rows}
@@ -207,7 +276,20 @@ def summation(index_rows, budget_summary, mc=None, distribution="uniform"):
 def factor_contributions(index_rows, distribution="uniform"):
     """Per factor and channel: class, mean shifts at +-bound, mu_i, sigma_i (see `summation`), the
     change of max |x| (dmax) and of the periodic amplitude (damp) at the worse bound, the effect
-    class measured, and the knowledge errors at +bound."""
+    class measured, and the knowledge errors at +bound.
+
+    Parameters
+    ----------
+    index_rows : list of dict
+        The rows of `budget_indices`.
+    distribution : {"uniform", "gaussian"}, optional
+        How the Monte Carlo draws the factors (sigma_i = half range / sqrt(3) or / 3).
+
+    Returns
+    -------
+    list of dict
+        One row per factor.
+    """
     div = math.sqrt(3.0) if distribution == "uniform" else 3.0
     by_id = {r["run_id"]: r for r in index_rows}
     nom = by_id["nominal"]
@@ -230,7 +312,18 @@ def factor_contributions(index_rows, distribution="uniform"):
 
 
 def index_table(index_rows):
-    """Per run and channel the indices with the requirement, margin (on the APE) and pass/fail."""
+    """Per run and channel the indices with the requirement, margin (on the APE) and pass/fail.
+
+    Parameters
+    ----------
+    index_rows : list of dict
+        The rows of `budget_indices`.
+
+    Returns
+    -------
+    list of dict
+        One row per run and channel.
+    """
     out = []
     for r in index_rows:
         for ch, unit, req in CHANNELS:

@@ -34,7 +34,22 @@ P_3SIGMA = 0.9973
 
 def window_metric(x, metric="max_abs", axis=-1):
     """Accuracy statistic of samples `x` along `axis` (A-12): max|x|, 3 RMS, or |mean| + 3 std
-    (population std). NaN for an empty window."""
+    (population std). NaN for an empty window.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples (an error in its unit, e.g. deg).
+    metric : {"max_abs", "3rms", "mean3std"}, optional
+        The statistic (METRICS).
+    axis : int, optional
+        The sample axis.
+
+    Returns
+    -------
+    ndarray
+        The statistic, `x`'s shape without `axis`, in `x`'s unit.
+    """
     x = np.asarray(x, dtype=float)
     if x.shape[axis] == 0:
         return np.full(np.delete(x.shape, axis if axis >= 0 else x.ndim + axis), np.nan)
@@ -49,7 +64,26 @@ def window_metric(x, metric="max_abs", axis=-1):
 
 def metric_from_moments(max_abs, s1, s2, n, metric="max_abs"):
     """The same statistics from running moments (max|x|, sum x, sum x^2, count), which the batch
-    driver accumulates tick by tick instead of storing the record."""
+    driver accumulates tick by tick instead of storing the record.
+
+    Parameters
+    ----------
+    max_abs : array_like
+        max |x|.
+    s1 : array_like
+        sum x.
+    s2 : array_like
+        sum x^2.
+    n : array_like
+        Sample count.
+    metric : {"max_abs", "3rms", "mean3std"}, optional
+        The statistic.
+
+    Returns
+    -------
+    ndarray
+        The statistic (NaN where n = 0), in the unit of x.
+    """
     max_abs, s1, s2, n = (np.asarray(a, dtype=float) for a in (max_abs, s1, s2, n))
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = s1 / n
@@ -66,7 +100,20 @@ def metric_from_moments(max_abs, s1, s2, n, metric="max_abs"):
 
 
 def degradation(d_pert, d_nom):
-    """xi = 100 (D_pert - D_nom) / D_nom [%] (A-11). NaN where D_nom is 0 or not finite."""
+    """xi = 100 (D_pert - D_nom) / D_nom [%] (A-11). NaN where D_nom is 0 or not finite.
+
+    Parameters
+    ----------
+    d_pert : array_like
+        Perturbed accuracy figures D_pert,i.
+    d_nom : array_like
+        Nominal accuracy figure D_nom (same unit).
+
+    Returns
+    -------
+    ndarray
+        xi [%].
+    """
     d_pert = np.asarray(d_pert, dtype=float)
     d_nom = np.asarray(d_nom, dtype=float)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -74,19 +121,54 @@ def degradation(d_pert, d_nom):
 
 
 def worse_of(d_plus, d_minus):
-    """D_pert,i as the worse (larger) accuracy figure of the + and - runs (A-11)."""
+    """D_pert,i as the worse (larger) accuracy figure of the + and - runs (A-11).
+
+    Parameters
+    ----------
+    d_plus, d_minus : array_like
+        Accuracy figures of the + and - runs.
+
+    Returns
+    -------
+    ndarray
+        The element-wise maximum.
+    """
     return np.maximum(np.asarray(d_plus, dtype=float), np.asarray(d_minus, dtype=float))
 
 
 def mean_xi(xi):
-    """M: equally weighted arithmetic mean of the degradations [%] (A-11)."""
+    """M: equally weighted arithmetic mean of the degradations [%] (A-11).
+
+    Parameters
+    ----------
+    xi : array_like
+        Degradations [%].
+
+    Returns
+    -------
+    float
+        M [%].
+    """
     xi = np.asarray(xi, dtype=float)
     return float(np.mean(xi))
 
 
 def sigma_xi(xi, kind="population"):
     """Standard deviation of the degradations [%]: 'population' (1/n, A-11 default) or 'sample'
-    (1/(n-1)); NaN for a sample sigma of one factor."""
+    (1/(n-1)); NaN for a sample sigma of one factor.
+
+    Parameters
+    ----------
+    xi : array_like
+        Degradations [%].
+    kind : {"population", "sample"}, optional
+        The estimator (SIGMAS).
+
+    Returns
+    -------
+    float
+        sigma [%].
+    """
     xi = np.asarray(xi, dtype=float)
     if kind == "population":
         return float(np.std(xi, ddof=0))
@@ -96,13 +178,44 @@ def sigma_xi(xi, kind="population"):
 
 
 def limit_estimate(d_nom, m_percent, sigma_percent):
-    """[A, eq. (12)]: D_lim = D_nom + D_nom (M + 3 |sigma|) / 100."""
+    """[A, eq. (12)]: D_lim = D_nom + D_nom (M + 3 |sigma|) / 100.
+
+    Parameters
+    ----------
+    d_nom : float or ndarray
+        Nominal accuracy figure.
+    m_percent : float
+        M [%].
+    sigma_percent : float
+        sigma [%].
+
+    Returns
+    -------
+    float or ndarray
+        D_lim, in d_nom's unit.
+    """
     return d_nom + d_nom * (m_percent + 3.0 * abs(sigma_percent)) / 100.0
 
 
 def budget_summary(d_nom, d_pert, sigma="population"):
     """Method steps 3-4 for one channel: xi of every factor, M, both sigmas, D_lim with the chosen
-    sigma. `d_pert`: the factors' D_pert,i (already combined over the signs)."""
+    sigma.
+
+    Parameters
+    ----------
+    d_nom : float
+        Nominal accuracy figure D_nom.
+    d_pert : array_like, shape (F,)
+        The factors' D_pert,i (already combined over the signs).
+    sigma : {"population", "sample"}, optional
+        The sigma D_lim uses.
+
+    Returns
+    -------
+    dict
+        xi (list, [%]), n_factors, M, sigma_population, sigma_sample, sigma_used, D_nom,
+        D_lim (NaN when no xi is finite).
+    """
     xi = degradation(d_pert, d_nom)
     ok = np.isfinite(xi)
     if not np.any(ok):
@@ -119,7 +232,22 @@ def budget_summary(d_nom, d_pert, sigma="population"):
 
 
 def empirical_quantile(x, p=P_3SIGMA):
-    """x_(k) with k = ceil(n p) (1-based order statistic; the inverse of the empirical CDF)."""
+    """x_(k) with k = ceil(n p) (1-based order statistic; the inverse of the empirical CDF).
+
+    Parameters
+    ----------
+    x : array_like
+        Sample (non-empty, else ValueError).
+    p : float, optional
+        Probability (default 0.9973, the 3-sigma level).
+
+    Returns
+    -------
+    quantile : float
+        x_(k).
+    k : int
+        The rank.
+    """
     x = np.sort(np.asarray(x, dtype=float).ravel())
     n = x.size
     if n == 0:
@@ -132,7 +260,24 @@ def quantile_ci_ranks(n, p=P_3SIGMA, confidence=0.95):
     """1-based ranks (l, u) of the distribution-free two-sided CI [x_(l), x_(u)] of the
     p-quantile: with B ~ Binomial(n, p), P(x_(l) <= xi_p <= x_(u)) >= P(l <= B <= u - 1)
     = F(u - 1) - F(l - 1) >= confidence, equal tails alpha/2. l = 0 means no lower bound
-    (-inf), u = n + 1 no upper bound (+inf). Returns (l, u, coverage)."""
+    (-inf), u = n + 1 no upper bound (+inf).
+
+    Parameters
+    ----------
+    n : int
+        Sample size.
+    p : float, optional
+        Probability of the quantile.
+    confidence : float, optional
+        Two-sided confidence level.
+
+    Returns
+    -------
+    l, u : int
+        The ranks.
+    coverage : float
+        The interval's exact coverage.
+    """
     alpha = 1.0 - confidence
     # l: binom.ppf gives the smallest k with F(k) >= alpha/2, so F(l - 1) < alpha/2
     l = max(int(binom.ppf(alpha / 2.0, n, p)), 0)
@@ -146,7 +291,22 @@ def quantile_ci_ranks(n, p=P_3SIGMA, confidence=0.95):
 def quantile_with_ci(x, p=P_3SIGMA, confidence=0.95):
     """Empirical p-quantile and its order-statistic CI; bounds are None where the sample is too
     small to give one (e.g. an upper bound of the 99.73 % quantile needs x_(n) with
-    1 - p^n >= (1 + confidence) / 2, n >= 1365 at 95 %)."""
+    1 - p^n >= (1 + confidence) / 2, n >= 1365 at 95 %).
+
+    Parameters
+    ----------
+    x : array_like
+        Sample.
+    p : float, optional
+        Probability of the quantile.
+    confidence : float, optional
+        Two-sided confidence level.
+
+    Returns
+    -------
+    dict
+        p, n, quantile, rank, confidence, lower, lower_rank, upper, upper_rank, coverage, max.
+    """
     xs = np.sort(np.asarray(x, dtype=float).ravel())
     n = xs.size
     q, k = empirical_quantile(xs, p)
@@ -159,7 +319,22 @@ def quantile_with_ci(x, p=P_3SIGMA, confidence=0.95):
 
 def wilson_interval(k, n, confidence=0.95):
     """Wilson score interval of a binomial proportion k/n: (low, high), both in [0, 1]; the
-    bound is exactly 0 at k = 0 and exactly 1 at k = n."""
+    bound is exactly 0 at k = 0 and exactly 1 at k = n.
+
+    Parameters
+    ----------
+    k : int
+        Successes.
+    n : int
+        Trials (> 0, else ValueError).
+    confidence : float, optional
+        Two-sided confidence level.
+
+    Returns
+    -------
+    low, high : float
+        The interval.
+    """
     from scipy.stats import norm
     if n <= 0:
         raise ValueError("n must be positive")
@@ -175,7 +350,22 @@ def wilson_interval(k, n, confidence=0.95):
 
 def clopper_pearson_interval(k, n, confidence=0.95):
     """Exact (Clopper-Pearson) interval of a binomial proportion k/n: (low, high), from the
-    beta quantiles of equal tails."""
+    beta quantiles of equal tails.
+
+    Parameters
+    ----------
+    k : int
+        Successes.
+    n : int
+        Trials (> 0, else ValueError).
+    confidence : float, optional
+        Two-sided confidence level.
+
+    Returns
+    -------
+    low, high : float
+        The interval.
+    """
     from scipy.stats import beta
     if n <= 0:
         raise ValueError("n must be positive")
@@ -188,7 +378,22 @@ def clopper_pearson_interval(k, n, confidence=0.95):
 def pooled_three_sigma(means, stds, counts):
     """|mean| + 3 std per axis of the union of several runs' samples (A-12), from each run's
     per-axis mean (R, 3), population std (R, 3) and sample count (R,): (three_sigma (3,),
-    mean (3,), std (3,)), in the unit of the inputs."""
+    mean (3,), std (3,)), in the unit of the inputs.
+
+    Parameters
+    ----------
+    means : array_like, shape (R, 3)
+        Each run's per-axis mean.
+    stds : array_like, shape (R, 3)
+        Each run's per-axis population std.
+    counts : array_like, shape (R,)
+        Each run's sample count.
+
+    Returns
+    -------
+    three_sigma, mean, std : ndarray, shape (3,)
+        Of the pooled samples.
+    """
     m = np.asarray(means, dtype=float)
     s = np.asarray(stds, dtype=float)
     c = np.asarray(counts, dtype=float)[:, None]
@@ -200,5 +405,22 @@ def pooled_three_sigma(means, stds, counts):
 
 def percentile_table(x, percents, scale=1.0, suffix=""):
     """{f"p{q}{suffix}": np.percentile(x, q) / scale} for q in `percents` (numpy's linear
-    interpolation), e.g. times in s reported in min with scale=60, suffix="_min"."""
+    interpolation), e.g. times in s reported in min with scale=60, suffix="_min".
+
+    Parameters
+    ----------
+    x : array_like
+        Sample.
+    percents : iterable of float
+        Percentiles.
+    scale : float, optional
+        Divisor of the values.
+    suffix : str, optional
+        Suffix of the keys.
+
+    Returns
+    -------
+    dict
+        {"p<q><suffix>": value}.
+    """
     return {f"p{q}{suffix}": float(np.percentile(x, q) / scale) for q in percents}
