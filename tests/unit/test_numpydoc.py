@@ -36,8 +36,10 @@ from numpydoc.validate import validate
 PACKAGES = ("sat_common", "sat_dynamics", "sat_sensors", "sat_controller", "sat_sim",
             "sat_campaign", "stereo_planner")
 CHECKED = (
+    "sat_campaign.distributed",
     "sat_campaign.factors",
     "sat_campaign.indices",
+    "sat_campaign.montecarlo",
     "sat_campaign.statistics",
     "sat_common.codecs",
     "sat_common.interface",
@@ -110,9 +112,7 @@ PENDING = {
     "sat_campaign.batch": _NOT_YET,
     "sat_campaign.budget": _NOT_YET,
     "sat_campaign.cli": _NOT_YET,
-    "sat_campaign.distributed": _NOT_YET,
     "sat_campaign.models": _NOT_YET,
-    "sat_campaign.montecarlo": _NOT_YET,
     "sat_campaign.paper": _NOT_YET,
     "sat_campaign.pitch_model": _NOT_YET,
     "sat_campaign.plots": _NOT_YET,

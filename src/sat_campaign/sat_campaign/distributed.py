@@ -29,10 +29,23 @@ BASE_COLS = ("run_id", "kind", "factor", "sign", "seed")
 
 
 class CampaignError(Exception):
-    pass
+    """A campaign cannot run or resume (e.g. a results table of another configuration); str()
+    is one line."""
 
 
 def table_columns(model):
+    """Columns of a model's results table: run_id, kind, factor, sign, seed, then the model's.
+
+    Parameters
+    ----------
+    model : object
+        A campaign model (sat_campaign.models) with ``columns()``.
+
+    Returns
+    -------
+    list of str
+        Column names.
+    """
     return list(BASE_COLS) + list(model.columns())
 
 
@@ -49,7 +62,20 @@ def _parse(col, s):
 
 
 def read_rows(path, columns):
-    """Finished rows of a results table; rewrites the file without a torn last line."""
+    """Finished rows of a results table; rewrites the file without a torn last line.
+
+    Parameters
+    ----------
+    path : str
+        The CSV table (absent: no rows).
+    columns : list of str
+        Expected header (CampaignError otherwise).
+
+    Returns
+    -------
+    list of dict
+        {column: value} per row (floats bit-exact, ints and strings typed by column).
+    """
     if not os.path.exists(path):
         return []
     with open(path, encoding="utf-8", newline="") as f:
@@ -94,6 +120,17 @@ def _write(path, columns, rows, mode="a"):
 
 
 def append_rows(path, columns, rows):
+    """Append rows to a results table (header first when the file is new), fsync'ed.
+
+    Parameters
+    ----------
+    path : str
+        The CSV table.
+    columns : list of str
+        Column names.
+    rows : iterable of dict
+        {column: value} per row.
+    """
     _write(path, columns, rows, mode="a")
 
 
@@ -126,7 +163,38 @@ def _client(workers, scheduler):
 def execute(model, specs, out_dir, table="runs.csv", chunk_size=100, workers=2, scheduler=None,
             progress=True, fresh=False, label="runs"):
     """Run `specs` (those not already in the table), append rows per chunk; returns (rows in
-    spec order, info dict: reused, computed, wall_s, run_steps_computed)."""
+    spec order, info dict: reused, computed, wall_s, run_steps_computed).
+
+    Parameters
+    ----------
+    model : object
+        A campaign model (sat_campaign.models) whose ``run_chunk`` computes the rows.
+    specs : list of dict
+        Run specs, each with a unique run_id.
+    out_dir : str
+        Campaign folder (the table and campaign.json).
+    table : str, optional
+        Table file name.
+    chunk_size : int, optional
+        Runs per chunk (one table append each).
+    workers : int, optional
+        Local Dask worker processes (0: serial, in this process).
+    scheduler : str, optional
+        Address of an existing Dask scheduler ("tcp://host:port").
+    progress : bool, optional
+        Show a progress bar.
+    fresh : bool, optional
+        Start over (drop the table and the manifest).
+    label : str, optional
+        Progress-bar label.
+
+    Returns
+    -------
+    rows : list of dict
+        One row per spec, in spec order.
+    info : dict
+        reused, computed, wall_s, run_steps_computed (and the rate figures).
+    """
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, table)
     cols = table_columns(model)

@@ -9,6 +9,27 @@ from .distributed import execute
 
 
 def mc_summary(rows, model, metric="max_abs", p=st.P_3SIGMA, confidence=0.95):
+    """Per channel the empirical p-quantile of the per-run accuracy with its order-statistic CI.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Results-table rows; those of kind "mc" count.
+    model : object
+        A campaign model (sat_campaign.models: channels, units).
+    metric : str, optional
+        Accuracy statistic of a run (A-12): the column suffix.
+    p : float, optional
+        Probability of the quantile (0.9973).
+    confidence : float, optional
+        Confidence of the interval.
+
+    Returns
+    -------
+    dict
+        {channel: statistics.quantile_with_ci plus unit, mean, std_sample, mean_plus_3std}
+        (ValueError for a channel without a finite result).
+    """
     out = {}
     for ch, unit in zip(model.channels, model.units):
         x = np.array([r[f"{ch}_{metric}"] for r in rows if r["kind"] == "mc"], dtype=float)
@@ -23,7 +44,20 @@ def mc_summary(rows, model, metric="max_abs", p=st.P_3SIGMA, confidence=0.95):
 
 
 def compare(mc, budget_summary):
-    """Per channel: D_nom, D_lim (12), the MC quantile and CI, and D_lim / quantile."""
+    """Per channel: D_nom, D_lim (12), the MC quantile and CI, and D_lim / quantile.
+
+    Parameters
+    ----------
+    mc : dict
+        `mc_summary`.
+    budget_summary : dict or None
+        {channel: statistics.budget_summary} (None: NaN budget columns).
+
+    Returns
+    -------
+    list of dict
+        One row per channel.
+    """
     rows = []
     nan = float("nan")
     for ch, q in mc.items():
@@ -39,6 +73,22 @@ def compare(mc, budget_summary):
 
 
 def format_compare(rows, model, metric):
+    """The `compare` rows as a text table.
+
+    Parameters
+    ----------
+    rows : list of dict
+        `compare`.
+    model : object
+        A campaign model (sat_campaign.models: channels, units).
+    metric : str
+        Accuracy statistic named in the title.
+
+    Returns
+    -------
+    str
+        The table.
+    """
     def f(v):
         return "  n/a   " if v is None else f"{v:.6g}"
     lines = [f"Monte Carlo vs budget, {model.name} model, metric {metric}: empirical 99.73 % quantile "
@@ -56,6 +106,32 @@ def format_compare(rows, model, metric):
 
 def run_montecarlo(model, n, seed0, out_dir, metric="max_abs", p=st.P_3SIGMA, confidence=0.95,
                    chunk_size=100, workers=2, scheduler=None, progress=True, fresh=False):
+    """Run the Monte Carlo of a model (sat_campaign.distributed.execute, resumable) and summarise it.
+
+    Parameters
+    ----------
+    model : object
+        A campaign model (sat_campaign.models: channels, units).
+    n : int
+        Number of runs.
+    seed0 : int
+        Seed of the first run (run i: seed0 + i).
+    out_dir : str
+        Campaign folder.
+    metric, p, confidence
+        As `mc_summary`.
+    chunk_size, workers, scheduler, progress, fresh
+        As sat_campaign.distributed.execute.
+
+    Returns
+    -------
+    summary : dict
+        `mc_summary`.
+    rows : list of dict
+        The runs' rows.
+    info : dict
+        The execution info.
+    """
     specs = model.mc_specs(n, seed0)
     rows, info = execute(model, specs, out_dir, table="runs.csv", chunk_size=chunk_size,
                          workers=workers, scheduler=scheduler, progress=progress, fresh=fresh,
