@@ -36,10 +36,13 @@ from numpydoc.validate import validate
 PACKAGES = ("sat_common", "sat_dynamics", "sat_sensors", "sat_controller", "sat_sim",
             "sat_campaign", "stereo_planner")
 CHECKED = (
+    "sat_campaign.budget",
     "sat_campaign.distributed",
     "sat_campaign.factors",
     "sat_campaign.indices",
     "sat_campaign.montecarlo",
+    "sat_campaign.plots",
+    "sat_campaign.report",
     "sat_campaign.statistics",
     "sat_common.codecs",
     "sat_common.interface",
@@ -110,13 +113,10 @@ _NOT_YET = "docstrings not written yet (issue 13 item 5, left by the doc13 sessi
 # module -> why it is not checked yet (the goal is none)
 PENDING = {
     "sat_campaign.batch": _NOT_YET,
-    "sat_campaign.budget": _NOT_YET,
     "sat_campaign.cli": _NOT_YET,
     "sat_campaign.models": _NOT_YET,
     "sat_campaign.paper": _NOT_YET,
     "sat_campaign.pitch_model": _NOT_YET,
-    "sat_campaign.plots": _NOT_YET,
-    "sat_campaign.report": _NOT_YET,
     "sat_campaign.requirement": _NOT_YET,
     "sat_sim.compiled_driver": _NOT_YET,
     "sat_sim.domain": _NOT_YET,

@@ -17,7 +17,28 @@ from .distributed import execute
 
 
 def budget_table(rows, model, metric="max_abs", sigma="population", combine="worse"):
-    """Table-3-like rows (one per factor) and the per-channel summary (M, sigmas, D_lim)."""
+    """Table-3-like rows (one per factor) and the per-channel summary (M, sigmas, D_lim).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The budget's results-table rows (with run "nominal").
+    model : object
+        A campaign model (sat_campaign.models: channels, units, factors).
+    metric : str, optional
+        Accuracy statistic of a run (A-12; statistics.METRICS).
+    sigma : {"population", "sample"}, optional
+        The sigma of eq. (12).
+    combine : {"worse", "both"}, optional
+        How the + and - runs of a factor combine (statistics.COMBINES).
+
+    Returns
+    -------
+    table : list of dict
+        One row per factor: D_pert and xi per channel.
+    summary : dict
+        {channel: statistics.budget_summary plus unit}.
+    """
     if metric not in st.METRICS:
         raise ValueError(f"unknown metric {metric!r} (choose from {', '.join(st.METRICS)})")
     if combine not in st.COMBINES:
@@ -57,7 +78,22 @@ def budget_table(rows, model, metric="max_abs", sigma="population", combine="wor
 
 
 def format_budget(table, summary, model, metric, sigma, combine):
-    """The Table-3-like text: per factor, per channel the limit accuracy D_pert and xi."""
+    """The Table-3-like text: per factor, per channel the limit accuracy D_pert and xi.
+
+    Parameters
+    ----------
+    table, summary
+        `budget_table`.
+    model : object
+        A campaign model (sat_campaign.models: channels, units, factors).
+    metric, sigma, combine : str
+        As `budget_table` (named in the title).
+
+    Returns
+    -------
+    str
+        The table.
+    """
     chs = model.channels
     head = f"{'case':>4} {'factor':<11}" + "".join(f" | {ch + ' [' + u + ']':>22} {'xi %':>8}"
                                                      for ch, u in zip(chs, model.units))
@@ -76,6 +112,22 @@ def format_budget(table, summary, model, metric, sigma, combine):
 
 
 def write_budget(out_dir, table, summary, model):
+    """Write the budget table as budget_table.csv.
+
+    Parameters
+    ----------
+    out_dir : str
+        Folder.
+    table, summary
+        `budget_table`.
+    model : object
+        The campaign model.
+
+    Returns
+    -------
+    str
+        The path written.
+    """
     path = os.path.join(out_dir, "budget_table.csv")
     cols = list(table[0].keys())
     with open(path, "w", encoding="utf-8", newline="") as f:
@@ -88,7 +140,34 @@ def write_budget(out_dir, table, summary, model):
 def run_budget(model, out_dir, seed=0, metric="max_abs", sigma="population", combine="worse",
                chunk_size=64, workers=2, scheduler=None, progress=True, fresh=False, table="runs.csv"):
     """Steps 1-4 on `model`: runs the nominal and the 2n factor runs (resuming finished ones),
-    returns (table, summary, info)."""
+    returns (table, summary, info).
+
+    Parameters
+    ----------
+    model : object
+        A campaign model (sat_campaign.models: channels, units, factors).
+    out_dir : str
+        Campaign folder.
+    seed : int, optional
+        Seed of the budget runs.
+    metric : str, optional
+        Accuracy statistic of a run (A-12; statistics.METRICS).
+    sigma : {"population", "sample"}, optional
+        The sigma of eq. (12).
+    combine : {"worse", "both"}, optional
+        How the + and - runs of a factor combine (statistics.COMBINES).
+    chunk_size, workers, scheduler, progress, fresh, table
+        As sat_campaign.distributed.execute.
+
+    Returns
+    -------
+    table, summary
+        `budget_table`.
+    rows : list of dict
+        The runs' rows.
+    info : dict
+        The execution info.
+    """
     specs = model.budget_specs(seed)
     rows, info = execute(model, specs, out_dir, table=table, chunk_size=chunk_size, workers=workers,
                          scheduler=scheduler, progress=progress, fresh=fresh, label="budget")
@@ -97,6 +176,15 @@ def run_budget(model, out_dir, seed=0, metric="max_abs", sigma="population", com
 
 
 def dump_json(path, obj):
+    """Write an object as JSON with NaN/inf as null and numpy values as plain numbers.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+    obj : object
+        JSON-like data.
+    """
     def clean(o):
         if isinstance(o, dict):
             return {k: clean(v) for k, v in o.items()}
@@ -119,7 +207,18 @@ def read_error_table(path):
     accuracy with that factor alone, one unit throughout), optional `class` (bias | random |
     periodic), `mean`, `sigma`, `amplitude` (the factor's contribution in the same unit, for the
     ECSS summation). A row named `nominal` gives D_nom. Raises ValueError with a one-line message
-    on any bad cell."""
+    on any bad cell.
+
+    Parameters
+    ----------
+    path : str
+        The CSV file.
+
+    Returns
+    -------
+    list of dict
+        One entry per row: factor, D_pert and the optional columns (floats).
+    """
     try:
         with open(path, encoding="utf-8", newline="") as f:
             rows = list(csv.DictReader(f))
@@ -165,7 +264,26 @@ def apply_error_table(entries, d_nom=None, requirement=None, sigma="population")
     the worst-case sum D_nom + sum max(D_i - D_nom, 0), the RSS D_nom + sqrt(sum (D_i - D_nom)^2),
     and, when the table has mean/sigma/amplitude columns, the ECSS summation |sum mean| +
     3 sqrt(sum sigma^2) + sum amplitude; each with requirement, margin and pass/fail when a
-    requirement is given."""
+    requirement is given.
+
+    Parameters
+    ----------
+    entries : list of dict
+        `read_error_table`.
+    d_nom : float, optional
+        D_nom (default: the table's nominal row).
+    requirement : float, optional
+        The requirement the totals are compared with.
+    sigma : {"population", "sample"}, optional
+        The sigma of eq. (12).
+
+    Returns
+    -------
+    rows : list of dict
+        The factor entries with xi_percent.
+    totals : list of dict
+        One per rule: rule, value and (with a requirement) margin, pass.
+    """
     nom = [e for e in entries if e["factor"] == "nominal"]
     if len(nom) > 1:
         raise ValueError("error table has more than one nominal row")

@@ -13,7 +13,18 @@ from sat_common.requirement import REQUIREMENT  # noqa: E402
 
 
 def requirement_of(unit):
-    """The requirement limit of a channel by its unit: R1 for angles [deg], R2 for rates [deg/s]."""
+    """The requirement limit of a channel by its unit: R1 for angles [deg], R2 for rates [deg/s].
+
+    Parameters
+    ----------
+    unit : str
+        "deg" or "deg/s".
+
+    Returns
+    -------
+    float or None
+        The limit (None for another unit).
+    """
     return {"deg": REQUIREMENT["angle_deg"], "deg/s": REQUIREMENT["rate_deg_s"]}.get(unit)
 
 
@@ -25,7 +36,24 @@ def _margin_text(value, unit):
 
 
 def budget_bars(table, summary, model, out_dir, metric):
-    """One panel per channel: xi of each factor for + and - (bars), M and M + 3 sigma lines."""
+    """One panel per channel: xi of each factor for + and - (bars), M and M + 3 sigma lines.
+
+    Parameters
+    ----------
+    table, summary
+        sat_campaign.budget.budget_table.
+    model : object
+        The campaign model.
+    out_dir : str
+        Folder.
+    metric : str
+        Accuracy statistic (title).
+
+    Returns
+    -------
+    str
+        Path of budget_xi.png.
+    """
     chs = model.channels
     fig, axes = plt.subplots(len(chs), 1, figsize=(max(7, 0.45 * len(table) + 3), 2.4 * len(chs)),
                              squeeze=False)
@@ -55,6 +83,29 @@ def budget_bars(table, summary, model, out_dir, metric):
 
 
 def mc_histograms(rows, mc, budget_summary, model, out_dir, metric):
+    """One histogram per channel of the per-run accuracy, with the 99.73 % quantile, its CI and the
+    budget's D_lim.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The Monte Carlo rows.
+    mc : dict
+        sat_campaign.montecarlo.mc_summary.
+    budget_summary : dict or None
+        {channel: budget summary} (D_lim lines).
+    model : object
+        The campaign model.
+    out_dir : str
+        Folder.
+    metric : str
+        Accuracy statistic (the column suffix).
+
+    Returns
+    -------
+    str
+        Path of montecarlo_hist.png.
+    """
     chs = model.channels
     ncol = min(3, len(chs))
     nrow = int(np.ceil(len(chs) / ncol))
@@ -87,6 +138,25 @@ def mc_histograms(rows, mc, budget_summary, model, out_dir, metric):
 
 
 def pitch_trace(t_s, rec, out_dir, title):
+    """The pitch model's theta and thetadot over the run, and theta in the steady-state window (A-13),
+    against R1/R2.
+
+    Parameters
+    ----------
+    t_s : ndarray, shape (K,)
+        Record times [s].
+    rec : ndarray, shape (K, >= 2)
+        theta [rad], thetadot [rad/s] columns.
+    out_dir : str
+        Folder.
+    title : str
+        Plot title.
+
+    Returns
+    -------
+    str
+        Path of pitch_trace.png.
+    """
     fig, axes = plt.subplots(3, 1, figsize=(8, 7))
     axes[0].plot(t_s / 60, np.degrees(rec[:, 0]), lw=0.7)
     axes[0].set_ylabel("theta [deg]")
@@ -116,7 +186,19 @@ def pitch_trace(t_s, rec, out_dir, title):
 def requirement_histograms(runs, s, path, axes=("roll", "pitch", "yaw")):
     """montecarlo.png of the requirement Monte Carlo (sat_campaign.requirement): the
     acquisition times [min] of the runs that acquired for good, and each axis' max |angle| [deg]
-    and max |rate| [deg/s] in the window per run, against the requirement's limits."""
+    and max |rate| [deg/s] in the window per run, against the requirement's limits.
+
+    Parameters
+    ----------
+    runs : list of dict
+        Per-run results (acquisition_time_s, angle_deg/rate_deg_s maxima per axis).
+    s : dict
+        The campaign summary (passed, runs, config).
+    path : str
+        PNG to write.
+    axes : tuple of str, optional
+        Axis names.
+    """
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
     acq = [r["acquisition_time_s"] / 60 for r in runs if r["acquisition_time_s"] is not None]
     ax[0].hist(acq, bins=30, color="C0")
@@ -140,7 +222,24 @@ def requirement_histograms(runs, s, path, axes=("roll", "pitch", "yaw")):
 
 def paper_comparison_plot(factor_rows, summary_rows, out_dir, readings=None):
     """[A, Table 3] beside the project's readings: xi per case (grouped bars; the paper in black)
-    and D_nom, D_lim per reading against the paper's and the +-5 deg requirement (log scale)."""
+    and D_nom, D_lim per reading against the paper's and the +-5 deg requirement (log scale).
+
+    Parameters
+    ----------
+    factor_rows : list of dict
+        xi per case and reading (sat_campaign.paper).
+    summary_rows : list of dict
+        D_nom, D_lim per reading (the first row the paper's).
+    out_dir : str
+        Folder.
+    readings : list of str, optional
+        The readings shown (default: all).
+
+    Returns
+    -------
+    str
+        Path of the PNG.
+    """
     from .paper import PAPER_D_LIM_DEG, PAPER_D_NOM_DEG, PAPER_TABLE3
     names = readings or [r["reading"] for r in summary_rows[1:]]
     # the xi panel shows the readings whose xi stay on the paper's scale (< 150 %); the others

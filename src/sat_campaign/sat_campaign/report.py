@@ -22,7 +22,18 @@ from . import paper as P
 
 def git_commit(path=None):
     """HEAD of the repository holding `path` (this file by default), with '+dirty' when the work
-    tree has changes; 'unknown' outside a git checkout."""
+    tree has changes; 'unknown' outside a git checkout.
+
+    Parameters
+    ----------
+    path : str, optional
+        A file inside the repository.
+
+    Returns
+    -------
+    str
+        The commit hash (with '+dirty'), or 'unknown'.
+    """
     cwd = os.path.dirname(os.path.abspath(path or __file__))
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True,
@@ -43,6 +54,23 @@ def _cell(v):
 
 
 def html_table(rows, columns=None, caption=None):
+    """An HTML table of dict rows (floats as sat_campaign.paper formats them, booleans yes/no,
+    None "-"; cells reading "pass"/"FAIL" are coloured).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows.
+    columns : list of str, optional
+        Columns, in order (default: the first row's keys).
+    caption : str, optional
+        Table caption.
+
+    Returns
+    -------
+    str
+        HTML.
+    """
     cols = columns or list(rows[0].keys())
     out = ["<table>"]
     if caption:
@@ -72,7 +100,18 @@ CSS = ("body{font-family:sans-serif;max-width:1200px;margin:auto;font-size:13px}
 
 
 def budget_rows_with_margin(table, summary):
-    """The Table-3-like rows of the pitch budget with R1/R2 requirement, margin and pass/fail."""
+    """The Table-3-like rows of the pitch budget with R1/R2 requirement, margin and pass/fail.
+
+    Parameters
+    ----------
+    table, summary
+        sat_campaign.budget.budget_table of the pitch model.
+
+    Returns
+    -------
+    list of dict
+        The rows (nominal, factors, M, sigma, D_lim).
+    """
     out = []
     for r in [{"case": 0, "factor": "nominal", "pitch_pert": summary["pitch"]["D_nom"], "pitch_xi": None,
                "pitch_rate_pert": summary["pitch_rate"]["D_nom"], "pitch_rate_xi": None}] + table:
@@ -99,7 +138,38 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
                  paper_factor_rows=None, paper_summary_rows=None, plots=(), rpe_window_s=60.0,
                  distribution="uniform"):
     """Writes report.html, report.json, indices.csv, contributions.csv, totals.csv and
-    budget_margins.csv into out_dir; returns the HTML path."""
+    budget_margins.csv into out_dir.
+
+    Parameters
+    ----------
+    out_dir : str
+        Folder.
+    model : object
+        The campaign model.
+    command : str
+        The command line, quoted in the report.
+    table, summary
+        sat_campaign.budget.budget_table.
+    mc : dict or None
+        sat_campaign.montecarlo.mc_summary.
+    settle_s : float
+        Start of the evaluation window [s].
+    index_rows : list of dict
+        sat_campaign.indices.budget_indices.
+    paper_factor_rows, paper_summary_rows : list of dict, optional
+        The comparison with [A, Table 3] (sat_campaign.paper).
+    plots : sequence of (str, str), optional
+        (PNG path, caption) to embed.
+    rpe_window_s : float, optional
+        RPE block length [s].
+    distribution : str, optional
+        How the Monte Carlo draws the factors.
+
+    Returns
+    -------
+    str
+        The HTML path.
+    """
     contrib = I.factor_contributions(index_rows, distribution)
     totals = I.summation(index_rows, summary, mc, distribution)
     idx = I.index_table(index_rows)
