@@ -52,8 +52,18 @@ PAPER_TABLE3 = (
 def paper_formula12(rounded=False):
     """Method steps 3-4 [A, eq. (12)] on the paper's own xi column, with the project's statistics
     (A-11: equally weighted mean, population sigma). `rounded`: the paper's printed M = 8.8 %,
-    sigma = 12.4 % instead of the column's. Returns {M, sigma_population, sigma_sample, D_nom,
-    D_lim} (percent, deg)."""
+    sigma = 12.4 % instead of the column's.
+
+    Parameters
+    ----------
+    rounded : bool, optional
+        Use the paper's printed M and sigma.
+
+    Returns
+    -------
+    dict
+        M, sigma_population, sigma_sample [%], D_nom, D_lim [deg].
+    """
     xi = np.array([r[4] for r in PAPER_TABLE3])
     m, s_pop, s_smp = st.mean_xi(xi), st.sigma_xi(xi, "population"), st.sigma_xi(xi, "sample")
     if rounded:
@@ -64,7 +74,25 @@ def paper_formula12(rounded=False):
 
 @dataclass(frozen=True)
 class Reading:
-    """One reading of the paper: pitch-model options, data changes, and the A-12 metric."""
+    """One reading of the paper: pitch-model options, data changes, and the A-12 metric.
+
+    Parameters
+    ----------
+    name : str
+        Name of the reading.
+    ref : str
+        The A-n item it selects.
+    options : dict, optional
+        PitchOptions changes.
+    data : dict, optional
+        PitchData changes (search readings only).
+    metric : str, optional
+        Accuracy statistic (A-12).
+    supported : bool, optional
+        A reading the interpretations support (False: a search).
+    note : str, optional
+        One line on what it changes.
+    """
     name: str
     ref: str                                   # the A-n item it selects
     options: dict = field(default_factory=dict)
@@ -104,7 +132,20 @@ SEARCH_READINGS = (
 
 
 def reading_model(reading, **option_overrides):
-    """The PitchModel of a reading (option_overrides e.g. orbits, dt_s for short test runs)."""
+    """The PitchModel of a reading (option_overrides e.g. orbits, dt_s for short test runs).
+
+    Parameters
+    ----------
+    reading : Reading
+        The reading.
+    **option_overrides
+        PitchOptions fields replacing the reading's (e.g. orbits, dt_s for short test runs).
+
+    Returns
+    -------
+    sat_campaign.models.PitchModel
+        The model.
+    """
     from .models import PitchModel
     from .pitch_model import PitchData, PitchOptions
     return PitchModel(PitchOptions(**{**reading.options, **option_overrides}),
@@ -112,7 +153,22 @@ def reading_model(reading, **option_overrides):
 
 
 def reading_budget(reading, **option_overrides):
-    """The budget (method steps 1-4) of one reading, in-process: (table, summary, rows)."""
+    """The budget (method steps 1-4) of one reading, in-process.
+
+    Parameters
+    ----------
+    reading : Reading
+        The reading.
+    **option_overrides
+        PitchOptions fields replacing the reading's (e.g. orbits, dt_s for short test runs).
+
+    Returns
+    -------
+    table, summary
+        sat_campaign.budget.budget_table.
+    rows : list of dict
+        The runs' rows.
+    """
     from .budget import budget_table
     from .models import run_chunk
     model = reading_model(reading, **option_overrides)
@@ -122,7 +178,22 @@ def reading_budget(reading, **option_overrides):
 
 
 def margin_columns(value, requirement, prefix=""):
-    """Requirement, margin (requirement - value, same unit), value/requirement, pass."""
+    """Requirement, margin (requirement - value, same unit), value/requirement, pass.
+
+    Parameters
+    ----------
+    value : float
+        The figure.
+    requirement : float
+        Its limit (same unit).
+    prefix : str, optional
+        Prefix of the keys.
+
+    Returns
+    -------
+    dict
+        requirement, margin, used_fraction, pass ("pass" or "FAIL").
+    """
     ok = bool(np.isfinite(value) and value <= requirement)
     return {f"{prefix}requirement": requirement, f"{prefix}margin": requirement - value,
             f"{prefix}used_fraction": value / requirement, f"{prefix}pass": "pass" if ok else "FAIL"}
@@ -135,7 +206,20 @@ def compare_with_paper(readings=SUPPORTED_READINGS + SEARCH_READINGS, **option_o
     the differences, the requirement (R1, +-5 deg) and margin of D_pert.
     summary_rows: one per reading (first the paper): D_nom, rate D_nom, M, sigma, D_lim, the
     RMS difference of the xi column from the paper's, the R3 settle time, and requirement/margin/
-    pass columns for the pitch (R1), the rate (R2) and the settle time (R3)."""
+    pass columns for the pitch (R1), the rate (R2) and the settle time (R3).
+
+    Parameters
+    ----------
+    readings : sequence of Reading, optional
+        The readings compared.
+    **option_overrides
+        PitchOptions fields replacing the reading's (e.g. orbits, dt_s for short test runs).
+
+    Returns
+    -------
+    factor_rows, summary_rows : list of dict
+        As above.
+    """
     req_a, req_r, req_t = REQUIREMENT["angle_deg"], REQUIREMENT["rate_deg_s"], REQUIREMENT["acquisition_s"]
     p12 = paper_formula12()
     paper_xi = np.array([r[4] for r in PAPER_TABLE3])
@@ -173,6 +257,20 @@ def compare_with_paper(readings=SUPPORTED_READINGS + SEARCH_READINGS, **option_o
 
 
 def write_csv(path, rows):
+    """Write dict rows as CSV (columns of the first row).
+
+    Parameters
+    ----------
+    path : str
+        The file.
+    rows : list of dict
+        The rows (non-empty).
+
+    Returns
+    -------
+    str
+        `path`.
+    """
     with open(path, "w", encoding="utf-8", newline="") as f:
         w = csv.DictWriter(f, list(rows[0].keys()), lineterminator="\n")
         w.writeheader()
@@ -189,6 +287,20 @@ def _fmt(v):
 
 
 def markdown_table(rows, columns=None):
+    """A markdown table of dict rows (numbers to 4 significant digits, None/non-finite "-").
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows.
+    columns : list of str, optional
+        Columns (default: the first row's keys).
+
+    Returns
+    -------
+    str
+        The table.
+    """
     cols = columns or list(rows[0].keys())
     out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     out += ["| " + " | ".join(_fmt(r.get(c)) for c in cols) + " |" for r in rows]
@@ -196,7 +308,18 @@ def markdown_table(rows, columns=None):
 
 
 def xi_matrix(factor_rows):
-    """Wide table: one row per case, the paper's D and xi, then each reading's xi."""
+    """Wide table: one row per case, the paper's D and xi, then each reading's xi.
+
+    Parameters
+    ----------
+    factor_rows : list of dict
+        `compare_with_paper`'s factor rows.
+
+    Returns
+    -------
+    list of dict
+        One row per case.
+    """
     names = list(dict.fromkeys(r["reading"] for r in factor_rows))
     out = []
     for case, name, size, pd, pxi in PAPER_TABLE3:
@@ -210,7 +333,22 @@ def xi_matrix(factor_rows):
 
 def write_comparison(out_dir, factor_rows, summary_rows, plots=True):
     """paper_comparison.csv (per reading and case), paper_summary.csv (per reading),
-    paper_comparison.md (both as markdown) and paper_comparison.png."""
+    paper_comparison.md (both as markdown) and paper_comparison.png.
+
+    Parameters
+    ----------
+    out_dir : str
+        Folder.
+    factor_rows, summary_rows : list of dict
+        `compare_with_paper`.
+    plots : bool, optional
+        Write the PNG.
+
+    Returns
+    -------
+    list of str
+        The paths written.
+    """
     os.makedirs(out_dir, exist_ok=True)
     paths = [write_csv(os.path.join(out_dir, "paper_comparison.csv"), factor_rows),
              write_csv(os.path.join(out_dir, "paper_summary.csv"), summary_rows)]

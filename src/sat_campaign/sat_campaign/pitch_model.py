@@ -52,7 +52,37 @@ B_SURFACE_T = MU0 * 0.3 * 79.6     # A-7: mu0 * 0.3 Oe * 79.6 (A/m per Oe)
 
 @dataclass(frozen=True)
 class PitchData:
-    """The simulation data of spec sec. 10.2, as printed (MKGSS: kgf m s^2, kgf m)."""
+    """The simulation data of spec sec. 10.2, as printed (MKGSS: kgf m s^2, kgf m).
+
+    Parameters
+    ----------
+    I_x, I_y, I_z : float
+        Principal moments [kgf m s^2] ((13), (16)).
+    K_y : float
+        Gain of the control torque (15) [kgf m per unit of A_y] (times g0 in SI units).
+    K_1 : float
+        Gain of theta in (14) [1/rad, or 1/deg with theta_unit deg].
+    K_2 : float
+        Gain of thetadot in (14) [s/rad].
+    theta0_deg : float
+        Initial pitch angle [deg].
+    thetadot0_deg_s : float
+        Initial pitch rate [deg/s].
+    omega0_deg_s : float
+        Orbit rate omega_0 [deg/s].
+    M_a : float
+        Aerodynamic torque M_y^a [kgf m].
+    M_c : float
+        Solar-pressure torque M_y^c [kgf m].
+    M_k : float
+        Body-magnetism torque M_k [kgf m] (the printed constant, A-20).
+    dipole_limit_Am2 : float
+        Magnetorquer limit P_max [A m^2] (A-18).
+    inclination_deg : float
+        Orbit inclination [deg] (A-10).
+    u0_deg : float
+        Argument of latitude at t = 0 [deg] (A-9).
+    """
     I_x: float = 1.443
     I_y: float = 1.550
     I_z: float = 1.270
@@ -72,6 +102,34 @@ class PitchData:
 
 @dataclass(frozen=True)
 class PitchOptions:
+    """The readings of spec sec. 10.3 as options of the pitch model (see the module docstring).
+
+    Parameters
+    ----------
+    field_factor : {"plus", "minus_as_printed"}
+        Field factor of (15) (A-15).
+    gg_sign : {"textbook", "as_printed"}
+        Sign of the gravity gradient (16) (A-16).
+    units : {"SI", "MKGSS"}
+        Model units (A-14).
+    theta_unit : {"rad", "deg"}
+        Unit of theta and thetadot in (14) (A-14).
+    saturation : bool
+        Clip the dipole to P_max (A-18).
+    wrap : bool
+        Wrap theta_m to (-pi, pi] before (14) (A-19).
+    body_torque : {"constant", "formula"}
+        Body-magnetism torque: the printed constant or (17)-(18) (A-20).
+    orbit_error : {"environment", "onboard"}
+        Where the orbit factors dr, di enter (A-21).
+    dt_s : float
+        RK4 step [s] (A-13).
+    orbits : float
+        Run length [orbits] (A-13).
+    window_start_s : float
+        Start of the steady-state window [s] (A-13: 250 min, R3).
+    """
+
     field_factor: str = "plus"         # A-15
     gg_sign: str = "textbook"          # A-16
     units: str = "SI"                  # A-14
@@ -85,6 +143,14 @@ class PitchOptions:
     window_start_s: float = REQUIREMENT["acquisition_s"]    # A-13: 250 min (R3)
 
     def check(self):
+        """Validate the options (ValueError naming the option) against their choices and the
+        simulation's physical ranges.
+
+        Returns
+        -------
+        PitchOptions
+            self.
+        """
         choices = {"field_factor": ("plus", "minus_as_printed"), "gg_sign": ("textbook", "as_printed"),
                    "units": ("SI", "MKGSS"), "theta_unit": ("rad", "deg"),
                    "body_torque": ("constant", "formula"), "orbit_error": ("environment", "onboard")}
@@ -103,6 +169,13 @@ class PitchOptions:
         return self
 
     def as_dict(self):
+        """The options as a dict.
+
+        Returns
+        -------
+        dict
+            {field: value}.
+        """
         return asdict(self)
 
 
@@ -112,7 +185,22 @@ _IX, _IY, _IZ, _MA, _MC, _MK, _EBX, _EBY, _EBZ, _R, _INC, _DTH, _DOM, _W0T, _W0E
 
 
 def run_parameters(deltas, data=PitchData(), options=PitchOptions()):
-    """Kernel parameter rows (N, _NP) for factor deltas (N, 12) in the units of PITCH_FACTORS."""
+    """Kernel parameter rows for factor deltas in the units of PITCH_FACTORS.
+
+    Parameters
+    ----------
+    deltas : array_like, shape (N, 12)
+        Each run's factor deltas (PITCH_FACTORS order and units).
+    data : PitchData, optional
+        The model data.
+    options : PitchOptions, optional
+        The readings.
+
+    Returns
+    -------
+    ndarray, shape (N, _NP)
+        One kernel parameter row per run.
+    """
     d = np.atleast_2d(np.asarray(deltas, dtype=float))
     if d.shape[1] != len(PITCH_FACTORS):
         raise ValueError(f"pitch deltas need {len(PITCH_FACTORS)} columns, got {d.shape[1]}")
@@ -246,6 +334,20 @@ def _simulate(P, n_steps, dt, win0, tu, plim, plus, s_gg, formula, wrap, ang, u0
 
 
 def n_steps_of(data, options):
+    """Number of RK4 steps of a run: `options.orbits` orbits of period 2 pi / omega_0.
+
+    Parameters
+    ----------
+    data : PitchData
+        The model data (omega0_deg_s).
+    options : PitchOptions
+        The options (orbits, dt_s).
+
+    Returns
+    -------
+    int
+        Steps.
+    """
     period = 2.0 * math.pi / (data.omega0_deg_s * DEG)
     return int(round(options.orbits * period / options.dt_s))
 
@@ -255,7 +357,24 @@ def simulate(deltas, data=PitchData(), options=PitchOptions(), record_every=0):
     arrays: theta_* [rad] and rate_* [rad/s] window moments (max_abs, s1, s2), n_window,
     settle_s (R3: time from which |theta| <= 5 deg and |thetadot| <= 0.01 deg/s for good; inf if
     never), theta_end, omega_end, omega0; with record_every > 0 also t_s and the (N, K, 2) record
-    of (theta wrapped, thetadot)."""
+    of (theta wrapped, thetadot).
+
+    Parameters
+    ----------
+    deltas : array_like, shape (N, 12)
+        Factor deltas (`run_parameters`).
+    data : PitchData, optional
+        The model data.
+    options : PitchOptions, optional
+        The readings.
+    record_every : int, optional
+        Record every this many steps (0: no record).
+
+    Returns
+    -------
+    dict
+        The per-run arrays (N,) above, and t_s, record with a record.
+    """
     options.check()
     P = np.ascontiguousarray(run_parameters(deltas, data, options))
     n_steps = n_steps_of(data, options)
