@@ -90,7 +90,10 @@ CHECKED = (
     "sat_sim.analysis",
     "sat_sim.bag",
     "sat_sim.cdr",
+    "sat_sim.domain",
+    "sat_sim.recorder_node",
     "sat_sim.recover",
+    "sat_sim.replay",
     "sat_sim.scenario",
     "sat_sim.shm",
     "sat_sim.soak",
@@ -119,11 +122,8 @@ PENDING = {
     "sat_campaign.models": _NOT_YET,
     "sat_campaign.requirement": _NOT_YET,
     "sat_sim.compiled_driver": _NOT_YET,
-    "sat_sim.domain": _NOT_YET,
     "sat_sim.driver": _NOT_YET,
     "sat_sim.launcher": _NOT_YET,
-    "sat_sim.recorder_node": _NOT_YET,
-    "sat_sim.replay": _NOT_YET,
     "sat_sim.run_files": _NOT_YET,
 }
 

@@ -36,6 +36,14 @@ class DomainError(RuntimeError):
 
 
 def lock_dir():
+    """The directory of the domain lock files (<tmp>/satsim-domains, created world-writable and
+    sticky, 1777), shared by every user's runs.
+
+    Returns
+    -------
+    str
+        The directory (DomainError when it is not a directory).
+    """
     d = os.path.join(tempfile.gettempdir(), "satsim-domains")
     try:
         os.mkdir(d, 0o1777)
@@ -51,21 +59,48 @@ def lock_dir():
 
 
 def lock_path(domain_id):
+    """The lock file of a domain id.
+
+    Parameters
+    ----------
+    domain_id : int
+        ROS_DOMAIN_ID.
+
+    Returns
+    -------
+    str
+        <lock_dir>/<id>.lock.
+    """
     return os.path.join(lock_dir(), f"{int(domain_id)}.lock")
 
 
 class DomainReservation:
-    """An exclusive claim on one ROS domain id; `release()` (or process exit) frees it."""
+    """An exclusive claim on one ROS domain id; `release()` (or process exit) frees it.
+
+    Parameters
+    ----------
+    domain_id : int
+        The id held.
+    fd : int
+        The descriptor holding the flock of its lock file.
+    """
 
     def __init__(self, domain_id, fd):
         self.domain_id = domain_id
         self._fd = fd
 
     def fileno(self):
-        """The locked descriptor: a child process that inherits it holds the lock with it."""
+        """The locked descriptor: a child process that inherits it holds the lock with it.
+
+        Returns
+        -------
+        int or None
+            The descriptor (None after `release`).
+        """
         return self._fd
 
     def release(self):
+        """Free the domain id (close the locked descriptor); a second call does nothing."""
         if self._fd is not None:
             os.close(self._fd)          # closing the descriptor drops the flock
             self._fd = None
@@ -119,7 +154,18 @@ def _open_lock_file(path):
 
 
 def try_reserve(domain_id):
-    """The reservation of `domain_id`, or None if another process holds it."""
+    """The reservation of `domain_id`, or None if another process holds it.
+
+    Parameters
+    ----------
+    domain_id : int
+        ROS_DOMAIN_ID.
+
+    Returns
+    -------
+    DomainReservation or None
+        The claim.
+    """
     fd = _open_lock_file(lock_path(domain_id))
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -133,7 +179,18 @@ def try_reserve(domain_id):
 
 def holder(domain_id):
     """(pid, user name) of the process holding the lock of `domain_id` (from /proc/locks), or
-    None if nobody holds it (or it cannot be told)."""
+    None if nobody holds it (or it cannot be told).
+
+    Parameters
+    ----------
+    domain_id : int
+        ROS_DOMAIN_ID.
+
+    Returns
+    -------
+    tuple of (int, str) or None
+        The holder.
+    """
     h = _holder(domain_id)
     return None if h is None else (h[0], "unknown" if h[1] is None else _user(h[1]))
 
@@ -179,7 +236,18 @@ def _self_and_ancestors():
 
 def requested_domain_id(environ=None):
     """The ROS_DOMAIN_ID the caller exported (None if unset or empty); DomainError if it is not
-    an integer in 0..MAX_ID."""
+    an integer in 0..MAX_ID.
+
+    Parameters
+    ----------
+    environ : Mapping[str, str], optional
+        Environment (default: os.environ).
+
+    Returns
+    -------
+    int or None
+        The id.
+    """
     raw = (os.environ if environ is None else environ).get("ROS_DOMAIN_ID", "").strip()
     if not raw:
         return None
@@ -196,7 +264,20 @@ def domain_for_run(environ=None):
     """(domain id, reservation or None) for a new graph: the caller's ROS_DOMAIN_ID, locked for
     the run's lifetime like the automatic ones, else a reserved free id. DomainError (one line)
     if the exported id is malformed or held by another run. The reservation is None when the id
-    is held by this process or an ancestor of the same user (it reserved the id for this run)."""
+    is held by this process or an ancestor of the same user (it reserved the id for this run).
+
+    Parameters
+    ----------
+    environ : Mapping[str, str], optional
+        Environment (default: os.environ).
+
+    Returns
+    -------
+    domain_id : int
+        The id for the run.
+    reservation : DomainReservation or None
+        Its claim.
+    """
     did = requested_domain_id(environ)
     if did is None:
         r = reserve_domain_id()
@@ -218,7 +299,13 @@ def domain_for_run(environ=None):
 
 
 def reserve_domain_id():
-    """Reserve a free domain id in [FIRST_ID, LAST_ID]; DomainError if all are taken."""
+    """Reserve a free domain id in [FIRST_ID, LAST_ID]; DomainError if all are taken.
+
+    Returns
+    -------
+    DomainReservation
+        The claim (its domain_id).
+    """
     n = LAST_ID - FIRST_ID + 1
     start = zlib.crc32(f"{os.getpid()}-{time.time_ns()}".encode()) % n
     unusable = None

@@ -35,7 +35,18 @@ _TIME = struct.Struct("<iI")
 
 def cdr_stamp_ns(data):
     """Sim-time stamp of a CDR message whose first field is a builtin_interfaces/Time (every
-    Header-first message and rosgraph_msgs/Clock), or None."""
+    Header-first message and rosgraph_msgs/Clock), or None.
+
+    Parameters
+    ----------
+    data : bytes
+        The CDR message (encapsulation header first).
+
+    Returns
+    -------
+    int or None
+        The stamp [ns].
+    """
     if len(data) < 12 or data[1] not in (0, 1):
         return None
     sec, nsec = _TIME.unpack_from(data, 4) if data[1] == 1 else struct.unpack_from(">iI", data, 4)
@@ -43,6 +54,16 @@ def cdr_stamp_ns(data):
 
 
 class RecorderNode(SimNode):
+    """ROS 2 node ``recorder``: records the run's topics into an MCAP bag in rosbag2 layout (raw CDR,
+    stamped with sim time), computes the viewer's derived topics (sat_sim.viewer_stream) and
+    closes once every node's exit stats are in and their published counts are recorded (or after
+    close_timeout_s).
+
+    Parameters
+    ----------
+    **node_kwargs
+        Keyword arguments of rclpy.node.Node (parameter_overrides, ...).
+    """
     def __init__(self, **node_kwargs):
         super().__init__("recorder", SHARED.merged(RECORDER), **node_kwargs)
         p = self.params
@@ -154,6 +175,13 @@ class RecorderNode(SimNode):
             self.all_stats_at = time.monotonic()
 
     def expected_counts(self):
+        """Messages the nodes say they published, per topic (from their /satsim/node_stats).
+
+        Returns
+        -------
+        dict
+            {topic: count}.
+        """
         exp = {}
         for s in self.stats_seen.values():
             pub = s.get("published")
@@ -163,11 +191,26 @@ class RecorderNode(SimNode):
         return exp
 
     def step(self, executor):
+        """Process callbacks for up to 0.05 s and report the recording progress.
+
+        Parameters
+        ----------
+        executor : rclpy.executors.Executor
+            The node's executor.
+        """
         executor.spin_once(timeout_sec=0.05)
         if self.last_tick and self.stream_topics:
             self._report_progress()
 
     def done(self):
+        """Whether every expected node's stats arrived and their messages are recorded (or the close
+        timeout passed since the stats).
+
+        Returns
+        -------
+        bool
+            True when the bag can be closed.
+        """
         if self.all_stats_at is None:
             return False
         exp = self.expected_counts()
@@ -176,6 +219,7 @@ class RecorderNode(SimNode):
         return complete or time.monotonic() - self.all_stats_at > self.params["close_timeout_s"]
 
     def close(self):
+        """Flush the derived topics and close the bag (once; a failing view never loses the recording)."""
         if not self.closed:
             self.closed = True
             if self.viewer is not None:
@@ -187,17 +231,39 @@ class RecorderNode(SimNode):
             self.writer.close()
 
     def on_exit(self):
+        """Close the bag before the exit stats are published."""
         self.close()
 
     def stats(self):
+        """The exit stats with the recorded count per topic.
+
+        Returns
+        -------
+        dict
+            `SimNode.stats` plus "recorded" {topic: count}.
+        """
         s = super().stats()
         s["recorded"] = dict(self.count)
         return s
 
     def destroy_node(self):
+        """Close the bag, then destroy the node (rclpy).
+
+        Returns
+        -------
+        object
+            rclpy's Node.destroy_node result.
+        """
         self.close()
         return super().destroy_node()
 
 
 def main(args=None):
+    """Console entry point of the recorder node (`run_node`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        ROS command-line arguments (default: sys.argv).
+    """
     raise SystemExit(run_node(RecorderNode, args))

@@ -53,6 +53,18 @@ class DeliveryError(RuntimeError):
 
 
 def parse_remaps(remaps):
+    """The --remap options as a dict.
+
+    Parameters
+    ----------
+    remaps : iterable of str
+        'FROM:=TO' topic remappings (BagError otherwise).
+
+    Returns
+    -------
+    dict
+        {from topic: to topic}.
+    """
     out = {}
     for r in remaps:
         if ":=" not in r:
@@ -63,7 +75,20 @@ def parse_remaps(remaps):
 
 
 def parse_wait_for(spec):
-    """``/topic=N,node_name,...`` -> ({topic: N}, [node names]); BagError on a bad item."""
+    """``/topic=N,node_name,...`` -> ({topic: N}, [node names]); BagError on a bad item.
+
+    Parameters
+    ----------
+    spec : str or None
+        The --wait-for option.
+
+    Returns
+    -------
+    counts : dict
+        {topic: subscriptions to wait for}.
+    nodes : list of str
+        Node names to wait for.
+    """
     counts, nodes = {}, []
     for item in (s.strip() for s in (spec or "").split(",")):
         if not item:
@@ -82,7 +107,19 @@ def parse_wait_for(spec):
 
 def check_type(bag, conn, bag_store, installed_store):
     """One-line BagError unless the connection's type is a standard interface this project
-    replays, known to the rosbags type store with the same definition as stored in the bag."""
+    replays, known to the rosbags type store with the same definition as stored in the bag.
+
+    Parameters
+    ----------
+    bag : str
+        The bag (named in the error).
+    conn : rosbags connection
+        The connection checked.
+    bag_store : rosbags type store
+        The types stored in the bag.
+    installed_store : rosbags type store
+        The Jazzy type store.
+    """
     m = _TYPE_NAME.match(conn.msgtype)
     if m is None or m.group(1) not in ALLOWED_PACKAGES or conn.msgtype not in installed_store.fielddefs:
         raise BagError(f"{bag}: topic {conn.topic} has type {conn.msgtype}, unknown here (replay publishes "
@@ -95,7 +132,24 @@ def check_type(bag, conn, bag_store, installed_store):
 
 def plan_replay(bag, topics=None, remaps=(), wait_for=""):
     """Check the bag, the selection and the wait condition without importing any message module;
-    returns (connections, remap dict, has_clock, (wait counts, wait nodes))."""
+    returns (connections, remap dict, has_clock, (wait counts, wait nodes)).
+
+    Parameters
+    ----------
+    bag : str
+        The bag folder.
+    topics : sequence of str, optional
+        Topics to replay (default: all).
+    remaps : iterable of str, optional
+        'FROM:=TO' remappings.
+    wait_for : str, optional
+        The wait condition (`parse_wait_for`).
+
+    Returns
+    -------
+    tuple
+        (connections, remap dict, has_clock, (wait counts, wait nodes)).
+    """
     from rosbags.typesys import Stores, get_typestore
     installed = get_typestore(Stores.ROS2_JAZZY)
     remap = parse_remaps(remaps)
@@ -129,7 +183,27 @@ def plan_replay(bag, topics=None, remaps=(), wait_for=""):
 class TopicReport:
     """What one output topic's publisher did: `published` messages, `matched_at_first` matched
     subscriptions at its first message, `joined_late` / `left_early` counts seen during the replay,
-    `acknowledged` (True/False; None if nothing was published)."""
+    `acknowledged` (True/False; None if nothing was published).
+
+    Parameters
+    ----------
+    topic : str
+        Output topic.
+    latched_depth : int, optional
+        > 0: transient local with this history depth.
+    published : int, optional
+        Messages published.
+    matched_at_first : int, optional
+        Matched subscriptions at the first message (-1: none published yet).
+    matched_max, matched_min : int, optional
+        Extremes of the matched count seen.
+    acknowledged : bool, optional
+        Every message acknowledged.
+    inflight : int, optional
+        Messages published since the last acknowledgement wait.
+    warnings : list of str, optional
+        Warnings of the replay.
+    """
     topic: str
     latched_depth: int = 0            # > 0: transient local with this history depth
     published: int = 0
@@ -141,14 +215,26 @@ class TopicReport:
     warnings: list = field(default_factory=list)
 
     def observe(self, n):
-        """Record a matched-subscription count read before the first message or after any."""
+        """Record a matched-subscription count read before the first message or after any.
+
+        Parameters
+        ----------
+        n : int
+            Matched subscriptions.
+        """
         if self.matched_at_first < 0:
             self.matched_at_first = n
         self.matched_max = max(self.matched_max, n)
         self.matched_min = min(self.matched_min, n)
 
     def missed(self):
-        """One-line reasons why a subscription may have missed messages (empty: none)."""
+        """One-line reasons why a subscription may have missed messages (empty: none).
+
+        Returns
+        -------
+        list of str
+            The reasons.
+        """
         out = list(self.warnings)
         if self.published and self.matched_max > self.matched_at_first:
             if not (self.latched_depth and self.published <= self.latched_depth):
@@ -163,6 +249,13 @@ class TopicReport:
         return out
 
     def line(self):
+        """One summary line of the topic's replay.
+
+        Returns
+        -------
+        str
+            Published count, matched subscriptions, acknowledgement.
+        """
         ack = {True: "all acknowledged", False: "NOT all acknowledged", None: "-"}[self.acknowledged]
         return (f"{self.topic}: {self.published} published, {max(self.matched_at_first, 0)} subscription(s) "
                 f"matched at the first message, {ack}")
@@ -197,7 +290,34 @@ def replay(bag, topics=None, remaps=(), rate=0.0, wait_s=10.0, node_name="bag_re
     """Republish the bag; returns {output topic: TopicReport} (see the module docstring).
 
     Raises DeliveryError if `wait_for` is not met within `wait_s` (nothing published) or if an
-    acknowledgement wait exceeds `ack_timeout_s` (the replay stops there)."""
+    acknowledgement wait exceeds `ack_timeout_s` (the replay stops there).
+
+    Parameters
+    ----------
+    bag : str
+        The bag folder.
+    topics : sequence of str, optional
+        Topics to replay (default: all).
+    remaps : iterable of str, optional
+        'FROM:=TO' remappings.
+    rate : float, optional
+        Replay rate relative to the recorded log times (0: as fast as possible).
+    wait_s : float, optional
+        Wait for the wait condition [s].
+    node_name : str, optional
+        Name of the replay node.
+    log : callable, optional
+        log(line) for progress lines.
+    wait_for : str, optional
+        The wait condition (`parse_wait_for`).
+    ack_timeout_s : float, optional
+        Acknowledgement wait [s].
+
+    Returns
+    -------
+    dict
+        {output topic: TopicReport}.
+    """
     import rclpy
     from rclpy.duration import Duration
     from rclpy.serialization import serialize_message
