@@ -37,6 +37,7 @@ PACKAGES = ("sat_common", "sat_dynamics", "sat_sensors", "sat_controller", "sat_
             "sat_campaign", "stereo_planner")
 CHECKED = (
     "sat_campaign.budget",
+    "sat_campaign.cli",
     "sat_campaign.distributed",
     "sat_campaign.factors",
     "sat_campaign.indices",
@@ -114,17 +115,21 @@ CHECKED = (
     "stereo_planner.retarget",
     "stereo_planner.verification",
 )
-_NOT_YET = "docstrings not written yet (issue 13 item 5, left by the doc13 session for lack of time)"
-# module -> why it is not checked yet (the goal is none)
+# module -> why it is not checked yet (the goal is none). These modules still lack parts of
+# their numpydoc (Parameters/Returns of some functions and methods); each is being reworked by
+# other parts of issue 13, so their docstrings are best written with that work.
+_SPEED = "issue 13 item 2 (the compiled tick) reworks the in-process drivers' step loop"
+_CAMPAIGN = ("issue 13 item 4 (one campaign system) moves scripts/requirement_montecarlo.py's "
+             "logic and statistics into sat_campaign and changes batch.WindowMetrics")
+_LAUNCHER = "issue 13 item 4 derives the launcher's graph from the topic contract"
 PENDING = {
-    "sat_campaign.batch": _NOT_YET,
-    "sat_campaign.cli": _NOT_YET,
-    "sat_campaign.models": _NOT_YET,
-    "sat_campaign.requirement": _NOT_YET,
-    "sat_sim.compiled_driver": _NOT_YET,
-    "sat_sim.driver": _NOT_YET,
-    "sat_sim.launcher": _NOT_YET,
-    "sat_sim.run_files": _NOT_YET,
+    "sat_campaign.batch": _CAMPAIGN,
+    "sat_campaign.models": _CAMPAIGN,
+    "sat_campaign.requirement": _CAMPAIGN,
+    "sat_sim.compiled_driver": _SPEED,
+    "sat_sim.driver": _SPEED,
+    "sat_sim.launcher": _LAUNCHER,
+    "sat_sim.run_files": _LAUNCHER,
 }
 
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")

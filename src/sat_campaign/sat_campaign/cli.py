@@ -19,7 +19,7 @@ PROG = "accuracy_campaign"
 
 
 class UsageError(Exception):
-    pass
+    """A bad command line or campaign folder: `main` prints one line and exits with 2."""
 
 
 def _add_common(ap):
@@ -56,6 +56,19 @@ def _add_common(ap):
 
 
 def parse_args(argv):
+    """Parse the accuracy_campaign command line (subcommands budget, montecarlo, report,
+    apply-budget, rerun).
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Arguments (None: sys.argv[1:]).
+
+    Returns
+    -------
+    argparse.Namespace
+        The options.
+    """
     ap = argparse.ArgumentParser(prog=PROG, description="Accuracy campaigns of paper A: the "
                                  "error-budget method (steps 1-4, eq. (12)) and a full Monte Carlo, "
                                  "on the pitch model (13)-(18) or the three-axis simulation.")
@@ -96,6 +109,21 @@ def parse_args(argv):
 
 
 def build_model(a, cfg=None):
+    """The campaign model of the options: the pitch model with its readings, or the three-axis
+    simulation of a scenario with its overrides.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options (`parse_args`).
+    cfg : dict, optional
+        Campaign defaults of the three-axis model.
+
+    Returns
+    -------
+    sat_campaign.models.PitchModel or sat_campaign.models.ThreeAxisModel
+        The model.
+    """
     from .models import PitchModel, ThreeAxisModel, resolve_threeaxis
     from .pitch_model import PitchOptions
     dist = getattr(a, "distribution", "uniform")
@@ -148,6 +176,22 @@ def _print(text, a):
 
 
 def cmd_budget(a, model, out):
+    """The error budget (method steps 1-4, eq. (12)): runs, table, budget_table.csv and budget.json.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options (`parse_args`).
+    model : object
+        The campaign model (`build_model`).
+    out : str
+        Output folder.
+
+    Returns
+    -------
+    dict
+        The command's summary (also printed / written).
+    """
     from .budget import budget_table, dump_json, format_budget, write_budget
     from .distributed import execute
     specs = model.budget_specs(a.seed)
@@ -170,6 +214,22 @@ def cmd_budget(a, model, out):
 
 
 def cmd_montecarlo(a, model, out):
+    """The full Monte Carlo beside the budget: runs, quantiles with CIs, montecarlo.json.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options (`parse_args`).
+    model : object
+        The campaign model (`build_model`).
+    out : str
+        Output folder.
+
+    Returns
+    -------
+    dict
+        The command's summary (also printed / written).
+    """
     from .budget import budget_table, dump_json, write_budget
     from .distributed import execute
     from .montecarlo import compare, format_compare, mc_summary
@@ -201,6 +261,22 @@ def cmd_montecarlo(a, model, out):
 
 
 def cmd_report(a, model, out):
+    """The campaign report (report.html and its CSV/JSON) of the budget, the Monte Carlo and the indices.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options (`parse_args`).
+    model : object
+        The campaign model (`build_model`).
+    out : str
+        Output folder.
+
+    Returns
+    -------
+    dict
+        The command's summary (also printed / written).
+    """
     from . import indices as I
     from . import paper as P
     from .budget import budget_table, write_budget
@@ -247,6 +323,19 @@ def cmd_report(a, model, out):
 
 
 def cmd_apply_budget(a):
+    """Eq. (12) and the summation rules on a user's error table (--table), printed and written as
+    CSV.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options (`parse_args`).
+
+    Returns
+    -------
+    int
+        Exit status 0 (UsageError or ValueError on bad input).
+    """
     from .budget import apply_error_table, read_error_table
     from .paper import markdown_table, write_csv
     if a.d_nom is not None and not a.d_nom > 0:
@@ -271,6 +360,20 @@ def _exec_line(info, out):
 
 
 def cmd_rerun(a):
+    """Re-run one run of a campaign folder (--run-id): in-process (the pitch model, or
+    --inprocess) compared with its stored row, else over DDS through the simulation's command
+    line.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options (`parse_args`).
+
+    Returns
+    -------
+    int
+        Exit status.
+    """
     from .distributed import read_rows, table_columns
     cfg_path = os.path.join(a.out, "campaign.json")
     if not os.path.exists(cfg_path):
@@ -327,6 +430,18 @@ def _all_specs(model, rows):
 
 
 def main(argv=None):
+    """Command-line entry point of accuracy_campaign.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        Exit status: 0, 2 for bad input (one line on stderr), 130 on interrupt.
+    """
     try:
         a = parse_args(argv)
     except SystemExit as e:
