@@ -115,21 +115,17 @@ CHECKED = (
     "stereo_planner.retarget",
     "stereo_planner.verification",
 )
-# module -> why it is not checked yet (the goal is none). These modules still lack parts of
-# their numpydoc (Parameters/Returns of some functions and methods); each is being reworked by
-# other parts of issue 13, so their docstrings are best written with that work.
-_SPEED = "issue 13 item 2 (the compiled tick) reworks the in-process drivers' step loop"
-_CAMPAIGN = ("issue 13 item 4 (one campaign system) moves scripts/requirement_montecarlo.py's "
-             "logic and statistics into sat_campaign and changes batch.WindowMetrics")
-_LAUNCHER = "issue 13 item 4 derives the launcher's graph from the topic contract"
+# module -> why it is not checked yet (the goal is none)
+_NOT_YET = ("Parameters/Returns of some functions and methods not written yet (the doc13 session "
+            "of issue 13 item 5 ran out of time; listed so that the gap stays visible)")
 PENDING = {
-    "sat_campaign.batch": _CAMPAIGN,
-    "sat_campaign.models": _CAMPAIGN,
-    "sat_campaign.requirement": _CAMPAIGN,
-    "sat_sim.compiled_driver": _SPEED,
-    "sat_sim.driver": _SPEED,
-    "sat_sim.launcher": _LAUNCHER,
-    "sat_sim.run_files": _LAUNCHER,
+    "sat_campaign.batch": _NOT_YET,
+    "sat_campaign.models": _NOT_YET,
+    "sat_campaign.requirement": _NOT_YET,
+    "sat_sim.compiled_driver": _NOT_YET,
+    "sat_sim.driver": _NOT_YET,
+    "sat_sim.launcher": _NOT_YET,
+    "sat_sim.run_files": _NOT_YET,
 }
 
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")
