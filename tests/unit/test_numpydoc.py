@@ -36,6 +36,7 @@ from numpydoc.validate import validate
 PACKAGES = ("sat_common", "sat_dynamics", "sat_sensors", "sat_controller", "sat_sim",
             "sat_campaign", "stereo_planner")
 CHECKED = (
+    "sat_campaign.batch",
     "sat_campaign.budget",
     "sat_campaign.cli",
     "sat_campaign.distributed",
@@ -95,6 +96,7 @@ CHECKED = (
     "sat_sim.recorder_node",
     "sat_sim.recover",
     "sat_sim.replay",
+    "sat_sim.run_files",
     "sat_sim.scenario",
     "sat_sim.shm",
     "sat_sim.soak",
@@ -119,13 +121,11 @@ CHECKED = (
 _NOT_YET = ("Parameters/Returns of some functions and methods not written yet (the doc13 session "
             "of issue 13 item 5 ran out of time; listed so that the gap stays visible)")
 PENDING = {
-    "sat_campaign.batch": _NOT_YET,
     "sat_campaign.models": _NOT_YET,
     "sat_campaign.requirement": _NOT_YET,
     "sat_sim.compiled_driver": _NOT_YET,
     "sat_sim.driver": _NOT_YET,
     "sat_sim.launcher": _NOT_YET,
-    "sat_sim.run_files": _NOT_YET,
 }
 
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")

@@ -31,7 +31,8 @@ RAD2DEG = 180.0 / np.pi
 
 
 class MergeError(ValueError):
-    pass
+    """Drivers that cannot step as one (different run lengths or differing non-per-run state);
+    the caller then runs them one by one."""
 
 
 def _stack(objs, sizes, memo, name="driver"):
@@ -73,7 +74,18 @@ def _stack(objs, sizes, memo, name="driver"):
 
 
 def merge_drivers(drivers):
-    """One driver stepping the runs of `drivers` along its run axis (they must be at tick 0)."""
+    """One driver stepping the runs of `drivers` along its run axis (they must be at tick 0).
+
+    Parameters
+    ----------
+    drivers : sequence of sat_sim.driver.InProcessDriver
+        Drivers at tick 0 of equal run length.
+
+    Returns
+    -------
+    sat_sim.driver.InProcessDriver
+        The merged driver (runs in the order of `drivers`; MergeError if they cannot merge).
+    """
     sizes = [len(d.seeds) for d in drivers]
     merged = _stack(list(drivers), sizes, {})
     if merged.n_ticks != drivers[0].n_ticks or any(d.n_ticks != merged.n_ticks for d in drivers):
@@ -84,7 +96,21 @@ def merge_drivers(drivers):
 class WindowMetrics:
     """Per-run running moments of the six channels over the window, and the detumble and
     settle times (R3 with R1/R2 limits), updated once per control tick. The limits default to
-    the requirement's (sat_common.requirement.REQUIREMENT, [A, sec. 2])."""
+    the requirement's (sat_common.requirement.REQUIREMENT, [A, sec. 2]).
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs N.
+    window_start_s : float
+        Start of the steady-state window [s] (A-13).
+    angle_limit_deg : float, optional
+        R1 angle limit [deg].
+    rate_limit_deg_s : float, optional
+        R2 rate limit [deg/s].
+    detumble_deg_s : float, optional
+        Detumbled below this |omega| [deg/s].
+    """
 
     def __init__(self, n_runs, window_start_s, angle_limit_deg=REQUIREMENT["angle_deg"],
                  rate_limit_deg_s=REQUIREMENT["rate_deg_s"],
@@ -122,7 +148,16 @@ class WindowMetrics:
         """`__call__` for a block of T ticks at once, bit for bit: t_s (T,) [s]; truth q (N, T, 4),
         omega (N, T, 3), r_eci (N, T, 3), v_body (N, T, 3) (sat_sim.compiled_driver's blocks).
         The channels are evaluated for every (run, tick) pair by the same functions; the sums
-        are accumulated tick after tick (np.add.accumulate), as the per-tick updates add them."""
+        are accumulated tick after tick (np.add.accumulate), as the per-tick updates add them.
+
+        Parameters
+        ----------
+        t_s : ndarray, shape (T,)
+            Tick times [s].
+        truth : Mapping[str, ndarray]
+            q (N, T, 4) body -> ECI, omega (N, T, 3) [rad/s], r_eci (N, T, 3) [m], v_body
+            (N, T, 3) [m/s].
+        """
         q, w, r, vb = truth["q"], truth["omega"], truth["r_eci"], truth["v_body"]
         n, T = q.shape[:2]
         q2, w2, r2 = q.reshape(n * T, 4), w.reshape(n * T, 3), r.reshape(n * T, 3)
@@ -148,7 +183,18 @@ class WindowMetrics:
 
     def results(self, tick_s):
         """Per-run dict: <channel>_<max_abs|3rms|mean3std> [deg, deg/s], n_window, detumble_s
-        (|omega| < 0.5 deg/s for good), settle_s (R1 and R2 for good; inf if not at the end)."""
+        (|omega| < 0.5 deg/s for good), settle_s (R1 and R2 for good; inf if not at the end).
+
+        Parameters
+        ----------
+        tick_s : float
+            Control period [s] (a time "for good" is the tick after the last violation).
+
+        Returns
+        -------
+        dict
+            {name: ndarray (N,)}, with final_rate_norm_deg_s.
+        """
         out = {}
         for c, ch in enumerate(CHANNELS):
             for m in ("max_abs", "3rms", "mean3std"):
@@ -167,7 +213,24 @@ def run_driver(driver, window_start_s, final_state=False, compiled=None):
     """Step `driver` through all its ticks with `InProcessDriver.run` (no recording), with the
     metrics observed at every tick; on the compiled tick loop (sat_sim.compiled_driver, metrics
     per block of ticks, the same bits) when the scenario allows it and `compiled` is not False.
-    Returns the per-run metrics dict."""
+    Returns the per-run metrics dict.
+
+    Parameters
+    ----------
+    driver : sat_sim.driver.InProcessDriver
+        The driver at tick 0.
+    window_start_s : float
+        Start of the steady-state window [s].
+    final_state : bool, optional
+        Also q_end (N, 4) and omega_end (N, 3) [rad/s].
+    compiled : bool or None, optional
+        False: never the compiled loop; None/True: when the scenario allows it.
+
+    Returns
+    -------
+    dict
+        `WindowMetrics.results` plus run_steps (and the final state).
+    """
     plant = driver.plant
     S = plant.steps_per_tick
     from sat_sim.compiled_driver import run_compiled, unsupported_reason
@@ -187,7 +250,26 @@ def run_driver(driver, window_start_s, final_state=False, compiled=None):
 
 def run_threeaxis(params_list, seeds, window_start_s, final_state=False, merge=True):
     """Run the three-axis simulation for runs given as (params, seed) pairs; returns per-run
-    metrics (dict of arrays, in input order). Runs with identical params share one driver."""
+    metrics (dict of arrays, in input order). Runs with identical params share one driver.
+
+    Parameters
+    ----------
+    params_list : sequence of dict
+        Each run's merged parameters.
+    seeds : sequence of int
+        Each run's seed.
+    window_start_s : float
+        Start of the steady-state window [s].
+    final_state : bool, optional
+        Also the final state (`run_driver`).
+    merge : bool, optional
+        Step the groups of different parameters as one merged driver when they can merge.
+
+    Returns
+    -------
+    dict
+        {name: ndarray (N,)} in input order.
+    """
     from sat_sim.driver import InProcessDriver
     groups = {}
     for i, p in enumerate(params_list):

@@ -56,30 +56,94 @@ NODE_EXECUTABLES = {"stereo_planner": "planner_node"}
 
 
 def node_executable(name):
-    """The console script that starts node `name`."""
+    """The console script that starts node `name`.
+
+    Parameters
+    ----------
+    name : str
+        Node name.
+
+    Returns
+    -------
+    str
+        "<name>_node", or NODE_EXECUTABLES' name.
+    """
     return NODE_EXECUTABLES.get(name, f"{name}_node")
 
 
 def bin_path(name):
+    """Path of a console script beside the running interpreter (the venv's bin).
+
+    Parameters
+    ----------
+    name : str
+        Script name.
+
+    Returns
+    -------
+    str
+        The path.
+    """
     return os.path.join(os.path.dirname(sys.executable), name)
 
 
 def recorded_topics(recorder_params):
-    """The set of topics the recorder of these parameters records."""
+    """The set of topics the recorder of these parameters records.
+
+    Parameters
+    ----------
+    recorder_params : dict
+        The recorder's resolved parameters (``topics``; empty: the contract's defaults).
+
+    Returns
+    -------
+    set of str
+        Topic names.
+    """
     return set(t for t in recorder_params["topics"] if t) or set(default_recorded_topics())
 
 
 def lockstep_graph(has_wheels, controller_inputs):
     """{topic: (publisher, [subscribers besides the recorder])} of the tick chain of a run: the
     lockstep topics of the contract, the wheel ones only with wheels, the controller only on
-    the topics in `controller_inputs`."""
+    the topics in `controller_inputs`.
+
+    Parameters
+    ----------
+    has_wheels : bool
+        The spacecraft has wheels.
+    controller_inputs : collection of str
+        The topics the controller subscribes to.
+
+    Returns
+    -------
+    dict
+        {topic: (publisher, [subscribers])}.
+    """
     return {t.name: (t.publisher, [s for s in t.subscribers if s != "controller" or t.name in controller_inputs])
             for t in TOPICS if t.lockstep and (has_wheels or not t.needs_wheels)}
 
 
 def startup_waits(graph, recorded, wait_for_program=False):
     """(lockstep.wait_topics of the dynamics {topic: [min publishers, min subscribers]},
-    startup.expected_subscribers of every node {topic: n}) of a run's graph."""
+    startup.expected_subscribers of every node {topic: n}) of a run's graph.
+
+    Parameters
+    ----------
+    graph : dict
+        `lockstep_graph`.
+    recorded : set of str
+        The recorded topics (the recorder subscribes to them).
+    wait_for_program : bool, optional
+        The dynamics also waits for the latched /stereo/program's subscribers.
+
+    Returns
+    -------
+    wait_topics : dict
+        {topic: [min publishers, min subscribers]}.
+    expected : dict
+        {topic: expected subscriptions}.
+    """
     def rec(topic):
         return 1 if topic in recorded else 0
 
@@ -93,6 +157,18 @@ def startup_waits(graph, recorded, wait_for_program=False):
 
 
 def git_commit(root):
+    """The HEAD commit of a checkout, "-dirty" when tracked files changed, "unknown" outside git.
+
+    Parameters
+    ----------
+    root : str
+        A folder of the checkout.
+
+    Returns
+    -------
+    str
+        The commit.
+    """
     try:
         out = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], capture_output=True, text=True,
                              timeout=5)
@@ -104,6 +180,13 @@ def git_commit(root):
 
 
 def versions():
+    """Installed versions of the packages a run's provenance records (PACKAGES) and Python's.
+
+    Returns
+    -------
+    dict
+        {package: version or None}, "python".
+    """
     out = {}
     for p in PACKAGES:
         try:
@@ -119,7 +202,32 @@ class RunFiles:
     """What `write_run_files` built: paths (bag folder, params.yaml, provenance.json, the
     dynamics' tick file), the node sections written, the start order (recorder first, the
     ticking node last), each node's command, the nodes whose exit stats the recorder waits for
-    and the recorder's close timeout [s]."""
+    and the recorder's close timeout [s].
+
+    Parameters
+    ----------
+    run_dir : str
+        The run folder.
+    bag : str
+        The bag folder.
+    params_file : str
+        params.yaml.
+    provenance_file : str
+        provenance.json.
+    progress_file : str
+        The dynamics' tick file.
+    sections : dict
+        {node: parameters} written.
+    start_order : list of str
+        Nodes in start order.
+    commands : dict
+        {node: argv}.
+    expect_stats : list of str
+        Nodes whose exit stats the recorder waits for.
+    recorder_close_timeout_s : float
+        The recorder's close timeout [s].
+    """
+
     run_dir: str
     bag: str
     params_file: str
@@ -138,7 +246,30 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
     module docstring). `resolved`: the scenario's node sections (its recorder section gets the
     bag path, provenance file and the nodes to expect stats from); `controller_cmd`: a
     replacement controller's argv subscribing to `controller_inputs`; `extra_nodes`:
-    [(optional node, its parameters)]."""
+    [(optional node, its parameters)].
+
+    Parameters
+    ----------
+    resolved : dict
+        {node: parameters} of sat_sim.scenario.resolve_scenario (the recorder's is updated).
+    run_dir : str
+        The run folder.
+    scenario : str
+        Scenario name (provenance).
+    controller_cmd : list of str, optional
+        A replacement controller's argv.
+    provenance_extra : dict, optional
+        Extra provenance entries.
+    extra_nodes : sequence of (str, dict), optional
+        Optional nodes (stereo_planner) with their parameters.
+    controller_inputs : collection of str, optional
+        The controller's input topics.
+
+    Returns
+    -------
+    RunFiles
+        What was built.
+    """
     bag = os.path.join(run_dir, "bag")
     params_file = os.path.join(run_dir, "params.yaml")
     prov_file = os.path.join(run_dir, "provenance.json")
