@@ -92,7 +92,9 @@ CHECKED = (
     "sat_sim.analysis",
     "sat_sim.bag",
     "sat_sim.cdr",
+    "sat_sim.compiled_driver",
     "sat_sim.domain",
+    "sat_sim.driver",
     "sat_sim.recorder_node",
     "sat_sim.recover",
     "sat_sim.replay",
@@ -123,8 +125,6 @@ _NOT_YET = ("Parameters/Returns of some functions and methods not written yet (t
 PENDING = {
     "sat_campaign.models": _NOT_YET,
     "sat_campaign.requirement": _NOT_YET,
-    "sat_sim.compiled_driver": _NOT_YET,
-    "sat_sim.driver": _NOT_YET,
     "sat_sim.launcher": _NOT_YET,
 }
 

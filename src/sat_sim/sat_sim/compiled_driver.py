@@ -71,7 +71,18 @@ REC_KEYS = ("q", "omega", "r_eci", "v_body", "field_eci", "field_body", "gravity
 
 
 def unsupported_reason(driver):
-    """None if `driver` (an InProcessDriver at tick 0) can run on the compiled loop, else why not."""
+    """None if `driver` (an InProcessDriver at tick 0) can run on the compiled loop, else why not.
+
+    Parameters
+    ----------
+    driver : sat_sim.driver.InProcessDriver
+        The driver.
+
+    Returns
+    -------
+    str or None
+        The reason (one line), or None.
+    """
     env = driver.env
     if type(driver.controller) is not BdotController:
         return f"controller {type(driver.controller).__name__} is Python-only"
@@ -148,7 +159,28 @@ def _tick_torques(i, t, q, r, v, bb, row, node_s, tab_sun, tab_rho, models, resi
 def bdot_law(mx, my, mz, px, py, pz, gain, period_s, limit, sat_mode):
     """The B-dot dipole [A m^2] of one run from the magnetometer samples m (this tick) and p (the
     last) [T]: -k (m - p) / T saturated per axis (sat_mode 0, clip) or as a vector (1, scale),
-    the arithmetic of sat_controller.bdot's bdot_dipole and saturate_dipole."""
+    the arithmetic of sat_controller.bdot's bdot_dipole and saturate_dipole.
+
+    Parameters
+    ----------
+    mx, my, mz : float
+        This tick's magnetometer sample, body axes [T].
+    px, py, pz : float
+        The last tick's sample [T].
+    gain : float
+        Gain k [A m^2 s/T].
+    period_s : float
+        Control period T [s].
+    limit : float
+        Per-axis dipole limit [A m^2].
+    sat_mode : int
+        0 clip, 1 scale.
+
+    Returns
+    -------
+    dx, dy, dz : float
+        The dipole [A m^2].
+    """
     dx = -gain * (mx - px) / period_s
     dy = -gain * (my - py) / period_s
     dz = -gain * (mz - pz) / period_s
@@ -269,7 +301,18 @@ def _bdot_ticks(k0, k1, k_last, q, w, tick_ns, steps, dt_ns, J, Jinv, orbit, fie
 
 
 def block_ticks(n_runs):
-    """Ticks per block for `n_runs` runs: long blocks, bounded memory."""
+    """Ticks per block for `n_runs` runs: long blocks, bounded memory.
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs N.
+
+    Returns
+    -------
+    int
+        Ticks per block (>= 16).
+    """
     return max(16, min(TICKS_PER_BLOCK, BLOCK_VALUES // max(1, n_runs)))
 
 
@@ -282,7 +325,24 @@ def run_compiled(driver, record=True, record_every=1, on_block=None):
     on_block(t_s, truth): called after every block of ticks with the tick times (T,) [s] and the
     truth at those ticks, before their integration, as the per-tick observer of the Python loop
     sees it: dict q (N, T, 4), omega (N, T, 3) [rad/s], r_eci (N, T, 3) [m], v_body (N, T, 3)
-    [m/s] (campaign metrics, sat_campaign.batch). Only with record=False."""
+    [m/s] (campaign metrics, sat_campaign.batch). Only with record=False.
+
+    Parameters
+    ----------
+    driver : sat_sim.driver.InProcessDriver
+        The driver at tick 0.
+    record : bool, optional
+        Record the per-tick arrays.
+    record_every : int, optional
+        Record every this many ticks.
+    on_block : callable, optional
+        on_block(t_s, truth) after every block (record=False only).
+
+    Returns
+    -------
+    dict or None
+        As `InProcessDriver.run`.
+    """
     if on_block is not None and record:
         raise ValueError("on_block takes record=False")
     plant, sensors, ctl = driver.plant, driver.sensors, driver.controller
@@ -340,7 +400,20 @@ def run_compiled(driver, record=True, record_every=1, on_block=None):
 def environment_arguments(env, env0):
     """The `_tick_torques` arguments (tab_sun .. facets) of an EnvironmentModel `env` whose
     evaluation at tick 0 is env0: the tables, switches, Table 2 scalings and plates the loop
-    reads (placeholder arrays for what the scenario does not use)."""
+    reads (placeholder arrays for what the scenario does not use).
+
+    Parameters
+    ----------
+    env : sat_dynamics.environment.EnvironmentModel
+        The driver's environment.
+    env0 : sat_common.records.Environment
+        Its evaluation at tick 0.
+
+    Returns
+    -------
+    tuple
+        The arguments, in `_tick_torques` order.
+    """
     n = env.plant.n_runs
     traj = env.plant.trajectory
     aero_f = bool(env.aero and env.aero_model == "facets")
@@ -363,7 +436,20 @@ def environment_arguments(env, env0):
 
 
 def tick_times(plant, ticks):
-    """t_k = k T [s] of the ticks, computed as the Python loop computes them, (len(ticks),)."""
+    """t_k = k T [s] of the ticks, computed as the Python loop computes them.
+
+    Parameters
+    ----------
+    plant : sat_dynamics.plant.Plant
+        The plant (tick_ns).
+    ticks : iterable of int
+        Tick indices.
+
+    Returns
+    -------
+    ndarray, shape (len(ticks),)
+        Times [s].
+    """
     return np.array([(k * plant.tick_ns) / 1e9 for k in ticks])
 
 

@@ -29,7 +29,20 @@ class NonFiniteState(FloatingPointError):
 
 
 def nonfinite_state(driver, k):
-    """The NonFiniteState of `driver` after integrating tick k (the Python and compiled loops)."""
+    """The NonFiniteState of `driver` after integrating tick k (the Python and compiled loops).
+
+    Parameters
+    ----------
+    driver : InProcessDriver
+        The driver (its q, w, h_wheels).
+    k : int
+        The tick just integrated.
+
+    Returns
+    -------
+    NonFiniteState
+        The error naming the time and the runs.
+    """
     bad = nonfinite_runs(driver.q, driver.w, driver.h_wheels)
     return NonFiniteState(f"state non-finite at t = {(k + 1) * driver.plant.tick_ns / 1e9:g} s "
                           f"(tick {k + 1}) in runs {[driver.seeds[i] for i in bad]} (seeds): "
@@ -42,7 +55,24 @@ def build_plant_per_run(p, seeds, run_parameters, gravity_gradient=True):
     elements at those epochs (build_plant(..., epochs_utc)); another orbit source (a TLE) takes
     each run's own orbit parameters (e.g. a TLE made at its epoch): one table row per run built
     with them (sat_dynamics.trajectory.build_trajectory), stacked. The Sun, shadow and density
-    channels are added later by the environment with the shared p, at each run's epoch."""
+    channels are added later by the environment with the shared p, at each run's epoch.
+
+    Parameters
+    ----------
+    p : dict
+        The shared parameters.
+    seeds : sequence of int
+        One seed per run.
+    run_parameters : sequence of dict
+        Each run's parameters (epoch_utc, orbit).
+    gravity_gradient : bool, optional
+        Gravity-gradient torque on.
+
+    Returns
+    -------
+    sat_dynamics.plant.Plant
+        The plant of the runs.
+    """
     from sat_dynamics.trajectory import Trajectory, build_trajectory
     epochs = [q["epoch_utc"] for q in run_parameters]
     if p.get("trajectory.mode", "analytic") != "table":
@@ -65,7 +95,15 @@ def build_plant_per_run(p, seeds, run_parameters, gravity_gradient=True):
 
 @dataclass
 class TickRecord:
-    """Per-tick samples (lists of (N, ...) arrays), stacked by `arrays()`."""
+    """Per-tick samples (lists of (N, ...) arrays), stacked by `arrays()`.
+
+    Parameters
+    ----------
+    keys : tuple of str, optional
+        The recorded names.
+    data : dict, optional
+        {name: list of per-tick arrays}.
+    """
     keys: tuple = ("t_s", "q", "omega", "r_eci", "v_body", "field_body", "field_eci",
                    "gravity_gradient", "held", "magnetometer", "gyro", "attitude", "dipole", "mode",
                    "orbit_position", "orbit_velocity", "aerodynamic", "solar_pressure",
@@ -73,15 +111,39 @@ class TickRecord:
     data: dict = field(default_factory=dict)
 
     def add(self, **kw):
+        """Append one tick's samples (copies).
+
+        Parameters
+        ----------
+        **kw
+            {name: array (N, ...) or scalar}.
+        """
         for k, v in kw.items():
             self.data.setdefault(k, []).append(np.array(v, copy=True))
 
     def arrays(self):
+        """The samples stacked along a tick axis.
+
+        Returns
+        -------
+        dict
+            {name: ndarray (N, K, ...)}, scalars as (K,).
+        """
         return {k: np.stack(v, axis=1) if np.ndim(v[0]) else np.array(v) for k, v in self.data.items()}
 
 
 class InProcessDriver:
-    """Builds the plant, environment, sensors and controller for `seeds` from resolved params."""
+    """Builds the plant, environment, sensors and controller for `seeds` from resolved params.
+
+    Parameters
+    ----------
+    p : dict
+        The merged resolved parameters (sat_sim.scenario.merged_node_parameters).
+    seeds : sequence of int
+        One seed per run (N).
+    run_parameters : sequence of dict, optional
+        Each run's own parameters (see __init__).
+    """
 
     def __init__(self, p, seeds, run_parameters=None):
         """`run_parameters` (one dict per run, optional): runs with their own epochs and orbit
@@ -104,7 +166,13 @@ class InProcessDriver:
         self.dipole_saturations = np.zeros((len(self.seeds), 3), dtype=int)   # ticks clipped per axis
 
     def wheel_command(self):
-        """The controller's wheel torque command of the tick (zeros if it drives no wheel)."""
+        """The controller's wheel torque command of the tick (zeros if it drives no wheel).
+
+        Returns
+        -------
+        ndarray, shape (N, n_w)
+            Motor torque command [N m].
+        """
         cmd = self.controller.wheel_torque      # None: the law drives no wheel
         if cmd is None:
             return np.zeros_like(self.h_wheels)
@@ -113,7 +181,18 @@ class InProcessDriver:
     def tick_io(self, k):
         """Evaluate truth -> environment -> sensors -> controller at tick k; returns the values
         the messages of tick k carry: (t_s, r_eci (N, 3) [m], v_body (N, 3) [m/s],
-        Environment, Measurements, Command) (sat_common.records)."""
+        Environment, Measurements, Command) (sat_common.records).
+
+        Parameters
+        ----------
+        k : int
+            Tick index.
+
+        Returns
+        -------
+        tuple
+            (t_s, r_eci, v_body, Environment, Measurements, Command).
+        """
         plant = self.plant
         t_s = (k * plant.tick_ns) / 1e9
         r, q, w, v_body = odometry_fields(self.q, self.w, *orbit_state(plant, t_s))
@@ -141,7 +220,24 @@ class InProcessDriver:
         `compiled`: None (default) runs the ticks in one numba loop
         (sat_sim.compiled_driver) whenever the scenario allows it and no observer is given,
         with bit-identical results; False forces this Python loop; True requires the compiled
-        loop (ValueError if the scenario does not allow it)."""
+        loop (ValueError if the scenario does not allow it).
+
+        Parameters
+        ----------
+        record : bool, optional
+            Record the per-tick arrays.
+        record_every : int, optional
+            Record every this many ticks.
+        observer : callable, optional
+            observer(k, t_s, r, v_body, env, meas, command) at every tick.
+        compiled : bool or None, optional
+            As above.
+
+        Returns
+        -------
+        dict
+            {name: ndarray (N, K, ...)} of the recorded ticks; None without a record.
+        """
         if compiled is not False and observer is None:
             from .compiled_driver import run_compiled, unsupported_reason
             why = unsupported_reason(self)
