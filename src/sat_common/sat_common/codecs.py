@@ -5,11 +5,81 @@ Encoders take the tick's stamp t_ns [ns since the epoch], the header frame and a
 (the nodes fly N = 1: a (3,) vector or a (1, 3) row) and return a message; decoders return numpy
 arrays with a leading run axis of 1, as the cores take them. Values pass through as float (an
 IEEE double each way), so a quantity that crosses a topic arrives with the bits it left with.
-Imports rclpy message classes (through node_support): nodes only, never the cores.
+Imports the ROS message packages (the rosidl-generated classes, not rclpy), so the planner's
+message module and the in-process driver build the nodes' messages without rclpy; the cores that
+decode a message (the wheel_track controller) import this module only when a message arrives.
 """
+import importlib
+import math
+
 import numpy as np
 
-from .node_support import finite, msg_class, set_stamp, stamp_ns
+from .simtime import ns_from_stamp, stamp_from_ns
+
+
+def msg_class(type_name):
+    """Message class of a ROS type name (rosidl_runtime_py is not available here).
+
+    Parameters
+    ----------
+    type_name : str
+        ROS interface name 'pkg/msg/Name', e.g. 'nav_msgs/msg/Odometry'.
+
+    Returns
+    -------
+    type
+        The rosidl-generated Python message class.
+    """
+    pkg, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+def stamp_ns(msg):
+    """Header stamp of a message as integer nanoseconds (sat_common.simtime).
+
+    Parameters
+    ----------
+    msg : message with a std_msgs/Header ``header``
+        Any stamped message.
+
+    Returns
+    -------
+    int
+        sec * 1e9 + nanosec [ns].
+    """
+    return ns_from_stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
+
+
+def set_stamp(header, t_ns, frame_id):
+    """Stamp a std_msgs/Header in place with an integer nanosecond time and a frame.
+
+    Parameters
+    ----------
+    header : std_msgs/Header
+        The header to fill.
+    t_ns : int
+        Time [ns], non-negative.
+    frame_id : str
+        Frame the message's values are in ("eci", "body", "orbital", ...).
+    """
+    header.stamp.sec, header.stamp.nanosec = stamp_from_ns(t_ns)
+    header.frame_id = frame_id
+
+
+def finite(*values):
+    """True when every value is a finite float (no NaN, no infinity).
+
+    Parameters
+    ----------
+    *values : float
+        The scalars of a message to check.
+
+    Returns
+    -------
+    bool
+        All values finite.
+    """
+    return all(math.isfinite(v) for v in values)
 
 Odometry = msg_class("nav_msgs/msg/Odometry")
 MagneticField = msg_class("sensor_msgs/msg/MagneticField")
@@ -18,6 +88,13 @@ JointState = msg_class("sensor_msgs/msg/JointState")
 QuaternionStamped = msg_class("geometry_msgs/msg/QuaternionStamped")
 Vector3Stamped = msg_class("geometry_msgs/msg/Vector3Stamped")
 WrenchStamped = msg_class("geometry_msgs/msg/WrenchStamped")
+MultiDOFJointTrajectory = msg_class("trajectory_msgs/msg/MultiDOFJointTrajectory")
+MultiDOFJointTrajectoryPoint = msg_class("trajectory_msgs/msg/MultiDOFJointTrajectoryPoint")
+Transform = msg_class("geometry_msgs/msg/Transform")
+Twist = msg_class("geometry_msgs/msg/Twist")
+Quaternion = msg_class("geometry_msgs/msg/Quaternion")
+Vector3 = msg_class("geometry_msgs/msg/Vector3")
+Duration = msg_class("builtin_interfaces/msg/Duration")
 
 MIN_RADIUS_M = 6.0e6      # below the Earth's surface: not a physical orbit
 
@@ -37,9 +114,29 @@ def _xyz(v):
 
 # --- /truth/odom (nav_msgs/Odometry, frame eci, child body) ----------------------------------
 def truth_odometry_msg(t_ns, r_eci_m, q_body_to_eci, omega_body_rad_s, v_body_m_s):
-    """/truth/odom of one run: pose.position r_eci [m], pose.orientation q body -> ECI
-    (x, y, z, w), twist.angular omega in body axes [rad/s], twist.linear the orbital velocity in
-    body axes [m/s] (sat_dynamics.plant.odometry_fields)."""
+    """/truth/odom of one run (nav_msgs/Odometry, frame eci, child body).
+
+    pose.position r_eci, pose.orientation q body -> ECI, twist.angular omega in body axes,
+    twist.linear the orbital velocity in body axes (sat_dynamics.plant.odometry_fields).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    r_eci_m : array_like, shape (3,) or (1, 3)
+        Position in ECI [m].
+    q_body_to_eci : array_like, shape (4,) or (1, 4)
+        Attitude body -> ECI (x, y, z, w).
+    omega_body_rad_s : array_like, shape (3,) or (1, 3)
+        Body rate, body axes [rad/s].
+    v_body_m_s : array_like, shape (3,) or (1, 3)
+        Orbital velocity in body axes [m/s].
+
+    Returns
+    -------
+    nav_msgs/Odometry
+        The message.
+    """
     odom = _stamped(Odometry, t_ns, "eci")
     odom.child_frame_id = "body"
     pp, o, tw = odom.pose.pose.position, odom.pose.pose.orientation, odom.twist.twist
@@ -51,7 +148,26 @@ def truth_odometry_msg(t_ns, r_eci_m, q_body_to_eci, omega_body_rad_s, v_body_m_
 
 
 def odometry_arrays(msg):
-    """(t_ns, r_eci, q_body_to_eci, omega_body, v_body) of a /truth/odom message, as (1, n)."""
+    """The arrays of a /truth/odom message (the inverse of `truth_odometry_msg`).
+
+    Parameters
+    ----------
+    msg : nav_msgs/Odometry
+        A /truth/odom message.
+
+    Returns
+    -------
+    t_ns : int
+        Stamp [ns].
+    r_eci : ndarray, shape (1, 3)
+        Position in ECI [m].
+    q_body_to_eci : ndarray, shape (1, 4)
+        Attitude body -> ECI (x, y, z, w).
+    omega_body : ndarray, shape (1, 3)
+        Body rate, body axes [rad/s].
+    v_body : ndarray, shape (1, 3)
+        Orbital velocity in body axes [m/s].
+    """
     pp, o, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
     return (stamp_ns(msg), np.array([[pp.x, pp.y, pp.z]]), np.array([[o.x, o.y, o.z, o.w]]),
             np.array([[tw.angular.x, tw.angular.y, tw.angular.z]]),
@@ -59,7 +175,19 @@ def odometry_arrays(msg):
 
 
 def odometry_is_valid(msg):
-    """Frame eci, finite values, a unit quaternion and a radius above the Earth's surface."""
+    """Whether a /truth/odom message can be used: frame eci, finite values, no component above
+    1e12, a unit quaternion (within 1e-6) and a radius above 6000 km (MIN_RADIUS_M).
+
+    Parameters
+    ----------
+    msg : nav_msgs/Odometry
+        A /truth/odom message.
+
+    Returns
+    -------
+    bool
+        True when valid.
+    """
     pp, o, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
     if msg.header.frame_id != "eci" or not finite(pp.x, pp.y, pp.z, o.x, o.y, o.z, o.w, tw.angular.x,
                                                   tw.angular.y, tw.angular.z, tw.linear.x, tw.linear.y,
@@ -73,7 +201,23 @@ def odometry_is_valid(msg):
 
 # --- /sensors/orbit, /sensors/orbit_error (nav_msgs/Odometry, frame eci) ----------------------
 def eci_odometry_msg(t_ns, r_m, v_m_s):
-    """Odometry in frame eci: pose.position r [m], twist.linear v [m/s], identity orientation."""
+    """Odometry in frame eci (/sensors/orbit, /sensors/orbit_error): position, velocity,
+    identity orientation.
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    r_m : array_like, shape (3,) or (1, 3)
+        Position (or its error) in ECI [m].
+    v_m_s : array_like, shape (3,) or (1, 3)
+        Velocity (or its error) in ECI [m/s].
+
+    Returns
+    -------
+    nav_msgs/Odometry
+        The message (child frame eci).
+    """
     orb = _stamped(Odometry, t_ns, "eci")
     orb.child_frame_id = "eci"
     pos = orb.pose.pose.position
@@ -98,20 +242,61 @@ def magnetic_field_msg(t_ns, frame_id, field_T, covariance_T2=None):
 
 
 def magnetic_field_array(msg):
-    """The field of a MagneticField message as a (1, 3) array [T]."""
+    """The field of a MagneticField message.
+
+    Parameters
+    ----------
+    msg : sensor_msgs/MagneticField
+        The message.
+
+    Returns
+    -------
+    ndarray, shape (1, 3)
+        Field [T] in the message's frame.
+    """
     f = msg.magnetic_field
     return np.array([[f.x, f.y, f.z]])
 
 
 def vector3_stamped_msg(t_ns, frame_id, vector):
-    """geometry_msgs/Vector3Stamped of one vector (the ECI field [T], a dipole [A m^2])."""
+    """geometry_msgs/Vector3Stamped of one vector (the ECI field [T], a dipole [A m^2]).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    frame_id : str
+        Frame of the vector.
+    vector : array_like, shape (3,) or (1, 3)
+        The vector, in its unit.
+
+    Returns
+    -------
+    geometry_msgs/Vector3Stamped
+        The message.
+    """
     msg = _stamped(Vector3Stamped, t_ns, frame_id)
     msg.vector.x, msg.vector.y, msg.vector.z = _xyz(vector)
     return msg
 
 
 def wrench_torque_msg(t_ns, frame_id, torque_Nm):
-    """geometry_msgs/WrenchStamped carrying a torque [N m] (force zero)."""
+    """geometry_msgs/WrenchStamped carrying a torque (force zero).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    frame_id : str
+        Frame of the torque ("body").
+    torque_Nm : array_like, shape (3,) or (1, 3)
+        Torque [N m].
+
+    Returns
+    -------
+    geometry_msgs/WrenchStamped
+        The message.
+    """
     msg = _stamped(WrenchStamped, t_ns, frame_id)
     t = msg.wrench.torque
     t.x, t.y, t.z = _xyz(torque_Nm)
@@ -119,13 +304,35 @@ def wrench_torque_msg(t_ns, frame_id, torque_Nm):
 
 
 def vector3_array(msg):
-    """The vector of a Vector3Stamped message as a (3,) array."""
+    """The vector of a Vector3Stamped message.
+
+    Parameters
+    ----------
+    msg : geometry_msgs/Vector3Stamped
+        The message.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        The vector, in the topic's unit.
+    """
     v = msg.vector
     return np.array([v.x, v.y, v.z])
 
 
 def wrench_torque_array(msg):
-    """The torque of a WrenchStamped message as a (3,) array [N m]."""
+    """The torque of a WrenchStamped message.
+
+    Parameters
+    ----------
+    msg : geometry_msgs/WrenchStamped
+        The message.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Torque [N m].
+    """
     v = msg.wrench.torque
     return np.array([v.x, v.y, v.z])
 
@@ -146,26 +353,73 @@ def gyro_msg(t_ns, omega_rad_s, covariance_rad2_s2=None):
 
 
 def gyro_array(msg):
-    """The rate of a gyro sample (sensor_msgs/Imu) as a (3,) array [rad/s], body axes."""
+    """The rate of a gyro sample.
+
+    Parameters
+    ----------
+    msg : sensor_msgs/Imu
+        A /sensors/gyro message.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Body rate, body axes [rad/s].
+    """
     w = msg.angular_velocity
     return np.array([w.x, w.y, w.z])
 
 
 def quaternion_array(msg):
-    """The quaternion of a QuaternionStamped message as a (4,) array (x, y, z, w)."""
+    """The quaternion of a QuaternionStamped message.
+
+    Parameters
+    ----------
+    msg : geometry_msgs/QuaternionStamped
+        The message (/sensors/attitude: body -> orbital).
+
+    Returns
+    -------
+    ndarray, shape (4,)
+        (x, y, z, w).
+    """
     q = msg.quaternion
     return np.array([q.x, q.y, q.z, q.w])
 
 
 def eci_odometry_array(msg):
-    """Position [m] and velocity [m/s] of an odometry message (the orbit knowledge) as one (6,)
-    array (r, v)."""
+    """Position and velocity of an odometry message (the orbit knowledge) as one array.
+
+    Parameters
+    ----------
+    msg : nav_msgs/Odometry
+        A /sensors/orbit message.
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        (r [m], v [m/s]) in ECI.
+    """
     r, v = msg.pose.pose.position, msg.twist.twist.linear
     return np.array([r.x, r.y, r.z, v.x, v.y, v.z])
 
 
 def quaternion_stamped_msg(t_ns, frame_id, q_xyzw):
-    """geometry_msgs/QuaternionStamped of a quaternion (x, y, z, w)."""
+    """geometry_msgs/QuaternionStamped of a quaternion.
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    frame_id : str
+        Frame the quaternion maps into ("orbital" for /sensors/attitude).
+    q_xyzw : array_like, shape (4,) or (1, 4)
+        (x, y, z, w).
+
+    Returns
+    -------
+    geometry_msgs/QuaternionStamped
+        The message.
+    """
     msg = _stamped(QuaternionStamped, t_ns, frame_id)
     q = msg.quaternion
     q.x, q.y, q.z, q.w = (float(c) for c in np.ravel(q_xyzw))
@@ -174,8 +428,27 @@ def quaternion_stamped_msg(t_ns, frame_id, q_xyzw):
 
 # --- wheels (sensor_msgs/JointState, one joint per wheel) ---------------------------------------
 def joint_state_msg(t_ns, names, velocity=None, effort=None, position=None):
-    """sensor_msgs/JointState in frame body: velocity [rad/s] and effort [N m] per wheel (a
-    field given as None is left empty)."""
+    """sensor_msgs/JointState in frame body, one joint per wheel (a field given as None is left
+    empty).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    names : sequence of str
+        Joint names (``wheel_0`` ...).
+    velocity : array_like, shape (n_w,), optional
+        Wheel speeds relative to the body [rad/s].
+    effort : array_like, shape (n_w,), optional
+        Motor torques [N m].
+    position : array_like, shape (n_w,), optional
+        Wheel angles [rad] (zeros on /truth/wheels: not simulated).
+
+    Returns
+    -------
+    sensor_msgs/JointState
+        The message.
+    """
     js = _stamped(JointState, t_ns, "body")
     js.name = list(names)
     if position is not None:
@@ -188,5 +461,113 @@ def joint_state_msg(t_ns, names, velocity=None, effort=None, position=None):
 
 
 def joint_velocity_array(msg):
-    """The velocities of a JointState message as an (n_joints,) array [rad/s]."""
+    """The velocities of a JointState message.
+
+    Parameters
+    ----------
+    msg : sensor_msgs/JointState
+        The message.
+
+    Returns
+    -------
+    ndarray, shape (n_joints,)
+        Velocities [rad/s].
+    """
     return np.array(msg.velocity, dtype=float)
+
+
+# --- /stereo/program (trajectory_msgs/MultiDOFJointTrajectory, frame orbital, joint body) ------
+def _sec_nanosec(t_s):
+    """(whole seconds, nanoseconds in [0, 1e9)) of t_s [s], the ns rounded to nearest."""
+    sec = math.floor(t_s)
+    ns = int(round((t_s - sec) * 1e9))
+    if ns >= 1_000_000_000:
+        sec, ns = sec + 1, ns - 1_000_000_000
+    return int(sec), ns
+
+
+def stereo_program_msg(t0_s, times_from_start_s, q_xyzw, w_rad_s, dw_rad_s2):
+    """/stereo/program of an attitude program (the planner's output, paper B).
+
+    header.stamp = t0_s (the plan's t = 0 in sim time), frame_id "orbital", one joint "body";
+    point k: transforms[0].rotation = q_xyzw[k], velocities[0].angular = w_rad_s[k],
+    accelerations[0].angular = dw_rad_s2[k], time_from_start = times_from_start_s[k]. Times
+    are rounded to whole nanoseconds (stamp and durations); the rotations and rates pass as
+    float64, exactly.
+
+    Parameters
+    ----------
+    t0_s : float
+        Sim time of the plan's t = 0 [s] (the ascending node time), >= 0.
+    times_from_start_s : array_like, shape (K,)
+        Time of each point after t0_s [s].
+    q_xyzw : array_like, shape (K, 4)
+        Attitude of the body relative to the orbital frame (maps body vectors to orbital
+        vectors), (x, y, z, w).
+    w_rad_s : array_like, shape (K, 3)
+        Body rate relative to the orbital frame, body axes [rad/s].
+    dw_rad_s2 : array_like, shape (K, 3)
+        Body angular acceleration relative to the orbital frame, body axes [rad/s^2].
+
+    Returns
+    -------
+    trajectory_msgs/MultiDOFJointTrajectory
+        The message (no points when K = 0: no feasible plan).
+    """
+    msg = MultiDOFJointTrajectory()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = _sec_nanosec(t0_s)
+    msg.header.frame_id = "orbital"
+    msg.joint_names = ["body"]
+    q, w, dw = (np.asarray(a, dtype=float) for a in (q_xyzw, w_rad_s, dw_rad_s2))
+    for k, t_s in enumerate(np.asarray(times_from_start_s, dtype=float)):
+        pt = MultiDOFJointTrajectoryPoint()
+        tr = Transform()
+        tr.rotation = Quaternion(x=float(q[k, 0]), y=float(q[k, 1]), z=float(q[k, 2]), w=float(q[k, 3]))
+        vel = Twist()
+        vel.angular = Vector3(x=float(w[k, 0]), y=float(w[k, 1]), z=float(w[k, 2]))
+        acc = Twist()
+        acc.angular = Vector3(x=float(dw[k, 0]), y=float(dw[k, 1]), z=float(dw[k, 2]))
+        pt.transforms = [tr]
+        pt.velocities = [vel]
+        pt.accelerations = [acc]
+        sec, ns = _sec_nanosec(float(t_s))
+        pt.time_from_start = Duration(sec=sec, nanosec=ns)
+        msg.points.append(pt)
+    return msg
+
+
+def stereo_program_arrays(msg):
+    """The arrays of a /stereo/program message, the one decoder of the controllers.
+
+    Duck-typed (an rclpy message or a rosbags-deserialised one): a point without velocities or
+    accelerations gets zeros there; a point without a transform raises IndexError. No check of
+    the values: the consumer (sat_controller.wheel_control.AttitudeProgram) validates them.
+
+    Parameters
+    ----------
+    msg : trajectory_msgs/MultiDOFJointTrajectory
+        As `stereo_program_msg` builds it.
+
+    Returns
+    -------
+    times_s : ndarray, shape (K,)
+        Sim time of each point [s]: stamp + time_from_start.
+    q_xyzw : ndarray, shape (K, 4)
+        Attitude body -> orbital (x, y, z, w).
+    w_rad_s : ndarray, shape (K, 3)
+        Body rate relative to the orbital frame, body axes [rad/s].
+    dw_rad_s2 : ndarray, shape (K, 3)
+        Body angular acceleration relative to the orbital frame, body axes [rad/s^2].
+    """
+    t0 = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+    t, q, w, dw = [], [], [], []
+    for pt in msg.points:
+        r = pt.transforms[0].rotation
+        t.append(t0 + pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec)
+        q.append((r.x, r.y, r.z, r.w))
+        v = pt.velocities[0].angular if pt.velocities else None
+        a = pt.accelerations[0].angular if pt.accelerations else None
+        w.append((v.x, v.y, v.z) if v is not None else (0.0, 0.0, 0.0))
+        dw.append((a.x, a.y, a.z) if a is not None else (0.0, 0.0, 0.0))
+    return (np.array(t, dtype=float), np.array(q, dtype=float).reshape(-1, 4),
+            np.array(w, dtype=float).reshape(-1, 3), np.array(dw, dtype=float).reshape(-1, 3))
