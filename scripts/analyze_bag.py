@@ -3,7 +3,8 @@ import os, sys; sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  
 import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the project's 3.12 venv)
 DESCRIPTION = """Analyse a satsim run from its bag alone: attitude relative to the orbital frame,
 detumbling/acquisition times, steady-state statistics and requirement R1-R3 pass/fail; writes
-analysis.json, analysis.md and PNG plots next to the bag (or to --out). A stereo bag (one with
+analysis.json, analysis.md, PNG plots and analysis.html (one self-contained page of them) next
+to the bag (or to --out). A stereo bag (one with
 /stereo/program) also gets the stereo-pair analysis (pointing error and line miss per image, wheel
 margins, acquisition verdict; stereo_analysis.json), and its exit code is that verdict."""
 import argparse  # noqa: E402

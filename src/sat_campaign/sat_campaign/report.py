@@ -5,15 +5,16 @@ Sections: provenance (git commit, command, every parameter), requirement, model 
 (the A-n readings in force), the budget (eq. (12)) with margins, error classes, per-factor
 contributions, error indices per run, totals by the summation rules beside eq. (12) and the Monte
 Carlo quantile, and the comparison with paper A's Table 3. No templating dependency: the page is
-built with `html.escape`.
+built with `html.escape`. The HTML pieces are `sat_common.html_report`'s (the project's one HTML
+writer); this module also writes the requirement Monte Carlo's page (`write_montecarlo_html`).
 """
-import base64
 import datetime
 import html
 import json
 import os
 import subprocess
 
+from sat_common.html_report import html_table, img_tag, requirement_rows, write_page
 from sat_common.requirement import REQUIREMENT
 
 from . import indices as I
@@ -32,43 +33,6 @@ def git_commit(path=None):
         return head + ("+dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
-
-
-def _cell(v):
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, float):
-        return P._fmt(v)
-    return "-" if v is None else str(v)
-
-
-def html_table(rows, columns=None, caption=None):
-    cols = columns or list(rows[0].keys())
-    out = ["<table>"]
-    if caption:
-        out.append(f"<caption>{html.escape(caption)}</caption>")
-    out.append("<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr>")
-    for r in rows:
-        cells = []
-        for c in cols:
-            v = _cell(r.get(c))
-            cls = ' class="fail"' if v == "FAIL" else (' class="pass"' if v == "pass" else "")
-            cells.append(f"<td{cls}>{html.escape(v)}</td>")
-        out.append("<tr>" + "".join(cells) + "</tr>")
-    out.append("</table>")
-    return "\n".join(out)
-
-
-def _img(path, alt):
-    with open(path, "rb") as f:
-        data = base64.b64encode(f.read()).decode("ascii")
-    return f'<p><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}" style="max-width:100%"></p>'
-
-
-CSS = ("body{font-family:sans-serif;max-width:1200px;margin:auto;font-size:13px}"
-       "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #999;padding:2px 5px;"
-       "text-align:right}th{background:#eee}td.fail{background:#f99}td.pass{background:#cfc}"
-       "caption{text-align:left;font-weight:bold}@media print{img{max-width:100%}}")
 
 
 def budget_rows_with_margin(table, summary):
@@ -118,9 +82,7 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
               {**meta, "budget": summary, "montecarlo": mc, "totals": totals, "contributions": contrib,
                "paper_summary": paper_summary_rows})
     s = summary
-    h = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Pitch accuracy budget</title>"
-         f"<style>{CSS}</style></head><body>",
-         "<h1>Pitch-axis accuracy budget: design-review report</h1>",
+    h = ["<h1>Pitch-axis accuracy budget: design-review report</h1>",
          f"<p>Generated {html.escape(meta['generated_utc'])} from git commit <code>{html.escape(commit)}</code> "
          f"by <code>{html.escape(command)}</code>.</p>",
          "<h2>Verdict</h2>",
@@ -133,9 +95,7 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
          + html.escape(", ".join(f"{c['factor']} {c['pitch_dmax']:.3g} deg" for c in
                                  sorted(contrib, key=lambda c: -abs(c["pitch_dmax"]))[:4])) + ".</p>",
          "<h2>Requirement</h2>",
-         html_table([{"id": "R1", "what": "attitude angle relative to the orbital frame", "limit": f"+-{REQUIREMENT['angle_deg']:g} deg"},
-                     {"id": "R2", "what": "body rate relative to the orbital frame (A-1)", "limit": f"+-{REQUIREMENT['rate_deg_s']:g} deg/s"},
-                     {"id": "R3", "what": "damping + acquisition done", "limit": f"{REQUIREMENT['acquisition_s'] / 60:g} min"}]),
+         html_table(requirement_rows()),
          "<h2>Model and assumptions</h2>",
          "<p>Linearised pitch model [A, eqs. (13)-(18)]; every reading of the paper is an option "
          "(A-n, docs/interpretations.md). Steady-state window from "
@@ -168,9 +128,56 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
     h.append("<h2>Plots</h2>")
     for p in plots:
         if p and os.path.exists(p):
-            h.append(_img(p, os.path.basename(p)))
-    h.append("</body></html>")
-    path = os.path.join(out_dir, "report.html")
-    with open(path, "w", encoding="utf-8") as f:
-        f.write("\n".join(h))
-    return path
+            h.append(img_tag(p))
+    return write_page(os.path.join(out_dir, "report.html"), "Pitch accuracy budget", h)
+
+
+def montecarlo_requirement_rows(s):
+    """Rows of the requirement table of a requirement Monte Carlo report `s`
+    (`sat_campaign.requirement.summarise`): R1 and R2 per axis, the 99.73 % quantile over the runs
+    of the per-run max |x| in the window and the pooled 3-sigma, each against its limit (margin =
+    1 - value / limit); R3, the runs acquired for good within the limit; and the success of the
+    whole requirement with its Wilson 95 % interval."""
+    from sat_common.html_report import margin_cells
+    rows = []
+    for rid, key, lim, unit in (("R1", "angle_deg", REQUIREMENT["angle_deg"], "deg"),
+                                ("R2", "rate_deg_s", REQUIREMENT["rate_deg_s"], "deg/s")):
+        if key not in s:
+            continue
+        for stat, label in (("per_run_max_abs_p99_73", "per-run max |x|, 99.73 % of runs"),
+                            ("pooled_three_sigma", "pooled 3-sigma")):
+            for i, ax in enumerate(("roll", "pitch", "yaw")):
+                v = s[key][stat][i]
+                rows.append({"id": rid, "axis": ax, "quantity": f"{label} [{unit}]", "value": v,
+                             "limit": f"+-{lim:g}", **margin_cells(v, lim)})
+    d = s["acquisition_time"]
+    rows.append({"id": "R3", "axis": "-", "quantity": f"runs acquired within {REQUIREMENT['acquisition_s'] / 60:g} min",
+                 "value": f"{d['within_250_min']}/{s['runs']}", "limit": f"{REQUIREMENT['acquisition_s'] / 60:g} min",
+                 "margin": None, "pass": "pass" if d["within_250_min"] == s["runs"] else "FAIL"})
+    lo, hi = s["ci95_wilson"]
+    rows.append({"id": "R1-R3", "axis": "-", "quantity": "success rate (Wilson 95 % interval)",
+                 "value": f"{100 * s['success_rate']:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]", "limit": "-",
+                 "margin": None, "pass": "pass" if s["passed"] == s["runs"] else "FAIL"})
+    return rows
+
+
+def write_montecarlo_html(out_dir, s, plots=(), text=None):
+    """montecarlo.html in `out_dir`: the requirement Monte Carlo's summary (`text`, the terminal
+    report), the requirement table with margins, the configuration and the plots, one
+    self-contained file. Returns its path."""
+    cfg = s["config"]
+    title = f"Requirement Monte Carlo: {s['runs']} runs, scenario {cfg['scenario']}"
+    parts = [f"<h1>{html.escape(title)}</h1>",
+             f"<p>Generated from git commit <code>{html.escape(git_commit())}</code>; seeds "
+             f"{cfg['seeds'][0]}..{cfg['seeds'][1]}, {cfg['orbits']:g} orbits, {html.escape(str(cfg['disturbance']))} "
+             f"disturbances, controller {html.escape(str(cfg['controller']))}; {s['passed']}/{s['runs']} runs met R1-R3.</p>"]
+    if text:
+        parts += ["<h2>Summary</h2>", f"<pre>{html.escape(text)}</pre>"]
+    parts += ["<h2>Requirement and margins</h2>", html_table(requirement_rows()),
+              html_table(montecarlo_requirement_rows(s), ["id", "axis", "quantity", "value", "limit", "margin", "pass"],
+                         "over the steady-state window of every run; margin = 1 - value / limit"),
+              "<h2>Configuration</h2>", f"<pre>{html.escape(json.dumps(cfg, indent=1, default=str))}</pre>"]
+    imgs = [img_tag(p) for p in plots if p and os.path.exists(p)]
+    if imgs:
+        parts += ["<h2>Plots</h2>", *imgs]
+    return write_page(os.path.join(out_dir, "montecarlo.html"), title, parts)

@@ -42,7 +42,8 @@ A run's result depends only on its seed (a run alone equals the same seed inside
 
 Outputs in --out: montecarlo.json (configuration, success rate with Wilson and Clopper-Pearson
 95 % intervals, acquisition-time distribution, 3-sigma errors per axis), runs.csv (one row per
-run), montecarlo.png.
+run), montecarlo.png, montecarlo.html (one self-contained page: summary, requirement table with
+margins, configuration, plots).
 """
 import csv
 import datetime
@@ -377,8 +378,8 @@ def run_campaign(c, p, progress=None):
 
 
 def write_outputs(out, s, runs):
-    """montecarlo.json (report `s`), runs.csv (one row per run) and montecarlo.png in folder
-    `out`; returns their paths {"json", "csv", "png"}."""
+    """montecarlo.json (report `s`), runs.csv (one row per run), montecarlo.png and montecarlo.html
+    (the self-contained report page) in folder `out`; returns their paths {"json", "csv", "png", "html"}."""
     os.makedirs(out, exist_ok=True)
     files = {"json": os.path.join(out, "montecarlo.json"), "csv": os.path.join(out, "runs.csv"),
              "png": os.path.join(out, "montecarlo.png")}
@@ -399,6 +400,8 @@ def write_outputs(out, s, runs):
                     row += r[k][st] if k in r else [""] * 3
             w.writerow(row)
     plots.requirement_histograms(runs, s, files["png"], AXES)
+    from .report import write_montecarlo_html
+    files["html"] = write_montecarlo_html(out, s, [files["png"]], format_report(s))
     return files
 
 
@@ -471,5 +474,5 @@ def main(c, scenario_dir, out, prog="requirement_montecarlo"):
     with open(s["outputs"]["json"], "w", encoding="utf-8") as f:
         json.dump(s, f, indent=1)
     print(format_report(s))
-    print(f"  outputs: {out}/montecarlo.json, runs.csv, montecarlo.png")
+    print(f"  outputs: {out}/montecarlo.json, runs.csv, montecarlo.png, montecarlo.html")
     return 0

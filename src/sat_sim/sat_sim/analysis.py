@@ -113,7 +113,7 @@ def read_bag(path):
 
 
 def analyse_bag(bag_path, out_dir=None, plots=True, req=REQUIREMENT):
-    """Analyse one bag; write analysis.json, analysis.md and PNG plots to `out_dir` (default:
+    """Analyse one bag; write analysis.json, analysis.md, analysis.html and PNG plots to `out_dir` (default:
     the folder that holds the bag, i.e. the run folder). Returns the summary dict."""
     bag_path = os.path.abspath(bag_path)
     d = read_bag(bag_path)
@@ -166,6 +166,8 @@ def write_report(s, out_dir, d=None, angles=None, rates=None, plots=True):
         f.write("\n".join(md) + "\n")
     if plots and d is not None:
         out["plots"] = _plots(out_dir, d, angles, rates, s)
+    from .run_report import write_run_html
+    out["html"] = write_run_html(s, out_dir, out.get("plots", ()))
     return out
 
 
