@@ -191,9 +191,10 @@ def colour_fraction(rgb, colour, tol=40):
 
 def self_contained(page):
     """True when an HTML page needs nothing but itself: every src/href a data: URL or a fragment,
-    no script, no stylesheet link."""
+    no script, no CSS url() or @import."""
     refs = re.findall(r'(?:src|href)\s*=\s*["\']([^"\']*)', page)
-    return all(r.startswith(("data:", "#")) for r in refs) and "<script" not in page and "<link" not in page
+    return (all(r.startswith(("data:", "#")) for r in refs) and "<script" not in page
+            and "url(" not in page.replace("url(data:", "") and "@import" not in page)
 
 
 def copy_or_link(src, dst):

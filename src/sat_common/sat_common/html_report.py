@@ -62,6 +62,7 @@ def img_tag(path, alt=None):
 def page(title, parts):
     """A whole HTML document: `title` (escaped) and the body `parts` (HTML strings, joined)."""
     return "\n".join([f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+                      "<link rel='icon' href='data:,'>"  # no favicon request
                       f"<style>{CSS}</style></head><body>", *parts, "</body></html>"])
 
 

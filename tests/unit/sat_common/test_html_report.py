@@ -48,3 +48,11 @@ def test_requirement_rows_are_the_papers_R1_to_R3():
     (5.2, 5.0, "-4%", "FAIL"), (100.0, 250.0, "+60%", "pass"), (None, 250.0, None, "FAIL")])
 def test_margin_cells(value, limit, margin, verdict):
     assert H.margin_cells(value, limit) == {"margin": margin, "pass": verdict}
+
+
+@pytest.mark.parametrize("bad", ['<img src="https://example.org/a.png">', '<img src="a.png">',
+                                 '<link rel="stylesheet" href="s.css">', "<script>1</script>",
+                                 "<style>body{background:url(b.png)}</style>"])
+def test_the_self_contained_check_sees_external_references(bad):
+    assert self_contained('<img src="data:image/png;base64,AA"><a href="#x">x</a>')
+    assert not self_contained(bad)

@@ -1,4 +1,5 @@
-"""Issue 15, item 3: a run's bag opened in the open-source Foxglove core in a real browser.
+"""Issue 15, items 3 and 5, in a real browser: a run's bag opened in the open-source Foxglove
+core, and the HTML reports of a run, a requirement Monte Carlo and the accuracy campaign.
 
 A short default run over DDS (`run_dds`, the launcher run_sim.sh uses: real node processes, the
 recorder writes the bag) is served with its layout (viewer/foxglove_layout.json) by a local HTTP
@@ -10,6 +11,11 @@ counts; the plot panels draw their series (pixels of the series colours in each 
 panel draws the scene (the Earth, the body, the B / Sun / m arrows and their labels: pixels of
 each marker colour, and a picture that is far from blank); no page error, no console error.
 
+The reports: analysis.html of the same run (`analyse_bag`), montecarlo.html of a tiny
+requirement Monte Carlo and report.html of a tiny accuracy campaign (their command lines), each
+opened over HTTP: no page or console error, no request but the page itself, every image loaded
+with a non-zero natural size, the requirement tables present.
+
 Setup (chromium, the npm packages) is scripts/browser_env.sh, cached; a setup that fails fails
 the test with its one-line reason. SATSIM_REGENERATE_DOCS_IMAGES=1 also writes the 3D panel's
 picture to docs/img/foxglove_3d.png (CI never sets it, so the tree stays clean).
@@ -17,12 +23,15 @@ picture to docs/img/foxglove_3d.png (CI never sets it, so the tree stays clean).
 import datetime
 import os
 import shutil
+import subprocess
+import sys
 import time
 
 import numpy as np
 import pytest
 
-from browser_support import browser_env, chromium, colour_fraction, copy_or_link, png_pixels, serve, watch_errors
+from browser_support import (browser_env, chromium, colour_fraction, copy_or_link, png_pixels, self_contained, serve,
+                             watch_errors)
 from integration.conftest import run_dds
 from satsim_testing import ROOT, reserve_test_domain
 
@@ -170,3 +179,47 @@ def save_docs_image(png_bytes, width=520):
     os.makedirs(os.path.dirname(DOCS_IMAGE), exist_ok=True)
     im.save(DOCS_IMAGE, optimize=True)
     assert os.path.getsize(DOCS_IMAGE) < 300_000
+
+
+def script_env():
+    return dict(os.environ, SATSIM_ENV_READY="1", SATSIM_VENV=sys.prefix)
+
+
+def run_script(args, timeout=300):
+    p = subprocess.run([sys.executable, *args], capture_output=True, text=True, env=script_env(), timeout=timeout)
+    assert p.returncode in (0, 1), p.stderr[-2000:]          # 1: a campaign that fails the requirement
+    return p
+
+
+def report_pages(run, root):
+    """The three report pages, made by the code paths a user runs: {name: (folder, file)}."""
+    from sat_sim.analysis import analyse_bag
+    s = analyse_bag(run["bag"], str(root / "run"))
+    run_script([os.path.join(ROOT, "scripts", "requirement_montecarlo.py"), "-n", "3", "--orbits", "0.05",
+                "--disturbance", "constant", "--window-start-s", "200", "--chunk", "3", "--out", str(root / "mc")])
+    run_script([os.path.join(ROOT, "scripts", "accuracy_campaign.py"), "report", "-n", "4", "--paper-readings", "none",
+                "--orbits", "0.3", "--window-start-s", "900", "--workers", "0", "--no-progress", "--out", str(root / "acc")])
+    return {"run": (os.path.dirname(s["outputs"]["html"]), "analysis.html"),
+            "montecarlo": (str(root / "mc"), "montecarlo.html"), "campaign": (str(root / "acc"), "report.html")}
+
+
+def test_html_reports_render_with_every_image_loaded(env, run, tmp_path):
+    pages = report_pages(run, tmp_path)
+    for name, (folder, file) in pages.items():
+        text = open(os.path.join(folder, file), encoding="utf-8").read()
+        assert self_contained(text), name
+        n_img = text.count("<img ")
+        assert n_img >= 1, name
+        with serve(folder) as (base, not_found), chromium(env, viewport=(1200, 900)) as page:
+            errors = watch_errors(page)
+            requests = []
+            page.on("request", lambda r: requests.append(r.url))
+            page.goto(base + file, wait_until="load")
+            images = page.evaluate("Array.from(document.images, i => [i.complete, i.naturalWidth, i.naturalHeight])")
+            tables = page.locator("table").count()
+            body = page.inner_text("body")
+        assert errors == {"page": [], "console": []}, (name, errors)
+        assert len(images) == n_img and all(c and w > 0 and h > 0 for c, w, h in images), (name, images)
+        assert [u for u in requests if not u.startswith("data:")] == [base + file], (name, requests)
+        assert not_found == [], (name, not_found)
+        assert tables >= 2 and "R1" in body and "R3" in body and "250 min" in body, name
