@@ -17,6 +17,12 @@ CACHE="${SATSIM_BROWSER_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/satsim/browser}"
 
 die() { echo "browser_env: error: $*" >&2; exit 1; }
 
+# One setup at a time (two test suites on one machine): the unpack replaces folders and apt-get
+# refuses a second instance.
+mkdir -p "$CACHE" || die "cannot create the cache folder $CACHE"
+exec 9>"$CACHE/.lock"
+command -v flock >/dev/null && { flock -w 900 9 || die "another browser setup holds $CACHE/.lock for 900 s"; }
+
 find_chromium() {
     local c
     for c in "${SATSIM_CHROMIUM:-}" "$(command -v chromium 2>/dev/null || true)" /usr/bin/chromium; do
@@ -54,7 +60,6 @@ npm_package() {
     touch "$dir/.satsim_complete"
 }
 
-mkdir -p "$CACHE"
 npm_package "@foxglove/studio-base@$STUDIO_BASE_VERSION" "$CACHE/studio-base-$STUDIO_BASE_VERSION"
 npm_package "react@$REACT_VERSION" "$CACHE/react-$REACT_VERSION"
 npm_package "react-dom@$REACT_VERSION" "$CACHE/react-dom-$REACT_VERSION"

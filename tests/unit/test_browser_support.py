@@ -1,11 +1,14 @@
 """tests/browser_support.py's Range server (Foxglove's remote-file source needs one): answers
 checked with urllib against the file's bytes, and the Range parser against RFC 9110 examples."""
+import os
+import subprocess
 import urllib.error
 import urllib.request
 
 import pytest
 
 from browser_support import parse_range, serve
+from satsim_testing import ROOT
 
 
 @pytest.mark.parametrize("header, expect", [
@@ -36,3 +39,27 @@ def test_server_answers_ranges_with_accept_ranges(tmp_path):
         with pytest.raises(urllib.error.HTTPError) as e:
             urllib.request.urlopen(base + "nothing.js")
         assert e.value.code == 404 and not_found == ["/nothing.js"]
+
+
+def test_a_failing_setup_fails_the_test_with_one_line(tmp_path, monkeypatch):
+    """scripts/browser_env.sh with an npm that cannot fetch: exit 1, one line naming the package
+    and npm's reason; browser_env() turns it into a test failure (never a skip) with that line."""
+    from browser_support import browser_env
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    npm = bin_dir / "npm"
+    npm.write_text("#!/bin/sh\necho 'npm error 404 Not Found - GET @foxglove/studio-base' >&2\nexit 1\n")
+    npm.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    monkeypatch.setenv("SATSIM_BROWSER_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setenv("SATSIM_CHROMIUM", "/bin/true")
+    script = os.path.join(ROOT, "scripts", "browser_env.sh")
+    p = subprocess.run(["bash", script], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 1 and p.stdout == ""
+    err = [ln for ln in p.stderr.splitlines() if "error" in ln]
+    assert err == ["browser_env: error: npm pack @foxglove/studio-base@1.48.0 failed: npm error 404 Not Found - "
+                   "GET @foxglove/studio-base"], p.stderr
+    with pytest.raises(pytest.fail.Exception) as e:
+        browser_env()
+    assert str(e.value) == "browser setup failed: " + err[0]
+    assert not list((tmp_path / "cache").glob("studio-base-*"))     # nothing half-unpacked is kept
