@@ -12,7 +12,8 @@ panel draws the scene (the Earth, the body, the B / Sun / m arrows and their lab
 each marker colour, and a picture that is far from blank); no page error, no console error.
 
 The reports: analysis.html of the same run (`analyse_bag`), montecarlo.html of a tiny
-requirement Monte Carlo and report.html of a tiny accuracy campaign (their command lines), each
+requirement Monte Carlo, campaign.html of a tiny accuracy-campaign budget and report.html of a
+tiny accuracy-campaign report (their command lines), each
 opened over HTTP: no page or console error, no request but the page itself, every image loaded
 with a non-zero natural size, the requirement tables present.
 
@@ -192,14 +193,17 @@ def run_script(args, timeout=300):
 
 
 def report_pages(run, root):
-    """The three report pages, made by the code paths a user runs: {name: (folder, file)}."""
+    """The report pages, made by the code paths a user runs: {name: (folder, file)}."""
     from sat_sim.analysis import analyse_bag
     s = analyse_bag(run["bag"], str(root / "run"))
     run_script([os.path.join(ROOT, "scripts", "requirement_montecarlo.py"), "-n", "3", "--orbits", "0.05",
                 "--disturbance", "constant", "--window-start-s", "200", "--chunk", "3", "--out", str(root / "mc")])
     run_script([os.path.join(ROOT, "scripts", "accuracy_campaign.py"), "report", "-n", "4", "--paper-readings", "none",
                 "--orbits", "0.3", "--window-start-s", "900", "--workers", "0", "--no-progress", "--out", str(root / "acc")])
+    run_script([os.path.join(ROOT, "scripts", "accuracy_campaign.py"), "budget", "--orbits", "0.2",
+                "--window-start-s", "600", "--workers", "0", "--no-progress", "--out", str(root / "budget")])
     return {"run": (os.path.dirname(s["outputs"]["html"]), "analysis.html"),
+            "budget": (str(root / "budget"), "campaign.html"),
             "montecarlo": (str(root / "mc"), "montecarlo.html"), "campaign": (str(root / "acc"), "report.html")}
 
 

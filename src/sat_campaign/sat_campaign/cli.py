@@ -2,7 +2,8 @@
 
 Outputs into --out DIR: runs.csv (one row per run, appended per finished chunk; a rerun of the
 same command resumes), campaign.json (configuration), budget_table.csv, montecarlo_compare.csv,
-summary.json, budget_xi.png, montecarlo_hist.png. Bad input: one line on stderr, exit 2.
+summary.json, budget_xi.png, montecarlo_hist.png, campaign.html (one self-contained page: the
+requirement with margins, the table, the plots). Bad input: one line on stderr, exit 2.
 """
 import argparse
 import csv
@@ -163,8 +164,11 @@ def cmd_budget(a, model, out):
     if not a.no_plots:
         from .plots import budget_bars
         summary["plots"] = [budget_bars(tab, summ, model, out, a.metric)]
+    text = format_budget(tab, summ, model, a.metric, a.sigma, a.combine)
+    from .report import write_campaign_html
+    summary["html"] = write_campaign_html(out, "budget", model.name, text, budget=summ, plots=summary.get("plots", ()))
     dump_json(os.path.join(out, "summary.json"), summary)
-    _print(format_budget(tab, summ, model, a.metric, a.sigma, a.combine), a)
+    _print(text, a)
     _print(_exec_line(info, out), a)
     return summary
 
@@ -194,8 +198,12 @@ def cmd_montecarlo(a, model, out):
         from .plots import budget_bars, mc_histograms
         summary["plots"] = ([budget_bars(tab, summ, model, out, a.metric)] if tab else []) + \
             [mc_histograms(rows, mc, summ, model, out, a.metric)]
+    text = format_compare(comp, model, a.metric)
+    from .report import write_campaign_html
+    summary["html"] = write_campaign_html(out, "montecarlo", model.name, text, budget=summ, mc=mc,
+                                          plots=summary.get("plots", ()))
     dump_json(os.path.join(out, "summary.json"), summary)
-    _print(format_compare(comp, model, a.metric), a)
+    _print(text, a)
     _print(_exec_line(info, out), a)
     return summary
 

@@ -181,3 +181,41 @@ def write_montecarlo_html(out_dir, s, plots=(), text=None):
     if imgs:
         parts += ["<h2>Plots</h2>", *imgs]
     return write_page(os.path.join(out_dir, "montecarlo.html"), title, parts)
+
+
+def campaign_margin_rows(budget=None, mc=None):
+    """Requirement rows of an accuracy campaign's `budget` or `montecarlo` command: per channel
+    (angle channels against R1, rate channels against R2, by their unit) the budget's D_lim of
+    eq. (12) and the Monte Carlo 99.73 % quantile of the per-run accuracy, each with its margin
+    (1 - value / limit)."""
+    from sat_common.html_report import margin_cells
+    limits = {"deg": ("R1", REQUIREMENT["angle_deg"]), "deg/s": ("R2", REQUIREMENT["rate_deg_s"])}
+    rows = []
+    for source, label, key in ((budget, "D_lim, eq. (12)", "D_lim"), (mc, "Monte Carlo q99.73", "quantile")):
+        for ch, v in (source or {}).items():
+            rid, lim = limits.get(v["unit"], ("-", None))
+            cells = margin_cells(v[key], lim) if lim is not None and v[key] is not None \
+                else {"margin": None, "pass": None}             # no limit, or D_lim undefined
+            rows.append({"id": rid, "channel": ch, "figure": label, "value": v[key], "unit": v["unit"],
+                         "limit": "-" if lim is None else f"+-{lim:g}", **cells})
+    return rows
+
+
+def write_campaign_html(out_dir, command, model_name, text, budget=None, mc=None, plots=()):
+    """campaign.html in `out_dir` for the accuracy campaign's `budget` and `montecarlo` commands
+    (the `report` command writes the longer report.html): the printed table (`text`), the
+    requirement with the margins of `campaign_margin_rows`, the plots. Returns its path."""
+    title = f"Accuracy campaign: {command}, {model_name} model"
+    parts = [f"<h1>{html.escape(title)}</h1>",
+             f"<p>Generated from git commit <code>{html.escape(git_commit())}</code>; the tables beside this "
+             "page (CSV, summary.json) hold every figure.</p>",
+             "<h2>Requirement and margins</h2>", html_table(requirement_rows())]
+    rows = campaign_margin_rows(budget, mc)
+    if rows:
+        parts.append(html_table(rows, ["id", "channel", "figure", "value", "unit", "limit", "margin", "pass"],
+                                "margin = 1 - value / limit"))
+    parts += ["<h2>Summary</h2>", f"<pre>{html.escape(text)}</pre>"]
+    imgs = [img_tag(p) for p in plots if p and os.path.exists(p)]
+    if imgs:
+        parts += ["<h2>Plots</h2>", *imgs]
+    return write_page(os.path.join(out_dir, "campaign.html"), title, parts)
