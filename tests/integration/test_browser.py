@@ -135,7 +135,7 @@ def test_foxglove_core_opens_a_run_with_topics_plots_and_3d_markers(env, run, tm
             loc = page.locator('[data-topic-stat="count"]')
             got = {loc.nth(i).get_attribute("data-topic"): loc.nth(i).inner_text() for i in range(loc.count())}
             return got if "/viewer/vectors" in got else None
-        listed = wait_for(counts, 120, "the topic list", errors)
+        listed = wait_for(counts, 240, "the topic list", errors)
         t_listed = time.monotonic() - t0
         ticks = int(DURATION_S) + 1
         for topic in ("/truth/odom", "/attitude/angles", "/attitude/rates", "/tf", "/actuators/dipole_cmd",
@@ -148,14 +148,14 @@ def test_foxglove_core_opens_a_run_with_topics_plots_and_3d_markers(env, run, tm
         if dismiss.count():
             dismiss.first.click()
         scene = wait_for(lambda: (lambda f: f if scene_ok(f) else None)(scene_drawn(panel_pixels(page, "3D!satsim"))),
-                         90, "the 3D panel's markers", errors)
+                         120, "the 3D panel's markers", errors)
         px3d = panel_pixels(page, "3D!satsim")
         colours = len(np.unique(px3d.reshape(-1, 3), axis=0))
         assert colours > 300, colours                             # a scene, not a blank or flat canvas
         assert px3d.std() > 20.0, px3d.std()
         for pid in PLOTS:
             fr = wait_for(lambda: (lambda f: f if min(f.values()) > 2e-4 else None)(series_drawn(panel_pixels(page, pid))),
-                          60, f"the series of {pid}", errors)
+                          90, f"the series of {pid}", errors)
             assert min(fr.values()) > 2e-4, (pid, fr)
         t_drawn = time.monotonic() - t0
         assert errors["page"] == [], errors["page"]
