@@ -184,18 +184,18 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
                                               "R1_margin", "R1_pass", "R2_margin", "R2_pass", "settle_min", "R3_pass"]),
               html_table(P.xi_matrix(paper_factor_rows), caption="xi per case [%]")]
     if sensitivity and sensitivity.get("warnings"):
-        h[6:6] = [f"<p class='warn'><b>{html.escape(w)}</b></p>" for w in sensitivity["warnings"]]
+        h[5:5] = [f"<p class='warn'><b>{html.escape(w)}</b></p>" for w in sensitivity["warnings"]]
     return finish_html(h, plots, out_dir)
 
 
-def finish_html(h, plots, out_dir):
-    """Appends the Plots section (the PNGs embedded) to the page `h` (list of HTML strings) and
-    writes out_dir/report.html; returns its path."""
+def finish_html(h, plots, out_dir, title="Pitch accuracy budget"):
+    """Appends the Plots section (the PNGs embedded) to the page body `h` (list of HTML strings)
+    and writes out_dir/report.html with `sat_common.html_report.write_page`; returns its path."""
     h.append("<h2>Plots</h2>")
     for p in plots:
         if p and os.path.exists(p):
             h.append(img_tag(p))
-    return write_page(os.path.join(out_dir, "report.html"), "Pitch accuracy budget", h)
+    return write_page(os.path.join(out_dir, "report.html"), title, h)
 
 
 def montecarlo_requirement_rows(s):

@@ -194,7 +194,7 @@ def write_report(out_dir, *, model, command, table, summary, mc, rows, index_row
     import os
     from .budget import dump_json
     from .paper import margin_columns, write_csv
-    from .report import CSS, finish_html, git_commit, html_table
+    from .report import finish_html, git_commit, html_table
     contrib = I.factor_contributions(index_rows, distribution, CHANNEL_SPECS, model.factors, ERROR_CLASSES)
     totals = summation(index_rows, summary, mc, distribution, model)
     idx = I.index_table(index_rows, CHANNEL_SPECS)
@@ -230,9 +230,7 @@ def write_report(out_dir, *, model, command, table, summary, mc, rows, index_row
         dom.append(f"{ch}: " + ", ".join(f"{e['factor']} {e['largest_change']:+.3g}" for e in eff))
     scen = model.scenario
     p = model.params
-    h = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Three-axis accuracy budget ({html.escape(scen)})"
-         f"</title><style>{CSS}</style></head><body>",
-         f"<h1>Three-axis hold accuracy budget, scenario {html.escape(scen)}: design-review report</h1>",
+    h = [f"<h1>Three-axis hold accuracy budget, scenario {html.escape(scen)}: design-review report</h1>",
          f"<p>Generated {html.escape(meta['generated_utc'])} from git commit <code>{html.escape(commit)}</code> "
          f"by <code>{html.escape(command)}</code>. Budget factors: {len(model.factors)} of 20 "
          f"({html.escape(', '.join(f.name for f in model.factors))}); a budget over fewer factors than the "
@@ -287,4 +285,4 @@ def write_report(out_dir, *, model, command, table, summary, mc, rows, index_row
         paths.append(budget_bars(table, summary, model, out_dir, "max_abs"))
         if mc:
             paths.append(mc_histograms(rows, mc, summary, model, out_dir, "max_abs"))
-    return finish_html(h, paths, out_dir)
+    return finish_html(h, paths, out_dir, f"Three-axis accuracy budget ({scen})")

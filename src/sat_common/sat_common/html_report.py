@@ -17,7 +17,7 @@ __all__ = ["CSS", "cell_text", "html_table", "img_tag", "page", "write_page", "r
 CSS = ("body{font-family:sans-serif;max-width:1200px;margin:auto;font-size:13px}"
        "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #999;padding:2px 5px;"
        "text-align:right}th{background:#eee}td.fail{background:#f99}td.pass{background:#cfc}"
-       "caption{text-align:left;font-weight:bold}@media print{img{max-width:100%}}")
+       "caption{text-align:left;font-weight:bold}.warn{color:#a00}@media print{img{max-width:100%}}")
 
 
 def cell_text(v):
