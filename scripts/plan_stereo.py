@@ -6,12 +6,20 @@ DESCRIPTION = """Plan one stereo pair (paper B) and write its table, JSON, produ
 Defaults are the paper's conditions: h = 650 km, i = 98 deg, u = 60 deg, 70 deg in 45 s, the
 Fig. 3-5 strip (L_u = 550 km, p = 200 km left, latitude 45 deg). Output into --out DIR:
 plan.json, program.aem (CCSDS AEM), program.csv, metrics.csv/.json, fig3_5_program_<method>.png,
-fig1_max_length.png, fig2_roll_vs_offset.png; with --targets FILE also targets.json.
+fig1_max_length.png, fig2_roll_vs_offset.png. With --targets FILE instead: the listed targets on
+the real orbit (default the realistic scenario's TLE) over --window-days, a schedule, and per
+scheduled acquisition a directory NN_<name>/ with program.aem, program.csv, footprints.geojson,
+metrics.csv/.json, map.png, plan.json; schedule.csv/.json (every target, scheduled or why not)
+and targets.json. Exit 2 when the file is malformed (nothing done) or any target is at fault
+(out of range, strip too long, no pass: one stderr line each, the rest still planned).
 """
 import argparse  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
 import time  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT_SCENARIO = "ros_ws/scenarios/realistic.yaml"
 
 
 def _floats(text):
@@ -92,10 +100,49 @@ def parse_args(argv):
                     help="camera focal length, for the ground sample distance (with --pixel-pitch-um)")
     pr.add_argument("--pixel-pitch-um", type=float, default=None,
                     help="detector pixel pitch, for the ground sample distance")
-    tg = ap.add_argument_group("target list")
+    tg = ap.add_argument_group("target list on the real orbit (with --targets; the paper's case is then not planned)")
     tg.add_argument("--targets", default=None, metavar="FILE",
-                    help="CSV or GeoJSON target list: read, validate and list it (targets.json); "
-                         "per-target planning needs the pass finder (docs/stereo_planner.md)")
+                    help="CSV or GeoJSON target list: pass finder and schedule over --window-days "
+                         "from --epoch on the real orbit; per scheduled acquisition one directory "
+                         "of products, plus schedule.csv/.json and targets.json")
+    tg.add_argument("--scenario", default=DEFAULT_SCENARIO,
+                    help="scenario YAML whose orbit.tle_line1/2 is the default orbit (a relative "
+                         "path is also looked up in the repository)")
+    tg.add_argument("--tle-file", default=None, metavar="FILE",
+                    help="TLE file (the lines starting '1 ' and '2 '; a name line is ignored)")
+    tg.add_argument("--tle-line1", default=None, help="TLE line 1 (with --tle-line2; none: --scenario's)")
+    tg.add_argument("--tle-line2", default=None, help="TLE line 2")
+    tg.add_argument("--state-vector", type=_floats, default=None, metavar="X,Y,Z,VX,VY,VZ",
+                    help="GCRS position [m] and velocity [m/s] at --epoch, propagated with point "
+                         "mass + zonal terms (instead of a TLE)")
+    tg.add_argument("--zonal-degree", type=int, default=2, choices=(0, 2, 3, 4),
+                    help="zonal terms J2..Jn of the state-vector propagation")
+    tg.add_argument("--window-days", type=float, default=1.0,
+                    help="time window from --epoch in which passes are searched [days]")
+    tg.add_argument("--min-elevation-deg", type=float, default=10.0,
+                    help="access: spacecraft elevation above the target's horizon >= this")
+    tg.add_argument("--max-off-nadir-deg", type=float, default=40.0,
+                    help="access and plan: look angle (off nadir) of every line <= this")
+    tg.add_argument("--min-sun-elevation-deg", type=float, default=10.0,
+                    help="access: Sun elevation at the target >= this (-90: no Sun constraint)")
+    tg.add_argument("--earth-model", choices=("wgs84", "sphere"), default="wgs84",
+                    help="strip on the WGS-84 ellipsoid or on the paper's sphere (a negative control)")
+    tg.add_argument("--point-strip-length-km", type=float, default=20.0,
+                    help="a point target is imaged as a strip of this length along the ground "
+                         "track of its first pass, centred on it")
+    tg.add_argument("--max-body-rate-deg-s", type=float, default=4.0, help="agility: inertial body rate limit")
+    tg.add_argument("--wheel-torque-n-m", type=float, default=0.1, help="agility: torque of each of 3 orthogonal wheels")
+    tg.add_argument("--wheel-momentum-n-m-s", type=float, default=1.5,
+                    help="agility: momentum capacity of each wheel")
+    tg.add_argument("--min-gap-s", type=float, default=10.0,
+                    help="schedule: margin on top of the retarget time between acquisitions")
+    tg.add_argument("--cross-fov-deg", type=float, default=1.65,
+                    help="camera field of view across the detector line, for the footprints "
+                         "(1.65 deg: a 20 km swath from 694 km)")
+    tg.add_argument("--camera-focal-length-m", type=float, default=12.9,
+                    help="targets' stereo metrics: focal length when --focal-length-m is not given")
+    tg.add_argument("--camera-pixel-pitch-um", type=float, default=13.0,
+                    help="targets' stereo metrics: pixel pitch when --pixel-pitch-um is not given")
     return ap.parse_args(argv)
 
 
@@ -166,17 +213,14 @@ def run(args):
     from stereo_planner.verification import boresight_miss
 
     task, opts, table = build(args)
+    if args.targets is not None:
+        return run_targets(args, table)
     epoch = None
     if not args.no_products:
         from stereo_planner.products import _epoch, check_kvn_value
         epoch = _epoch(args.epoch)                  # a bad epoch or name fails before any work
         check_kvn_value("object_name", args.object_name)
         check_kvn_value("object_id", args.object_id)
-    target_list = None
-    if args.targets is not None:
-        from stereo_planner.targets import read_targets
-        target_list = read_targets(args.targets)    # a malformed file: one line, exit 2
-        print_targets(target_list)
     plan = plan_stereo_pair(task, opts, table)
     print(plan_table(plan))
     summary = plan.summary()
@@ -199,8 +243,6 @@ def run(args):
                                     step_s=args.step_s))
     if not args.no_products and plan.timeline is not None:
         written += write_products(plan, args, epoch)
-    if target_list is not None:
-        written.append(write_targets(target_list, plan_targets(target_list.targets, args), args.out))
     if not args.no_maps:
         from stereo_planner.plots import plot_max_length_map, plot_roll_vs_offset
         reach = 90.0 - abs(90.0 - args.inclination_deg)
@@ -234,10 +276,6 @@ def run(args):
     written.append(jpath)
     for w in written:
         print(f"wrote {w}")
-    if target_list is not None and target_list.rejected:
-        for line in target_list.rejected:
-            print(f"plan_stereo: error: {line}", file=sys.stderr)
-        return 2                                     # everything else was written
     return 0
 
 
@@ -271,25 +309,251 @@ def print_targets(target_list):
               f"h {t.height_m:.1f} m{extra} ({t.source})")
 
 
-def plan_targets(targets, args):
-    """Seam for per-target planning (issue 17 items 1-3).
+def _scenario_tle(path):
+    """(line1, line2) of a scenario YAML's ``orbit.tle_line1/2`` (ROS parameter file layout)."""
+    import yaml
+    if not os.path.isabs(path) and not os.path.exists(path):
+        path = os.path.join(ROOT, path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = yaml.safe_load(fh)
+        orbit = doc["/**"]["ros__parameters"]["orbit"]
+        return orbit["tle_line1"], orbit["tle_line2"]
+    except (OSError, yaml.YAMLError, KeyError, TypeError) as exc:
+        raise_input(f"--scenario {path}: no orbit.tle_line1/tle_line2 ({type(exc).__name__}: "
+                    f"{str(exc).splitlines()[0] if str(exc) else ''})")
 
-    Each `stereo_planner.targets.Target` (geodetic WGS-84, radians) will go to the pass finder
-    and the pair planner on the ellipsoid (the WGS-84 work of issue 17), which return its feasible
-    pairs or the reason why not; the products of each (`write_products`) then go into a
-    sub-directory per target. Until then every target is listed as not planned, with that reason,
-    and only the paper's case is planned.
+
+def raise_input(msg):
+    from stereo_planner.errors import StereoInputError
+    raise StereoInputError(msg)
+
+
+def orbit_source(args, epoch):
+    """The orbit of --state-vector, --tle-file, --tle-line1/2 or the --scenario's TLE."""
+    from stereo_planner.ephemeris import OrbitSource
+    if args.state_vector is not None:
+        if len(args.state_vector) != 6:
+            raise_input(f"--state-vector needs 6 numbers (got {len(args.state_vector)})")
+        return OrbitSource.from_state_vector(args.state_vector[:3], args.state_vector[3:], epoch,
+                                             zonal_degree=args.zonal_degree), "state vector"
+    if (args.tle_line1 is None) != (args.tle_line2 is None):
+        raise_input("TLE: give both --tle-line1 and --tle-line2")
+    if args.tle_file is not None:
+        try:
+            with open(args.tle_file, encoding="ascii", errors="replace") as fh:
+                lines = [ln.rstrip("\r\n") for ln in fh]
+        except OSError as exc:
+            raise_input(f"--tle-file {args.tle_file}: cannot read ({exc.strerror})")
+        l1 = [ln for ln in lines if ln.startswith("1 ")]
+        l2 = [ln for ln in lines if ln.startswith("2 ")]
+        if len(l1) != 1 or len(l2) != 1:
+            raise_input(f"--tle-file {args.tle_file}: needs exactly one line 1 and one line 2")
+        return OrbitSource.from_tle(l1[0], l2[0], epoch), f"TLE of {args.tle_file}"
+    if args.tle_line1 is not None:
+        return OrbitSource.from_tle(args.tle_line1, args.tle_line2, epoch), "TLE of --tle-line1/2"
+    l1, l2 = _scenario_tle(args.scenario)
+    return OrbitSource.from_tle(l1, l2, epoch), f"TLE of {args.scenario}"
+
+
+def _positive_arg(args, name, lo=0.0, strict=True):
+    v = getattr(args, name)
+    if not (math.isfinite(v) and (v > lo if strict else v >= lo)):
+        raise_input(f"--{name.replace('_', '-')} must be {'>' if strict else '>='} {lo:g} (got {v!r})")
+    return v
+
+
+def target_strips(targets, ephemeris, samples, options, constraints, point_length_m):
+    """GroundStrips of the targets; a target that is not a strip is rejected with one line.
+
+    A point target becomes a strip of ``point_length_m`` centred on it along the ground track of
+    its first pass (the azimuth of the spacecraft's Earth-fixed velocity in the target's local
+    horizontal at the closest approach; north if it has no pass, which the schedule reports).
     """
-    return [{"name": t.name, "planned": False,
-             "reason": "per-target planning needs the WGS-84 pass finder (issue 17 items 1-2)"}
-            for t in targets]
+    import numpy as np
+
+    from stereo_planner.access import find_passes
+    from stereo_planner.ellipsoid import GroundStrip, enu_basis, geodetic_to_ecef
+    from stereo_planner.errors import StereoInputError
+
+    strips, bad = [], []
+    for t in targets:
+        try:
+            if t.kind == "strip_ends":
+                s = GroundStrip.from_ends(t.latitude_rad, t.longitude_rad, t.strip_end[0],
+                                          t.strip_end[1], t.height_m, t.name)
+            elif t.kind == "strip":
+                s = GroundStrip(t.latitude_rad, t.longitude_rad, t.strip_azimuth_rad,
+                                t.strip_length_m, t.height_m, t.name)
+            else:
+                g = np.reshape(geodetic_to_ecef(t.latitude_rad, t.longitude_rad, t.height_m), 3)
+                passes = find_passes(ephemeris, g, t.latitude_rad, t.longitude_rad, constraints,
+                                     raise_if_none=False, samples=samples)
+                az = 0.0
+                if passes:
+                    v = ephemeris.state_itrs(np.array([passes[0].t_closest_s]))[1][0]
+                    e, n, _ = enu_basis(t.latitude_rad, t.longitude_rad)
+                    az = math.atan2(float(np.dot(v, np.reshape(e, 3))), float(np.dot(v, np.reshape(n, 3))))
+                s = GroundStrip(t.latitude_rad, t.longitude_rad, az, point_length_m, t.height_m, t.name)
+        except StereoInputError as exc:
+            bad.append((t.name, f"target {t.name!r} ({t.source}): {exc}"))
+            continue
+        strips.append(s)
+    return strips, bad
+
+
+def run_targets(args, table):
+    """--targets: pass finder and schedule of the listed targets on the real orbit, products per
+    scheduled acquisition, schedule summary; exit 2 if any target is at fault (module help)."""
+    from stereo_planner.access import AccessConstraints, pass_search_samples
+    from stereo_planner.ephemeris import OrbitEphemeris, as_epoch
+    from stereo_planner.products import check_kvn_value
+    from stereo_planner.real_planner import RealPlannerOptions
+    from stereo_planner.schedule import AgilityLimits, plan_schedule
+    from stereo_planner.targets import read_targets
+
+    # everything that can fail as a whole fails here, before any output
+    epoch = as_epoch(args.epoch)
+    check_kvn_value("object_name", args.object_name)
+    check_kvn_value("object_id", args.object_id)
+    days = _positive_arg(args, "window_days")
+    for name in ("point_strip_length_km", "cross_fov_deg", "camera_focal_length_m",
+                 "camera_pixel_pitch_um", "max_body_rate_deg_s", "wheel_torque_n_m",
+                 "wheel_momentum_n_m_s"):
+        _positive_arg(args, name)
+    constraints = AccessConstraints(math.radians(args.min_elevation_deg),
+                                    math.radians(args.max_off_nadir_deg),
+                                    math.radians(args.min_sun_elevation_deg))
+    limits = AgilityLimits(math.radians(args.max_body_rate_deg_s), args.wheel_torque_n_m,
+                           args.wheel_momentum_n_m_s, min_gap_s=args.min_gap_s)
+    options = RealPlannerOptions(earth_model=args.earth_model)
+    source, orbit_name = orbit_source(args, epoch)
+    target_list = read_targets(args.targets)         # a malformed file: one line, exit 2
+    print_targets(target_list)
+
+    t0 = time.perf_counter()
+    window_s = days * 86400.0
+    margin = 1500.0                                  # a pair reaches ~20 min beyond its pass
+    ephemeris = OrbitEphemeris(source, -margin if source.kind == "tle" else 0.0, window_s + margin)
+    samples = pass_search_samples(ephemeris, 0.0, window_s)
+    strips, bad = target_strips(target_list.targets, ephemeris, samples, options, constraints,
+                                args.point_strip_length_km * 1e3)
+    sched = plan_schedule(strips, ephemeris, 0.0, window_s, table, options, constraints, limits)
+    t_plan = time.perf_counter() - t0
+    print(f"orbit: {orbit_name} ({source.kind}), epoch {epoch.iso}, window {days:g} day(s): "
+          f"{len(sched.acquisitions)} of {len(strips)} strip(s) scheduled in {t_plan:.2f} s")
+
+    os.makedirs(args.out, exist_ok=True)
+    focal = args.focal_length_m if args.focal_length_m is not None else args.camera_focal_length_m
+    pitch_um = args.pixel_pitch_um if args.pixel_pitch_um is not None else args.camera_pixel_pitch_um
+    rows, written = [], []
+    for n, acq in enumerate(sched.acquisitions, 1):
+        d = os.path.join(args.out, f"{n:02d}_{_safe(acq.plan.strip.name)}")
+        os.makedirs(d, exist_ok=True)
+        files = write_acquisition(acq, d, args, focal, pitch_um * 1e-6)
+        written += files
+        tl = acq.plan.timeline
+        ep = ephemeris.epoch
+        rows.append({"name": acq.plan.strip.name, "status": "scheduled", "kind": "", "reason": "",
+                     "directory": os.path.basename(d),
+                     "start_utc": str(ep.datetime64_utc(tl.t_n1_s)) + "Z",
+                     "end_utc": str(ep.datetime64_utc(tl.t_k2_s)) + "Z",
+                     "pass": "descending" if acq.plan.pass_.descending else "ascending",
+                     "peak_body_rate_deg_s": math.degrees(acq.peak_body_rate_rad_s),
+                     "peak_wheel_momentum_n_m_s": acq.peak_wheel_momentum_n_m_s,
+                     "peak_wheel_torque_n_m": acq.peak_wheel_torque_n_m})
+        print(f"  {rows[-1]['name']}: {rows[-1]['start_utc']} .. {rows[-1]['end_utc']} "
+              f"({rows[-1]['pass']}), look <= {math.degrees(acq.plan.feasibility.details['max_off_nadir_rad']):.1f} deg, "
+              f"wheels {acq.peak_wheel_momentum_n_m_s:.3f} N m s / {acq.peak_wheel_torque_n_m:.4f} N m")
+    errors = list(target_list.rejected) + [line for _, line in bad]
+    for k, name, reason in sched.unscheduled:
+        kind = sched.kinds[k]
+        rows.append({"name": name, "status": "not scheduled", "kind": kind, "reason": reason})
+        print(f"  {name}: not scheduled ({kind}): {reason}")
+        if kind in ("no_pass", "strip_too_long"):       # the target is at fault, not the schedule
+            errors.append(f"target {name!r}: {reason}")
+    for name, line in bad:
+        rows.append({"name": name, "status": "rejected", "kind": "bad_target", "reason": line})
+    for line in target_list.rejected:
+        rows.append({"name": "", "status": "rejected", "kind": "bad_row", "reason": line})
+    written += write_schedule(rows, args.out, {
+        "orbit": orbit_name, "orbit_kind": source.kind, "epoch_utc": epoch.iso, "window_days": days,
+        "targets_file": target_list.path, "compute_s": t_plan})
+    written.append(write_targets(target_list, rows, args.out))
+    for w in written:
+        print(f"wrote {w}")
+    for line in errors:
+        print(f"plan_stereo: error: {line}", file=sys.stderr)
+    return 2 if errors else 0                         # everything else was written
+
+
+def _safe(name):
+    """A directory-name-safe form of a target name."""
+    out = "".join(c if c.isalnum() or c in "-_." else "_" for c in name).strip("._")
+    return out[:60] or "target"
+
+
+def write_acquisition(acq, directory, args, focal_m, pitch_m):
+    """program.aem, program.csv, footprints.geojson, metrics.csv/.json, map.png, plan.json."""
+    from stereo_planner import products as pr
+    from stereo_planner.footprints import footprints_geojson, stereo_metrics
+
+    plan = acq.plan
+    epoch = plan.ephemeris.epoch                     # a real plan's t = 0
+    prog = plan.program(args.step_s)
+    paths = [pr.write_aem(os.path.join(directory, "program.aem"), plan, epoch, program=prog,
+                          object_name=args.object_name, object_id=args.object_id),
+             pr.write_program_csv(os.path.join(directory, "program.csv"), plan, epoch, program=prog)]
+    gj = footprints_geojson(plan, math.radians(args.cross_fov_deg), indent=1)
+    p = os.path.join(directory, "footprints.geojson")
+    with open(p, "w", encoding="ascii") as fh:
+        fh.write(gj)
+    paths.append(p)
+    m = stereo_metrics(plan, focal_m, pitch_m)
+    flat = {k: v for k, v in m.items() if k != "images"}
+    for j, im in enumerate(m["images"], 1):
+        flat.update({f"image{j}_{k}": v for k, v in im.items()})
+    flat.update({"peak_body_rate_deg_s": math.degrees(acq.peak_body_rate_rad_s),
+                 "peak_wheel_momentum_n_m_s": acq.peak_wheel_momentum_n_m_s,
+                 "peak_wheel_torque_n_m": acq.peak_wheel_torque_n_m})
+    paths += list(pr.write_metrics(directory, flat))
+    if not args.no_plots:
+        from stereo_planner.plots import plot_footprints_map
+        tl = plan.timeline
+        paths.append(plot_footprints_map(gj, os.path.join(directory, "map.png"),
+                                         f"{plan.strip.name}: stereo pair {flat['image1_time_utc'][:19]} UTC, "
+                                         f"B/H {m['base_to_height']:.2f}, Sun {m['sun_elevation_deg']:.1f} deg, "
+                                         f"T_1 {tl.image_duration_s:.1f} s, T_2 {tl.slew_duration_s:.1f} s"))
+    p = os.path.join(directory, "plan.json")
+    with open(p, "w") as fh:
+        json.dump(json_safe(plan.summary()), fh, indent=1, allow_nan=False)
+    paths.append(p)
+    return paths
+
+
+_SCHEDULE_COLUMNS = ("name", "status", "kind", "reason", "directory", "start_utc", "end_utc", "pass",
+                     "peak_body_rate_deg_s", "peak_wheel_momentum_n_m_s", "peak_wheel_torque_n_m")
+
+
+def write_schedule(rows, out_dir, header):
+    """schedule.csv (one row per target) and schedule.json (the same, with the run's header)."""
+    import csv
+    pc, pj = os.path.join(out_dir, "schedule.csv"), os.path.join(out_dir, "schedule.json")
+    with open(pc, "w", newline="") as fh:
+        w = csv.DictWriter(fh, _SCHEDULE_COLUMNS, lineterminator="\n")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k, "") for k in _SCHEDULE_COLUMNS})
+    with open(pj, "w") as fh:
+        json.dump(json_safe({**header, "targets": rows}), fh, indent=1, allow_nan=False)
+    return [pc, pj]
 
 
 def write_targets(target_list, results, out_dir):
     path = os.path.join(out_dir, "targets.json")
     with open(path, "w") as fh:
         json.dump({"file": target_list.path, "targets": [t.to_dict() for t in target_list.targets],
-                   "rejected": list(target_list.rejected), "plans": results}, fh, indent=1)
+                   "rejected": list(target_list.rejected), "plans": json_safe(results)}, fh, indent=1)
     return path
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_program", "plot_max_length_map", "plot_roll_vs_offset"]
+__all__ = ["plot_program", "plot_max_length_map", "plot_roll_vs_offset", "plot_footprints_map"]
 
 
 def _plt():
@@ -128,5 +128,50 @@ def plot_roll_vs_offset(offsets_m, roll1_rad, roll2_rad, path):
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_footprints_map(geojson_text, path, title=""):
+    """Map of an acquisition: the images' ground footprints and the strip over longitude/latitude.
+
+    Parameters
+    ----------
+    geojson_text : str
+        `footprints.footprints_geojson` of the plan (Polygons per image, the strip's LineString).
+    path : str or os.PathLike
+        Output PNG file.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    str or os.PathLike
+        ``path``.
+    """
+    import json
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 6))
+    colours = ("tab:blue", "tab:orange", "tab:green")
+    for f in json.loads(geojson_text)["features"]:
+        g, p = f["geometry"], f["properties"]
+        xy = np.asarray(g["coordinates"][0] if g["type"] == "Polygon" else g["coordinates"])
+        if g["type"] == "Polygon":
+            k = int(p["image"]) - 1
+            ax.fill(xy[:, 0], xy[:, 1], alpha=0.25, color=colours[k % 3])
+            ax.plot(xy[:, 0], xy[:, 1], color=colours[k % 3],
+                    label=f"image {p['image']} footprint ({p['start_utc'][11:19]} UTC, "
+                          f"look <= {p['max_look_angle_deg']:.1f} deg)")
+        else:
+            ax.plot(xy[:, 0], xy[:, 1], "k-", lw=2, label=f"strip ({p['length_m'] / 1e3:.1f} km)")
+            ax.plot(xy[:1, 0], xy[:1, 1], "ko", ms=4)
+    lat_mid = float(np.mean(ax.get_ylim()))
+    ax.set_aspect(1.0 / max(np.cos(np.radians(lat_mid)), 0.05))   # locally true distances
+    ax.set_xlabel("longitude [deg]")
+    ax.set_ylabel("geodetic latitude [deg] (WGS-84)")
+    ax.grid(True, alpha=0.4)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1))
+    ax.set_title(title, fontsize=9)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path

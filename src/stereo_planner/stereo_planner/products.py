@@ -161,8 +161,8 @@ def aem_text(plan: StereoPlan, epoch, step_s: float = 1.0, object_name: str = "S
 
     Parameters
     ----------
-    plan : StereoPlan
-        A plan with a timeline.
+    plan : StereoPlan or RealStereoPlan
+        A plan with a timeline (a real-geometry plan's t = 0 is its ephemeris epoch).
     epoch : sat_dynamics.timescales.Epoch or str
         UTC instant of the plan's t = 0.
     step_s : float, optional
@@ -195,9 +195,15 @@ def aem_text(plan: StereoPlan, epoch, step_s: float = 1.0, object_name: str = "S
         "ATTITUDE_TYPE": "QUATERNION", "QUATERNION_TYPE": "LAST",
         "INTERPOLATION_METHOD": "LINEAR", "INTERPOLATION_DEGREE": "1",
     }
+    # a paper plan (`planner.StereoPlan`) has a method; a real-geometry plan
+    # (`real_planner.RealStereoPlan`, same timeline and programme) an Earth model
+    method = getattr(plan.options, "method", None)
+    kind = (f"paper B (satsim stereo_planner), method {method}" if method is not None else
+            f"{plan.strip.name!r} on the real orbit (satsim stereo_planner, "
+            f"{plan.options.earth_model})")
     lines = ["CCSDS_AEM_VERS = 1.0",
-             "COMMENT stereo pair programme of paper B (satsim stereo_planner), "
-             f"method {plan.options.method}, feasible {'yes' if plan.feasibility.feasible else 'no'}",
+             f"COMMENT stereo pair programme of {kind}, "
+             f"feasible {'yes' if plan.feasibility.feasible else 'no'}",
              f"CREATION_DATE = {creation_date}", f"ORIGINATOR = {originator}", "", "META_START",
              f"COMMENT REF_FRAME_A {ORBITAL_FRAME_NAME}: X along-track, Y orbit normal, Z zenith "
              "(paper B section 4)",

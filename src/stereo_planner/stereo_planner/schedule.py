@@ -36,7 +36,14 @@ from .errors import StereoInputError
 from .real_planner import RealPlannerOptions, StripTooLongError, plan_real_stereo_pair
 from .retarget import RetargetTable, bang_bang_retarget_table
 
-__all__ = ["AgilityLimits", "Acquisition", "Schedule", "plan_schedule", "acquisition_demand"]
+__all__ = ["AgilityLimits", "Acquisition", "Schedule", "plan_schedule", "acquisition_demand",
+           "UNSCHEDULED_KINDS"]
+
+#: Why a strip was left out: no pass meets the access constraints; the strip is longer than any
+#: stereo pair of the orbit (`StripTooLongError`); no pass gives a feasible plan (the plan's
+#: verdict); the pairs exceed the body rate or the wheels' momentum or torque; a feasible pair
+#: conflicts in time with an acquisition taken earlier.
+UNSCHEDULED_KINDS = ("no_pass", "strip_too_long", "infeasible", "actuator_limit", "conflict")
 
 #: paper A's nominal inertia [A, sec. 10.2] (`plant.inertia_kg_m2`), kg m^2
 DEFAULT_INERTIA_KG_M2 = ((14.151, 0.0, 0.0), (0.0, 15.200, 0.0), (0.0, 0.0, 12.454))
@@ -78,10 +85,12 @@ class Acquisition:
 
 @dataclass(frozen=True, eq=False)
 class Schedule:
-    """Scheduled acquisitions in time order and the strips left out, ``(index, name, reason)``."""
+    """Scheduled acquisitions in time order and the strips left out, ``(index, name, reason)``;
+    ``kinds`` maps the index of each strip left out to one of :data:`UNSCHEDULED_KINDS`."""
 
     acquisitions: list
     unscheduled: list = field(default_factory=list)
+    kinds: dict = field(default_factory=dict)
 
 
 def acquisition_demand(plan, limits: AgilityLimits, step_s: float = 1.0):
@@ -160,7 +169,7 @@ def plan_schedule(strips, ephemeris, t_start_s=None, t_end_s=None,
     options = RealPlannerOptions() if options is None else options
     limits = AgilityLimits() if limits is None else limits
     samples = pass_search_samples(ephemeris, t_start_s, t_end_s)
-    candidates, why = [], {}
+    candidates, why, kind = [], {}, {}
     for k, strip in enumerate(strips):
         lat, lon = strip.line_geodetic(options.earth_model)
         g = strip.line_centres_ecef(options.earth_model, (lat, lon))
@@ -168,19 +177,22 @@ def plan_schedule(strips, ephemeris, t_start_s=None, t_end_s=None,
         passes = find_passes(ephemeris, centre, strip.latitude_rad, strip.longitude_rad,
                              constraints, raise_if_none=False, samples=samples)
         if not passes:
-            why[k] = "no pass in the window meets the access constraints"
+            why[k], kind[k] = "no pass in the window meets the access constraints", "no_pass"
             continue
-        reasons = []
+        reasons, kind[k] = [], "infeasible"
         for p in passes:
             try:
                 plan = plan_real_stereo_pair(strip, ephemeris, p, table, options, constraints)
             except StripTooLongError as exc:
-                reasons = [str(exc)]
+                reasons, kind[k] = [str(exc)], "strip_too_long"
                 break
             if not plan.feasibility.feasible:
                 reasons.append(plan.feasibility.reason)
                 continue
             rate, mom, tq = acquisition_demand(plan, limits)
+            if (rate > limits.max_body_rate_rad_s or mom > limits.max_wheel_momentum_n_m_s
+                    or tq > limits.max_wheel_torque_n_m):
+                kind[k] = "actuator_limit"
             if rate > limits.max_body_rate_rad_s:
                 reasons.append(f"body rate {math.degrees(rate):.2f} deg/s > "
                                f"{math.degrees(limits.max_body_rate_rad_s):.2f} deg/s")
@@ -203,9 +215,10 @@ def plan_schedule(strips, ephemeris, t_start_s=None, t_end_s=None,
             if have < need:
                 why[c.index] = (f"conflicts with {last.strip.name!r}: needs {need:.1f} s to "
                                 f"retarget, has {have:.1f} s")
+                kind[c.index] = "conflict"
                 continue
         taken.append(c)
         done.add(c.index)
     left = [(k, strips[k].name, why.get(k, "not scheduled")) for k in range(len(strips))
             if k not in done]
-    return Schedule(taken, left)
+    return Schedule(taken, left, {k: kind.get(k, "infeasible") for k, _, _ in left})

@@ -83,3 +83,14 @@ def paper_pair():
     """The paper's 550 km strip at 45 deg, along the track, 2 deg east of it, on the real orbit."""
     strip, tc = strip_near_track(one_day(), 45.0, 2.0, 0.0, 550e3)
     return plan_real_stereo_pair(strip, ephemeris_around(tle_source(), tc), constraints=NO_SUN)
+
+
+def point_in_ring(pt, ring):
+    """Point (x, y) in a closed polygon ring by ray crossing (hand-written, independent of the
+    GeoJSON writer)."""
+    x, y = pt
+    inside = False
+    for (x1, y1), (x2, y2) in zip(ring[:-1], ring[1:]):
+        if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
+            inside = not inside
+    return inside

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from real_cases import NO_SUN, ephemeris_around, one_day, strip_near_track, tle_source
+from real_cases import NO_SUN, ephemeris_around, one_day, point_in_ring, strip_near_track, tle_source
 from stereo_planner.errors import StereoInputError
 from stereo_planner.footprints import footprints_geojson, image_footprints_itrs, stereo_metrics
 from stereo_planner.real_planner import plan_real_stereo_pair
@@ -42,15 +42,6 @@ def test_corners_lie_on_the_surface_at_half_the_field_of_view(plan):
         np.testing.assert_allclose(ang, FOV / 2.0, atol=1e-7)
 
 
-def _inside(pt, ring):
-    x, y = pt
-    inside = False
-    for (x1, y1), (x2, y2) in zip(ring[:-1], ring[1:]):
-        if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
-            inside = not inside
-    return inside
-
-
 def test_geojson_polygons_are_closed_counter_clockwise_and_contain_the_strip(plan):
     fc = json.loads(footprints_geojson(plan, FOV))
     assert fc["type"] == "FeatureCollection"
@@ -64,7 +55,7 @@ def test_geojson_polygons_are_closed_counter_clockwise_and_contain_the_strip(pla
         assert len(ring) == 5 and ring[0] == ring[-1]
         x, y = np.array(ring).T
         assert 0.5 * np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]) > 0.0          # RFC 7946
-        assert _inside((lon, lat), ring)
+        assert point_in_ring((lon, lat), ring)
         assert p["properties"]["start_utc"].startswith("2026-03-")
         # the strip's first and last line centres are the boresight at the first and last
         # lines: the middles of the footprint's two short edges

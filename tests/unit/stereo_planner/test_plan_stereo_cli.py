@@ -1,14 +1,20 @@
 """scripts/plan_stereo.py as a user runs it (subprocess): products, --step-s, --targets, defaults in
 --help, one-line errors with exit 2 (issue 17 items 3, 4, 6)."""
+import csv
 import json
+import math
 import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 import stereo_planner
 from stereo_planner.products import read_aem
+
+from real_cases import point_in_ring
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 SCRIPT = os.path.join(ROOT, "scripts", "plan_stereo.py")
@@ -88,29 +94,165 @@ def test_bad_input_one_line_exit_2(tmp_path, args, word):
     assert not (tmp_path / "o").exists()                               # nothing done
 
 
-def test_targets_listed_bad_rows_reported_rest_kept(tmp_path):
-    f = tmp_path / "t.csv"
-    f.write_text("name,lat_deg,lon_deg,height_m,strip_azimuth_deg,strip_length_m\n"
-                 "Toulouse,43.6045,1.444,146,,\nBad,95,0,0,,\nEtna,37.75,14.99,3000,190,60000\n"
-                 "Toulouse,1,1,0,,\n")
-    res = run(*FAST, "--out", str(tmp_path / "o"), "--targets", str(f))
-    assert res.returncode == 2                                          # some targets rejected
+TARGETS_CSV = ("name,lat_deg,lon_deg,height_m,strip_azimuth_deg,strip_length_m\n"
+               "Toulouse,43.6045,1.444,146,,\n"            # a point: a 20 km strip along the track
+               "Bad,95,0,0,,\n"                            # out of range: rejected by the reader
+               "Etna,37.75,14.99,3000,190,60000\n"         # a strip against the track
+               "Pole,89.5,0,0,,\n"                         # beyond the orbit's reach: no pass
+               "Huge,40,-3.7,600,0,1500000\n")             # longer than any stereo strip
+
+
+@pytest.fixture(scope="module")
+def targets_run(tmp_path_factory):
+    """The realistic scenario's TLE (the default orbit) over 3 days from the scenario epoch."""
+    d = tmp_path_factory.mktemp("targets")
+    f = d / "t.csv"
+    f.write_text(TARGETS_CSV)
+    res = run("--targets", str(f), "--out", str(d / "o"), "--window-days", "3", "--step-s", "2")
+    return f, d / "o", res
+
+
+def _great_circle_m(lat1, lon1, lat2, lon2):
+    p1, p2, dl = math.radians(lat1), math.radians(lat2), math.radians(lon2 - lon1)
+    c = math.sin(p1) * math.sin(p2) + math.cos(p1) * math.cos(p2) * math.cos(dl)
+    return 6371e3 * math.acos(max(-1.0, min(1.0, c)))
+
+
+def test_targets_schedule_summary_and_errors(targets_run):
+    f, out, res = targets_run
+    assert res.returncode == 2, res.stderr                              # targets at fault
     err = res.stderr.splitlines()
-    assert len(err) == 2 and all(e.startswith("plan_stereo: error: ") for e in err)
+    assert len(err) == 3 and all(e.startswith("plan_stereo: error: ") for e in err), err
     assert f"{f}:3 (name 'Bad'): latitude 95 deg outside [-90, 90]" in err[0]
-    assert "duplicate name, first at" in err[1] and "Traceback" not in res.stderr
-    assert "Toulouse: point at 43.60450, 1.44400 deg" in res.stdout
-    assert "Etna: strip at 37.75000, 14.99000 deg" in res.stdout
-    listing = json.loads((tmp_path / "o" / "targets.json").read_text())
-    assert [t["name"] for t in listing["targets"]] == ["Toulouse", "Etna"]
-    assert len(listing["rejected"]) == 2 and not any(p["planned"] for p in listing["plans"])
-    assert (tmp_path / "o" / "program.aem").exists()                  # the paper's case still written
-    good = tmp_path / "g.geojson"
-    good.write_text(json.dumps({"type": "FeatureCollection", "features": [
-        {"type": "Feature", "geometry": {"type": "Point", "coordinates": [1.444, 43.6045]},
-         "properties": {"name": "Toulouse"}}]}))
-    res = run(*FAST, "--out", str(tmp_path / "g"), "--targets", str(good))
-    assert res.returncode == 0 and res.stderr == ""
+    assert "target 'Pole': no pass in the window" in err[1]
+    assert "target 'Huge': strip length 1500.0 km exceeds the longest stereo strip" in err[2]
+    assert "Traceback" not in res.stderr
+    with open(out / "schedule.csv", newline="") as fh:
+        rows = {r["name"]: r for r in csv.DictReader(fh)}
+    assert rows["Etna"]["status"] == rows["Toulouse"]["status"] == "scheduled"
+    assert rows["Pole"]["kind"] == "no_pass" and rows["Huge"]["kind"] == "strip_too_long"
+    assert "name 'Bad'" in rows[""]["reason"] and rows[""]["kind"] == "bad_row"
+    js = json.loads((out / "schedule.json").read_text())
+    assert js["epoch_utc"].startswith("2026-03-20T12:00:00") and js["orbit_kind"] == "tle"
+    assert len(js["targets"]) == 5
+    starts = [r["start_utc"] for r in js["targets"] if r["status"] == "scheduled"]
+    assert starts == sorted(starts)                                     # in time order
+    assert sorted(os.listdir(out)) == ["01_Etna", "02_Toulouse", "schedule.csv", "schedule.json",
+                                       "targets.json"]
+    assert not (out / "program.aem").exists()                          # the paper's case is not planned
+
+
+@pytest.mark.parametrize("name, lat, lon, length_m", [("01_Etna", 37.75, 14.99, 60e3),
+                                                      ("02_Toulouse", 43.6045, 1.444, 20e3)])
+def test_targets_products_per_acquisition(targets_run, name, lat, lon, length_m):
+    _, out, _ = targets_run
+    d = out / name
+    assert sorted(os.listdir(d)) == ["footprints.geojson", "map.png", "metrics.csv", "metrics.json",
+                                     "plan.json", "program.aem", "program.csv"]
+    assert (d / "map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    plan = json.loads((d / "plan.json").read_text())
+    tl, epoch = plan["timeline"], plan["epoch_utc"]
+    assert plan["feasible"] and plan["orbit_source"] == "tle"
+    # AEM: the program CSV's times and angles, the quaternion = (R_OB from the B-4 angles)^-1
+    seg = read_aem(d / "program.aem").segments[0]
+    with open(d / "program.csv", newline="") as fh:
+        prog = list(csv.DictReader(fh))
+    t_csv = np.array([float(r["t_s"]) for r in prog])
+    assert seg.t_s(epoch) == pytest.approx(t_csv, abs=1e-6)
+    assert t_csv[0] == pytest.approx(tl["t_n1_s"], abs=1e-9) and t_csv[-1] == pytest.approx(tl["t_k2_s"], abs=1e-9)
+    assert t_csv[1] - t_csv[0] == pytest.approx(2.0)                   # --step-s
+    ang = np.radians([[float(r[k]) for k in ("pitch_deg", "roll_deg", "yaw_deg")] for r in prog])
+    r_ob = Rotation.from_euler("YXZ", ang)
+    assert np.max((Rotation.from_quat(seg.rotation_orbital_from_body()) * r_ob.inv()).magnitude()) < 1e-9
+    assert seg.metadata["REF_FRAME_A"] == "SATSIM_ORBITAL" and seg.metadata["ATTITUDE_DIR"] == "A2B"
+    # footprints: two image polygons containing the target, the strip centred on it
+    fc = json.loads((d / "footprints.geojson").read_text())
+    polys = [ft for ft in fc["features"] if ft["geometry"]["type"] == "Polygon"]
+    line, = [ft for ft in fc["features"] if ft["geometry"]["type"] == "LineString"]
+    assert [p["properties"]["image"] for p in polys] == [1, 2]
+    assert all(point_in_ring((lon, lat), p["geometry"]["coordinates"][0]) for p in polys)
+    (lo1, la1), (lo2, la2) = line["geometry"]["coordinates"]
+    assert _great_circle_m(la1, lo1, la2, lo2) == pytest.approx(length_m - 100.0, rel=5e-3)
+    assert _great_circle_m(0.5 * (la1 + la2), 0.5 * (lo1 + lo2), lat, lon) < 300.0
+    # metrics: Sun at the target in daylight (the default 10 deg constraint), B/H = base / height
+    m = json.loads((d / "metrics.json").read_text())
+    assert 10.0 <= m["sun_elevation_deg"] <= 90.0 and 0.0 <= m["sun_azimuth_deg"] < 360.0
+    assert m["base_to_height"] == pytest.approx(m["base_m"] / m["height_m"])
+    assert 600e3 < m["height_m"] < 700e3                              # the TLE's ~665 km orbit
+    assert m["image1_gsd_los_m"] == pytest.approx(m["image1_slant_range_m"] * 13e-6 / 12.9)
+    assert m["image1_look_angle_deg"] <= 40.0 and m["image2_look_angle_deg"] <= 40.0
+
+
+def test_targets_orbit_from_tle_file_and_lines(targets_run, tmp_path):
+    """The scenario's TLE given as a file (with a name line) or as two options: the same schedule."""
+    f, out, _ = targets_run
+    import yaml
+    with open(os.path.join(ROOT, "ros_ws", "scenarios", "realistic.yaml")) as fh:
+        orbit = yaml.safe_load(fh)["/**"]["ros__parameters"]["orbit"]
+    tle = tmp_path / "sat.tle"
+    tle.write_text(f"SATSIM\n{orbit['tle_line1']}\n{orbit['tle_line2']}\n")
+    res = run("--targets", str(f), "--out", str(tmp_path / "a"), "--window-days", "3",
+              "--tle-file", str(tle), "--no-plots")
+    assert res.returncode == 2
+    ref = [(r["name"], r["status"], r.get("start_utc")) for r in
+           json.loads((out / "schedule.json").read_text())["targets"]]
+    got = json.loads((tmp_path / "a" / "schedule.json").read_text())["targets"]
+    assert [(r["name"], r["status"], r.get("start_utc")) for r in got] == ref
+    assert not (tmp_path / "a" / "01_Etna" / "map.png").exists()       # --no-plots
+
+
+def test_targets_orbit_from_a_state_vector(targets_run, tmp_path):
+    """The TLE's GCRS state at the epoch (SGP4), propagated with J2: the same acquisitions, their
+    start within 2 s of the TLE's (J2 alone against SGP4's secular terms over 2 days)."""
+    f, out, _ = targets_run
+    import yaml
+    from sat_dynamics.orbits import Tle, tle_state_gcrs
+    from sat_dynamics.timescales import Epoch
+    with open(os.path.join(ROOT, "ros_ws", "scenarios", "realistic.yaml")) as fh:
+        orbit = yaml.safe_load(fh)["/**"]["ros__parameters"]["orbit"]
+    r, v = tle_state_gcrs(Tle.parse(orbit["tle_line1"], orbit["tle_line2"]),
+                          Epoch.from_iso("2026-03-20T12:00:00Z"), [0.0])
+    sv = ",".join(repr(float(x)) for x in (*r[0], *v[0]))
+    res = run("--targets", str(f), "--out", str(tmp_path / "a"), "--window-days", "3",
+              f"--state-vector={sv}", "--no-plots")
+    assert res.returncode == 2 and res.stderr.count("\n") == 3
+    got = json.loads((tmp_path / "a" / "schedule.json").read_text())
+    ref = json.loads((out / "schedule.json").read_text())["targets"]
+    assert got["orbit_kind"] == "state_vector"
+    assert [(r["name"], r["status"]) for r in got["targets"]] == [(r["name"], r["status"]) for r in ref]
+    for a, b in zip(got["targets"], ref):
+        if a["status"] == "scheduled":
+            dt = (np.datetime64(a["start_utc"][:-1]) - np.datetime64(b["start_utc"][:-1])) / np.timedelta64(1, "s")
+            assert 0.0 < abs(dt) < 2.0
+
+
+def test_targets_no_pass_in_a_short_window(targets_run, tmp_path):
+    """A window of 2 h: nothing scheduled, every valid target named on stderr, still exit 2."""
+    f, _, _ = targets_run
+    res = run("--targets", str(f), "--out", str(tmp_path / "o"), "--window-days", str(2 / 24), "--no-plots")
+    assert res.returncode == 2
+    err = res.stderr.splitlines()
+    assert len(err) == 5 and sum("no pass in the window" in e for e in err) == 4
+    rows = json.loads((tmp_path / "o" / "schedule.json").read_text())["targets"]
+    assert [r["status"] for r in rows].count("not scheduled") == 4
+
+
+@pytest.mark.parametrize("args, word", [
+    (["--tle-line1", "1 bad"], "give both --tle-line1 and --tle-line2"),
+    (["--tle-line1", "1 bad", "--tle-line2", "2 bad"], "TLE: "),
+    (["--tle-file", "missing.tle"], "cannot read"),
+    (["--state-vector", "1,2,3"], "--state-vector needs 6 numbers"),
+    (["--window-days", "0"], "--window-days must be > 0"),
+    (["--min-elevation-deg", "95"], "min_elevation must be in [0, 90] deg"),
+    (["--scenario", "nothing.yaml"], "--scenario"),
+])
+def test_targets_bad_options_one_line_exit_2(targets_run, tmp_path, args, word):
+    f, _, _ = targets_run
+    res = run("--targets", str(f), "--out", str(tmp_path / "o"), *args)
+    assert res.returncode == 2
+    assert res.stderr.startswith("plan_stereo: error: ") and word in res.stderr, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+    assert not (tmp_path / "o").exists()                               # nothing done
 
 
 def test_malformed_target_file_one_line_exit_2(tmp_path):

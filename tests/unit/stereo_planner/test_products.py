@@ -205,3 +205,25 @@ def test_second_60_outside_a_leap_second_is_an_error(aem):
     seg = P.parse_aem(bad).segments[0]              # the format allows second 60 ...
     with pytest.raises(P.AemFormatError, match="past the end of that UTC day|leap second"):
         seg.t_s(EPOCH)                              # ... only a real leap second is a time
+
+
+def test_aem_of_a_real_plan_parses_back_into_its_programme(tmp_path):
+    """The real-geometry planner's programme (`RealStereoPlan.program`, t = 0 at its ephemeris
+    epoch) goes through the same writer: the AEM parses back into the same programme, and at the
+    first line of image 1 and the last of image 2 the quaternion is the planner's own body -> orbital attitude
+    (`RealImage.q_body_to_orbital`, built from the line-of-sight frame, not from the angles)."""
+    from real_cases import paper_pair
+    plan = paper_pair()
+    epoch = plan.ephemeris.epoch
+    prog = plan.program(2.0)
+    path = P.write_aem(tmp_path / "real.aem", plan, epoch, program=prog, object_id="2026-001A")
+    seg = P.read_aem(path).segments[0]
+    assert seg.t_s(epoch) == pytest.approx(prog.t_s, abs=1e-6)
+    q = seg.rotation_orbital_from_body()
+    ref = Rotation.from_euler("YXZ", prog.angles_rad)                  # B-4, independent of the writer
+    assert np.max((Rotation.from_quat(q) * ref.inv()).magnitude()) < 1e-12
+    for k, q_plan in ((0, plan.images[0].q_body_to_orbital[0]), (-1, plan.images[1].q_body_to_orbital[-1])):
+        err = (Rotation.from_quat(q[k]) * Rotation.from_quat(q_plan).inv()).magnitude()
+        assert err < 1e-9                                              # first and last line
+    assert prog.t_s[[0, -1]] == pytest.approx([plan.timeline.t_n1_s, plan.timeline.t_k2_s], abs=1e-9)
+    assert "on the real orbit" in path.read_text().splitlines()[1]
