@@ -146,3 +146,45 @@ def check_wheel_parameters(p):
     if n and any(abs(x) > p["wheels.max_momentum_Nms"] for x in h0):
         return "parameter 'wheels.initial_momentum_Nms': beyond wheels.max_momentum_Nms"
     return None
+
+
+def wheel_demand(r_body_to_inertial, omega_body_rad_s, inertia_kg_m2, h_total_inertial_n_m_s, t_s):
+    """Momentum and torque the wheels must supply so the body follows a given attitude history
+    with no external torque (the gyrostat of the module docstring, solved for the wheels).
+
+    The total angular momentum H is constant in inertial space; the wheels hold what the body
+    does not, ``h_w = R_BI H - J w`` (body components), and from ``J w' = -w x (J w + h_w) -
+    h_w'`` the body needs the torque ``tau = J w' + w x (J w + h_w)`` from the wheels, i.e. the
+    wheels' momentum changes by ``h_w' = -tau`` (body-axes derivative; the motor torques of
+    wheels with spin-axis matrix A are ``-A^+ tau``). ``w'`` by `numpy.gradient` over ``t_s``
+    (second order inside, first order at the ends).
+
+    Used on a planned programme (`stereo_planner.schedule.acquisition_demand`) and on a
+    reference along a flown orbit (`sat_sim.stereo_analysis.program_demand`).
+
+    Parameters
+    ----------
+    r_body_to_inertial : array_like, shape (M, 3, 3)
+        Attitude matrices, body -> inertial components.
+    omega_body_rad_s : array_like, shape (M, 3)
+        Inertial angular velocity of the body, body axes [rad/s].
+    inertia_kg_m2 : array_like, shape (3, 3)
+        Body inertia J [kg m^2].
+    h_total_inertial_n_m_s : array_like, shape (3,)
+        Total angular momentum H, inertial components [N m s].
+    t_s : array_like, shape (M,)
+        Times [s], increasing.
+
+    Returns
+    -------
+    h_w_n_m_s : ndarray, shape (M, 3)
+        Wheels' total momentum, body axes [N m s].
+    tau_n_m : ndarray, shape (M, 3)
+        Torque the wheels exert on the body, body axes [N m] (``-h_w'``).
+    """
+    j = np.asarray(inertia_kg_m2, dtype=float)
+    w = np.asarray(omega_body_rad_s, dtype=float)
+    h_w = np.einsum("mji,j->mi", r_body_to_inertial, h_total_inertial_n_m_s) - w @ j.T
+    dw = np.gradient(w, t_s, axis=0)
+    tau = dw @ j.T + np.cross(w, w @ j.T + h_w)
+    return h_w, tau

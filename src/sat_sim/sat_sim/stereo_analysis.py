@@ -161,10 +161,9 @@ def program_demand(program, truth, J, A, h0_body, n_rad_s, t_s):
     R_eb = np.einsum("mji,mjk->mik", C_oe, R_ob)                  # body -> ECI
     y = np.array([0.0, 1.0, 0.0])
     w_r = w_ref + np.einsum("mji,j->mi", R_ob, y) * n_rad_s
+    from sat_dynamics.wheels import wheel_demand
     H_eci = R_eb[0] @ (J @ w_r[0] + h0_body)
-    h_w = np.einsum("mji,j->mi", R_eb, H_eci) - w_r @ J.T          # wheels' momentum, body
-    dw = np.gradient(w_r, t_s, axis=0)
-    tau = dw @ J.T + np.cross(w_r, w_r @ J.T + h_w)
+    h_w, tau = wheel_demand(R_eb, w_r, J, H_eci, t_s)              # wheels' momentum, body
     P = np.linalg.pinv(A)
     return h_w @ P.T, -tau @ P.T
 

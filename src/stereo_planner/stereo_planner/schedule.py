@@ -10,8 +10,8 @@ against the spacecraft's agility (:class:`AgilityLimits`):
 * wheels (three orthogonal wheels along the body axes): the spacecraft starts the acquisition from
   orbital hold with the wheels at rest, so the total angular momentum is the hold's ``J n Y0``,
   constant in inertial space (no external torque, no dumping during the pair); the wheels hold
-  ``h_w = R_BI H - J w`` and apply ``-(J w' + w x (J w + h_w))`` (the formula of
-  `sat_sim.stereo_analysis.program_demand`, here on the plan instead of a flown trajectory); each
+  ``h_w = R_BI H - J w`` and apply ``-(J w' + w x (J w + h_w))`` (`sat_dynamics.wheels.wheel_demand`,
+  shared with `sat_sim.stereo_analysis.program_demand`, here on the plan instead of a flown trajectory); each
   component <= the wheel's momentum and torque limit.
 
 Selection: the candidates in order of their end time t_k2 (earliest end first, optimal for
@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+
+from sat_dynamics.wheels import wheel_demand
 
 from .access import AccessConstraints, find_passes, pass_search_samples
 from .attitude import body_rate
@@ -124,9 +126,7 @@ def acquisition_demand(plan, limits: AgilityLimits, step_s: float = 1.0):
     r_ib = r_io @ r_ob
     w = body_rate(prog.angles_rad, prog.rates_rad_s) + r_ob[:, 1, :] * n[:, None]
     hold = r_io[0] @ (j @ np.array([0.0, n[0], 0.0]))                # hold momentum, GCRS
-    h_w = np.einsum("kji,j->ki", r_ib, hold) - w @ j.T
-    dw = np.gradient(w, t, axis=0)
-    tau = dw @ j.T + np.cross(w, w @ j.T + h_w)
+    h_w, tau = wheel_demand(r_ib, w, j, hold, t)
     return (float(np.max(np.linalg.norm(w, axis=1))), float(np.max(np.abs(h_w))),
             float(np.max(np.abs(tau))))
 

@@ -9,7 +9,7 @@ from sat_common.parameters import ParameterError
 from sat_dynamics.attitude import quat_rotate
 from sat_dynamics.plant import build_plant, initial_state
 from sat_dynamics.rigid_body import propagate
-from sat_dynamics.wheels import WheelSet, spin_axes
+from sat_dynamics.wheels import WheelSet, spin_axes, wheel_demand
 from sat_sim.scenario import resolve_scenario
 from satsim_testing import SCENARIOS
 
@@ -166,3 +166,44 @@ def test_bad_wheel_parameters_are_one_line_errors(over, text):
     with pytest.raises(ParameterError, match=text) as e:
         resolve_scenario(os.path.join(SCENARIOS, "default.yaml"), over)
     assert "\n" not in str(e.value)
+
+
+def _rz(a):
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+
+
+def _rx(a):
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
+
+
+def test_wheel_demand_body_at_rest_holds_the_total_momentum():
+    """Body still in inertial space: the wheels hold R^T H, and no torque is needed."""
+    t = np.linspace(0.0, 10.0, 11)
+    r = _rz(np.full(t.size, 0.3))
+    h_w, tau = wheel_demand(r, np.zeros((t.size, 3)), np.diag([14.151, 15.2, 12.454]),
+                            np.array([0.0, 0.5, 0.2]), t)
+    c, s = np.cos(0.3), np.sin(0.3)
+    np.testing.assert_allclose(h_w, np.tile([0.5 * s, 0.5 * c, 0.2], (t.size, 1)), atol=1e-15)
+    np.testing.assert_allclose(tau, 0.0, atol=1e-15)
+
+
+def test_wheel_demand_tumbling_body_balances_the_wheels_momentum():
+    """R(t) = Rz(a t) Rx(b t): body rate by hand, w = Rx(b t)^T (0, 0, a) + (b, 0, 0); the total
+    momentum R (J w + h_w) stays H, and the wheels' momentum changes by -tau (Euler's equation
+    with the wheels, differentiated independently of the function's own gradient)."""
+    a, b = 0.05, 0.03
+    t = np.linspace(0.0, 60.0, 60001)
+    j = np.array([[14.151, 0.2, -0.1], [0.2, 15.2, 0.3], [-0.1, 0.3, 12.454]])
+    r = _rz(a * t) @ _rx(b * t)
+    w = np.stack([np.full(t.size, b), a * np.sin(b * t), a * np.cos(b * t)], -1)
+    h = np.array([0.1, -0.4, 0.25])
+    h_w, tau = wheel_demand(r, w, j, h, t)
+    np.testing.assert_allclose(np.einsum("mij,mj->mi", r, w @ j.T + h_w), np.tile(h, (t.size, 1)),
+                               atol=1e-14)
+    dh = (h_w[2:] - h_w[:-2]) / (t[2:] - t[:-2])[:, None]
+    np.testing.assert_allclose(dh, -tau[1:-1], atol=1e-9)
+    assert np.max(np.abs(tau)) > 1e-3                                  # a real demand
