@@ -474,6 +474,9 @@ def run_targets(args, table):
             errors.append(f"target {name!r}: {reason}")
     for name, line in bad:
         rows.append({"name": name, "status": "rejected", "kind": "bad_target", "reason": line})
+    order = {t.name: k for k, t in enumerate(target_list.targets)}
+    n_sched = len(sched.acquisitions)                 # scheduled in time order, the rest in file order
+    rows[n_sched:] = sorted(rows[n_sched:], key=lambda r: order[r["name"]])
     for line in target_list.rejected:
         rows.append({"name": "", "status": "rejected", "kind": "bad_row", "reason": line})
     written += write_schedule(rows, args.out, {

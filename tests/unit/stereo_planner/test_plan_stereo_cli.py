@@ -226,6 +226,42 @@ def test_targets_orbit_from_a_state_vector(targets_run, tmp_path):
             assert 0.0 < abs(dt) < 2.0
 
 
+def test_targets_geojson_strip_by_its_ends_all_scheduled_exit_0(tmp_path):
+    """GeoJSON: a point and a strip given by its two ends; both planned, no error, exit 0."""
+    g = tmp_path / "t.geojson"
+    g.write_text(json.dumps({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "geometry": {"type": "Point", "coordinates": [1.444, 43.6045, 146.0]},
+         "properties": {"name": "Toulouse"}},
+        {"type": "Feature", "geometry": {"type": "LineString",
+                                         "coordinates": [[14.93, 37.48, 3000.0], [15.05, 38.02, 3000.0]]},
+         "properties": {"name": "Etna ends"}}]}))
+    res = run("--targets", str(g), "--out", str(tmp_path / "o"), "--window-days", "3", "--no-plots")
+    assert res.returncode == 0 and res.stderr == "", res.stderr
+    rows = json.loads((tmp_path / "o" / "schedule.json").read_text())["targets"]
+    assert sorted(r["name"] for r in rows if r["status"] == "scheduled") == ["Etna ends", "Toulouse"]
+    d, = [r["directory"] for r in rows if r["name"] == "Etna ends"]
+    assert d.endswith("_Etna_ends")
+    (lo1, la1), (lo2, la2) = [ft for ft in json.loads((tmp_path / "o" / d / "footprints.geojson").read_text())[
+        "features"] if ft["geometry"]["type"] == "LineString"][0]["geometry"]["coordinates"]
+    length = _great_circle_m(37.48, 14.93, 38.02, 15.05)              # the ends as given, ~61 km
+    assert _great_circle_m(la1, lo1, la2, lo2) == pytest.approx(length, abs=0.005 * length)
+
+
+def test_targets_point_at_a_pole_is_rejected_rest_planned(tmp_path):
+    """A point target at the pole is no strip (no azimuth): one line naming it, the next target
+    is still planned and reported (here: no pass in 2.4 h), rows in file order, exit 2."""
+    f = tmp_path / "t.csv"
+    f.write_text("name,lat_deg,lon_deg,height_m,strip_azimuth_deg,strip_length_m\n"
+                 "NP,90,0,0,,\nEtna,37.75,14.99,3000,190,60000\n")
+    res = run("--targets", str(f), "--out", str(tmp_path / "o"), "--window-days", "0.1", "--no-plots")
+    assert res.returncode == 2
+    err = res.stderr.splitlines()
+    assert len(err) == 2 and "target 'NP'" in err[0] and "pole has no azimuth" in err[0]
+    assert "target 'Etna': no pass in the window" in err[1]
+    rows = json.loads((tmp_path / "o" / "schedule.json").read_text())["targets"]
+    assert [(r["name"], r["kind"]) for r in rows] == [("NP", "bad_target"), ("Etna", "no_pass")]
+
+
 def test_targets_no_pass_in_a_short_window(targets_run, tmp_path):
     """A window of 2 h: nothing scheduled, every valid target named on stderr, still exit 2."""
     f, _, _ = targets_run
