@@ -99,7 +99,29 @@ def channel_values(q, w, r, v_body, with_attitude=False):
     """The six channels of a tick (N, 6): roll, pitch, yaw of the body relative to the orbital
     frame [deg] (pitch -> roll -> yaw, A-3) and the body rate relative to it [deg/s] (A-1), from
     the truth q (N, 4) body -> ECI, w (N, 3) [rad/s], r (N, 3) [m], v_body (N, 3) [m/s];
-    `with_attitude`: also the body -> orbital quaternion (N, 4)."""
+    `with_attitude`: also the body -> orbital quaternion (N, 4).
+
+    Parameters
+    ----------
+    q : ndarray, shape (N, 4)
+        Truth attitude quaternions body -> ECI.
+    w : ndarray, shape (N, 3)
+        Truth body rates relative to ECI, in the body frame [rad/s].
+    r : ndarray, shape (N, 3)
+        ECI positions [m].
+    v_body : ndarray, shape (N, 3)
+        Velocities in the body frame [m/s] (rotated to ECI with `q`).
+    with_attitude : bool, optional
+        Also return the body -> orbital quaternions.
+
+    Returns
+    -------
+    x : ndarray, shape (N, 6)
+        Roll, pitch, yaw [deg] and the three body-rate components relative to the orbital
+        frame [deg/s].
+    q_bo : ndarray, shape (N, 4)
+        Body -> orbital quaternions; returned only when `with_attitude` is true.
+    """
     v_eci = quat_rotate(q, v_body).reshape(-1, 3)
     q_bo = attitude_to_orbital(q, r, v_eci)
     pry = pitch_roll_yaw(q_bo) * RAD2DEG

@@ -368,7 +368,22 @@ def _parse_multiples(text):
 
 def cmd_sensitivity(a, model, out):
     """Budget (resumed), sweep, ranked effects, regression on the Monte Carlo draws; warnings on
-    stderr when a relative xi is meaningless (sensitivity.xi_warnings)."""
+    stderr when a relative xi is meaningless (sensitivity.xi_warnings).
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options (`parse_args`).
+    model : object
+        The campaign model (`build_model`).
+    out : str
+        Output folder.
+
+    Returns
+    -------
+    dict
+        The command's summary (also printed / written).
+    """
     from .budget import budget_table, write_budget
     from .distributed import execute
     from . import sensitivity as S
@@ -425,7 +440,25 @@ def _sensitivity(a, model, out, rows, tab, summ, multiples, n_top):
 
 
 def cmd_report_threeaxis(a, model, out, multiples):
-    """The design-review report of the three-axis hold (issue 16 item 6; threeaxis.py)."""
+    """The design-review report of the three-axis hold (issue 16 item 6; threeaxis.py).
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options (`parse_args`).
+    model : object
+        The campaign model (`build_model`).
+    out : str
+        Output folder.
+    multiples : sequence of float
+        Multiples of each factor's nominal value swept by the sensitivity part (parsed from
+        --multiples).
+
+    Returns
+    -------
+    dict
+        The command's summary (also printed / written).
+    """
     from . import threeaxis as T
     from .budget import budget_table, write_budget
     from .distributed import execute

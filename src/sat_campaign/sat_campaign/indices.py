@@ -154,7 +154,22 @@ def budget_indices(options=None, data=None, rpe_window_s=60.0, record_every=10):
 
 def add_effect_split(rows, channels=CHANNELS):
     """Adds to every run row (rows[0] or the row 'nominal' is the nominal) per channel the shift
-    of the signed mean and the change of the std against the nominal, and the effect class."""
+    of the signed mean and the change of the std against the nominal, and the effect class.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Run rows with the per-channel '<ch>_mean', '<ch>_std' and '<ch>_max_abs' (changed in
+        place).
+    channels : sequence of (str, str, float), optional
+        The model's channels (name, unit, requirement in that unit); default the pitch model's.
+
+    Returns
+    -------
+    list of dict
+        `rows`, each with '<ch>_effect_mean_shift', '<ch>_effect_std_change' and
+        '<ch>_effect_class' added.
+    """
     nom = next((r for r in rows if r["run_id"] == "nominal"), rows[0])
     for row in rows:
         for ch, _, _ in channels:
@@ -226,7 +241,34 @@ def summation(index_rows, budget_summary, mc=None, distribution="uniform", chann
     'Monte Carlo q99.73' the quantile of the per-run max |x| with its CI (from `mc`, the output of
     `montecarlo.mc_summary`). `channels`, `factors`, `classes`: the model's ((name, unit,
     requirement), ...), its factors (those of index_rows) and their classes (default the pitch
-    model's)."""
+    model's).
+
+    Parameters
+    ----------
+    index_rows : list of dict
+        One row per run (run_id 'nominal', '<factor>+', '<factor>-', ...) with the per-channel
+        indices and effect split (`add_effect_split`).
+    budget_summary : dict or None
+        Channel -> budget summary with 'D_lim' (`budget.budget_table`); None gives NaN for the
+        eq. (12) rule.
+    mc : dict, optional
+        Channel -> Monte Carlo quantile summary (`montecarlo.mc_summary`); None leaves out the
+        Monte Carlo rule.
+    distribution : {'uniform', 'gaussian'}, optional
+        How the Monte Carlo draws a factor: uniform in +-bound, or Gaussian with bound = 3 sigma.
+    channels : sequence of (str, str, float), optional
+        The model's channels (name, unit, requirement in that unit); default the pitch model's.
+    factors : sequence of Factor, optional
+        The model's factors (those of `index_rows`); default the pitch model's.
+    classes : dict, optional
+        Factor name -> {'class': ...}; default `ERROR_CLASSES` (the pitch model's).
+
+    Returns
+    -------
+    list of dict
+        One row per channel and rule: 'channel', 'unit', 'rule', 'value', 'ci_lower',
+        'ci_upper', 'how', with the requirement, margin and pass/fail.
+    """
     if distribution not in ("uniform", "gaussian"):
         raise ValueError(f"distribution {distribution!r}: choose uniform or gaussian")
     by_id = {r["run_id"]: r for r in index_rows}
@@ -269,7 +311,28 @@ def factor_contributions(index_rows, distribution="uniform", channels=CHANNELS, 
     """Per factor and channel: class, mean shifts at +-bound, mu_i, sigma_i (see `summation`), the
     change of max |x| (dmax) and of the periodic amplitude (damp) at the worse bound, the effect
     class measured, and the knowledge errors at +bound. Factors without +-bound runs in
-    index_rows are left out (a partial three-axis budget)."""
+    index_rows are left out (a partial three-axis budget).
+
+    Parameters
+    ----------
+    index_rows : list of dict
+        One row per run (run_id 'nominal', '<factor>+', '<factor>-', ...) with the per-channel
+        indices and effect split (`add_effect_split`).
+    distribution : {'uniform', 'gaussian'}, optional
+        How the Monte Carlo draws a factor: uniform in +-bound, or Gaussian with bound = 3 sigma.
+    channels : sequence of (str, str, float), optional
+        The model's channels (name, unit, requirement in that unit); default the pitch model's.
+    factors : sequence of Factor, optional
+        The model's factors (those of `index_rows`); default the pitch model's.
+    classes : dict, optional
+        Factor name -> {'class': ...}; default `ERROR_CLASSES` (the pitch model's).
+
+    Returns
+    -------
+    list of dict
+        One row per factor with the '<ch>_mean_shift_plus/minus', '<ch>_mu', '<ch>_sigma',
+        '<ch>_dmax', '<ch>_damp', '<ch>_effect' entries (in the channel's unit).
+    """
     div = math.sqrt(3.0) if distribution == "uniform" else 3.0
     classes = classes or ERROR_CLASSES
     by_id = {r["run_id"]: r for r in index_rows}
@@ -300,7 +363,22 @@ def factor_contributions(index_rows, distribution="uniform", channels=CHANNELS, 
 def index_table(index_rows, channels=CHANNELS):
     """Per run and channel the indices with the requirement, margin (on the APE) and pass/fail;
     the knowledge error (pitch model: its constant; three-axis: knowledge_max and _mean over the
-    window, `threeaxis.index_runs`)."""
+    window, `threeaxis.index_runs`).
+
+    Parameters
+    ----------
+    index_rows : list of dict
+        One row per run (run_id 'nominal', '<factor>+', '<factor>-', ...) with the per-channel
+        indices and effect split (`add_effect_split`).
+    channels : sequence of (str, str, float), optional
+        The model's channels (name, unit, requirement in that unit); default the pitch model's.
+
+    Returns
+    -------
+    list of dict
+        One row per run and channel: the indices (`INDEX_KEYS`), the knowledge error, the
+        effect class, the requirement, margin and pass/fail.
+    """
     out = []
     for r in index_rows:
         for ch, unit, req in channels:

@@ -186,7 +186,20 @@ def pitch_trace(t_s, rec, out_dir, title):
 def acquisition_bins(acq_min, n=30):
     """Bin edges [min] for the acquisition times `acq_min`: `n` bins over their range, widened
     to 1 min when they (nearly) coincide, so every acquired run lands in a bar; without any,
-    the bins span 0 .. the acquisition limit (an empty axis that says so)."""
+    the bins span 0 .. the acquisition limit (an empty axis that says so).
+
+    Parameters
+    ----------
+    acq_min : array_like, shape (M,)
+        Acquisition times of the runs that acquired [min].
+    n : int, optional
+        Number of bins.
+
+    Returns
+    -------
+    ndarray, shape (n + 1,)
+        Bin edges [min].
+    """
     if not len(acq_min):
         return np.linspace(0.0, REQUIREMENT["acquisition_s"] / 60, n + 1)
     lo, hi = float(np.min(acq_min)), float(np.max(acq_min))

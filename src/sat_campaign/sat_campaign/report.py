@@ -164,6 +164,9 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
         RPE block length [s].
     distribution : str, optional
         How the Monte Carlo draws the factors.
+    sensitivity : dict, optional
+        The sensitivity analysis (`sat_campaign.sensitivity.analyse`): its HTML section, its
+        warnings and regression R^2 are added to the report.
 
     Returns
     -------
@@ -247,7 +250,22 @@ def write_report(out_dir, *, model, command, table, summary, mc, settle_s, index
 
 def finish_html(h, plots, out_dir):
     """Appends the Plots section (the PNGs embedded) to the page `h` (list of HTML strings) and
-    writes out_dir/report.html; returns its path."""
+    writes out_dir/report.html; returns its path.
+
+    Parameters
+    ----------
+    h : list of str
+        The page so far (changed in place).
+    plots : sequence of str
+        PNG paths to embed; missing or empty ones are skipped.
+    out_dir : str
+        Folder of report.html.
+
+    Returns
+    -------
+    str
+        The path of report.html.
+    """
     h.append("<h2>Plots</h2>")
     for p in plots:
         if p and os.path.exists(p):
