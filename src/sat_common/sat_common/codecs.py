@@ -232,7 +232,24 @@ def eci_odometry_msg(t_ns, r_m, v_m_s):
 def magnetic_field_msg(t_ns, frame_id, field_T, covariance_T2=None):
     """sensor_msgs/MagneticField of one field vector [T] (the true field, the magnetometer);
     `covariance_T2` (3, 3) [T^2] fills magnetic_field_covariance (row-major; default zeros:
-    unknown)."""
+    unknown).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp: simulation time [ns].
+    frame_id : str
+        Frame of the vector (header.frame_id).
+    field_T : array_like, shape (3,)
+        Magnetic field [T].
+    covariance_T2 : array_like, shape (3, 3), optional
+        Field covariance [T^2].
+
+    Returns
+    -------
+    sensor_msgs.msg.MagneticField
+        The message.
+    """
     msg = _stamped(MagneticField, t_ns, frame_id)
     f = msg.magnetic_field
     f.x, f.y, f.z = _xyz(field_T)
@@ -341,7 +358,22 @@ def wrench_torque_array(msg):
 def gyro_msg(t_ns, omega_rad_s, covariance_rad2_s2=None):
     """sensor_msgs/Imu of a gyro sample [rad/s] in body axes; orientation and acceleration
     marked absent (covariance[0] = -1, REP 145); `covariance_rad2_s2` (3, 3) [(rad/s)^2] fills
-    angular_velocity_covariance (row-major; default zeros: unknown)."""
+    angular_velocity_covariance (row-major; default zeros: unknown).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp: simulation time [ns].
+    omega_rad_s : array_like, shape (3,)
+        Measured body rate in body axes [rad/s].
+    covariance_rad2_s2 : array_like, shape (3, 3), optional
+        Rate covariance [(rad/s)^2].
+
+    Returns
+    -------
+    sensor_msgs.msg.Imu
+        The message (frame_id 'body').
+    """
     imu = _stamped(Imu, t_ns, "body")
     imu.orientation_covariance[0] = -1.0
     imu.linear_acceleration_covariance[0] = -1.0

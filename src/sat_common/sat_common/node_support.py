@@ -51,7 +51,22 @@ class StopRequested(Exception):
 class SimNode(Node):
     """Base class: schema-declared parameters, counted publishers, exit stats. An `observer`
     (the live view's bridge) publishes neither its parameters nor its exit stats: it only
-    listens, so the graph and its bag are the same with or without it."""
+    listens, so the graph and its bag are the same with or without it.
+
+    Parameters
+    ----------
+    name : str
+        Node name.
+    schema : object
+        The node's parameter schema (its `params` are declared as ROS parameters, `resolve`
+        validates them and raises ParameterError with a one-line message).
+    cross_check : callable, optional
+        Called with the resolved parameters; raises ParameterError when they do not agree.
+    observer : bool, optional
+        An observer publishes neither /satsim/node_parameters nor /satsim/node_stats.
+    **node_kwargs
+        Passed to rclpy.node.Node.
+    """
 
     def __init__(self, name, schema, cross_check=None, observer=False, **node_kwargs):
         super().__init__(name, **node_kwargs)
@@ -191,6 +206,15 @@ class SimNode(Node):
         return {"node": self.get_name(), "published": dict(self.published), "faults": dict(self.faults)}
 
     def publish_stats(self, timeout_s=5.0):
+        """Publish the exit stats (`stats`) on /satsim/node_stats and wait, best effort, until
+        every publisher's messages are acknowledged, so the recorder gets them before the
+        node exits; an observer publishes nothing.
+
+        Parameters
+        ----------
+        timeout_s : float, optional
+            Longest wait per publisher for the acknowledgements [s].
+        """
         if self.observer:
             return
         String = msg_class("std_msgs/msg/String")

@@ -336,7 +336,23 @@ def flow_body(q_body_to_eci, r_eci, v_eci, earth_rate):
 def aero_solar_spreads(p, seeds):
     """Table 2 #7 and #8 per run: the relative spreads (N, 3) of the aerodynamic and the
     solar-pressure torque components, drawn from each run's stream 'environment.plant' (the
-    coefficients are scaled by 1 + spread)."""
+    coefficients are scaled by 1 + spread).
+
+    Parameters
+    ----------
+    p : dict
+        Resolved environment parameters ('aerodynamic.spread_bound',
+        'aerodynamic.spread_distribution', 'solar.spread_bound', 'solar.spread_distribution').
+    seeds : sequence of int, length N
+        The runs' seeds.
+
+    Returns
+    -------
+    aero : ndarray, shape (N, 3)
+        Relative spreads of the aerodynamic torque components [-].
+    solar : ndarray, shape (N, 3)
+        Relative spreads of the solar-pressure torque components [-].
+    """
     aero = np.empty((len(seeds), 3))
     solar = np.empty((len(seeds), 3))
     for i, s in enumerate(seeds):
