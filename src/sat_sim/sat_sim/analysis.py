@@ -216,7 +216,18 @@ def analyse_bag(bag_path, out_dir=None, plots=True, req=REQUIREMENT):
 
 def run_label(bag_path):
     """'scenario default, seed 7' from the bag's recorded provenance ('' without one): the
-    plots' titles say which run they show."""
+    plots' titles say which run they show.
+
+    Parameters
+    ----------
+    bag_path : str
+        The run's bag folder.
+
+    Returns
+    -------
+    str
+        The label, or '' when the bag has no readable provenance.
+    """
     try:
         prov = strings(bag_path, "/satsim/provenance")
     except Exception:  # noqa: BLE001 - a bag without (readable) provenance still gets its plots
@@ -228,7 +239,18 @@ def run_label(bag_path):
 
 def modes_in_order(modes):
     """The distinct controller modes in the order the run first entered them (detumble,
-    acquire, hold; align or the wheel modes where the controller has them)."""
+    acquire, hold; align or the wheel modes where the controller has them).
+
+    Parameters
+    ----------
+    modes : iterable of str
+        The controller mode of every sample, in time order.
+
+    Returns
+    -------
+    list of str
+        Each mode once, in the order of its first sample.
+    """
     return list(dict.fromkeys(modes))
 
 

@@ -60,7 +60,24 @@ def cdr_stamp_ns(data):
 def log_time_ns(node, topic, data, stamped):
     """Log time [ns] of a raw message as the bag holds it: its header stamp, or for a message
     without one (`stamped` false, or no valid stamp) the sim time of the last /clock
-    (`node.clock_ns`, which each /clock message advances)."""
+    (`node.clock_ns`, which each /clock message advances).
+
+    Parameters
+    ----------
+    node : RecorderNode
+        The recorder (its `clock_ns` is read, and set by a /clock message).
+    topic : str
+        The message's topic.
+    data : bytes
+        The serialized (CDR) message.
+    stamped : bool
+        Whether the message type has a header stamp (or, for /clock, a time) first.
+
+    Returns
+    -------
+    int
+        Log time [ns] of sim time.
+    """
     t_ns = cdr_stamp_ns(data) if stamped else None
     if t_ns is None:
         return node.clock_ns
@@ -73,7 +90,22 @@ def derived_messages(node, topic, data):
     """[(topic, t_ns, bytes)] that `node.viewer` (a ViewerStream) derives from one raw source
     message. A malformed one yields none and is counted (`viewer_undecodable`): the source is
     recorded or forwarded as it came. A narrow catch: a stop request raised by the signal
-    handler inside the callback must reach run_node."""
+    handler inside the callback must reach run_node.
+
+    Parameters
+    ----------
+    node : RecorderNode
+        The recorder (its `viewer` derives, its fault counts take the malformed ones).
+    topic : str
+        The source message's topic.
+    data : bytes
+        The serialized (CDR) source message.
+
+    Returns
+    -------
+    list of (str, int, bytes)
+        The derived messages: topic, log time [ns], serialized message.
+    """
     try:
         return node.viewer.add(topic, data)
     except (struct.error, ValueError, IndexError):

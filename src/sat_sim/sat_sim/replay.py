@@ -289,7 +289,18 @@ def publisher_qos(connection):
     """The QoS a replayed topic is published with: the durability and history depth of the
     offered profile its bag recorded (`sat_sim.bag_qos.recorded_qos`: a latched topic is
     latched again), always reliable (the replay's delivery check counts acknowledgements); for
-    a bag without profiles the contract's, else the per-tick stream's."""
+    a bag without profiles the contract's, else the per-tick stream's.
+
+    Parameters
+    ----------
+    connection : object
+        The bag's connection of the topic (its `topic` and offered QoS profiles).
+
+    Returns
+    -------
+    Qos
+        The QoS to publish the topic with.
+    """
     from .bag_qos import recorded_qos
     recorded = recorded_qos(connection)
     if recorded is not None:

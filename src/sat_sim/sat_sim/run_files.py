@@ -204,7 +204,24 @@ def versions():
 
 def bridge_waits(wait, expected, recorded):
     """The start-up waits of a graph with the live view's bridge: one more subscriber on every
-    topic it subscribes to (the DDS topics of the `recorded` set, `live_view.live_topics`)."""
+    topic it subscribes to (the DDS topics of the `recorded` set, `live_view.live_topics`).
+
+    Parameters
+    ----------
+    wait : dict
+        Topic -> [publishers, subscribers] the ticking node waits for (`startup_waits`).
+    expected : dict
+        Topic -> subscribers the publishing nodes expect (`startup_waits`).
+    recorded : set of str
+        The topics the recorder records.
+
+    Returns
+    -------
+    wait : dict
+        `wait` with one more subscriber on the bridged topics.
+    expected : dict
+        `expected` with one more subscriber on the bridged topics.
+    """
     from .live_view import live_topics
     bridged = set(live_topics(recorded)[0])
     return ({t: [npub, nsub + (t in bridged)] for t, (npub, nsub) in wait.items()},
@@ -213,7 +230,22 @@ def bridge_waits(wait, expected, recorded):
 
 def bridge_section(recorder_params, live_view, camera=False):
     """The bridge's parameters: the recorder's that its schema knows (the shared ones and
-    viewer.*, so its derived topics are the bag's) and the live view's foxglove.* ones."""
+    viewer.*, so its derived topics are the bag's) and the live view's foxglove.* ones.
+
+    Parameters
+    ----------
+    recorder_params : dict
+        The recorder's resolved parameters.
+    live_view : dict
+        The live view's foxglove.* parameters.
+    camera : bool, optional
+        Whether the bridge shows the camera (a stereo planner runs).
+
+    Returns
+    -------
+    dict
+        The bridge's resolved parameters, with use_sim_time.
+    """
     from .schemas import BRIDGE
     section = {k: v for k, v in recorder_params.items() if k in BRIDGE}
     section.update(live_view)
