@@ -46,6 +46,15 @@ class AccessConstraints:
 
     Defaults: elevation >= 10 deg, look angle <= 40 deg (the project's look cone, the Fig. 1
     criterion B-16 (b)), Sun elevation at the target >= 10 deg (daylight imaging).
+
+    Parameters
+    ----------
+    min_elevation_rad : float, optional
+        Least elevation of the spacecraft seen from the target [rad], in [0, 90] deg.
+    max_off_nadir_rad : float, optional
+        Largest look (off-nadir) angle at the spacecraft [rad], in [0, 90] deg.
+    min_sun_elevation_rad : float, optional
+        Least Sun elevation at the target [rad], in [-90, 90] deg.
     """
 
     min_elevation_rad: float = math.radians(10.0)
@@ -60,7 +69,29 @@ class AccessConstraints:
 
 @dataclass(frozen=True)
 class Pass:
-    """One pass of the spacecraft over a target (times in s after the epoch, angles in rad)."""
+    """One pass of the spacecraft over a target (times in s after the epoch, angles in rad).
+
+    Parameters
+    ----------
+    t_start_s : float
+        Access begins [s after the epoch].
+    t_end_s : float
+        Access ends [s after the epoch].
+    t_closest_s : float
+        Time of the largest elevation (closest approach) [s after the epoch].
+    max_elevation_rad : float
+        Largest elevation of the spacecraft seen from the target [rad].
+    min_off_nadir_rad : float
+        Look angle at `t_closest_s` [rad].
+    sun_elevation_rad : float
+        Sun elevation at the target at `t_closest_s` [rad].
+    sun_azimuth_rad : float
+        Sun azimuth at the target, clockwise from north [rad].
+    descending : bool
+        The spacecraft moves south (ITRS z velocity < 0).
+    target_left : bool
+        The target is to the left of the flight direction.
+    """
 
     t_start_s: float            #: access begins
     t_end_s: float              #: access ends

@@ -241,10 +241,10 @@ def _number(name, value):
 class GroundStrip:
     """A strip to image in stereo: a geodesic through its centre (SI units, radians).
 
-    Attributes
+    Parameters
     ----------
     latitude_rad, longitude_rad : float
-        Geodetic latitude in [-pi/2, pi/2] and longitude in [-pi, 2 pi) of the centre.
+        Geodetic latitude in [-pi/2, pi/2] and longitude in [-pi, 2 pi) of the centre [rad].
     azimuth_rad : float
         Direction of the strip at the centre, clockwise from north [rad] (any value; the planner
         images it in the direction of the ground track unless told otherwise).
@@ -285,7 +285,26 @@ class GroundStrip:
     @classmethod
     def from_degrees(cls, latitude_deg, longitude_deg, azimuth_deg, length_m, height_m=0.0,
                      name="target"):
-        """Strip from its centre in degrees (the user's edge); see the class."""
+        """Strip from its centre in degrees (the user's edge); see the class.
+
+        Parameters
+        ----------
+        latitude_deg, longitude_deg : float
+            Geodetic latitude in [-90, 90] and longitude in [-180, 360) of the centre [deg].
+        azimuth_deg : float
+            Direction of the strip at the centre, clockwise from north [deg].
+        length_m : float
+            Length L [m], >= 300 m.
+        height_m : float, optional
+            Ellipsoidal height of the strip [m].
+        name : str, optional
+            Label.
+
+        Returns
+        -------
+        GroundStrip
+            The strip, angles converted to radians.
+        """
         lat = _check_range("latitude", _number("latitude", latitude_deg), -90.0, 90.0, "deg")
         lon = _check_range("longitude", _number("longitude", longitude_deg), -180.0, 360.0, "deg",
                            hi_open=True)
@@ -328,7 +347,13 @@ class GroundStrip:
 
     def line_offsets_m(self):
         """Signed geodesic distances of the line centres from the strip centre [m], (m,), ascending
-        along the azimuth: ``(n - (m + 1) / 2) * 100 m``."""
+        along the azimuth: ``(n - (m + 1) / 2) * 100 m``.
+
+        Returns
+        -------
+        ndarray, shape (m,)
+            Offsets of the line centres n = 1 .. m [m].
+        """
         m = self.n_lines
         return (np.arange(1, m + 1) - (m + 1) / 2.0) * LINE_SPACING_M
 
@@ -336,6 +361,16 @@ class GroundStrip:
         """Latitude and longitude of the line centres [rad], (m,) each, ascending along the azimuth.
 
         ``earth_model="sphere"``: great circle on the sphere R_Z, latitudes geocentric.
+
+        Parameters
+        ----------
+        earth_model : {'wgs84', 'sphere'}, optional
+            Geodesic on the WGS84 ellipsoid, or great circle on the sphere of radius R_Z + h.
+
+        Returns
+        -------
+        lat, lon : ndarray, shape (m,)
+            Latitudes and longitudes of the line centres [rad].
         """
         s = self.line_offsets_m()
         if earth_model == "wgs84":
@@ -348,7 +383,20 @@ class GroundStrip:
 
     def line_centres_ecef(self, earth_model="wgs84", line_geodetic=None):
         """Earth-fixed positions of the line centres [m], (m, 3), ascending along the azimuth
-        (`line_geodetic`: the result of :meth:`line_geodetic` if already computed)."""
+        (`line_geodetic`: the result of :meth:`line_geodetic` if already computed).
+
+        Parameters
+        ----------
+        earth_model : {'wgs84', 'sphere'}, optional
+            As in :meth:`line_geodetic`.
+        line_geodetic : tuple of ndarray, optional
+            (lat, lon) of the line centres [rad], shape (m,) each, if already computed.
+
+        Returns
+        -------
+        ndarray, shape (m, 3)
+            Line centres, Earth-fixed (ITRS) [m].
+        """
         lat, lon = self.line_geodetic(earth_model) if line_geodetic is None else line_geodetic
         if earth_model == "wgs84":
             return geodetic_to_ecef(lat, lon, np.full(lat.shape, self.height_m))
@@ -356,7 +404,13 @@ class GroundStrip:
         return (EARTH_RADIUS_M + self.height_m) * up
 
     def ends_geodetic(self):
-        """Latitude, longitude [rad] of the two ends (geodesic distance -L/2 and +L/2), (2,) each."""
+        """Latitude, longitude [rad] of the two ends (geodesic distance -L/2 and +L/2), (2,) each.
+
+        Returns
+        -------
+        lat, lon : ndarray, shape (2,)
+            Latitudes and longitudes of the ends [rad].
+        """
         lat, lon, _ = geodesic_direct(self.latitude_rad, self.longitude_rad, self.azimuth_rad,
                                       [-self.length_m / 2.0, self.length_m / 2.0])
         return lat, lon
