@@ -57,6 +57,25 @@ class OrbitSource:
     scenario epoch (t = 0) with its DUT1.
 
     Construct with :meth:`from_tle` or :meth:`from_state_vector`.
+
+    Parameters
+    ----------
+    kind : {'tle', 'state_vector'}
+        Which orbit the source holds.
+    epoch : Epoch
+        The scenario epoch (t = 0).
+    dut1_s : float, optional
+        UT1 - UTC at the epoch [s].
+    tle : Tle, optional
+        The two-line element set (kind 'tle').
+    r0_m : tuple of float, optional
+        GCRS position at the epoch [m] (kind 'state_vector').
+    v0_m_s : tuple of float, optional
+        GCRS velocity at the epoch [m/s] (kind 'state_vector').
+    mu_m3_s2 : float, optional
+        Gravitational parameter [m^3/s^2] (kind 'state_vector').
+    zonal_degree : int, optional
+        Highest zonal term of the numerical propagation: 0 (point mass), 2, 3 or 4.
     """
 
     kind: str
@@ -70,7 +89,24 @@ class OrbitSource:
 
     @classmethod
     def from_tle(cls, line1, line2, epoch, dut1_s=0.0):
-        """Source of a two-line element set (parsed and checked by `orbits.Tle.parse`)."""
+        """Source of a two-line element set (parsed and checked by `orbits.Tle.parse`).
+
+        Parameters
+        ----------
+        line1 : str or Tle
+            First TLE line, or an already parsed `Tle` (then `line2` is ignored).
+        line2 : str
+            Second TLE line.
+        epoch : Epoch or str
+            The scenario epoch (t = 0), e.g. ``"2026-03-20T12:00:00Z"``.
+        dut1_s : float, optional
+            UT1 - UTC [s].
+
+        Returns
+        -------
+        OrbitSource
+            Kind 'tle'; StereoInputError (one line) for a malformed TLE.
+        """
         try:
             tle = line1 if isinstance(line1, Tle) else Tle.parse(line1, line2)
         except ValueError as exc:
@@ -80,7 +116,28 @@ class OrbitSource:
     @classmethod
     def from_state_vector(cls, r0_m, v0_m_s, epoch, mu_m3_s2=EGM2008_MU_M3_S2, zonal_degree=2,
                           dut1_s=0.0):
-        """Source of a GCRS state at the epoch, propagated with point mass + zonal terms."""
+        """Source of a GCRS state at the epoch, propagated with point mass + zonal terms.
+
+        Parameters
+        ----------
+        r0_m : array_like, shape (3,)
+            GCRS position at the epoch [m].
+        v0_m_s : array_like, shape (3,)
+            GCRS velocity at the epoch [m/s].
+        epoch : Epoch or str
+            The scenario epoch (t = 0), e.g. ``"2026-03-20T12:00:00Z"``.
+        mu_m3_s2 : float, optional
+            Gravitational parameter [m^3/s^2] (EGM2008 by default).
+        zonal_degree : {0, 2, 3, 4}, optional
+            Highest zonal term (0: point mass only).
+        dut1_s : float, optional
+            UT1 - UTC [s].
+
+        Returns
+        -------
+        OrbitSource
+            Kind 'state_vector'.
+        """
         r0 = np.asarray(r0_m, dtype=float).reshape(-1)
         v0 = np.asarray(v0_m_s, dtype=float).reshape(-1)
         if r0.shape != (3,) or v0.shape != (3,) or not np.all(np.isfinite(np.r_[r0, v0])):
@@ -92,7 +149,20 @@ class OrbitSource:
 
     def state_gcrs(self, t_s):
         """Position [m] and velocity [m/s] in the GCRS at sorted times t_s >= 0, (M, 3) each,
-        straight from the propagator (no interpolation)."""
+        straight from the propagator (no interpolation).
+
+        Parameters
+        ----------
+        t_s : array_like, shape (M,)
+            Times after the epoch [s] (>= 0 for a state vector).
+
+        Returns
+        -------
+        r_m : ndarray, shape (M, 3)
+            Positions, GCRS [m].
+        v_m_s : ndarray, shape (M, 3)
+            Velocities, GCRS [m/s].
+        """
         t = np.atleast_1d(np.asarray(t_s, dtype=float))
         if self.kind == "tle":
             try:
@@ -109,7 +179,18 @@ class OrbitSource:
         return out_r, out_v
 
     def gcrs_to_itrs(self, t_s):
-        """GCRS -> ITRS matrices (M, 3, 3) of the epoch's Earth rotation (`Epoch.gcrs_to_itrs`)."""
+        """GCRS -> ITRS matrices (M, 3, 3) of the epoch's Earth rotation (`Epoch.gcrs_to_itrs`).
+
+        Parameters
+        ----------
+        t_s : array_like, shape (M,)
+            Times after the epoch [s].
+
+        Returns
+        -------
+        ndarray, shape (M, 3, 3)
+            Rotation matrices GCRS -> ITRS.
+        """
         t = np.atleast_1d(np.asarray(t_s, dtype=float))
         return np.reshape(self.epoch.gcrs_to_itrs(t, self.dut1_s), (t.size, 3, 3))
 
@@ -157,17 +238,54 @@ class OrbitEphemeris:
         return t
 
     def state_gcrs(self, t_s):
-        """Interpolated GCRS position [m] and velocity [m/s], (M, 3) each."""
+        """Interpolated GCRS position [m] and velocity [m/s], (M, 3) each.
+
+        Parameters
+        ----------
+        t_s : array_like, shape (M,)
+            Times after the epoch [s], inside the ephemeris window.
+
+        Returns
+        -------
+        r_m : ndarray, shape (M, 3)
+            Positions, GCRS [m].
+        v_m_s : ndarray, shape (M, 3)
+            Velocities, GCRS [m/s].
+        """
         t = self._check(t_s)
         return self._gcrs[0](t), self._gcrs[1](t)
 
     def state_itrs(self, t_s):
-        """Interpolated ITRS position [m] and velocity (C v - w x r, `orbits.gcrs_to_itrs_state`) [m/s], (M, 3) each."""
+        """Interpolated ITRS position [m] and velocity (C v - w x r, `orbits.gcrs_to_itrs_state`) [m/s], (M, 3) each.
+
+        Parameters
+        ----------
+        t_s : array_like, shape (M,)
+            Times after the epoch [s], inside the ephemeris window.
+
+        Returns
+        -------
+        r_m : ndarray, shape (M, 3)
+            Positions, ITRS [m].
+        v_m_s : ndarray, shape (M, 3)
+            Velocities, ITRS [m/s].
+        """
         t = self._check(t_s)
         return self._itrs(t), self._itrs_v(t)
 
     def gcrs_to_itrs(self, t_s):
-        """GCRS -> ITRS matrices (M, 3, 3): the nearest node's matrix turned by w_E (t - t_node)."""
+        """GCRS -> ITRS matrices (M, 3, 3): the nearest node's matrix turned by w_E (t - t_node).
+
+        Parameters
+        ----------
+        t_s : array_like, shape (M,)
+            Times after the epoch [s], inside the ephemeris window.
+
+        Returns
+        -------
+        ndarray, shape (M, 3, 3)
+            Rotation matrices GCRS -> ITRS.
+        """
         t = self._check(t_s)
         k = np.clip(np.rint((t - self.t_start_s) / self.step_s).astype(int), 0, self.t_nodes_s.size - 1)
         return _r3(self.earth_rate_rad_s * (t - self.t_nodes_s[k])) @ self.c_nodes[k]
