@@ -63,11 +63,17 @@ class StripTooLongError(StereoInputError):
 class RealPlannerOptions:
     """Choices of the real-geometry planner.
 
-    earth_model : "wgs84" (default) | "sphere" -- the strip on the ellipsoid, or on the paper's
-        sphere R_Z (a negative control: it misses the WGS-84 ground by kilometres).
-    scan_direction : "with_track" (default) | "as_given" -- see the module docstring.
-    slew_step_s : grid step of the retarget profile (56) [s].
-    retarget_tolerance : relative slack on W(eigen angle) <= T_2 (root accuracy is 1e-9 s).
+    Parameters
+    ----------
+    earth_model : {"wgs84", "sphere"}, optional
+        The strip on the ellipsoid (default), or on the paper's sphere R_Z (a negative control:
+        it misses the WGS-84 ground by kilometres).
+    scan_direction : {"with_track", "as_given"}, optional
+        See the module docstring; default "with_track".
+    slew_step_s : float, optional
+        Grid step of the retarget profile (56) [s], > 0.
+    retarget_tolerance : float, optional
+        Relative slack on W(eigen angle) <= T_2 (root accuracy is 1e-9 s), >= 0 [-].
     """
 
     earth_model: str = "wgs84"
@@ -89,7 +95,33 @@ class RealPlannerOptions:
 
 @dataclass(frozen=True)
 class RealTimeline:
-    """Timeline of a real pair, s after the epoch (field names as `planner.Timeline`)."""
+    """Timeline of a real pair, s after the epoch (field names as `planner.Timeline`).
+
+    Parameters
+    ----------
+    t_closest_s : float
+        t_c, the strip centre abeam (pitch 0) [s after the epoch].
+    t_n1_s, t_k1_s : float
+        Start and end of image 1 [s after the epoch].
+    t_n2_s, t_k2_s : float
+        Start and end of image 2 [s after the epoch].
+    image_duration_s : float
+        T_1 = (m - 1) 100 m / V [s].
+    slew_duration_s : float
+        T_2, the retarget between the images [s].
+    total_s : float
+        t_k2 - t_n1 [s].
+    eigen_angle_rad : float
+        Rotation between the end of image 1 and the start of image 2 [rad].
+    scan_speed_m_s : float
+        V, the speed of the line centres along the strip [m/s].
+    line_interval_s : float
+        100 m / V [s].
+    n_lines : int
+        m, lines per image.
+    reversed_scan : bool
+        Lines imaged against the strip's azimuth.
+    """
 
     t_closest_s: float          #: t_c, centre abeam (pitch 0)
     t_n1_s: float
@@ -115,6 +147,27 @@ class RealImage:
     attitudes as quaternions (x, y, z, w); ``ground_itrs_m`` (m, 3) the line centres in imaging
     order; ``off_nadir_rad`` and ``elevation_rad`` (m,) the look angle and the spacecraft's
     elevation at the line.
+
+    Parameters
+    ----------
+    t_s : ndarray, shape (m,)
+        Line times [s after the epoch].
+    angles_rad : ndarray, shape (m, 3)
+        (pitch, roll, yaw) of body -> orbital frame [rad].
+    rates_rad_s : ndarray, shape (m, 3)
+        Their backward differences [rad/s].
+    accels_rad_s2 : ndarray, shape (m, 3)
+        Backward differences of the rates [rad/s^2].
+    q_body_to_orbital : ndarray, shape (m, 4)
+        Attitudes body -> orbital, quaternions (x, y, z, w).
+    q_body_to_gcrs : ndarray, shape (m, 4)
+        Attitudes body -> GCRS, quaternions (x, y, z, w).
+    ground_itrs_m : ndarray, shape (m, 3)
+        Line centres in imaging order, ITRS [m].
+    off_nadir_rad : ndarray, shape (m,)
+        Look angle at the line [rad].
+    elevation_rad : ndarray, shape (m,)
+        Elevation of the spacecraft seen from the line centre [rad].
     """
 
     t_s: np.ndarray
@@ -131,7 +184,33 @@ class RealImage:
 @dataclass(frozen=True, eq=False)
 class RealStereoPlan:
     """Result of :func:`plan_real_stereo_pair`; ``timeline``/``images``/``slew`` are None when no
-    retarget time fits."""
+    retarget time fits.
+
+    Parameters
+    ----------
+    strip : GroundStrip
+        The strip imaged.
+    ephemeris : OrbitEphemeris
+        The orbit (its source and epoch).
+    pass_ : Pass
+        The pass the pair is planned in.
+    options : RealPlannerOptions
+        The planner's choices.
+    constraints : AccessConstraints
+        The access constraints.
+    table : RetargetTable
+        The retarget-time table W(angle).
+    feasibility : Feasibility
+        Verdict, reason and details.
+    timeline : RealTimeline, optional
+        The pair's timeline (None when infeasible).
+    images : tuple of RealImage, optional
+        The two images' programmes (None when infeasible).
+    slew : SlewProfile, optional
+        The retarget profile between them (None when infeasible).
+    sun_elevation_rad, sun_azimuth_rad : float, optional
+        Sun elevation and azimuth (clockwise from north) at the strip [rad].
+    """
 
     strip: GroundStrip
     ephemeris: object
@@ -148,11 +227,30 @@ class RealStereoPlan:
 
     def program(self, step_s: float = 1.0):
         """Whole-pair programme (angles relative to the orbital frame) at a fixed step
-        (`planner.sample_program`)."""
+        (`planner.sample_program`).
+
+        Parameters
+        ----------
+        step_s : float, optional
+            Sample step [s].
+
+        Returns
+        -------
+        Program
+            Times [s], angles [rad], rates [rad/s], accelerations [rad/s^2] (columns pitch,
+            roll, yaw) and the phase of each sample (0 image 1, 1 retarget, 2 image 2).
+        """
         return sample_program(self, step_s)
 
     def summary(self) -> dict:
-        """JSON-ready summary (timeline, verdict, strip in degrees, UTC times)."""
+        """JSON-ready summary (timeline, verdict, strip in degrees, UTC times).
+
+        Returns
+        -------
+        dict
+            Verdict and reason, strip [deg, m], epoch, options, pass, Sun angles [deg],
+            details, and the timeline with its times also in UTC when there is one.
+        """
         s = self.strip
         out = {"feasible": self.feasibility.feasible, "reason": self.feasibility.reason,
                "strip": {"name": s.name, "latitude_deg": math.degrees(s.latitude_rad),
