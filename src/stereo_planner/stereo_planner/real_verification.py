@@ -34,7 +34,16 @@ __all__ = ["RealMissReport", "ray_cast_boresight", "real_boresight_miss"]
 
 @dataclass(frozen=True, eq=False)
 class RealMissReport:
-    """Distance [m] between the boresight hit and the line centre, per line of both images."""
+    """Distance [m] between the boresight hit and the line centre, per line of both images.
+
+    Parameters
+    ----------
+    miss_m : tuple of ndarray, shape (m,) each
+        Per image, the miss distance of every line [m] (inf where the boresight misses the
+        Earth).
+    hits_itrs_m : tuple of ndarray, shape (m, 3) each
+        Per image, the boresight's ground hits, ITRS [m] (NaN where it misses the Earth).
+    """
 
     miss_m: tuple
     hits_itrs_m: tuple

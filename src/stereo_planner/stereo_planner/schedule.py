@@ -45,7 +45,21 @@ DEFAULT_INERTIA_KG_M2 = ((14.151, 0.0, 0.0), (0.0, 15.200, 0.0), (0.0, 0.0, 12.4
 @dataclass(frozen=True)
 class AgilityLimits:
     """Agility of the spacecraft. Defaults: paper A's inertia, the stereo scenario's wheels
-    (orthogonal, 0.1 N m and 1.5 N m s each, docs/stereo_closed_loop.md), a 4 deg/s body rate."""
+    (orthogonal, 0.1 N m and 1.5 N m s each, docs/stereo_closed_loop.md), a 4 deg/s body rate.
+
+    Parameters
+    ----------
+    max_body_rate_rad_s : float, optional
+        Largest inertial body rate [rad/s], > 0.
+    max_wheel_torque_n_m : float, optional
+        Torque limit of each wheel [N m], > 0.
+    max_wheel_momentum_n_m_s : float, optional
+        Momentum limit of each wheel [N m s], > 0.
+    inertia_kg_m2 : array_like, shape (3, 3), optional
+        Spacecraft inertia [kg m^2], symmetric positive definite.
+    min_gap_s : float, optional
+        Rest added to the retarget time between two acquisitions [s], >= 0.
+    """
 
     max_body_rate_rad_s: float = math.radians(4.0)
     max_wheel_torque_n_m: float = 0.1
@@ -67,7 +81,21 @@ class AgilityLimits:
 
 @dataclass(frozen=True, eq=False)
 class Acquisition:
-    """A scheduled pair: the strip's index in the input list, its plan and its demand peaks."""
+    """A scheduled pair: the strip's index in the input list, its plan and its demand peaks.
+
+    Parameters
+    ----------
+    index : int
+        The strip's index in the input list.
+    plan : RealStereoPlan
+        The pair's plan.
+    peak_body_rate_rad_s : float
+        Largest inertial body rate of the programme [rad/s].
+    peak_wheel_momentum_n_m_s : float
+        Largest wheel component of momentum [N m s].
+    peak_wheel_torque_n_m : float
+        Largest wheel component of torque [N m].
+    """
 
     index: int
     plan: object
@@ -78,7 +106,15 @@ class Acquisition:
 
 @dataclass(frozen=True, eq=False)
 class Schedule:
-    """Scheduled acquisitions in time order and the strips left out, ``(index, name, reason)``."""
+    """Scheduled acquisitions in time order and the strips left out, ``(index, name, reason)``.
+
+    Parameters
+    ----------
+    acquisitions : list of Acquisition
+        The scheduled pairs in time order.
+    unscheduled : list of (int, str, str), optional
+        The strips left out: index, name, reason.
+    """
 
     acquisitions: list
     unscheduled: list = field(default_factory=list)
