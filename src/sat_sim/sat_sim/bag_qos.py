@@ -15,7 +15,18 @@ INFINITE = QosTime(9223372036, 854775807)
 
 
 def offered_qos_profiles(q):
-    """[rosbags Qos] of a contract QoS `q` (one publisher's offer: keep last `q.depth`)."""
+    """[rosbags Qos] of a contract QoS `q` (one publisher's offer: keep last `q.depth`).
+
+    Parameters
+    ----------
+    q : sat_common.interface.Qos
+        The topic's contract QoS.
+
+    Returns
+    -------
+    list of rosbags.interfaces.Qos
+        One profile, as rosbag2 writes offered_qos_profiles.
+    """
     return [Qos(history=QosHistory.KEEP_LAST, depth=int(q.depth),
                 reliability=QosReliability.RELIABLE if q.reliable else QosReliability.BEST_EFFORT,
                 durability=QosDurability.TRANSIENT_LOCAL if q.transient_local else QosDurability.VOLATILE,
@@ -26,7 +37,18 @@ def offered_qos_profiles(q):
 def recorded_qos(connection):
     """The contract-style QoS to republish a bag connection with, from its offered profiles
     (None when the bag recorded none): transient local when every publisher offered it (as
-    `ros2 bag play` adapts), reliable unless one offered best effort, the deepest history."""
+    `ros2 bag play` adapts), reliable unless one offered best effort, the deepest history.
+
+    Parameters
+    ----------
+    connection : rosbags connection
+        A bag connection (its `ext.offered_qos_profiles`).
+
+    Returns
+    -------
+    sat_common.interface.Qos or None
+        The QoS to republish with; None when the bag recorded no profile.
+    """
     profiles = list(getattr(getattr(connection, "ext", None), "offered_qos_profiles", None) or ())
     if not profiles:
         return None

@@ -28,7 +28,15 @@ class PortError(ValueError):
 def check_port(host, port):
     """Raise PortError (one line) when `port` is out of range or `host:port` cannot be listened
     on now (in use, no such address). The launcher checks before it starts anything, so a bad
-    port costs no run."""
+    port costs no run.
+
+    Parameters
+    ----------
+    host : str
+        Address to listen on (IPv6 when it contains ':').
+    port : int
+        TCP port, in [1, 65535].
+    """
     if not isinstance(port, int) or isinstance(port, bool) or not 1 <= port <= 65535:
         raise PortError(f"--foxglove: port {port!r} must be in [1, 65535]")
     s = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM)
@@ -44,20 +52,59 @@ def check_port(host, port):
 
 def live_topics(recorded):
     """(forwarded, derived): of the topics `recorded` (a set of names), in the contract's order,
-    those the bridge subscribes to on DDS and those it computes itself (`Topic.derived_from`)."""
+    those the bridge subscribes to on DDS and those it computes itself (`Topic.derived_from`).
+
+    Parameters
+    ----------
+    recorded : set of str
+        The topics the run records.
+
+    Returns
+    -------
+    forwarded : list of str
+        The topics the bridge subscribes to on DDS.
+    derived : list of str
+        The topics it derives itself.
+    """
     names = [t.name for t in TOPICS if t.name in recorded]
     return ([n for n in names if not TOPIC_BY_NAME[n].derived_from],
             [n for n in names if TOPIC_BY_NAME[n].derived_from])
 
 
 def is_latched(topic):
+    """Whether `topic` is latched: transient local in the contract, or /tf_static or
+    /viewer/scene (sent once, so a late client needs them again).
+
+    Parameters
+    ----------
+    topic : str
+        Topic name.
+
+    Returns
+    -------
+    bool
+        True for a latched topic.
+    """
     t = TOPIC_BY_NAME.get(topic)
     return topic in LATCHED_EXTRA or (t is not None and t.qos.transient_local)
 
 
 def ros2msg_definition(type_name, store):
     """The ROS 2 message definition of `type_name` with its dependencies (`MSG: pkg/Name`
-    sections separated by `=` lines), as rosbag2 writes it into an MCAP schema record."""
+    sections separated by `=` lines), as rosbag2 writes it into an MCAP schema record.
+
+    Parameters
+    ----------
+    type_name : str
+        Message type, e.g. 'sensor_msgs/msg/Imu'.
+    store : rosbags type store
+        Source of the message definitions.
+
+    Returns
+    -------
+    str
+        The definition text.
+    """
     text, _ = store.generate_msgdef(type_name, ros_version=2)
     return text
 
@@ -87,7 +134,17 @@ class LiveChannels:
         self.resend = set()       # latched topics a client subscribed to since: send again
 
     def log(self, topic, t_ns, data):
-        """Send one message (raw CDR) with its log time [ns] to every subscribed client."""
+        """Send one message (raw CDR) with its log time [ns] to every subscribed client.
+
+        Parameters
+        ----------
+        topic : str
+            A topic with a channel.
+        t_ns : int
+            Log time: the message's sim-time stamp [ns].
+        data : bytes-like
+            The serialized (CDR) message.
+        """
         ch = self.channels[topic]
         data = bytes(data)
         ch.log(data, log_time=int(t_ns))
@@ -97,11 +154,19 @@ class LiveChannels:
 
     def subscribed(self, topic):
         """A client subscribed to `topic` (called from the server's thread): mark its latched
-        message for sending again by `send_latched` (from the node's thread)."""
+        message for sending again by `send_latched` (from the node's thread).
+
+        Parameters
+        ----------
+        topic : str
+            The topic subscribed to.
+        """
         if topic in self.latched:
             self.resend.add(topic)
 
     def send_latched(self):
+        """Send again the last message of every latched topic a client subscribed to since the
+        last call (`subscribed`)."""
         for topic in list(self.resend):
             self.resend.discard(topic)
             t_ns, data = self.latched[topic]

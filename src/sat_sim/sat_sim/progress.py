@@ -6,7 +6,25 @@ import time
 
 
 def format_progress(sim_s, total_s, wall_s, rtf):
-    """'sim 1200 / 29412 s (4%), 77x real time, ETA 6 min 6 s' (rtf None: not known yet)."""
+    """'sim 1200 / 29412 s (4%), wall 16 s, 77.0x real time, ETA 6 min 6 s' (rtf None: not known
+    yet).
+
+    Parameters
+    ----------
+    sim_s : float
+        Sim time reached [s].
+    total_s : float
+        Sim time of the whole run [s].
+    wall_s : float
+        Wall time since the start [s].
+    rtf : float or None
+        Real-time factor (sim s per wall s); None or <= 0 leaves out the factor and the ETA.
+
+    Returns
+    -------
+    str
+        The progress text.
+    """
     pct = 100.0 * sim_s / total_s if total_s > 0 else 100.0
     text = f"sim {sim_s:.0f} / {total_s:.0f} s ({pct:.0f}%), wall {wall_s:.0f} s"
     if rtf is None or rtf <= 0:
@@ -49,7 +67,13 @@ class ProgressLine:
 
     def update(self, tick):
         """The dynamics has reached `tick` (-1: not started): rewrite the line, at most every
-        min_interval_s."""
+        min_interval_s.
+
+        Parameters
+        ----------
+        tick : int
+            The last tick the dynamics reported (-1: not started).
+        """
         if not self.enabled or tick < 0:
             return
         now = self.clock()
