@@ -36,6 +36,17 @@ class _Listener(foxglove.ServerListener):
 
 
 class FoxgloveBridgeNode(SimNode):
+    """ROS 2 node ``foxglove_bridge``: serves the run's recorded topics (forwarded raw, and the
+    viewer's derived ones computed as the recorder does) on a Foxglove WebSocket server at
+    foxglove.host:foxglove.port; an observer (see the module docstring). A port it cannot serve
+    on is a ParameterError (one line).
+
+    Parameters
+    ----------
+    **node_kwargs
+        Passed to rclpy.node.Node (e.g. parameter overrides in the tests).
+    """
+
     def __init__(self, **node_kwargs):
         super().__init__(NAME, BRIDGE, observer=True, **node_kwargs)
         from rosbags.typesys import Stores, get_typestore
@@ -76,10 +87,19 @@ class FoxgloveBridgeNode(SimNode):
         return cb
 
     def step(self, executor):
+        """Process callbacks for up to 0.05 s, then re-send the latched messages clients
+        subscribed to meanwhile.
+
+        Parameters
+        ----------
+        executor : rclpy.executors.Executor
+            The executor `run_node` spins the node with.
+        """
         executor.spin_once(timeout_sec=0.05)
         self.live.send_latched()
 
     def on_exit(self):
+        """Send the viewer's last derived messages, stop the server and log the counts."""
         try:
             for out in self.viewer.flush(final=True):
                 self.live.log(*out)
@@ -90,4 +110,11 @@ class FoxgloveBridgeNode(SimNode):
 
 
 def main(args=None):
+    """Console entry point of the bridge node (`run_node`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        ROS command-line arguments (default: sys.argv).
+    """
     raise SystemExit(run_node(FoxgloveBridgeNode, args))
