@@ -52,7 +52,7 @@ class _RowError(ValueError):
 class Target:
     """One target of a list (SI units and radians; geodetic WGS-84).
 
-    Attributes
+    Parameters
     ----------
     name : str
         Unique name in its list.
@@ -88,7 +88,14 @@ class Target:
         return "point" if self.strip_length_m is None else "strip"
 
     def to_dict(self) -> dict:
-        """Degrees at this edge (JSON listing of a target)."""
+        """Degrees at this edge (JSON listing of a target).
+
+        Returns
+        -------
+        dict
+            name, kind, lat_deg, lon_deg, height_m, source; strip_azimuth_deg and strip_length_m
+            for a strip; end_lat_deg, end_lon_deg, end_height_m for a strip given by its ends.
+        """
         d = {"name": self.name, "kind": self.kind, "lat_deg": math.degrees(self.latitude_rad),
              "lon_deg": math.degrees(self.longitude_rad), "height_m": self.height_m,
              "source": self.source}
@@ -104,7 +111,17 @@ class Target:
 @dataclass(frozen=True)
 class TargetList:
     """Result of reading a target file: the valid targets in file order, and one line per
-    rejected row or feature."""
+    rejected row or feature.
+
+    Parameters
+    ----------
+    targets : tuple of Target
+        The valid targets in file order.
+    rejected : tuple of str
+        One line per rejected row or feature (where, name, why).
+    path : str, optional
+        The file read.
+    """
 
     targets: tuple
     rejected: tuple
@@ -179,6 +196,18 @@ class _Collector:
 def parse_targets_csv(text: str, source: str = "<csv>") -> TargetList:
     """Targets from CSV text (see the module docstring); ``source`` names the file in messages.
 
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    source : str, optional
+        Name of the file in messages (``source:line``, ``source:feature N``).
+
+    Returns
+    -------
+    TargetList
+        The valid targets in file order and one line per rejected row.
+
     Raises
     ------
     TargetFileError
@@ -228,6 +257,18 @@ def _geo_position(pos, what):
 
 def parse_targets_geojson(text: str, source: str = "<geojson>") -> TargetList:
     """Targets from GeoJSON text (see the module docstring).
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    source : str, optional
+        Name of the file in messages (``source:line``, ``source:feature N``).
+
+    Returns
+    -------
+    TargetList
+        The valid targets in file order and one line per rejected feature.
 
     Raises
     ------
