@@ -65,7 +65,19 @@ class AemFormatError(StereoInputError):
 @dataclass(frozen=True, eq=False)
 class AemSegment:
     """One AEM segment: metadata (keyword -> value strings), the UTC labels of the data lines,
-    and the quaternions in (x, y, z, w) order (Q1 Q2 Q3 QC), as the file's ATTITUDE_DIR gives."""
+    and the quaternions in (x, y, z, w) order (Q1 Q2 Q3 QC), as the file's ATTITUDE_DIR gives.
+
+    Parameters
+    ----------
+    metadata : dict
+        Keyword -> value strings of the segment's metadata block.
+    epochs_utc : tuple of str
+        UTC labels of the data lines.
+    quaternions : ndarray, shape (N, 4)
+        The data lines' quaternions (x, y, z, w).
+    comments : tuple of str, optional
+        The segment's COMMENT lines.
+    """
 
     metadata: dict
     epochs_utc: tuple
@@ -89,7 +101,13 @@ class AemSegment:
     def rotation_orbital_from_body(self) -> np.ndarray:
         """Quaternions (x, y, z, w) of the planner's ``R_OB`` (body -> orbital components),
         whatever ATTITUDE_DIR the segment uses; requires the orbital frame and SC_BODY_1 as the
-        two frames."""
+        two frames.
+
+        Returns
+        -------
+        ndarray, shape (N, 4)
+            Quaternions (x, y, z, w) of R_OB; `AemFormatError` for other frames.
+        """
         a, b = self.metadata["REF_FRAME_A"], self.metadata["REF_FRAME_B"]
         direction = self.metadata["ATTITUDE_DIR"]
         q = self.quaternions
@@ -102,7 +120,17 @@ class AemSegment:
 
 @dataclass(frozen=True, eq=False)
 class AemMessage:
-    """A parsed AEM: header (keyword -> value) and its segments."""
+    """A parsed AEM: header (keyword -> value) and its segments.
+
+    Parameters
+    ----------
+    header : dict
+        Keyword -> value strings of the header.
+    segments : tuple of AemSegment
+        The segments in file order.
+    comments : tuple of str, optional
+        The header's COMMENT lines.
+    """
 
     header: dict
     segments: tuple
@@ -149,7 +177,15 @@ def _fmt_time(label):
 
 
 def check_kvn_value(name, value):
-    """A KVN value must be a non-empty single line without '=' (else `StereoInputError`)."""
+    """A KVN value must be a non-empty single line without '=' (else `StereoInputError`).
+
+    Parameters
+    ----------
+    name : str
+        The value's name in the message.
+    value : object
+        The value (its str() is checked).
+    """
     if not str(value).strip() or any(c in str(value) for c in "\n\r="):
         raise StereoInputError(f"AEM {name} must be a non-empty single line without '=' (got {value!r})")
 
@@ -215,7 +251,26 @@ def aem_text(plan: StereoPlan, epoch, step_s: float = 1.0, object_name: str = "S
 
 
 def write_aem(path, plan: StereoPlan, epoch, step_s: float = 1.0, **kw):
-    """Write `aem_text` to ``path``; returns ``path``."""
+    """Write `aem_text` to ``path``; returns ``path``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write.
+    plan : StereoPlan
+        A plan with a timeline.
+    epoch : sat_dynamics.timescales.Epoch or str
+        UTC instant of the plan's t = 0.
+    step_s : float, optional
+        Sampling step of the programme [s].
+    **kw
+        The other options of `aem_text`.
+
+    Returns
+    -------
+    str or os.PathLike
+        ``path``.
+    """
     text = aem_text(plan, epoch, step_s, **kw)
     with open(path, "w", encoding="ascii") as fh:
         fh.write(text)
@@ -369,7 +424,18 @@ def _check_time(label, err):
 
 
 def read_aem(path) -> AemMessage:
-    """`parse_aem` of a file; an unreadable file is an `AemFormatError` (one line)."""
+    """`parse_aem` of a file; an unreadable file is an `AemFormatError` (one line).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The AEM file (ASCII).
+
+    Returns
+    -------
+    AemMessage
+        The parsed message.
+    """
     try:
         with open(path, encoding="ascii") as fh:
             text = fh.read()
@@ -403,6 +469,11 @@ def program_csv_text(plan: StereoPlan, epoch=None, step_s: float = 1.0, program=
         Sampling step [s].
     program : Program, optional
         An already sampled programme (then ``step_s`` is ignored).
+
+    Returns
+    -------
+    str
+        The CSV text, header row first.
     """
     prog = sample_program(plan, step_s) if program is None else program
     q = body_quaternion(prog.angles_rad)
@@ -419,7 +490,26 @@ def program_csv_text(plan: StereoPlan, epoch=None, step_s: float = 1.0, program=
 
 
 def write_program_csv(path, plan: StereoPlan, epoch=None, step_s: float = 1.0, program=None):
-    """Write `program_csv_text` to ``path``; returns ``path``."""
+    """Write `program_csv_text` to ``path``; returns ``path``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write.
+    plan : StereoPlan
+        A plan with a timeline.
+    epoch : Epoch or str, optional
+        UTC instant of t = 0.
+    step_s : float, optional
+        Sampling step [s].
+    program : Program, optional
+        An already sampled programme (then ``step_s`` is ignored).
+
+    Returns
+    -------
+    str or os.PathLike
+        ``path``.
+    """
     with open(path, "w", encoding="ascii") as fh:
         fh.write(program_csv_text(plan, epoch, step_s, program))
     return path
@@ -526,7 +616,18 @@ def stereo_metrics(plan: StereoPlan, epoch=None, focal_length_m=None, pixel_pitc
 
 
 def metrics_csv_text(metrics: dict) -> str:
-    """Metrics as a two-column CSV (quantity, value); units are in the quantity names."""
+    """Metrics as a two-column CSV (quantity, value); units are in the quantity names.
+
+    Parameters
+    ----------
+    metrics : dict
+        Quantity -> value (`stereo_metrics`).
+
+    Returns
+    -------
+    str
+        The CSV text.
+    """
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(("quantity", "value"))
@@ -536,7 +637,22 @@ def metrics_csv_text(metrics: dict) -> str:
 
 
 def write_metrics(directory, metrics: dict, stem: str = "metrics"):
-    """Write ``<stem>.csv`` and ``<stem>.json`` into ``directory``; returns both paths."""
+    """Write ``<stem>.csv`` and ``<stem>.json`` into ``directory``; returns both paths.
+
+    Parameters
+    ----------
+    directory : str
+        The output folder.
+    metrics : dict
+        Quantity -> value (`stereo_metrics`); non-finite floats become null in the JSON.
+    stem : str, optional
+        File name without extension.
+
+    Returns
+    -------
+    csv_path, json_path : str
+        The two files written.
+    """
     pc, pj = os.path.join(directory, stem + ".csv"), os.path.join(directory, stem + ".json")
     with open(pc, "w", encoding="ascii") as fh:
         fh.write(metrics_csv_text(metrics))
