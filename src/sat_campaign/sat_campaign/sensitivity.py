@@ -43,7 +43,24 @@ def _mult_tag(k):
 
 def sweep_specs(model, factor_names, multiples=SWEEP_MULTIPLES, seed=0):
     """Run specs of the sweep: run_id '<factor>@<k>', kind 'sweep', sign = k (a float), the
-    factor at k x bound (three-axis: the budget case's overrides at k x bound)."""
+    factor at k x bound (three-axis: the budget case's overrides at k x bound).
+
+    Parameters
+    ----------
+    model : object
+        The campaign model (its factors, channels and units).
+    factor_names : sequence of str
+        Factors to sweep (ValueError for an unknown one).
+    multiples : sequence of float, optional
+        Multiples k of each factor's Table 2 bound (k = 0: the nominal run, skipped).
+    seed : int, optional
+        Campaign seed.
+
+    Returns
+    -------
+    list of dict
+        The run specs (`models.spec`).
+    """
     from .models import spec
     names = [f.name for f in model.factors]
     bad = [n for n in factor_names if n not in names]
@@ -63,7 +80,32 @@ def sweep_specs(model, factor_names, multiples=SWEEP_MULTIPLES, seed=0):
 def run_sweep(model, out_dir, factor_names, multiples=SWEEP_MULTIPLES, seed=0, nominal_row=None,
               **execute_kw):
     """Runs the sweep (resuming `sweep.csv` in out_dir); returns its rows with the nominal's
-    (run with the sweep when `nominal_row` is not given) first."""
+    (run with the sweep when `nominal_row` is not given) first.
+
+    Parameters
+    ----------
+    model : object
+        The campaign model (its factors, channels and units).
+    out_dir : str
+        Output folder.
+    factor_names : sequence of str
+        Factors to sweep.
+    multiples : sequence of float, optional
+        Multiples k of each factor's Table 2 bound (k = 0: the nominal run, skipped).
+    seed : int, optional
+        Campaign seed.
+    nominal_row : dict, optional
+        The budget's nominal row; None runs the nominal with the sweep.
+    **execute_kw
+        Passed to `distributed.execute` (chunk size, workers, scheduler, progress).
+
+    Returns
+    -------
+    rows : list of dict
+        The nominal row and the sweep rows.
+    info : dict
+        The execution's summary (`distributed.execute`).
+    """
     from .distributed import execute
     from .models import budget_specs
     specs = sweep_specs(model, factor_names, multiples, seed)
@@ -78,7 +120,23 @@ def run_sweep(model, out_dir, factor_names, multiples=SWEEP_MULTIPLES, seed=0, n
 
 def sweep_table(rows, model, metric="max_abs"):
     """Per factor, multiple k (with k = 0 the nominal) and channel: D(k) and D(k) - D_nom.
-    `rows`: the nominal row (run_id 'nominal') and the sweep rows."""
+    `rows`: the nominal row (run_id 'nominal') and the sweep rows.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The nominal row and the sweep rows (`run_sweep`).
+    model : object
+        The campaign model (its factors, channels and units).
+    metric : str, optional
+        Accuracy index of a run row ('<channel>_<metric>'), default the max |x|.
+
+    Returns
+    -------
+    list of dict
+        One row per factor and k: factor, multiple, delta (k x bound, factor unit), unit, and
+        per channel D(k) and D(k) - D_nom [channel unit]; sorted by factor, then k.
+    """
     nom = next(r for r in rows if r["run_id"] == "nominal")
     out = []
     for r in rows:
@@ -104,7 +162,23 @@ def sweep_table(rows, model, metric="max_abs"):
 
 def sweep_slopes(table, model, max_multiple=1.0):
     """Per factor and channel the least-squares slope of D over the sweep points with
-    |k| <= max_multiple [channel unit per bound], and the central difference (D(1) - D(-1))/2."""
+    |k| <= max_multiple [channel unit per bound], and the central difference (D(1) - D(-1))/2.
+
+    Parameters
+    ----------
+    table : list of dict
+        The sweep table (`sweep_table`).
+    model : object
+        The campaign model (its factors, channels and units).
+    max_multiple : float, optional
+        Largest |k| in the fit.
+
+    Returns
+    -------
+    list of dict
+        Per factor '<ch>_slope' and '<ch>_central' [channel unit per bound] (NaN when the
+        points are missing).
+    """
     out = []
     for name in dict.fromkeys(r["factor"] for r in table):
         pts = [r for r in table if r["factor"] == name]
@@ -122,7 +196,25 @@ def sweep_slopes(table, model, max_multiple=1.0):
 
 def ranked_effects(budget_table, summary, model, channel):
     """Each factor's change of the accuracy of `channel` at -bound and at +bound (channel unit),
-    the larger magnitude, its fraction of the requirement, ranked (largest first): the tornado."""
+    the larger magnitude, its fraction of the requirement, ranked (largest first): the tornado.
+
+    Parameters
+    ----------
+    budget_table : list of dict
+        Per factor the budget's +-bound and perturbed accuracies (`budget.budget_table`).
+    summary : dict
+        Channel -> budget summary with 'D_nom' (`budget.budget_table`).
+    model : object
+        The campaign model (its factors, channels and units).
+    channel : str
+        One of the model's channels.
+
+    Returns
+    -------
+    list of dict
+        Per factor: minus_bound_change, plus_bound_change, largest_change [channel unit],
+        of_requirement, rank (1 = largest).
+    """
     d_nom = summary[channel]["D_nom"]
     unit = model.units[list(model.channels).index(channel)]
     req = requirement_of(unit)
@@ -141,7 +233,23 @@ def ranked_effects(budget_table, summary, model, channel):
 def absolute_contributions(budget_table, summary, model):
     """Per factor and channel: D_pert,i - D_nom [channel unit] (worse of the two signs), its
     fraction of the requirement, and the relative xi_i beside it with a flag when the xi are
-    meaningless (`xi_meaningful`)."""
+    meaningless (`xi_meaningful`).
+
+    Parameters
+    ----------
+    budget_table : list of dict
+        Per factor the budget's +-bound and perturbed accuracies (`budget.budget_table`).
+    summary : dict
+        Channel -> budget summary with 'D_nom' (`budget.budget_table`).
+    model : object
+        The campaign model (its factors, channels and units).
+
+    Returns
+    -------
+    list of dict
+        Per factor '<ch>_abs' [channel unit], '<ch>_of_requirement', '<ch>_xi' [%] and
+        '<ch>_xi_meaningful'.
+    """
     out = []
     for r in budget_table:
         row = {"factor": r["factor"]}
@@ -156,12 +264,42 @@ def absolute_contributions(budget_table, summary, model):
 
 def xi_meaningful(d_nom, requirement, fraction=XI_MEANINGFUL_FRACTION):
     """Whether a relative xi against this nominal means anything for the design: D_nom >=
-    fraction x requirement (module docstring)."""
+    fraction x requirement (module docstring).
+
+    Parameters
+    ----------
+    d_nom : float
+        Nominal accuracy D_nom [channel unit].
+    requirement : float
+        The channel's requirement [channel unit].
+    fraction : float, optional
+        Least D_nom / requirement.
+
+    Returns
+    -------
+    bool
+        True when D_nom is finite and >= fraction x requirement.
+    """
     return bool(np.isfinite(d_nom) and abs(d_nom) >= fraction * requirement)
 
 
 def xi_warnings(summary, model, fraction=XI_MEANINGFUL_FRACTION):
-    """One line per channel whose nominal is below `fraction` of its requirement."""
+    """One line per channel whose nominal is below `fraction` of its requirement.
+
+    Parameters
+    ----------
+    summary : dict
+        Channel -> budget summary with 'D_nom' and 'xi' (`budget.budget_table`).
+    model : object
+        The campaign model (its factors, channels and units).
+    fraction : float, optional
+        Least D_nom / requirement.
+
+    Returns
+    -------
+    list of str
+        The warnings.
+    """
     out = []
     for ch, unit in zip(model.channels, model.units):
         req = requirement_of(unit)
@@ -176,7 +314,20 @@ def xi_warnings(summary, model, fraction=XI_MEANINGFUL_FRACTION):
 def draws_matrix(rows, model):
     """Normalised Monte Carlo draws x_i = delta_i / bound_i (n_runs, n_factors) from runs.csv
     rows carrying delta_<factor> columns (the pitch model; the three-axis draws come from
-    `threeaxis.sim_draws`)."""
+    `threeaxis.sim_draws`).
+
+    Parameters
+    ----------
+    rows : list of dict
+        runs.csv rows; those of kind 'mc' are used.
+    model : object
+        The campaign model (its factors, channels and units).
+
+    Returns
+    -------
+    ndarray, shape (n_runs, n_factors)
+        The normalised draws [-].
+    """
     mc = [r for r in rows if r["kind"] == "mc"]
     return np.array([[r[f"delta_{f.name}"] / f.bound for f in model.factors] for r in mc])
 
@@ -186,7 +337,23 @@ def regression(X, y, names):
     {R2, R2_adjusted = 1 - (1 - R2) (n - 1) / (n - p - 1), intercept, n, rows: per factor b (per
     bound), beta (standardised), rank by |beta|}. Needs n > p + 1 runs; with fewer than
     `REGRESSION_RUNS_PER_FACTOR` runs per factor the coefficients are noise-dominated (the
-    adjusted R^2 shows it) and `analyse` warns."""
+    adjusted R^2 shows it) and `analyse` warns.
+
+    Parameters
+    ----------
+    X : array_like, shape (n, p)
+        Normalised draws delta_i / bound_i [-].
+    y : array_like, shape (n,)
+        The runs' accuracy [channel unit].
+    names : sequence of str, length p
+        The factors of X's columns.
+
+    Returns
+    -------
+    dict
+        R2, R2_adjusted, intercept [channel unit], n, rows (per factor: factor, b_per_bound
+        [channel unit per bound], beta [-], rank).
+    """
     X, y = np.asarray(X, float), np.asarray(y, float)
     n, p = X.shape
     if n <= p + 1:
@@ -208,7 +375,28 @@ def regression(X, y, names):
 
 def regression_table(X, rows, model, metric="max_abs", names=None):
     """`regression` of every channel's Monte Carlo accuracy on the normalised draws X (columns:
-    `names`, default the model's factors); one row per (channel, factor), and per channel R^2."""
+    `names`, default the model's factors); one row per (channel, factor), and per channel R^2.
+
+    Parameters
+    ----------
+    X : array_like, shape (n, p)
+        Normalised draws of the Monte Carlo runs [-].
+    rows : list of dict
+        runs.csv rows; those of kind 'mc' are used, in X's row order.
+    model : object
+        The campaign model (its factors, channels and units).
+    metric : str, optional
+        Accuracy index of a run row ('<channel>_<metric>'), default the max |x|.
+    names : sequence of str, optional
+        X's columns; default the model's factors.
+
+    Returns
+    -------
+    table : list of dict
+        Per channel and factor the `regression` row with channel, unit, R2 and R2_adjusted.
+    r2 : dict
+        Channel -> R^2.
+    """
     mc = [r for r in rows if r["kind"] == "mc"]
     names = names or [f.name for f in model.factors]
     out, r2 = [], {}
@@ -222,7 +410,22 @@ def regression_table(X, rows, model, metric="max_abs", names=None):
 
 
 def tornado_plot(effects_by_channel, out_dir, name="sensitivity_tornado.png"):
-    """Ranked bar chart per channel: each factor's change at -bound and +bound (channel unit)."""
+    """Ranked bar chart per channel: each factor's change at -bound and +bound (channel unit).
+
+    Parameters
+    ----------
+    effects_by_channel : dict
+        Channel -> ranked effects (`ranked_effects`).
+    out_dir : str
+        Output folder.
+    name : str, optional
+        PNG file name.
+
+    Returns
+    -------
+    str
+        The PNG path.
+    """
     chans = list(effects_by_channel)
     fig, axes = plt.subplots(1, len(chans), figsize=(4.2 * len(chans), 0.28 * max(
         len(v) for v in effects_by_channel.values()) + 1.6), squeeze=False)
@@ -245,7 +448,24 @@ def tornado_plot(effects_by_channel, out_dir, name="sensitivity_tornado.png"):
 
 
 def sweep_plot(table, model, out_dir, name="sensitivity_sweep.png"):
-    """D(k) against k per channel, one line per factor, with the requirement line."""
+    """D(k) against k per channel, one line per factor, with the requirement line.
+
+    Parameters
+    ----------
+    table : list of dict
+        The sweep table (`sweep_table`).
+    model : object
+        The campaign model (its factors, channels and units).
+    out_dir : str
+        Output folder.
+    name : str, optional
+        PNG file name.
+
+    Returns
+    -------
+    str
+        The PNG path.
+    """
     fig, axes = plt.subplots(1, len(model.channels), figsize=(4.2 * len(model.channels), 3.4), squeeze=False)
     for ax, ch, unit in zip(axes[0], model.channels, model.units):
         ax.set_prop_cycle(color=plt.cm.tab20.colors)
@@ -275,7 +495,45 @@ def analyse(model, out_dir, budget_rows, table, summary, mc_rows=None, X=None, f
     Monte Carlo draws when `mc_rows` and their normalised draws `X` are given
     (`sensitivity_regression.csv`; `draw_names`: X's columns), the xi warnings, all in
     `sensitivity.json`.
-    Returns that dict (with 'plots': the PNG paths)."""
+    Returns that dict (with 'plots': the PNG paths).
+
+    Parameters
+    ----------
+    model : object
+        The campaign model (its factors, channels and units).
+    out_dir : str
+        Output folder.
+    budget_rows : list of dict
+        The budget's run rows (with the 'nominal' one).
+    table : list of dict
+        Per factor the budget's +-bound and perturbed accuracies (`budget.budget_table`).
+    summary : dict
+        Channel -> budget summary with 'D_nom' (`budget.budget_table`).
+    mc_rows : list of dict, optional
+        The Monte Carlo run rows.
+    X : ndarray, shape (n_runs, n_factors), optional
+        Their normalised draws (`model_draws`).
+    factor_names : sequence of str, optional
+        Factors to sweep; default all (an empty list: no sweep).
+    multiples : sequence of float, optional
+        Multiples k of each factor's Table 2 bound (k = 0: the nominal run, skipped).
+    seed : int, optional
+        Campaign seed.
+    metric : str, optional
+        Accuracy index of a run row ('<channel>_<metric>'), default the max |x|.
+    plots : bool, optional
+        Write the sweep and tornado PNGs.
+    draw_names : sequence of str, optional
+        X's columns.
+    **execute_kw
+        Passed to `distributed.execute` for the sweep.
+
+    Returns
+    -------
+    dict
+        metric, multiples, sweep_factors, sweep, slopes, ranked, absolute, regression,
+        regression_R2, regression_R2_adjusted (when there is a regression), warnings, plots.
+    """
     from .budget import dump_json
     from .paper import write_csv
     names = factor_names if factor_names is not None else [f.name for f in model.factors]
@@ -313,7 +571,22 @@ def analyse(model, out_dir, budget_rows, table, summary, mc_rows=None, X=None, f
 
 
 def format_sensitivity(res, model, top=5):
-    """Text summary: per channel the top ranked effects, the regression R^2 and its top factors."""
+    """Text summary: per channel the top ranked effects, the regression R^2 and its top factors.
+
+    Parameters
+    ----------
+    res : dict
+        The result of `analyse`.
+    model : object
+        The campaign model (its factors, channels and units).
+    top : int, optional
+        Effects and coefficients listed per channel.
+
+    Returns
+    -------
+    str
+        The summary lines.
+    """
     lines = []
     for ch, unit in zip(model.channels, model.units):
         eff = res["ranked"][ch][:top]
@@ -330,7 +603,24 @@ def format_sensitivity(res, model, top=5):
 
 def top_factors(table, summary, model, k=2):
     """The k factors with the largest change of any channel at +-bound, as a fraction of that
-    channel's requirement (the default sweep of the expensive three-axis model)."""
+    channel's requirement (the default sweep of the expensive three-axis model).
+
+    Parameters
+    ----------
+    table : list of dict
+        Per factor the budget's +-bound accuracies (`budget.budget_table`).
+    summary : dict
+        Channel -> budget summary with 'D_nom'.
+    model : object
+        The campaign model (its factors, channels and units).
+    k : int, optional
+        Number of factors.
+
+    Returns
+    -------
+    list of dict
+        factor and of_requirement (largest change / requirement), largest first.
+    """
     best = {}
     for ch in model.channels:
         for e in ranked_effects(table, summary, model, ch):
@@ -343,7 +633,22 @@ def model_draws(model, mc_rows):
     """(X, names): the normalised draws (n_runs, n_factors) of the Monte Carlo rows and the
     factors' names: from the delta_ columns of runs.csv (pitch), or re-drawn from each run's seed
     streams (three-axis, `threeaxis.sim_draws`: all 20 factors, the Monte Carlo draws them all
-    whatever subset the budget runs)."""
+    whatever subset the budget runs).
+
+    Parameters
+    ----------
+    model : object
+        The campaign model (its factors, channels and units).
+    mc_rows : list of dict
+        The Monte Carlo run rows (with 'seed').
+
+    Returns
+    -------
+    X : ndarray, shape (n_runs, n_factors)
+        The normalised draws [-].
+    names : list of str
+        The factors of X's columns.
+    """
     if model.name == "pitch":
         return draws_matrix(mc_rows, model), [f.name for f in model.factors]
     from .factors import SIM_FACTORS
@@ -355,7 +660,20 @@ def model_draws(model, mc_rows):
 def html_section(res, model):
     """The report's 'Sensitivities' section (HTML list of strings; plots are embedded by the
     caller): the xi warnings, the ranked effects per channel with the requirement fraction, the
-    absolute contributions, the sweep slopes beside the regression coefficients, R^2."""
+    absolute contributions, the sweep slopes beside the regression coefficients, R^2.
+
+    Parameters
+    ----------
+    res : dict
+        The result of `analyse`.
+    model : object
+        The campaign model (its factors, channels and units).
+
+    Returns
+    -------
+    list of str
+        The section's HTML.
+    """
     import html
     from .report import html_table
     h = ["<h2>Sensitivities</h2>",
