@@ -37,7 +37,18 @@ ERROR_CLASSES = {f.name: {"class": "bias", "drawn": "once per run from the run's
 
 
 def nominal_sources(params):
-    """Error sources inside a run of the scenario (`params`): class and what they do."""
+    """Error sources inside a run of the scenario (`params`): class and what they do.
+
+    Parameters
+    ----------
+    params : dict
+        The run's resolved parameters.
+
+    Returns
+    -------
+    list of dict
+        Per source: 'source', 'class', 'effect'.
+    """
     p = params
     noise = [f"magnetometer {p['magnetometer.noise_std_T']:g} T", f"gyro {p['gyro.noise_std_deg_s']:g} deg/s",
              f"attitude {p['attitude.noise_std_deg']:g} deg"]
@@ -64,7 +75,20 @@ def sim_draws(params, seeds):
     """Normalised Table 2 draws x = delta / bound (n_runs, 20), in `SIM_FACTORS` order, of runs
     with `params` (the Monte Carlo case) and `seeds`, drawn by the simulation's constructors
     (sensors: `SensorSuite.from_parameters`; inertia: `plant.true_inertia`; aerodynamic and solar
-    spreads: `EnvironmentModel.aero_solar_spreads`). A factor whose bound is 0 gives 0."""
+    spreads: `EnvironmentModel.aero_solar_spreads`). A factor whose bound is 0 gives 0.
+
+    Parameters
+    ----------
+    params : dict
+        The Monte Carlo case's resolved parameters.
+    seeds : sequence of int, length n_runs
+        The runs' seeds.
+
+    Returns
+    -------
+    ndarray, shape (n_runs, 20)
+        The normalised draws [-].
+    """
     from sat_dynamics.environment import aero_solar_spreads
     from sat_dynamics.plant import true_inertia
     from sat_sensors.models import SensorSuite
@@ -89,7 +113,18 @@ def sim_draws(params, seeds):
 
 
 def rotation_vector(q_xyzw):
-    """Rotation vector (N, 3) [rad] of unit quaternions (N, 4) (x, y, z, w), the shorter way."""
+    """Rotation vector (N, 3) [rad] of unit quaternions (N, 4) (x, y, z, w), the shorter way.
+
+    Parameters
+    ----------
+    q_xyzw : array_like, shape (N, 4)
+        Unit quaternions, scalar last.
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Rotation vectors: axis x angle in [0, pi] [rad].
+    """
     q = np.asarray(q_xyzw, float).reshape(-1, 4)
     q = np.where(q[:, 3:4] < 0.0, -q, q)
     s = np.sqrt(np.sum(q[:, :3] ** 2, axis=1))
@@ -104,7 +139,15 @@ class IndexObserver:
     rotation vector of q_true^-1 q_determined in body axes [deg] (components x, y, z, reported
     as roll, pitch, yaw: the axes coincide in the hold), the attitude sensor's error model
     (q_determined = q_true (x) q(err), sat_sensors.models); rate knowledge error: gyro minus the
-    true body rate, x, y, z [deg/s]."""
+    true body rate, x, y, z [deg/s].
+
+    Parameters
+    ----------
+    driver : sat_sim.driver.InProcessDriver
+        The driver observed (its truth `q`, `w` are read at every tick).
+    window_start_s : float
+        Start of the window [s] (A-13); earlier ticks are not kept.
+    """
 
     def __init__(self, driver, window_start_s):
         self.d = driver
@@ -125,6 +168,17 @@ class IndexObserver:
         self.k.append(know)
 
     def arrays(self):
+        """The kept ticks as arrays.
+
+        Returns
+        -------
+        t_s : ndarray, shape (T,)
+            Tick times [s].
+        x : ndarray, shape (N, T, 6)
+            The six channels (`batch.channel_values`) [deg, deg/s].
+        knowledge : ndarray, shape (N, T, 6)
+            Attitude [deg] and rate [deg/s] knowledge errors, x, y, z.
+        """
         return np.array(self.t), np.stack(self.x, axis=1), np.stack(self.k, axis=1)
 
 
@@ -149,7 +203,24 @@ def index_runs(model, factor_names, rpe_window_s=60.0, seed=0):
     records; per run the indices of the six channels (`indices.pointing_indices`), the knowledge
     error per axis (largest |.| over the window, and its mean: the bias part), and per run the
     effect split against the nominal (mean shift, std change, class). Rows as
-    `indices.budget_indices` returns them for the pitch model (channel names of batch.CHANNELS)."""
+    `indices.budget_indices` returns them for the pitch model (channel names of batch.CHANNELS).
+
+    Parameters
+    ----------
+    model : object
+        The three-axis campaign model (its factors, channels, scenario, window).
+    factor_names : sequence of str
+        The factors whose +-bound runs are flown.
+    rpe_window_s : float, optional
+        RPE/MPE block length [s].
+    seed : int, optional
+        Campaign seed.
+
+    Returns
+    -------
+    list of dict
+        One row per run (nominal first, then the specs' order).
+    """
     from sat_sim.driver import InProcessDriver
     want = {"nominal"} | {f"{n}{t}" for n in factor_names for t in "+-"}
     specs = [s for s in model.budget_specs(seed) if s["run_id"] in want]
@@ -169,7 +240,26 @@ def index_runs(model, factor_names, rpe_window_s=60.0, seed=0):
 
 
 def summation(index_rows, summary, mc, distribution, model):
-    """`indices.summation` on the three-axis channels and the budget's factors."""
+    """`indices.summation` on the three-axis channels and the budget's factors.
+
+    Parameters
+    ----------
+    index_rows : list of dict
+        Per run the indices and effect split (`index_runs`).
+    summary : dict
+        Channel -> budget summary with 'D_nom' and 'D_lim' (`budget.budget_table`).
+    mc : dict or None
+        Channel -> Monte Carlo quantile summary (`montecarlo.mc_summary`); None: no Monte Carlo.
+    distribution : {'uniform', 'gaussian'}
+        How the Monte Carlo draws a factor.
+    model : object
+        The three-axis campaign model (its factors, channels, scenario, window).
+
+    Returns
+    -------
+    list of dict
+        One row per channel and rule (`indices.summation`).
+    """
     return I.summation(index_rows, summary, mc, distribution, CHANNEL_SPECS, model.factors, ERROR_CLASSES)
 
 
@@ -187,7 +277,40 @@ WHY_NOT_THE_PAPER = (
 def write_report(out_dir, *, model, command, table, summary, mc, rows, index_rows, sensitivity,
                  rpe_window_s=60.0, distribution="uniform", plots=True):
     """report.html (plots embedded) with report.json, budget_margins.csv, contributions.csv,
-    indices.csv, totals.csv beside it, for the three-axis hold; returns the HTML path."""
+    indices.csv, totals.csv beside it, for the three-axis hold; returns the HTML path.
+
+    Parameters
+    ----------
+    out_dir : str
+        Output folder.
+    model : object
+        The three-axis campaign model (its factors, channels, scenario, window).
+    command : str
+        The command line, quoted in the report.
+    table : list of dict
+        Per factor the budget's accuracies (`budget.budget_table`).
+    summary : dict
+        Channel -> budget summary with 'D_nom' and 'D_lim' (`budget.budget_table`).
+    mc : dict or None
+        Channel -> Monte Carlo quantile summary (`montecarlo.mc_summary`); None: no Monte Carlo.
+    rows : list of dict
+        All run rows (budget and Monte Carlo), with the nominal's settle_s.
+    index_rows : list of dict
+        Per run the indices and effect split (`index_runs`).
+    sensitivity : dict
+        The sensitivity analysis (`sensitivity.analyse`).
+    rpe_window_s : float, optional
+        RPE/MPE block length [s].
+    distribution : {'uniform', 'gaussian'}, optional
+        How the Monte Carlo draws a factor.
+    plots : bool, optional
+        Write and embed the budget and Monte Carlo plots.
+
+    Returns
+    -------
+    str
+        The path of report.html.
+    """
     import datetime
     import html
     import json
