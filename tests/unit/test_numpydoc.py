@@ -47,6 +47,7 @@ CHECKED = (
     "sat_campaign.pitch_model",
     "sat_campaign.plots",
     "sat_campaign.report",
+    "sat_campaign.requirement",
     "sat_campaign.sensitivity",
     "sat_campaign.statistics",
     "sat_campaign.threeaxis",
@@ -139,7 +140,6 @@ _NOT_YET = ("Parameters/Returns of some functions and methods not written yet (t
             "of issue 13 item 5 ran out of time; listed so that the gap stays visible)")
 PENDING = {
     "sat_campaign.models": _NOT_YET,
-    "sat_campaign.requirement": _NOT_YET,
     "sat_sim.launcher": _NOT_YET,
 }
 

@@ -84,13 +84,31 @@ PERCENTS = (0, 5, 25, 50, 75, 95, 100)
 class RequirementCampaign:
     """The options of a requirement Monte Carlo (the command line's, see the module docstring).
 
-    runs: number of runs, seeds seed .. seed + runs - 1; orbits: run length [orbits];
-    disturbance: "physical" or "constant" (the papers' scenarios only); controller: "auto" or
-    "momentum_bias"; scenario: a name under the scenario folder or a YAML path (None: default,
-    or momentum_bias with that controller); epoch_spread_days: D [days] of the per-run epochs;
-    space_weather: NRLMSIS preset or None; chunk: runs stepped together; window_start_s: start
-    of the steady-state window [s] (None: the requirement's 250 min); overrides: extra
-    "NAME=VALUE" scenario overrides.
+    Parameters
+    ----------
+    runs : int, optional
+        Number of runs; seeds seed .. seed + runs - 1.
+    orbits : float, optional
+        Run length [orbits].
+    seed : int, optional
+        Seed of the first run.
+    disturbance : {"physical", "constant"}, optional
+        Disturbance models (the papers' scenarios only).
+    controller : {"auto", "momentum_bias"}, optional
+        The controller.
+    scenario : str, optional
+        A name under the scenario folder or a YAML path (None: default, or momentum_bias with
+        that controller).
+    epoch_spread_days : float, optional
+        D [days] of the per-run epochs.
+    space_weather : str, optional
+        NRLMSIS preset, or None.
+    chunk : int, optional
+        Runs stepped together.
+    window_start_s : float, optional
+        Start of the steady-state window [s] (None: the requirement's 250 min).
+    overrides : tuple of str, optional
+        Extra "NAME=VALUE" scenario overrides.
     """
     runs: int = 300
     orbits: float = 10.0
@@ -112,7 +130,20 @@ class RequirementCampaign:
 def campaign_parameters(c, scenario_dir):
     """Merged node parameters of the campaign's scenario with its overrides (the papers'
     disturbance geometry, the space-weather preset, the user's --set); raises ValueError or
-    ParameterError (one line) on a bad scenario or an unsupported combination."""
+    ParameterError (one line) on a bad scenario or an unsupported combination.
+
+    Parameters
+    ----------
+    c : RequirementCampaign
+        The campaign's options.
+    scenario_dir : str
+        The scenario folder.
+
+    Returns
+    -------
+    dict
+        The merged node parameters.
+    """
     over = [("run.orbits", float(c.orbits))]
     papers = c.scenario is None or c.scenario in PAPERS_SCENARIOS
     if papers and c.disturbance == "physical":
@@ -143,20 +174,65 @@ def campaign_parameters(c, scenario_dir):
 
 
 def epoch_iso(epoch_utc, offset_s):
-    """ISO 8601 UTC label of epoch_utc + offset_s, to the microsecond."""
+    """ISO 8601 UTC label of epoch_utc + offset_s, to the microsecond.
+
+    Parameters
+    ----------
+    epoch_utc : str
+        The scenario epoch, ISO 8601 UTC.
+    offset_s : float
+        Offset [s].
+
+    Returns
+    -------
+    str
+        'YYYY-MM-DDThh:mm:ss.ffffffZ'.
+    """
     e = parse_epoch_utc(epoch_utc) + datetime.timedelta(microseconds=round(offset_s * 1e6))
     return e.strftime("%Y-%m-%dT%H:%M:%S.%fZ")
 
 
 def spread_draw(seed, days):
-    """D_i [s] of run `seed`: uniform in [0, days) days, stream 'montecarlo.epoch'."""
+    """D_i [s] of run `seed`: uniform in [0, days) days, stream 'montecarlo.epoch'.
+
+    Parameters
+    ----------
+    seed : int
+        The run's seed.
+    days : float
+        Spread [days]; <= 0 gives 0.
+
+    Returns
+    -------
+    float
+        D_i [s].
+    """
     return stream_rng(seed, "montecarlo.epoch").uniform(0.0, days * 86400.0) if days > 0 else 0.0
 
 
 def sso_elements_of(tle):
     """(altitude [m], LTAN [h], e, argp [deg], B*) of a sun-synchronous TLE, inverting
     orbits.make_sso_tle: altitude = SGP4's mean a - 6378.135 km, LTAN = 12 h + (RAAN - RA_Sun) /
-    15 deg/h with the Sun in TEME at the TLE's epoch."""
+    15 deg/h with the Sun in TEME at the TLE's epoch.
+
+    Parameters
+    ----------
+    tle : sat_dynamics.orbits.Tle
+        A sun-synchronous TLE.
+
+    Returns
+    -------
+    altitude_m : float
+        SGP4 mean semi-major axis minus the WGS-72 radius [m].
+    ltan_h : float
+        Local time of the ascending node [h], in [0, 24).
+    e : float
+        Eccentricity.
+    argp_deg : float
+        Argument of perigee [deg].
+    bstar : float
+        B* drag term [1/earth radii].
+    """
     ep = tle.epoch
     sat = tle.satrec
     s = teme_to_gcrs_matrix(ep, 0.0)[0].T @ np.reshape(sun_position_gcrs_m(*ep.jd_tt(0.0)), 3)
@@ -165,7 +241,26 @@ def sso_elements_of(tle):
 
 
 def run_parameters(p, seeds, period_s, spread_days):
-    """Each run's parameters (epoch, TLE; see the module description) and its (D_i, tau_i)."""
+    """Each run's parameters (epoch, TLE; see the module description) and its (D_i, tau_i).
+
+    Parameters
+    ----------
+    p : dict
+        The campaign's merged node parameters (`campaign_parameters`).
+    seeds : sequence of int
+        The runs' seeds.
+    period_s : float
+        Orbital period [s] (the range of tau).
+    spread_days : float
+        D [days] of the per-run epochs.
+
+    Returns
+    -------
+    params : list of dict
+        Per run the parameters at its own epoch (and TLE).
+    offsets : list of (float, float)
+        Per run (D_i, tau_i) [s].
+    """
     tle = sso = None
     if p.get("orbit.source", "circular") == "tle":
         tle = Tle.parse(p["orbit.tle_line1"], p["orbit.tle_line2"])
@@ -185,7 +280,24 @@ def run_parameters(p, seeds, period_s, spread_days):
 
 
 def initial_draws(seed, period_s):
-    """(tau [s], q body->orbital (4,) xyzw, omega body [rad/s] (3,)) of run `seed`."""
+    """(tau [s], q body->orbital (4,) xyzw, omega body [rad/s] (3,)) of run `seed`.
+
+    Parameters
+    ----------
+    seed : int
+        The run's seed (stream 'initial_state').
+    period_s : float
+        Orbital period [s]: tau is uniform in [0, period_s).
+
+    Returns
+    -------
+    tau_s : float
+        Separation time after the epoch [s].
+    q : ndarray, shape (4,)
+        Initial attitude body -> orbital (x, y, z, w), uniform on SO(3).
+    omega_rad_s : ndarray, shape (3,)
+        Initial body rate [rad/s], uniform in |wx|, |wy| <= 4 deg/s, |wz| <= 2 deg/s.
+    """
     rng = stream_rng(seed, "initial_state")
     tau = rng.uniform(0.0, period_s)
     q = rng.standard_normal(4)
@@ -197,7 +309,25 @@ def initial_draws(seed, period_s):
 def run_chunk(p, seeds, window_start_s, spread_days=0.0):
     """Fly `seeds` together; returns one evaluate() dict per run (plus the draws). Analytic
     mode: the papers' orbit phase by shifting the plant's elements in place (bit-identical to
-    before); table mode: per-run epochs (run_parameters)."""
+    before); table mode: per-run epochs (run_parameters).
+
+    Parameters
+    ----------
+    p : dict
+        The campaign's merged node parameters (`campaign_parameters`).
+    seeds : sequence of int
+        The runs' seeds.
+    window_start_s : float or None
+        Start of the steady-state window [s] (None: the requirement's 250 min).
+    spread_days : float, optional
+        D [days] of the per-run epochs (table mode).
+
+    Returns
+    -------
+    list of dict
+        Per run the `sat_sim.analysis.evaluate` result with the draws, box entry, dipole and
+        wheel peaks.
+    """
     table = p["trajectory.mode"] == "table"
     runs_p = offsets = None
     if table:
@@ -282,7 +412,24 @@ def summarise(runs, c, p, wall_s):
     rate with its Wilson and Clopper-Pearson 95 % intervals, acquisition, first-entry and
     detumble time distributions [min], outcome and final-mode counts, the configuration, the
     window 3-sigma pooled over runs per axis [deg, deg/s], the magnetorquer peaks and time at
-    the dipole limit, and the wheel peaks if any."""
+    the dipole limit, and the wheel peaks if any.
+
+    Parameters
+    ----------
+    runs : list of dict
+        The per-run results (`run_chunk`).
+    c : RequirementCampaign
+        The campaign's options.
+    p : dict
+        The campaign's merged node parameters (`campaign_parameters`).
+    wall_s : float
+        Wall time of the campaign [s].
+
+    Returns
+    -------
+    dict
+        The report.
+    """
     n = len(runs)
     k = sum(bool(r["passed"]) for r in runs)
     acq = np.array([r["acquisition_time_s"] if r["acquisition_time_s"] is not None else np.nan for r in runs])
@@ -363,7 +510,26 @@ def summarise(runs, c, p, wall_s):
 def run_campaign(c, p, progress=None, bar=None):
     """Fly every run of campaign `c` on parameters `p`, `c.chunk` at a time; returns (report,
     per-run results). `progress(line)` gets one line per chunk; `bar` (a tqdm bar, total = the
-    number of runs) is advanced by each chunk's runs, with the passes so far as its postfix."""
+    number of runs) is advanced by each chunk's runs, with the passes so far as its postfix.
+
+    Parameters
+    ----------
+    c : RequirementCampaign
+        The campaign's options.
+    p : dict
+        The campaign's merged node parameters (`campaign_parameters`).
+    progress : callable, optional
+        Called with one line per chunk.
+    bar : tqdm.tqdm, optional
+        Progress bar advanced per chunk.
+
+    Returns
+    -------
+    report : dict
+        The report (`summarise`).
+    runs : list of dict
+        The per-run results.
+    """
     seeds = c.seeds
     t0 = time.time()
     runs = []
@@ -382,7 +548,22 @@ def run_campaign(c, p, progress=None, bar=None):
 
 def write_outputs(out, s, runs):
     """montecarlo.json (report `s`), runs.csv (one row per run) and montecarlo.png in folder
-    `out`; returns their paths {"json", "csv", "png"}."""
+    `out`; returns their paths {"json", "csv", "png"}.
+
+    Parameters
+    ----------
+    out : str
+        Output folder (created).
+    s : dict
+        The report (`summarise`).
+    runs : list of dict
+        The per-run results.
+
+    Returns
+    -------
+    dict
+        {"json", "csv", "png"}: the paths written.
+    """
     os.makedirs(out, exist_ok=True)
     files = {"json": os.path.join(out, "montecarlo.json"), "csv": os.path.join(out, "runs.csv"),
              "png": os.path.join(out, "montecarlo.png")}
@@ -407,7 +588,18 @@ def write_outputs(out, s, runs):
 
 
 def format_report(s):
-    """The report's text (a few lines) for the terminal."""
+    """The report's text (a few lines) for the terminal.
+
+    Parameters
+    ----------
+    s : dict
+        The report (`summarise`).
+
+    Returns
+    -------
+    str
+        The text.
+    """
     lo, hi = s["ci95_wilson"]
     cl, ch = s["ci95_clopper_pearson"]
     req = (f"acquired <= {REQUIREMENT['acquisition_s'] / 60:.0f} min, then +-{REQUIREMENT['angle_deg']:g} deg "
@@ -463,7 +655,24 @@ def format_report(s):
 def main(c, scenario_dir, out, prog="requirement_montecarlo"):
     """The whole campaign as the command line runs it: parameters, runs (a progress bar on a
     terminal, else a progress line per chunk), outputs in folder `out`, the report on stdout. Returns the exit code: 0, or 2 with
-    one line "<prog>: error: ..." on stderr for a bad scenario, override or combination."""
+    one line "<prog>: error: ..." on stderr for a bad scenario, override or combination.
+
+    Parameters
+    ----------
+    c : RequirementCampaign
+        The campaign's options.
+    scenario_dir : str
+        The scenario folder.
+    out : str
+        Output folder.
+    prog : str, optional
+        Program name in error lines.
+
+    Returns
+    -------
+    int
+        Exit code: 0, or 2 for bad input.
+    """
     try:
         p = campaign_parameters(c, scenario_dir)
     except (ParameterError, ValueError) as exc:
