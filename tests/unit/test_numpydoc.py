@@ -42,6 +42,7 @@ CHECKED = (
     "sat_campaign.distributed",
     "sat_campaign.factors",
     "sat_campaign.indices",
+    "sat_campaign.models",
     "sat_campaign.montecarlo",
     "sat_campaign.paper",
     "sat_campaign.pitch_model",
@@ -139,7 +140,6 @@ CHECKED = (
 _NOT_YET = ("Parameters/Returns of some functions and methods not written yet (the doc13 session "
             "of issue 13 item 5 ran out of time; listed so that the gap stays visible)")
 PENDING = {
-    "sat_campaign.models": _NOT_YET,
     "sat_sim.launcher": _NOT_YET,
 }
 

@@ -31,11 +31,49 @@ DEG = math.pi / 180.0
 
 
 def spec(run_id, kind, factor="", sign=0, seed=0, overrides=None):
+    """One run spec: what `run_chunk` computes and the results table keys its row by.
+
+    Parameters
+    ----------
+    run_id : str
+        Unique name of the run ('nominal', '<factor>+', '<factor>@<k>', 'mc0000007').
+    kind : {'nominal', 'budget', 'sweep', 'mc'}
+        What the run is for.
+    factor : str, optional
+        The factor set off its nominal (budget, sweep).
+    sign : float, optional
+        +-1 for the budget, the multiple k of the bound for a sweep.
+    seed : int, optional
+        The run's seed.
+    overrides : dict, optional
+        Parameter overrides of the run's case (three-axis model).
+
+    Returns
+    -------
+    dict
+        run_id, kind, factor, sign, seed, overrides.
+    """
     return {"run_id": run_id, "kind": kind, "factor": factor, "sign": sign, "seed": int(seed),
             "overrides": overrides or {}}
 
 
 def budget_specs(factor_names, seed=0, overrides_of=None):
+    """The budget's runs: the nominal, then every factor at +bound and at -bound.
+
+    Parameters
+    ----------
+    factor_names : sequence of str
+        The factors.
+    seed : int, optional
+        The seed of every run (the budget's errors are the bounds, not draws).
+    overrides_of : callable, optional
+        (factor name or None, sign) -> the case's overrides (three-axis model).
+
+    Returns
+    -------
+    list of dict
+        The run specs (`spec`).
+    """
     out = [spec("nominal", "nominal", seed=seed, overrides=overrides_of(None, 0) if overrides_of else None)]
     for name in factor_names:
         for sgn, tag in ((1, "+"), (-1, "-")):
@@ -45,10 +83,38 @@ def budget_specs(factor_names, seed=0, overrides_of=None):
 
 
 def mc_specs(n, seed0, overrides=None):
+    """The Monte Carlo's runs: seeds seed0 .. seed0 + n - 1, every factor drawn per seed.
+
+    Parameters
+    ----------
+    n : int
+        Number of runs.
+    seed0 : int
+        Seed of the first run.
+    overrides : dict, optional
+        Overrides of every run (three-axis: the Monte Carlo case).
+
+    Returns
+    -------
+    list of dict
+        The run specs (`spec`).
+    """
     return [spec(f"mc{seed0 + k:07d}", "mc", seed=seed0 + k, overrides=overrides) for k in range(n)]
 
 
 class PitchModel:
+    """The linearised pitch model as a campaign model (module docstring): channels pitch [deg] and
+    pitch_rate [deg/s], the 12 `factors.PITCH_FACTORS`.
+
+    Parameters
+    ----------
+    options : pitch_model.PitchOptions, optional
+        Simulation options (checked).
+    data : pitch_model.PitchData, optional
+        The spacecraft and orbit data.
+    distribution : {'uniform', 'gaussian'}, optional
+        Monte Carlo draws: uniform in +-bound, or Gaussian with bound = 3 sigma.
+    """
     name = "pitch"
     channels = ("pitch", "pitch_rate")
     units = ("deg", "deg/s")
@@ -62,17 +128,63 @@ class PitchModel:
         self.factors = F.PITCH_FACTORS
 
     def config(self):
+        """The model's configuration, as the reports record it.
+
+        Returns
+        -------
+        dict
+            model, options, data, distribution, factors.
+        """
         return {"model": self.name, "options": self.options.as_dict(), "data": asdict(self.data),
                 "distribution": self.distribution,
                 "factors": [f.name for f in self.factors]}
 
     def budget_specs(self, seed=0):
+        """The budget's runs of the model's factors (`budget_specs`).
+
+        Parameters
+        ----------
+        seed : int, optional
+            The runs' seed.
+
+        Returns
+        -------
+        list of dict
+            The run specs (`spec`).
+        """
         return budget_specs([f.name for f in self.factors], seed)
 
     def mc_specs(self, n, seed0):
+        """The Monte Carlo's runs (`mc_specs`).
+
+        Parameters
+        ----------
+        n : int
+            Number of runs.
+        seed0 : int
+            Seed of the first run.
+
+        Returns
+        -------
+        list of dict
+            The run specs (`spec`).
+        """
         return mc_specs(n, seed0)
 
     def deltas(self, s):
+        """The factor errors of run `s`: one factor at sign x bound (budget, sweep), all drawn
+        from the run seed's stream 'campaign.pitch' (Monte Carlo), or none (nominal).
+
+        Parameters
+        ----------
+        s : dict
+            The run spec.
+
+        Returns
+        -------
+        ndarray, shape (12,)
+            Errors of the factors, in `factors.PITCH_FACTORS` order (each in its factor's unit).
+        """
         names = [f.name for f in self.factors]
         d = np.zeros(len(names))
         if s["kind"] in ("budget", "sweep"):      # sweep: sign = the multiple of the bound
@@ -84,10 +196,29 @@ class PitchModel:
         return d
 
     def columns(self):
+        """The result columns of a run row.
+
+        Returns
+        -------
+        list of str
+            Per channel the statistics of `STATS`, settle_s, n_window, run_steps and delta_<factor>.
+        """
         cols = [f"{ch}_{m}" for ch in self.channels for m in STATS]
         return cols + ["settle_s", "n_window", "run_steps"] + [f"delta_{f.name}" for f in self.factors]
 
     def run(self, specs):
+        """Simulate the runs `specs` together (`pitch_model.simulate`).
+
+        Parameters
+        ----------
+        specs : list of dict
+            The run specs.
+
+        Returns
+        -------
+        list of dict
+            Per run the `columns` (angles [deg], rates [deg/s], times [s]).
+        """
         D = np.array([self.deltas(s) for s in specs])
         r = pm.simulate(D, self.data, self.options)
         rows = []
@@ -111,7 +242,13 @@ THREEAXIS_DEFAULTS = (("magnetometer.noise_std_T", 0.0), ("gyro.noise_std_deg_s"
 
 
 def scenarios_dir():
-    """ros_ws/scenarios of the repository: $SATSIM_ROOT, the source tree, or the working folder."""
+    """ros_ws/scenarios of the repository: $SATSIM_ROOT, the source tree, or the working folder.
+
+    Returns
+    -------
+    str
+        The scenario folder (the working folder's, when none exists).
+    """
     here = os.path.abspath(__file__)
     for root in (os.environ.get("SATSIM_ROOT"), os.path.join(here, *[os.pardir] * 4), os.getcwd()):
         if root and os.path.isdir(os.path.join(root, "ros_ws", "scenarios")):
@@ -122,7 +259,26 @@ def scenarios_dir():
 def resolve_threeaxis(scenario="default", overrides=(), scenario_dir=None, campaign_defaults=True):
     """Merged parameters of a scenario for the three-axis model: the campaign defaults (no white
     noise, which is not a Table 2 factor; 10 orbits, A-13; unless campaign_defaults=False) then
-    the user's overrides."""
+    the user's overrides.
+
+    Parameters
+    ----------
+    scenario : str, optional
+        Scenario name or YAML path.
+    overrides : sequence of (str, object), optional
+        The user's (name, value) overrides.
+    scenario_dir : str, optional
+        The scenario folder (default `scenarios_dir`).
+    campaign_defaults : bool, optional
+        Apply `THREEAXIS_DEFAULTS` first.
+
+    Returns
+    -------
+    params : dict
+        The merged node parameters.
+    path : str
+        The scenario file.
+    """
     from sat_sim.scenario import merged_node_parameters, resolve_scenario, scenario_path
     path = scenario_path(scenario, scenario_dir or scenarios_dir())
     name = os.path.splitext(os.path.basename(path))[0]
@@ -131,6 +287,25 @@ def resolve_threeaxis(scenario="default", overrides=(), scenario_dir=None, campa
 
 
 class ThreeAxisModel:
+    """The full simulation as a campaign model (module docstring): channels roll, pitch, yaw
+    [deg] and rate_x, rate_y, rate_z [deg/s] relative to the orbital frame, the 20
+    `factors.SIM_FACTORS`.
+
+    Parameters
+    ----------
+    params : dict
+        The scenario's merged parameters (`resolve_threeaxis`).
+    scenario : str, optional
+        Scenario name, for the reports.
+    user_overrides : sequence of (str, object), optional
+        The user's overrides, for the reports and `dds_overrides`.
+    window_start_s : float, optional
+        Start of the steady-state window [s] (A-13).
+    distribution : {'uniform', 'gaussian'}, optional
+        Monte Carlo draws: uniform in +-bound, or Gaussian with bound = 3 sigma.
+    merge : bool, optional
+        Step runs of different parameters as one merged driver when they can merge.
+    """
     name = "threeaxis"
     channels = SIM_CHANNELS
     units = SIM_UNITS
@@ -148,6 +323,13 @@ class ThreeAxisModel:
         self.merge = merge
 
     def config(self):
+        """The model's configuration, as the reports record it (parameters by their SHA-1).
+
+        Returns
+        -------
+        dict
+            model, scenario, overrides, params_sha1, window_start_s, distribution, factors.
+        """
         h = hashlib.sha1(json.dumps(self.params, sort_keys=True, default=str).encode()).hexdigest()
         return {"model": self.name, "scenario": self.scenario, "overrides": self.user_overrides,
                 "params_sha1": h, "window_start_s": self.window_start_s,
@@ -160,22 +342,80 @@ class ThreeAxisModel:
         return F.sim_factor_overrides(self.params, f, sign)
 
     def budget_specs(self, seed=0):
+        """The budget's runs of the model's factors, each with its case's overrides.
+
+        Parameters
+        ----------
+        seed : int, optional
+            The runs' seed.
+
+        Returns
+        -------
+        list of dict
+            The run specs (`spec`).
+        """
         return budget_specs([f.name for f in self.factors], seed, self._case)
 
     def mc_specs(self, n, seed0):
+        """The Monte Carlo's runs, with the overrides that draw every factor per seed.
+
+        Parameters
+        ----------
+        n : int
+            Number of runs.
+        seed0 : int
+            Seed of the first run.
+
+        Returns
+        -------
+        list of dict
+            The run specs (`spec`).
+        """
         return mc_specs(n, seed0, F.sim_montecarlo_overrides(self.params, self.distribution))
 
     def columns(self):
+        """The result columns of a run row.
+
+        Returns
+        -------
+        list of str
+            Per channel the statistics of `STATS`, settle_s, detumble_s, final_rate_norm_deg_s,
+            n_window, run_steps.
+        """
         cols = [f"{ch}_{m}" for ch in self.channels for m in STATS]
         return cols + ["settle_s", "detumble_s", "final_rate_norm_deg_s", "n_window", "run_steps"]
 
     def run_params(self, s):
+        """The parameters of run `s`: the model's, its case's overrides, its seed.
+
+        Parameters
+        ----------
+        s : dict
+            The run spec.
+
+        Returns
+        -------
+        dict
+            The run's parameters.
+        """
         p = dict(self.params)
         p.update(s["overrides"])
         p["seed"] = s["seed"]
         return p
 
     def run(self, specs):
+        """Fly the runs `specs` together through the in-process driver (`batch.run_threeaxis`).
+
+        Parameters
+        ----------
+        specs : list of dict
+            The run specs.
+
+        Returns
+        -------
+        list of dict
+            Per run the `columns` (angles [deg], rates [deg/s], times [s]).
+        """
         from .batch import run_threeaxis
         ps = [self.run_params(s) for s in specs]
         r = run_threeaxis(ps, [s["seed"] for s in specs], self.window_start_s, merge=self.merge)
@@ -188,7 +428,18 @@ class ThreeAxisModel:
         return rows
 
     def dds_overrides(self, s):
-        """--set overrides that make the DDS graph fly run `s` alone (its seed and its case)."""
+        """--set overrides that make the DDS graph fly run `s` alone (its seed and its case).
+
+        Parameters
+        ----------
+        s : dict
+            The run spec.
+
+        Returns
+        -------
+        list of (str, object)
+            The overrides in order: campaign defaults, the user's, the case's, the seed.
+        """
         # the same order as resolve_threeaxis: campaign defaults first, the user's overrides win
         over = list(THREEAXIS_DEFAULTS) + list(self.user_overrides)
         over += [(k, v) for k, v in s["overrides"].items()]
@@ -197,7 +448,20 @@ class ThreeAxisModel:
 
 
 def run_chunk(model, specs):
-    """Result rows of a chunk of runs (spec fields + model columns). A Dask task."""
+    """Result rows of a chunk of runs (spec fields + model columns). A Dask task.
+
+    Parameters
+    ----------
+    model : PitchModel or ThreeAxisModel
+        The campaign model.
+    specs : list of dict
+        The run specs.
+
+    Returns
+    -------
+    list of dict
+        Per run run_id, kind, factor, sign, seed and the model's columns.
+    """
     rows = model.run(specs)
     out = []
     for s, r in zip(specs, rows):
