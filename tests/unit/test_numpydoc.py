@@ -101,6 +101,7 @@ CHECKED = (
     "sat_sim.domain",
     "sat_sim.driver",
     "sat_sim.foxglove_bridge_node",
+    "sat_sim.launcher",
     "sat_sim.live_view",
     "sat_sim.progress",
     "sat_sim.recorder_node",
@@ -136,12 +137,9 @@ CHECKED = (
     "stereo_planner.schedule",
     "stereo_planner.targets",
 )
-# module -> why it is not checked yet (the goal is none)
-_NOT_YET = ("Parameters/Returns of some functions and methods not written yet (the doc13 session "
-            "of issue 13 item 5 ran out of time; listed so that the gap stays visible)")
-PENDING = {
-    "sat_sim.launcher": _NOT_YET,
-}
+# module -> why it is not checked yet (the goal, reached, is none; a module added here needs its
+# reason and must still fail the check)
+PENDING = {}
 
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")
 
@@ -214,11 +212,13 @@ def test_every_module_with_public_callables_is_checked():
     assert not missing, f"modules neither in CHECKED nor in PENDING: {missing}"
 
 
-@pytest.mark.parametrize("module_name", sorted(PENDING))
-def test_pending_modules_are_still_pending(module_name):
-    """A pending module that passes belongs in CHECKED (the exclusions only shrink)."""
-    assert PENDING[module_name], f"{module_name}: no reason given"
-    assert module_errors(module_name), f"{module_name} passes: move it from PENDING to CHECKED"
+def test_pending_modules_are_still_pending():
+    """A pending module that passes belongs in CHECKED (the exclusions only shrink). One test over
+    the whole dict (not parametrized: an empty PENDING would be a skipped test)."""
+    no_reason = [m for m in sorted(PENDING) if not PENDING[m]]
+    passing = [m for m in sorted(PENDING) if not module_errors(m)]
+    assert not no_reason, f"pending without a reason: {no_reason}"
+    assert not passing, f"pending modules that pass (move them to CHECKED): {passing}"
 
 
 def _undocumented(a, b):

@@ -29,7 +29,15 @@ from .scenario import parse_overrides, planner_section, resolve_scenario, scenar
 def pick_domain_id():
     """(domain id, reservation): the caller's ROS_DOMAIN_ID if set (their choice), else a free
     domain; either is reserved for this run's lifetime (`sat_sim.domain.domain_for_run`), so
-    concurrent runs never meet. DomainError (one line) if another run holds the exported id."""
+    concurrent runs never meet. DomainError (one line) if another run holds the exported id.
+
+    Returns
+    -------
+    domain_id : int
+        The ROS domain id.
+    reservation : object
+        The domain lock (its `fileno()` is kept open by the nodes, `release()` frees it).
+    """
     return domain_for_run()
 
 
@@ -37,7 +45,17 @@ class Graph:
     """The processes of one run. Each node runs in its own session (`setsid`: a terminal's
     Ctrl-C reaches only the launcher, which stops the nodes in order); `keep_fds` (the domain
     lock) are inherited by every node, so the lock lasts as long as the last process of the graph
-    even if the launcher itself is SIGKILLed."""
+    even if the launcher itself is SIGKILLed.
+
+    Parameters
+    ----------
+    run_dir : str
+        The run folder (its logs/ holds each node's log).
+    env : dict
+        The nodes' environment (`node_environment` with ROS_DOMAIN_ID).
+    keep_fds : sequence of int, optional
+        File descriptors every node inherits (the domain lock).
+    """
 
     def __init__(self, run_dir, env, keep_fds=()):
         self.run_dir = run_dir
@@ -51,11 +69,31 @@ class Graph:
         os.makedirs(os.path.join(run_dir, "logs"), exist_ok=True)
 
     def log_path(self, name):
+        """The log file of node `name`'s current start (name.log, name.2.log after a restart).
+
+        Parameters
+        ----------
+        name : str
+            Node name.
+
+        Returns
+        -------
+        str
+            The log path.
+        """
         gen = self.generations.get(name, 1)
         return os.path.join(self.run_dir, "logs", f"{name}.log" if gen == 1 else f"{name}.{gen}.log")
 
     def start(self, name, cmd):
-        """Start a node; OSError (command not found, not executable) is the caller's to report."""
+        """Start a node; OSError (command not found, not executable) is the caller's to report.
+
+        Parameters
+        ----------
+        name : str
+            Node name.
+        cmd : list of str
+            The node's command.
+        """
         gen = self.generations.get(name, 0) + 1
         self.generations[name] = gen
         self.cmds[name] = cmd
@@ -74,7 +112,18 @@ class Graph:
     def error_line(self, name):
         """The one line that says why a node failed: the exception of the last traceback in its
         log, else the node's own last one-line error (`name_node: error: ...`), else the last
-        line mentioning an error, else its last line."""
+        line mentioning an error, else its last line.
+
+        Parameters
+        ----------
+        name : str
+            Node name.
+
+        Returns
+        -------
+        str
+            The line ('' when the log cannot be read).
+        """
         try:
             with open(self.log_path(name), encoding="utf-8", errors="replace") as f:
                 raw = [ln.rstrip() for ln in f if ln.strip()]
@@ -91,6 +140,15 @@ class Graph:
         return (own or errs or lines or [""])[-1]
 
     def signal(self, name, sig):
+        """Send `sig` to node `name`'s process group, if the node is still running.
+
+        Parameters
+        ----------
+        name : str
+            Node name.
+        sig : signal.Signals
+            The signal.
+        """
         p = self.procs.get(name)
         if p is not None and p.poll() is None:
             try:
@@ -100,7 +158,15 @@ class Graph:
 
     def reap_group(self, name, timeout=5.0):
         """After a node's own process has exited, end whatever it left in its process group
-        (a wrapper's children): SIGTERM, then SIGKILL; wait until the group is gone."""
+        (a wrapper's children): SIGTERM, then SIGKILL; wait until the group is gone.
+
+        Parameters
+        ----------
+        name : str
+            Node name.
+        timeout : float, optional
+            Wait after SIGTERM, and again after SIGKILL [s].
+        """
         p = self.procs.get(name)
         if p is None:
             return
@@ -123,6 +189,20 @@ class Graph:
             time.sleep(0.02)
 
     def stop(self, name, timeout=10.0):
+        """Stop node `name`: SIGINT, SIGKILL after `timeout`, then its process group reaped.
+
+        Parameters
+        ----------
+        name : str
+            Node name.
+        timeout : float, optional
+            Wait for the node to exit after SIGINT [s].
+
+        Returns
+        -------
+        int or None
+            Its exit code (negative: killed by that signal); None for a node never started.
+        """
         p = self.procs.get(name)
         if p is None:
             return None
@@ -138,7 +218,15 @@ class Graph:
         return p.returncode
 
     def inject(self, action, name):
-        """Fault injection: 'kill' (SIGKILL), 'term' (SIGTERM) or 'restart' a node."""
+        """Fault injection: 'kill' (SIGKILL), 'term' (SIGTERM) or 'restart' a node.
+
+        Parameters
+        ----------
+        action : {'kill', 'term', 'restart'}
+            The fault (ValueError for another).
+        name : str
+            Node name.
+        """
         if action == "kill":
             self.signal(name, signal.SIGKILL)
             self.killed = True
@@ -157,18 +245,37 @@ class Graph:
             raise ValueError(f"unknown fault action {action!r}")
 
     def ended_abnormally(self):
-        """Did any process of the graph die by a signal, exit non-zero or have to be killed?"""
+        """Did any process of the graph die by a signal, exit non-zero or have to be killed?
+
+        Returns
+        -------
+        bool
+            True when one did.
+        """
         return self.killed or any(p.returncode != 0 for p in self.procs.values())
 
     def clean_shared_memory(self, force=False):
         """A Fast DDS process that did not exit cleanly (SIGKILLed by the launcher or by anyone
         else, crashed) leaves its shared-memory files in /dev/shm, and so do the ports it wrote
-        to: remove those no live process uses (`sat_sim.shm`), never another graph's."""
+        to: remove those no live process uses (`sat_sim.shm`), never another graph's.
+
+        Parameters
+        ----------
+        force : bool, optional
+            Clean even when every process ended normally.
+        """
         if force or self.ended_abnormally():
             from .shm import clean_dead_files
             clean_dead_files(int(self.env["ROS_DOMAIN_ID"]))
 
     def stop_all(self, order):
+        """Stop the nodes in `order` one after the other, then close their logs.
+
+        Parameters
+        ----------
+        order : sequence of str
+            Node names.
+        """
         for n in order:
             self.stop(n)
         for log in self.logs.values():
@@ -208,12 +315,34 @@ class StopSignals:
 
 def stopped_on_purpose(failed):
     """A node that stopped the run itself after its first ticks (dynamics on a non-finite state)
-    did start: its failure is a run failure, even before the first progress report."""
+    did start: its failure is a run failure, even before the first progress report.
+
+    Parameters
+    ----------
+    failed : tuple or None
+        (node, exit code) of the node that failed, or None.
+
+    Returns
+    -------
+    bool
+        True for the dynamics' own stop on a non-finite state.
+    """
     return failed is not None and (failed[0], failed[1]) == ("dynamics", NODE_EXIT_NONFINITE_STATE)
 
 
 def describe_exit(code):
-    """A node's exit status in words: 'exited with status 1', 'was killed by SIGKILL'."""
+    """A node's exit status in words: 'exited with status 1', 'was killed by SIGKILL'.
+
+    Parameters
+    ----------
+    code : int or None
+        Exit code (negative: the signal; None: still running).
+
+    Returns
+    -------
+    str
+        The words.
+    """
     if code is None:
         return "is still running"
     if code < 0:
@@ -225,13 +354,30 @@ def describe_exit(code):
 
 
 def fastdds_profile():
-    """The project's Fast DDS profile (fast heartbeats and start-up announcements)."""
+    """The project's Fast DDS profile (fast heartbeats and start-up announcements).
+
+    Returns
+    -------
+    str
+        Path of fastdds_profile.xml in sat_common's data.
+    """
     import sat_common
     return os.path.join(os.path.dirname(sat_common.__file__), "data", "fastdds_profile.xml")
 
 
 def current_tick(progress_file):
-    """Last tick the dynamics reported (every 50 ticks), -1 before the first report."""
+    """Last tick the dynamics reported (every 50 ticks), -1 before the first report.
+
+    Parameters
+    ----------
+    progress_file : str
+        The dynamics' tick file.
+
+    Returns
+    -------
+    int
+        The tick, or -1.
+    """
     try:
         with open(progress_file, encoding="ascii") as f:
             return int(f.read().strip() or -1)
@@ -247,7 +393,40 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     `faults`: [(sim tick, 'kill'|'term'|'restart', node)], injected in order once the dynamics
     has reached the tick (tests of the fault policy). `domain`: (id, reservation) from
     `pick_domain_id()` if the caller reserved it already (else reserved here). `live_view`:
-    {"foxglove.port": P, "foxglove.host": H} adds the live view's bridge (`--foxglove`)."""
+    {"foxglove.port": P, "foxglove.host": H} adds the live view's bridge (`--foxglove`).
+
+    Parameters
+    ----------
+    resolved : dict
+        Node -> resolved parameters (`scenario.resolve_scenario`).
+    run_dir : str
+        The run folder.
+    scenario : str
+        Scenario name (provenance).
+    controller_cmd : list of str, optional
+        Command of a replacement controller node.
+    provenance_extra : dict, optional
+        Added to provenance.json.
+    quiet : bool, optional
+        No warnings on stderr for nodes lost mid-run.
+    extra_nodes : sequence of (str, dict), optional
+        Optional nodes (name, parameters), e.g. the stereo planner.
+    controller_inputs : sequence of str, optional
+        Sensor topics the replacement controller subscribes to.
+    faults : sequence of (int, str, str), optional
+        Faults to inject: (sim tick, action, node).
+    monitor : callable, optional
+        Called with ({node: pid}, tick) every supervision cycle.
+    domain : tuple, optional
+        (domain id, reservation) already reserved.
+    live_view : dict, optional
+        The live view's foxglove.* parameters.
+
+    Returns
+    -------
+    dict
+        The run's result (`supervise`).
+    """
     files = write_run_files(resolved, run_dir, scenario, controller_cmd=controller_cmd,
                             provenance_extra=provenance_extra, extra_nodes=extra_nodes,
                             controller_inputs=controller_inputs, live_view=live_view)
@@ -259,7 +438,18 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
 
 def node_environment(run_dir):
     """The nodes' environment (without ROS_DOMAIN_ID): the caller's, with localhost discovery,
-    the project's Fast DDS profile, the project's interpreter first on PATH, logs in the run."""
+    the project's Fast DDS profile, the project's interpreter first on PATH, logs in the run.
+
+    Parameters
+    ----------
+    run_dir : str
+        The run folder (ROS logs in logs/ros).
+
+    Returns
+    -------
+    dict
+        The environment.
+    """
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", fastdds_profile())
@@ -276,7 +466,29 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
     start them in order (the ticking node last), inject `faults`, watch for stop signals and
     node deaths (before the first tick and for the recorder: the run stops; later: the run goes
     on degraded), stop everything in order, let the recorder close the bag, release the domain
-    `reservation` once the last process is gone. Returns the run's result dict."""
+    `reservation` once the last process is gone. Returns the run's result dict.
+
+    Parameters
+    ----------
+    files : sat_sim.run_files.RunFiles
+        The run's files, commands and start order.
+    env : dict
+        The nodes' environment, with ROS_DOMAIN_ID.
+    reservation : object or None
+        The domain lock, released at the end.
+    quiet : bool, optional
+        No warnings on stderr for nodes lost mid-run.
+    faults : sequence of (int, str, str), optional
+        Faults to inject: (sim tick, action, node).
+    monitor : callable, optional
+        Called with ({node: pid}, tick) every supervision cycle.
+
+    Returns
+    -------
+    dict
+        Wall time [s], exit codes, errors, bag path, failure, interruption and signal, domain id,
+        start-up failure, nodes lost mid-run, logs, injected faults.
+    """
     progress_file = files.progress_file
     g = Graph(files.run_dir, env, keep_fds=[reservation.fileno()] if reservation is not None else ())
     starts = files.start_order
@@ -385,7 +597,22 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
 
 def detumble_summary(t_s, omega_rad_s, threshold_deg_s=REQUIREMENT["detumble_rate_deg_s"]):
     """Time |omega| first falls below the threshold (the detumbling milestone of
-    sat_common.requirement by default) and stays below; final |omega| [deg/s]."""
+    sat_common.requirement by default) and stays below; final |omega| [deg/s].
+
+    Parameters
+    ----------
+    t_s : array_like, shape (M,)
+        Times [s].
+    omega_rad_s : ndarray, shape (M, 3)
+        Body rates [rad/s].
+    threshold_deg_s : float, optional
+        Detumbled below this |omega| [deg/s].
+
+    Returns
+    -------
+    dict
+        detumble_time_s (None: never for good), final_rate_deg_s (3,), final_rate_norm_deg_s.
+    """
     from .analysis import time_for_good
     wn = np.degrees(np.linalg.norm(omega_rad_s, axis=1))
     t_det = time_for_good(np.asarray(t_s, dtype=float), wn < threshold_deg_s)
@@ -394,6 +621,22 @@ def detumble_summary(t_s, omega_rad_s, threshold_deg_s=REQUIREMENT["detumble_rat
 
 
 def summarize(result, scenario):
+    """The run's summary from its bag: detumbling, sim time and real-time factor, messages
+    recorded and lost (against the nodes' exit stats), lockstep timeouts, dipole saturations,
+    faults, input gaps, node failures and the wheels' peaks if any.
+
+    Parameters
+    ----------
+    result : dict
+        The run's result (`run_graph`).
+    scenario : str
+        Scenario name.
+
+    Returns
+    -------
+    dict
+        The summary (summary.json).
+    """
     from . import bag as B
     s = {"scenario": scenario, "bag": result["bag"], "wall_s": round(result["wall_s"], 3)}
     truth = B.truth_arrays(result["bag"])
@@ -428,7 +671,21 @@ def summarize(result, scenario):
 
 def wheel_summary(bag, truth):
     """Peaks of the wheel speed, spin momentum and applied torque from /truth/wheels, against
-    the limits of the run's parameters (from the recorded provenance)."""
+    the limits of the run's parameters (from the recorded provenance).
+
+    Parameters
+    ----------
+    bag : str
+        The bag folder.
+    truth : dict
+        Truth arrays of the bag (`bag.truth_arrays`: t_s, omega [rad/s]).
+
+    Returns
+    -------
+    dict
+        configuration, max_speed_rad_s, max_momentum_Nms, final_momentum_Nms, max_torque_Nm,
+        limits.
+    """
     from sat_dynamics.wheels import WheelSet
     from . import bag as B
     t, speed, applied = B.joint_arrays(bag, "/truth/wheels")
@@ -445,7 +702,18 @@ def wheel_summary(bag, truth):
 def controller_command(text):
     """`--controller-cmd` as an argument list: shell-like quoting (shlex, so a path with a space
     can be quoted), `{python}` replaced by the project's interpreter (the nodes' PATH starts with
-    its directory too, so a plain `python3` is the same interpreter)."""
+    its directory too, so a plain `python3` is the same interpreter).
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+
+    Returns
+    -------
+    list of str
+        The command (ParameterError, one line, for an empty or badly quoted one).
+    """
     try:
         words = shlex.split(text)
     except ValueError as e:
@@ -456,6 +724,19 @@ def controller_command(text):
 
 
 def main(argv=None):
+    """The `run_sim` command line: resolve the scenario and options, run the graph, print the
+    summary (scripts/run_sim.sh).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        Exit status: 0, 2 for bad parameters or input, 1 for a failed run, 128 + signal.
+    """
     ap = argparse.ArgumentParser(prog="run_sim", description="Run a satsim scenario over DDS, "
                                  "record it to a rosbag2 MCAP bag and print a summary.")
     ap.add_argument("--scenario", default="default", help="scenario name under ros_ws/scenarios, or a YAML path")
@@ -531,7 +812,20 @@ def main(argv=None):
 
 def progress_line(resolved, enabled=True):
     """The run's progress line on stdout (`sat_sim.progress`; silent unless stdout is a
-    terminal and `enabled`)."""
+    terminal and `enabled`).
+
+    Parameters
+    ----------
+    resolved : dict
+        Node -> resolved parameters (the dynamics' run length and control period).
+    enabled : bool, optional
+        False: never shown (e.g. --json).
+
+    Returns
+    -------
+    sat_sim.progress.ProgressLine
+        The line.
+    """
     from sat_dynamics.plant import duration_s
     from .progress import ProgressLine
     p = resolved["dynamics"]
@@ -542,7 +836,20 @@ def progress_line(resolved, enabled=True):
 
 def live_view_option(port_text, host):
     """The bridge's foxglove.* parameters of `--foxglove [PORT]` (None without it), the port
-    checked now (range; free to listen on): PortError, one line, before anything starts."""
+    checked now (range; free to listen on): PortError, one line, before anything starts.
+
+    Parameters
+    ----------
+    port_text : str or None
+        The --foxglove value.
+    host : str
+        The --foxglove-host value.
+
+    Returns
+    -------
+    dict or None
+        {"foxglove.port": int, "foxglove.host": str}.
+    """
     if port_text is None:
         return None
     try:
@@ -557,7 +864,26 @@ def report(result, name, run_dir, planner, as_json):
     """Print the summary of a finished run and return the launcher's exit status: 0 for a clean
     run, 128 + signal number when the run was stopped by a signal, 2 (bad parameters) or 1 when
     a node failed at start-up, 1 when any node died or exited non-zero (named; a node lost
-    mid-run leaves the run degraded), 1 when the bag cannot be analysed."""
+    mid-run leaves the run degraded), 1 when the bag cannot be analysed.
+
+    Parameters
+    ----------
+    result : dict
+        The run's result (`run_graph`).
+    name : str
+        Scenario name.
+    run_dir : str
+        The run folder (summary.json is written there).
+    planner : dict or None
+        The stereo planner's parameters when it ran (adds the stereo analysis).
+    as_json : bool
+        Print the summary as JSON.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     sig = result.get("signal")
     sf = result.get("startup_failure")
     if sf and sig is None:
@@ -612,7 +938,18 @@ def report(result, name, run_dir, planner, as_json):
 
 def node_failures(result):
     """Every node that died or exited non-zero, except those the fault API took down on purpose:
-    [{node, exit_code, at_tick (None: at the end), degraded (the run went on without it), error}]."""
+    [{node, exit_code, at_tick (None: at the end), degraded (the run went on without it), error}].
+
+    Parameters
+    ----------
+    result : dict
+        The run's result (`run_graph`).
+
+    Returns
+    -------
+    list of dict
+        The failures, with their log paths.
+    """
     down = set()
     for f in result.get("injected_faults", []):
         (down.add if f["action"] in ("kill", "term") else down.discard)(f["node"])
@@ -628,7 +965,18 @@ def node_failures(result):
 
 
 def failure_text(f):
-    """One line for a failed node: what happened, when, what the run did, where its log is."""
+    """One line for a failed node: what happened, when, what the run did, where its log is.
+
+    Parameters
+    ----------
+    f : dict
+        A failure of `node_failures`.
+
+    Returns
+    -------
+    str
+        The line.
+    """
     text = f"node {f['node']} {describe_exit(f['exit_code'])}"
     if f["degraded"]:
         text += f" near tick {f['at_tick']}; the run went on degraded without it"
@@ -638,6 +986,13 @@ def failure_text(f):
 
 
 def print_summary(s):
+    """Print the run's summary (`summarize`) as a few lines on stdout.
+
+    Parameters
+    ----------
+    s : dict
+        The summary.
+    """
     det = s["detumble_time_s"]
     print(f"  detumbling (|omega| < 0.5 deg/s for good): {'not reached' if det is None else f'{det:.0f} s ({det / 60:.1f} min)'}")
     fr = s["final_rate_deg_s"]
