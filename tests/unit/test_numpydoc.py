@@ -42,12 +42,16 @@ CHECKED = (
     "sat_campaign.distributed",
     "sat_campaign.factors",
     "sat_campaign.indices",
+    "sat_campaign.models",
     "sat_campaign.montecarlo",
     "sat_campaign.paper",
     "sat_campaign.pitch_model",
     "sat_campaign.plots",
     "sat_campaign.report",
+    "sat_campaign.requirement",
+    "sat_campaign.sensitivity",
     "sat_campaign.statistics",
+    "sat_campaign.threeaxis",
     "sat_common.codecs",
     "sat_common.interface",
     "sat_common.node_support",
@@ -91,10 +95,15 @@ CHECKED = (
     "sat_sensors.sensors_node",
     "sat_sim.analysis",
     "sat_sim.bag",
+    "sat_sim.bag_qos",
     "sat_sim.cdr",
     "sat_sim.compiled_driver",
     "sat_sim.domain",
     "sat_sim.driver",
+    "sat_sim.foxglove_bridge_node",
+    "sat_sim.launcher",
+    "sat_sim.live_view",
+    "sat_sim.progress",
     "sat_sim.recorder_node",
     "sat_sim.recover",
     "sat_sim.replay",
@@ -115,6 +124,7 @@ CHECKED = (
     "stereo_planner.planner",
     "stereo_planner.planner_node",
     "stereo_planner.plots",
+    "stereo_planner.products",
     "stereo_planner.report",
     "stereo_planner.retarget",
     "stereo_planner.verification",
@@ -125,15 +135,11 @@ CHECKED = (
     "stereo_planner.real_planner",
     "stereo_planner.real_verification",
     "stereo_planner.schedule",
+    "stereo_planner.targets",
 )
-# module -> why it is not checked yet (the goal is none)
-_NOT_YET = ("Parameters/Returns of some functions and methods not written yet (the doc13 session "
-            "of issue 13 item 5 ran out of time; listed so that the gap stays visible)")
-PENDING = {
-    "sat_campaign.models": _NOT_YET,
-    "sat_campaign.requirement": _NOT_YET,
-    "sat_sim.launcher": _NOT_YET,
-}
+# module -> why it is not checked yet (the goal, reached, is none; a module added here needs its
+# reason and must still fail the check)
+PENDING = {}
 
 CODES = ("GL08", "SS01", "PR01", "PR02", "RT01")
 
@@ -206,11 +212,13 @@ def test_every_module_with_public_callables_is_checked():
     assert not missing, f"modules neither in CHECKED nor in PENDING: {missing}"
 
 
-@pytest.mark.parametrize("module_name", sorted(PENDING))
-def test_pending_modules_are_still_pending(module_name):
-    """A pending module that passes belongs in CHECKED (the exclusions only shrink)."""
-    assert PENDING[module_name], f"{module_name}: no reason given"
-    assert module_errors(module_name), f"{module_name} passes: move it from PENDING to CHECKED"
+def test_pending_modules_are_still_pending():
+    """A pending module that passes belongs in CHECKED (the exclusions only shrink). One test over
+    the whole dict (not parametrized: an empty PENDING would be a skipped test)."""
+    no_reason = [m for m in sorted(PENDING) if not PENDING[m]]
+    passing = [m for m in sorted(PENDING) if not module_errors(m)]
+    assert not no_reason, f"pending without a reason: {no_reason}"
+    assert not passing, f"pending modules that pass (move them to CHECKED): {passing}"
 
 
 def _undocumented(a, b):
