@@ -223,7 +223,18 @@ def montecarlo_requirement_rows(s):
     (`sat_campaign.requirement.summarise`): R1 and R2 per axis, the 99.73 % quantile over the runs
     of the per-run max |x| in the window and the pooled 3-sigma, each against its limit (margin =
     1 - value / limit); R3, the runs acquired for good within the limit; and the success of the
-    whole requirement with its Wilson 95 % interval."""
+    whole requirement with its Wilson 95 % interval.
+
+    Parameters
+    ----------
+    s : dict
+        The report (`sat_campaign.requirement.summarise`).
+
+    Returns
+    -------
+    list of dict
+        Rows: id, axis, quantity, value, limit, margin, pass.
+    """
     from sat_common.html_report import margin_cells
     rows = []
     for rid, key, lim, unit in (("R1", "angle_deg", REQUIREMENT["angle_deg"], "deg"),
@@ -250,7 +261,24 @@ def montecarlo_requirement_rows(s):
 def write_montecarlo_html(out_dir, s, plots=(), text=None):
     """montecarlo.html in `out_dir`: the requirement Monte Carlo's summary (`text`, the terminal
     report), the requirement table with margins, the configuration and the plots, one
-    self-contained file. Returns its path."""
+    self-contained file. Returns its path.
+
+    Parameters
+    ----------
+    out_dir : str
+        Output folder.
+    s : dict
+        The report (`sat_campaign.requirement.summarise`).
+    plots : sequence of str, optional
+        PNG files to inline (missing ones are left out).
+    text : str, optional
+        The terminal report (`format_report`).
+
+    Returns
+    -------
+    str
+        The path of montecarlo.html.
+    """
     cfg = s["config"]
     title = f"Requirement Monte Carlo: {s['runs']} runs, scenario {cfg['scenario']}"
     parts = [f"<h1>{html.escape(title)}</h1>",
@@ -273,7 +301,20 @@ def campaign_margin_rows(budget=None, mc=None):
     """Requirement rows of an accuracy campaign's `budget` or `montecarlo` command: per channel
     (angle channels against R1, rate channels against R2, by their unit) the budget's D_lim of
     eq. (12) and the Monte Carlo 99.73 % quantile of the per-run accuracy, each with its margin
-    (1 - value / limit)."""
+    (1 - value / limit).
+
+    Parameters
+    ----------
+    budget : dict, optional
+        Channel -> budget summary with 'D_lim' and 'unit' (`budget.budget_table`).
+    mc : dict, optional
+        Channel -> Monte Carlo summary with 'quantile' and 'unit' (`montecarlo.mc_summary`).
+
+    Returns
+    -------
+    list of dict
+        Rows: id, channel, figure, value, unit, limit, margin, pass.
+    """
     from sat_common.html_report import margin_cells
     limits = {"deg": ("R1", REQUIREMENT["angle_deg"]), "deg/s": ("R2", REQUIREMENT["rate_deg_s"])}
     rows = []
@@ -290,7 +331,30 @@ def campaign_margin_rows(budget=None, mc=None):
 def write_campaign_html(out_dir, command, model_name, text, budget=None, mc=None, plots=()):
     """campaign.html in `out_dir` for the accuracy campaign's `budget` and `montecarlo` commands
     (the `report` command writes the longer report.html): the printed table (`text`), the
-    requirement with the margins of `campaign_margin_rows`, the plots. Returns its path."""
+    requirement with the margins of `campaign_margin_rows`, the plots. Returns its path.
+
+    Parameters
+    ----------
+    out_dir : str
+        Output folder.
+    command : str
+        The campaign command ('budget' or 'montecarlo').
+    model_name : str
+        The campaign model's name.
+    text : str
+        The printed table.
+    budget : dict, optional
+        Channel -> budget summary (`campaign_margin_rows`).
+    mc : dict, optional
+        Channel -> Monte Carlo summary (`campaign_margin_rows`).
+    plots : sequence of str, optional
+        PNG files to inline.
+
+    Returns
+    -------
+    str
+        The path of campaign.html.
+    """
     title = f"Accuracy campaign: {command}, {model_name} model"
     parts = [f"<h1>{html.escape(title)}</h1>",
              f"<p>Generated from git commit <code>{html.escape(git_commit())}</code>; the tables beside this "

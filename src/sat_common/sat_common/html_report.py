@@ -22,7 +22,18 @@ CSS = ("body{font-family:sans-serif;max-width:1200px;margin:auto;font-size:13px}
 
 def cell_text(v):
     """The text of one table cell: yes/no for booleans, 4 significant digits for numbers, '-'
-    for None and non-finite numbers, other values as `str`."""
+    for None and non-finite numbers, other values as `str`.
+
+    Parameters
+    ----------
+    v : object
+        The value.
+
+    Returns
+    -------
+    str
+        The cell's text (not escaped yet).
+    """
     if isinstance(v, bool):
         return "yes" if v else "no"
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
@@ -34,7 +45,22 @@ def cell_text(v):
 
 def html_table(rows, columns=None, caption=None):
     """An HTML table of `rows` (dicts; `columns` default: the first row's keys). Cells reading
-    'FAIL' are shaded red, 'pass' green."""
+    'FAIL' are shaded red, 'pass' green.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows.
+    columns : sequence of str, optional
+        The columns, in order (default: the first row's keys).
+    caption : str, optional
+        The table's caption.
+
+    Returns
+    -------
+    str
+        The table's HTML (every text escaped).
+    """
     cols = columns or list(rows[0].keys())
     out = ["<table>"]
     if caption:
@@ -52,7 +78,20 @@ def html_table(rows, columns=None, caption=None):
 
 
 def img_tag(path, alt=None):
-    """The PNG file `path` as an <img> with a base64 data URL (the page stays one file)."""
+    """The PNG file `path` as an <img> with a base64 data URL (the page stays one file).
+
+    Parameters
+    ----------
+    path : str
+        The PNG file.
+    alt : str, optional
+        Alternative text (default: the file name).
+
+    Returns
+    -------
+    str
+        The <img> in a paragraph.
+    """
     with open(path, "rb") as f:
         data = base64.b64encode(f.read()).decode("ascii")
     alt = os.path.basename(path) if alt is None else alt
@@ -60,21 +99,60 @@ def img_tag(path, alt=None):
 
 
 def page(title, parts):
-    """A whole HTML document: `title` (escaped) and the body `parts` (HTML strings, joined)."""
+    """A whole HTML document: `title` (escaped) and the body `parts` (HTML strings, joined).
+
+    Parameters
+    ----------
+    title : str
+        The page title.
+    parts : sequence of str
+        The body's HTML pieces.
+
+    Returns
+    -------
+    str
+        The document.
+    """
     return "\n".join([f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
                       "<link rel='icon' href='data:,'>"  # no favicon request
                       f"<style>{CSS}</style></head><body>", *parts, "</body></html>"])
 
 
 def write_page(path, title, parts):
-    """Writes `page(title, parts)` to `path` (UTF-8); returns `path`."""
+    """Writes `page(title, parts)` to `path` (UTF-8); returns `path`.
+
+    Parameters
+    ----------
+    path : str
+        The file to write.
+    title : str
+        The page title.
+    parts : sequence of str
+        The body's HTML pieces.
+
+    Returns
+    -------
+    str
+        `path`.
+    """
     with open(path, "w", encoding="utf-8") as f:
         f.write(page(title, parts))
     return path
 
 
 def requirement_rows(req=REQUIREMENT):
-    """The requirement R1-R3 [A, sec. 2] as table rows: id, what, limit."""
+    """The requirement R1-R3 [A, sec. 2] as table rows: id, what, limit.
+
+    Parameters
+    ----------
+    req : dict, optional
+        The requirement (angle_deg, rate_deg_s, acquisition_s); default sat_common.requirement's.
+
+    Returns
+    -------
+    list of dict
+        Rows R1, R2, R3.
+    """
     return [{"id": "R1", "what": "attitude angle relative to the orbital frame", "limit": f"+-{req['angle_deg']:g} deg"},
             {"id": "R2", "what": "body rate relative to the orbital frame (A-1)", "limit": f"+-{req['rate_deg_s']:g} deg/s"},
             {"id": "R3", "what": "damping + acquisition done", "limit": f"{req['acquisition_s'] / 60:g} min"}]
@@ -83,7 +161,20 @@ def requirement_rows(req=REQUIREMENT):
 def margin_cells(value, limit):
     """Margin columns of a value against a limit: margin = 1 - value / limit (0 on the limit,
     negative beyond it) and 'pass' / 'FAIL'; '-' and 'FAIL' when the value is missing (never
-    reached)."""
+    reached).
+
+    Parameters
+    ----------
+    value : float or None
+        The figure, in the limit's unit.
+    limit : float
+        The limit (> 0).
+
+    Returns
+    -------
+    dict
+        'margin' (text, e.g. '+45%', or None) and 'pass' ('pass' or 'FAIL').
+    """
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return {"margin": None, "pass": "FAIL"}
     return {"margin": f"{1.0 - value / limit:+.0%}", "pass": "pass" if value <= limit else "FAIL"}

@@ -17,7 +17,18 @@ def requirement_margin_rows(s):
     axis (max |angle| over the window against +-angle_deg), R2 per axis (max |rate| against
     +-rate_deg_s), R3 (acquisition time against acquisition_s, in min). Margin = 1 - value /
     limit, the same figure as analysis.json's margin_angle / margin_rate and the viewer's
-    /attitude/margin topics; a run that ends before the window has no R1/R2 values (FAIL)."""
+    /attitude/margin topics; a run that ends before the window has no R1/R2 values (FAIL).
+
+    Parameters
+    ----------
+    s : dict
+        The run summary (`sat_sim.analysis.evaluate`).
+
+    Returns
+    -------
+    list of dict
+        Rows: id, quantity, value [deg, deg/s or min], limit, margin, pass.
+    """
     req = s["requirement"]
     rows = []
     for rid, key, lim, unit in (("R1", "angle_deg", req["angle_deg"], "deg"), ("R2", "rate_deg_s", req["rate_deg_s"], "deg/s")):
@@ -33,7 +44,18 @@ def requirement_margin_rows(s):
 
 
 def statistics_rows(s):
-    """Per quantity and axis: max |x|, mean, std and 3-sigma (|mean| + 3 std, A-12) over the window."""
+    """Per quantity and axis: max |x|, mean, std and 3-sigma (|mean| + 3 std, A-12) over the window.
+
+    Parameters
+    ----------
+    s : dict
+        The run summary (`sat_sim.analysis.evaluate`).
+
+    Returns
+    -------
+    list of dict
+        Rows per quantity and axis [deg or deg/s]; none when the run has no window.
+    """
     rows = []
     for key, unit in (("angle_deg", "deg"), ("rate_deg_s", "deg/s")):
         if key not in s:
@@ -48,7 +70,24 @@ def statistics_rows(s):
 
 def write_run_html(s, out_dir, plots=(), title=None):
     """Writes analysis.html for run summary `s` into `out_dir`; returns its path. `plots`: PNG
-    files to inline (missing files are left out); `title` default: the run folder's name."""
+    files to inline (missing files are left out); `title` default: the run folder's name.
+
+    Parameters
+    ----------
+    s : dict
+        The run summary (`sat_sim.analysis.evaluate`, with its bag).
+    out_dir : str
+        Output folder.
+    plots : sequence of str, optional
+        PNG files to inline.
+    title : str, optional
+        Page title.
+
+    Returns
+    -------
+    str
+        The path of analysis.html.
+    """
     from .analysis import format_summary
     bag = (s.get("bag") or "").rstrip(os.sep)
     bag_folder = os.path.dirname(bag) if bag.endswith(".mcap") else bag
