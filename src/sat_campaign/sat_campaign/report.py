@@ -12,7 +12,6 @@ import datetime
 import html
 import json
 import os
-import subprocess
 
 from sat_common.html_report import html_table, img_tag, requirement_rows, write_page
 from sat_common.requirement import REQUIREMENT
@@ -22,8 +21,9 @@ from . import paper as P
 
 
 def git_commit(path=None):
-    """HEAD of the repository holding `path` (this file by default), with '+dirty' when the work
-    tree has changes; 'unknown' outside a git checkout.
+    """HEAD of the repository holding `path` (this file by default), with '-dirty' when the work
+    tree has changes; 'unknown' outside a git checkout (`sat_sim.run_files.git_commit`, the one
+    the run provenance records).
 
     Parameters
     ----------
@@ -33,17 +33,10 @@ def git_commit(path=None):
     Returns
     -------
     str
-        The commit hash (with '+dirty'), or 'unknown'.
+        The commit hash (with '-dirty'), or 'unknown'.
     """
-    cwd = os.path.dirname(os.path.abspath(path or __file__))
-    try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True,
-                              timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=cwd,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return head + ("+dirty" if dirty else "")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
+    from sat_sim.run_files import git_commit as checkout_commit
+    return checkout_commit(os.path.dirname(os.path.abspath(path or __file__)))
 
 
 def budget_rows_with_margin(table, summary):
