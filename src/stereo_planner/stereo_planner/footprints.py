@@ -157,25 +157,18 @@ def stereo_metrics(plan, focal_length_m, pixel_pitch_m) -> dict:
     g = plan.images[0].ground_itrs_m[k]
     lat, lon, _ = ecef_to_geodetic(g[None])
     _, _, up = enu_basis(lat, lon)
-    pos, per = [], []
-    for im in plan.images:
-        r = eph.state_itrs(np.array([im.t_s[k]]))[0][0]
-        los = r - g
-        rng = float(np.linalg.norm(los))
-        inc = math.acos(max(-1.0, min(1.0, float(np.dot(los, up[0])) / rng)))
-        gsd = rng * p / f
-        per.append({"look_angle_deg": math.degrees(float(im.off_nadir_rad[k])),
-                    "incidence_angle_deg": math.degrees(inc), "slant_range_m": rng,
-                    "gsd_los_m": gsd, "gsd_ground_max_m": gsd / math.cos(inc),
-                    "time_utc": str(eph.epoch.datetime64_utc(im.t_s[k])) + "Z"})
-        pos.append(r)
-    r1, r2 = pos
+    from .products import pair_metrics       # the one two-view geometry (products imports no footprints)
+    pos = [eph.state_itrs(np.array([im.t_s[k]]))[0][0] for im in plan.images]
+    pm = pair_metrics(pos[0], pos[1], g, up[0], f, p)
+    per = [{"look_angle_deg": math.degrees(float(im.off_nadir_rad[k])),
+            "incidence_angle_deg": pm[f"incidence_{j}_deg"], "slant_range_m": pm[f"slant_range_{j}_m"],
+            "gsd_los_m": pm[f"gsd_{j}_m"], "gsd_ground_max_m": pm[f"gsd_ground_{j}_m"],
+            "time_utc": str(eph.epoch.datetime64_utc(im.t_s[k])) + "Z"}
+           for j, im in ((1, plan.images[0]), (2, plan.images[1]))]
     h = float(np.mean(ecef_to_geodetic(np.stack(pos))[2])) - plan.strip.height_m
-    a, b = r1 - g, r2 - g
-    conv = math.atan2(float(np.linalg.norm(np.cross(a, b))), float(np.dot(a, b)))
-    base = float(np.linalg.norm(r1 - r2))
+    base = pm["base_m"]
     return {"base_m": base, "height_m": h, "base_to_height": base / h,
-            "convergence_angle_deg": math.degrees(conv), "images": per,
+            "convergence_angle_deg": pm["convergence_angle_deg"], "images": per,
             "sun_elevation_deg": math.degrees(plan.sun_elevation_rad),
             "sun_azimuth_deg": math.degrees(plan.sun_azimuth_rad),
             "focal_length_m": f, "pixel_pitch_m": p}
