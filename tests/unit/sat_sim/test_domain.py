@@ -118,8 +118,9 @@ try:
     raise AssertionError("not refused")
 except d.DomainError as e:
     print("refused:", e, flush=True)
-auto = d.reserve_domain_id()                       # opens/creates files of its own
 mine = d.try_reserve(held_by_root + 1)             # a new lock file, created by this user
+auto = d.reserve_domain_id()                       # opens/creates files of its own (first, it
+                                                   # could draw held_by_root + 1 itself)
 assert mine is not None and auto.domain_id not in (held_by_root, held_by_root + 1)
 print("holding", mine.domain_id, auto.domain_id, flush=True)
 sys.stdin.read()
