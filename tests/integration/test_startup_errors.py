@@ -84,8 +84,9 @@ def test_third_party_controller_with_quoted_path_runs_with_the_project_interpret
     run_dir = run_folder(tmp_path / "runs")
     cmds = B.read_messages(os.path.join(run_dir, "bag"), ["/actuators/dipole_cmd"])["/actuators/dipole_cmd"]
     stamps = np.array([m.header.stamp.sec for _, m in cmds])
-    assert np.array_equal(stamps, np.arange(31))          # the controller answered every tick
     log = open(os.path.join(run_dir, "logs", "controller.log"), encoding="utf-8").read()
+    # the controller answered every tick (on failure: what the launcher and the controller said)
+    assert np.array_equal(stamps, np.arange(31)), (stamps, stderr[-3000:], log[-3000:])
     assert "law bdot" in log                              # its rclpy log output is in its log
 
 
