@@ -23,6 +23,21 @@ satsim_find_python312() {
 }
 
 satsim_ensure_env() {
+    # One installer at a time per venv: two commands started together in one checkout (a second
+    # user, a test run beside a run) would otherwise both pip-install into the same venv and
+    # break each other's build. The lock is the file $SATSIM_VENV.lock (flock); without flock or a
+    # writable lock file the check runs unlocked, as before.
+    local lock_fd rc=0
+    if command -v flock >/dev/null 2>&1 && { exec {lock_fd}>>"${SATSIM_VENV%/}.lock"; } 2>/dev/null; then
+        flock "$lock_fd"
+        _satsim_ensure_env_unlocked || rc=$?
+        exec {lock_fd}>&-
+        return $rc
+    fi
+    _satsim_ensure_env_unlocked
+}
+
+_satsim_ensure_env_unlocked() {
     local py req_hash src_hash
     if [ ! -x "$SATSIM_VENV/bin/python" ] || ! _satsim_is_312 "$SATSIM_VENV/bin/python"; then
         if ! py="$(satsim_find_python312)"; then

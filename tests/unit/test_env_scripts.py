@@ -64,3 +64,45 @@ def test_a_users_own_matplotlib_directory_is_kept(tmp_path):
                          capture_output=True, text=True, env=env)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip().splitlines()[-1] == str(tmp_path / "mine")
+
+
+def _waiting_flock_children(pid):
+    """Pids of `flock` processes whose parent is `pid` (the installer waiting for the lock)."""
+    out = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            with open(f"/proc/{d}/cmdline", "rb") as f:
+                cmd = f.read().split(b"\0")
+        except OSError:
+            continue
+        if int(fields[1]) == pid and os.path.basename(cmd[0].decode()) == "flock":
+            out.append(int(d))
+    return out
+
+
+def test_a_second_installer_waits_for_the_venv_lock(tmp_path):
+    """Two commands started together in one checkout must not pip-install into the venv at once:
+    while one holds $SATSIM_VENV.lock the other waits on it, then runs its (quick) check."""
+    import fcntl
+    import time
+    venv = os.environ.get("SATSIM_VENV", os.path.join(ROOT, ".venv"))
+    with open(venv.rstrip("/") + ".lock", "a") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)
+        cmd = 'source "$0" && satsim_ensure_env && echo ready'
+        proc = subprocess.Popen(["bash", "-c", cmd, os.path.join(ROOT, "scripts", "_env.sh")],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                env=dict(os.environ, SATSIM_VENV=venv))
+        deadline = time.monotonic() + 60
+        while not _waiting_flock_children(proc.pid):       # the condition: it waits on the lock
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "the installer never reached the lock"
+            time.sleep(0.05)
+        assert proc.poll() is None                          # still waiting while we hold it
+        fcntl.flock(held, fcntl.LOCK_UN)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert out.strip().splitlines()[-1] == "ready"
