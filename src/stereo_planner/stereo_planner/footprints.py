@@ -6,8 +6,12 @@ corner rays ``(+-tan(along/2), +-tan(cross/2), -1)`` in body axes; the two trail
 (-x) at the first line and the two leading ones (+x) at the last line, rotated with the planned
 attitude (body -> GCRS quaternions) and cast from the spacecraft to the ellipsoid at the strip's
 height (`ellipsoid.ray_ellipsoid_intersection`, Earth-fixed frame), make the image's polygon.
-GeoJSON per RFC 7946: longitude, latitude [deg], exterior rings counter-clockwise and closed;
-rings crossing the antimeridian are not split.
+GeoJSON per RFC 7946: longitude, latitude [deg], exterior rings counter-clockwise and closed; a
+footprint or strip that crosses the antimeridian is cut in two there (RFC 7946 section 3.1.9:
+a MultiPolygon / MultiLineString whose parts each stay on one side of +-180 deg, the cut's
+latitude interpolated linearly in longitude: exact for the edges as GeoJSON draws them,
+straight in longitude/latitude, RFC 7946 section 3.1.1). A
+footprint around a pole is not handled (the look-angle limits keep footprints far smaller).
 
 Stereo metrics at the strip centre (middle line of each image): the base B between the two
 spacecraft positions, the height H of the spacecraft above the target (mean of the two images'
@@ -28,7 +32,7 @@ from scipy.spatial.transform import Rotation
 from .ellipsoid import ecef_to_geodetic, enu_basis, ray_ellipsoid_intersection
 from .errors import StereoInputError
 
-__all__ = ["image_footprints_itrs", "footprints_geojson", "stereo_metrics"]
+__all__ = ["image_footprints_itrs", "footprints_geojson", "stereo_metrics", "split_at_antimeridian"]
 
 
 def _positive(name, value):
@@ -82,17 +86,84 @@ def image_footprints_itrs(plan, cross_fov_rad, along_fov_rad=0.0):
     return out
 
 
-def _ring(points_itrs):
-    lat, lon, _ = ecef_to_geodetic(points_itrs)
-    ring = np.stack([np.degrees(lon), np.degrees(lat)], -1)
+def _closed_ccw(ring):
+    """[[lon, lat], ...] closed and counter-clockwise (RFC 7946) from an open (n, 2) ring."""
     x, y = ring[:, 0], ring[:, 1]
     if 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) < 0.0:   # clockwise -> reverse
         ring = ring[::-1]
     return [[float(a), float(b)] for a, b in ring] + [[float(ring[0, 0]), float(ring[0, 1])]]
 
 
+def _crosses_antimeridian(lon_deg):
+    return bool(np.any(np.abs(np.diff(lon_deg)) > 180.0))
+
+
+def _clip_east_of(ring, lon_cut_deg, keep_west):
+    """Sutherland-Hodgman clip of an open (n, 2) ring [lon, lat] by the meridian lon_cut:
+    the part west (keep_west) or east of it; a crossing's latitude is interpolated linearly."""
+    inside = (ring[:, 0] <= lon_cut_deg) if keep_west else (ring[:, 0] >= lon_cut_deg)
+    out = []
+    for k in range(len(ring)):
+        a, b = ring[k - 1], ring[k]
+        ia, ib = inside[k - 1], inside[k]
+        if ia != ib:
+            f = (lon_cut_deg - a[0]) / (b[0] - a[0])
+            out.append([lon_cut_deg, a[1] + f * (b[1] - a[1])])
+        if ib:
+            out.append([b[0], b[1]])
+    return np.array(out).reshape(-1, 2)
+
+
+def split_at_antimeridian(ring_deg):
+    """An open ring of [longitude, latitude] [deg] as the rings that stay on one side of the
+    antimeridian (RFC 7946 section 3.1.9): itself if it does not cross +-180 deg, else its
+    western part (ending at +180) and its eastern part (starting at -180).
+
+    Parameters
+    ----------
+    ring_deg : array_like, shape (n, 2)
+        Open ring (the first point not repeated), longitudes in [-180, 180] [deg].
+
+    Returns
+    -------
+    list of list
+        One or two closed counter-clockwise rings, [[lon, lat], ...] [deg].
+    """
+    ring = np.asarray(ring_deg, dtype=float)
+    if not _crosses_antimeridian(np.append(ring[:, 0], ring[0, 0])):
+        return [_closed_ccw(ring)]
+    unwrapped = ring.copy()
+    unwrapped[:, 0] = np.where(ring[:, 0] < 0.0, ring[:, 0] + 360.0, ring[:, 0])
+    west = _clip_east_of(unwrapped, 180.0, keep_west=True)
+    east = _clip_east_of(unwrapped, 180.0, keep_west=False)
+    east[:, 0] -= 360.0
+    return [_closed_ccw(part) for part in (west, east) if len(part) >= 3]
+
+
+def _polygon(points_itrs):
+    """GeoJSON geometry of a footprint (Polygon, or MultiPolygon if cut at the antimeridian)."""
+    lat, lon, _ = ecef_to_geodetic(points_itrs)
+    rings = split_at_antimeridian(np.stack([np.degrees(lon), np.degrees(lat)], -1))
+    if len(rings) == 1:
+        return {"type": "Polygon", "coordinates": rings}
+    return {"type": "MultiPolygon", "coordinates": [[r] for r in rings]}
+
+
+def _line(lon_deg, lat_deg):
+    """GeoJSON geometry of a two-point line (LineString, or MultiLineString cut at +-180 deg)."""
+    pts = [[float(a), float(b)] for a, b in zip(lon_deg, lat_deg)]
+    if not _crosses_antimeridian(np.asarray(lon_deg)):
+        return {"type": "LineString", "coordinates": pts}
+    (x0, y0), (x1, y1) = pts
+    x1u = x1 + 360.0 if x1 < x0 else x1 - 360.0          # the short way round
+    cut = 180.0 if x1u > x0 else -180.0
+    y_cut = y0 + (cut - x0) / (x1u - x0) * (y1 - y0)
+    return {"type": "MultiLineString", "coordinates": [[[x0, y0], [cut, y_cut]], [[-cut, y_cut], [x1, y1]]]}
+
+
 def footprints_geojson(plan, cross_fov_rad, along_fov_rad=0.0, indent=None) -> str:
-    """GeoJSON FeatureCollection: one Polygon per image and the strip's LineString.
+    """GeoJSON FeatureCollection: one Polygon per image and the strip's LineString (cut into a
+    MultiPolygon / MultiLineString where they cross the antimeridian, `split_at_antimeridian`).
 
     Parameters
     ----------
@@ -114,16 +185,14 @@ def footprints_geojson(plan, cross_fov_rad, along_fov_rad=0.0, indent=None) -> s
                                                                           along_fov_rad))):
         if not np.all(np.isfinite(pts)):
             raise StereoInputError(f"image {j + 1}: a field-of-view corner misses the Earth")
-        feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [_ring(pts)]},
+        feats.append({"type": "Feature", "geometry": _polygon(pts),
                       "properties": {"name": plan.strip.name, "image": j + 1,
                                      "start_utc": str(ep.datetime64_utc(im.t_s[0])) + "Z",
                                      "end_utc": str(ep.datetime64_utc(im.t_s[-1])) + "Z",
                                      "max_look_angle_deg": math.degrees(float(im.off_nadir_rad.max()))}})
     lat, lon, _ = ecef_to_geodetic(plan.images[0].ground_itrs_m)
     feats.append({"type": "Feature",
-                  "geometry": {"type": "LineString",
-                               "coordinates": [[float(a), float(b)] for a, b in
-                                               zip(np.degrees(lon[[0, -1]]), np.degrees(lat[[0, -1]]))]},
+                  "geometry": _line(np.degrees(lon[[0, -1]]), np.degrees(lat[[0, -1]])),
                   "properties": {"name": plan.strip.name, "role": "strip",
                                  "length_m": plan.strip.length_m}})
     return json.dumps({"type": "FeatureCollection", "features": feats}, indent=indent)

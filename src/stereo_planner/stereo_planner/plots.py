@@ -153,21 +153,36 @@ def plot_footprints_map(geojson_text, path, title=""):
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 6))
     colours = ("tab:blue", "tab:orange", "tab:green")
-    for f in json.loads(geojson_text)["features"]:
+    feats = json.loads(geojson_text)["features"]
+
+    def parts(g):          # the geometry's point lists (a part per side of a cut at +-180 deg)
+        c = g["coordinates"]
+        return {"Polygon": lambda: [c[0]], "MultiPolygon": lambda: [p[0] for p in c],
+                "LineString": lambda: [c], "MultiLineString": lambda: c}[g["type"]]()
+
+    lons = np.concatenate([np.asarray(x)[:, 0] for f in feats for x in parts(f["geometry"])])
+    wrap = np.ptp(lons) > 180.0          # across the antimeridian: plot longitudes in [0, 360)
+    for f in feats:
         g, p = f["geometry"], f["properties"]
-        xy = np.asarray(g["coordinates"][0] if g["type"] == "Polygon" else g["coordinates"])
-        if g["type"] == "Polygon":
-            k = int(p["image"]) - 1
-            ax.fill(xy[:, 0], xy[:, 1], alpha=0.25, color=colours[k % 3])
-            ax.plot(xy[:, 0], xy[:, 1], color=colours[k % 3],
-                    label=f"image {p['image']} footprint ({p['start_utc'][11:19]} UTC, "
-                          f"look <= {p['max_look_angle_deg']:.1f} deg)")
-        else:
-            ax.plot(xy[:, 0], xy[:, 1], "k-", lw=2, label=f"strip ({p['length_m'] / 1e3:.1f} km)")
-            ax.plot(xy[:1, 0], xy[:1, 1], "ko", ms=4)
+        for j, part in enumerate(parts(g)):
+            xy = np.asarray(part, dtype=float)
+            if wrap:
+                xy[:, 0] = np.mod(xy[:, 0], 360.0)
+            first = j == 0
+            if g["type"].endswith("Polygon"):
+                k = int(p["image"]) - 1
+                ax.fill(xy[:, 0], xy[:, 1], alpha=0.25, color=colours[k % 3])
+                ax.plot(xy[:, 0], xy[:, 1], color=colours[k % 3],
+                        label=(f"image {p['image']} footprint ({p['start_utc'][11:19]} UTC, "
+                               f"look <= {p['max_look_angle_deg']:.1f} deg)") if first else None)
+            else:
+                ax.plot(xy[:, 0], xy[:, 1], "k-", lw=2,
+                        label=f"strip ({p['length_m'] / 1e3:.1f} km)" if first else None)
+                if first:
+                    ax.plot(xy[:1, 0], xy[:1, 1], "ko", ms=4)
     lat_mid = float(np.mean(ax.get_ylim()))
     ax.set_aspect(1.0 / max(np.cos(np.radians(lat_mid)), 0.05))   # locally true distances
-    ax.set_xlabel("longitude [deg]")
+    ax.set_xlabel("longitude [deg east, 0-360]" if wrap else "longitude [deg]")
     ax.set_ylabel("geodetic latitude [deg] (WGS-84)")
     ax.grid(True, alpha=0.4)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1))

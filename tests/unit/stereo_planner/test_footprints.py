@@ -12,7 +12,8 @@ from scipy.spatial.transform import Rotation
 
 from real_cases import NO_SUN, ephemeris_around, one_day, point_in_ring, strip_near_track, tle_source
 from stereo_planner.errors import StereoInputError
-from stereo_planner.footprints import footprints_geojson, image_footprints_itrs, stereo_metrics
+from stereo_planner.ellipsoid import GroundStrip
+from stereo_planner.footprints import footprints_geojson, image_footprints_itrs, split_at_antimeridian, stereo_metrics
 from stereo_planner.real_planner import plan_real_stereo_pair
 
 pytestmark = pytest.mark.filterwarnings("ignore::erfa.ErfaWarning")
@@ -106,3 +107,69 @@ def test_bad_field_of_view_is_an_input_error(plan):
     for fov in (0.0, math.radians(70.0), float("nan")):
         with pytest.raises(StereoInputError):
             image_footprints_itrs(plan, fov)
+
+
+# --- the antimeridian (RFC 7946 section 3.1.9): footprints and strips that cross it are cut ------
+def _shoelace(ring):
+    x, y = np.asarray(ring, dtype=float).T
+    return 0.5 * np.sum(x[:-1] * y[1:] - x[1:] * y[:-1])
+
+
+def test_a_ring_across_the_antimeridian_is_cut_into_two_that_keep_its_area():
+    # a square of 0.2 deg centred on 180 deg: half on each side, hand-worked cut at lat 10 / 10.2
+    square = [[179.9, 10.0], [-179.9, 10.0], [-179.9, 10.2], [179.9, 10.2]]
+    west, east = split_at_antimeridian(square)
+    assert west == [[179.9, 10.0], [180.0, 10.0], [180.0, 10.2], [179.9, 10.2], [179.9, 10.0]]
+    assert sorted(map(tuple, east[:-1])) == [(-180.0, 10.0), (-180.0, 10.2), (-179.9, 10.0), (-179.9, 10.2)]
+    for part in (west, east):
+        assert part[0] == part[-1] and _shoelace(part) > 0.0           # closed, counter-clockwise
+    assert _shoelace(west) + _shoelace(east) == pytest.approx(0.2 * 0.2, rel=1e-9)
+    # a slanted edge: its cut latitude is interpolated (from 179.8,0 to -179.8,0.4: lat 0.2 at 180)
+    tri = split_at_antimeridian([[179.8, 0.0], [-179.8, 0.4], [179.8, 0.4]])
+    assert [180.0, pytest.approx(0.2)] in tri[0]
+    assert split_at_antimeridian([[10.0, 0.0], [11.0, 0.0], [11.0, 1.0]]) == [
+        [[10.0, 0.0], [11.0, 0.0], [11.0, 1.0], [10.0, 0.0]]]          # no crossing: untouched
+
+
+def _track_at_antimeridian(eph):
+    """Time, geodetic latitude and track azimuth where the sub-satellite point crosses 180 deg
+    (the first crossing below 60 deg latitude), by the test's own root search."""
+    from scipy.optimize import brentq
+    from stereo_planner.ellipsoid import ecef_to_geodetic, enu_basis
+    t = eph.t_nodes_s
+    la, lo, _ = ecef_to_geodetic(eph.state_itrs(t)[0])
+    k = next(i for i in range(len(t) - 1)
+             if abs(lo[i] - lo[i + 1]) > math.pi and abs(la[i]) < math.radians(60))
+    f = lambda x: math.remainder(ecef_to_geodetic(eph.state_itrs([x])[0])[1][0] - math.pi, 2 * math.pi)
+    tc = brentq(f, t[k], t[k + 1], xtol=1e-6)
+    r, v = eph.state_itrs([tc])
+    la, lo, _ = ecef_to_geodetic(r)
+    e, n, _ = enu_basis(la, lo)
+    return tc, math.degrees(la[0]), math.degrees(math.atan2(v[0] @ e[0], v[0] @ n[0]))
+
+
+def test_a_pair_across_the_antimeridian_has_cut_footprints_and_strip():
+    eph = one_day()
+    tc, lat, az = _track_at_antimeridian(eph)
+    strip = GroundStrip.from_degrees(lat, 179.99, az, 60e3)      # on the track, across 180 deg
+    plan = plan_real_stereo_pair(strip, ephemeris_around(tle_source(), tc), constraints=NO_SUN)
+    assert plan.feasibility.feasible, plan.feasibility.reason
+    fc = json.loads(footprints_geojson(plan, FOV))
+    polys = [f for f in fc["features"] if f["properties"].get("image")]
+    line = [f for f in fc["features"] if f["properties"].get("role") == "strip"][0]
+    assert [p["geometry"]["type"] for p in polys] == ["MultiPolygon", "MultiPolygon"]
+    assert line["geometry"]["type"] == "MultiLineString"
+    for p, pts in zip(polys, image_footprints_itrs(plan, FOV)):
+        rings = [part[0] for part in p["geometry"]["coordinates"]]
+        assert len(rings) == 2
+        for ring in rings:
+            lons = [x for x, _ in ring]
+            assert all(-180.0 <= x <= 180.0 for x in lons) and np.ptp(lons) < 1.0
+            assert ring[0] == ring[-1] and _shoelace(ring) > 0.0
+        # the two parts together have the area of the uncut footprint (in unwrapped degrees)
+        ll = np.array([[math.degrees(erfa.gc2gd(1, x)[0]) % 360.0, math.degrees(erfa.gc2gd(1, x)[1])]
+                       for x in pts])
+        whole = abs(_shoelace(np.vstack([ll, ll[:1]])))
+        assert _shoelace(rings[0]) + _shoelace(rings[1]) == pytest.approx(whole, rel=1e-6)
+    (a, cut_a), (cut_b, b) = line["geometry"]["coordinates"]
+    assert abs(cut_a[0]) == 180.0 and cut_b[0] == -cut_a[0] and cut_a[1] == cut_b[1]
