@@ -425,6 +425,184 @@ def _abeam_time(ephemeris, centre, a, b):
     return t
 
 
+def _strip_lines(strip, ephemeris, pass_, options, constraints):
+    """Line centres of a strip (ITRS [m], geodetic [rad], as given), their number m, the strip's
+    centre point and the pass (default: the centre's first pass in the ephemeris window)."""
+    lat_l, lon_l = strip.line_geodetic(options.earth_model)
+    g_lines = strip.line_centres_ecef(options.earth_model, (lat_l, lon_l))
+    m = g_lines.shape[0]
+    centre = g_lines[(m - 1) // 2] if m % 2 else 0.5 * (g_lines[m // 2 - 1] + g_lines[m // 2])
+    if pass_ is None:
+        pass_ = find_passes(ephemeris, centre, strip.latitude_rad, strip.longitude_rad,
+                             constraints)[0]
+    return g_lines, lat_l, lon_l, m, centre, pass_
+
+
+def _scan(strip, ephemeris, pass_, options, g_lines, lat_l, lon_l, centre):
+    """Scan of a strip on a pass (module docstring): t_c (centre abeam), the scan speed V [m/s],
+    whether the lines are imaged reversed, the line centres in imaging order (ITRS [m], geodetic
+    [rad]), their signed distances s_n from the centre [m], the line interval [s], the image
+    duration T_1 [s], and the Sun's elevation and azimuth at the centre at t_c [rad]."""
+    m = g_lines.shape[0]
+    lat_c, lon_c = strip.latitude_rad, strip.longitude_rad
+    t_c = _abeam_time(ephemeris, centre, max(ephemeris.t_start_s, pass_.t_closest_s - 600.0),
+                      min(ephemeris.t_end_s, pass_.t_closest_s + 600.0))
+    r, v = ephemeris.state_itrs(np.array([t_c]))
+    rn = float(np.linalg.norm(r[0]))
+    v_h = v[0] - np.dot(v[0], r[0]) / rn**2 * r[0]
+    speed = float(np.linalg.norm(v_h)) * float(np.linalg.norm(centre)) / rn
+    along = float(np.dot(g_lines[-1] - g_lines[0], v_h))
+    rev = options.scan_direction == "with_track" and along < 0.0
+    if rev:
+        g_lines, lat_l, lon_l = g_lines[::-1], lat_l[::-1], lon_l[::-1]
+    s = (np.arange(1, m + 1) - (m + 1) / 2.0) * LINE_SPACING_M
+    dtl = LINE_SPACING_M / speed
+    t1 = (m - 1) * dtl
+    sun_el, sun_az = (float(x[0]) for x in sun_elevation_azimuth(ephemeris, t_c, centre, lat_c, lon_c))
+    return t_c, speed, rev, g_lines, lat_l, lon_l, s, dtl, t1, sun_el, sun_az
+
+
+def _retarget_residual(ephemeris, table, t_c, t1, s, speed, g_ends, a, b):
+    """Residual ``T_2 - W(eigen angle)`` of a retarget between two images of the same lines, as
+    a vectorised function of candidate retarget times T_2.
+
+    The image before the retarget has line n at ``t_c + a D + s_n / V``, the one after at
+    ``t_c + b D + s_n / V``, D = T_1 + T_2 (a pair: a, b = -1/2, +1/2; the retargets of a
+    tri-stereo triplet: -1, 0 and 0, +1). The eigen angle is between the attitudes at the end of
+    the first image (its last line, ``g_ends[0]``) and the start of the second (its first line,
+    ``g_ends[1]``). NaN beyond the table or the ephemeris window.
+
+    Parameters
+    ----------
+    ephemeris : OrbitEphemeris
+    table : RetargetTable
+        Retarget capability W.
+    t_c : float
+        Instant the strip centre is abeam [s after the epoch].
+    t1 : float
+        Image duration T_1 [s].
+    s : ndarray, shape (m,)
+        Signed line distances from the centre, in imaging order [m].
+    speed : float
+        Scan speed V [m/s].
+    g_ends : ndarray, shape (2, 3)
+        Last and first line centres, ITRS [m].
+    a, b : float
+        Multiples of D of the two images' offsets from t_c [-].
+
+    Returns
+    -------
+    callable
+        ``resid(t2)``: array of residuals [s] for an array of T_2 [s].
+    """
+    def resid(t2):
+        t2 = np.atleast_1d(t2)
+        d = t1 + t2
+        ta = np.stack([t_c + a * d + s[-1] / speed, t_c + b * d + s[0] / speed], -1)
+        inside = (ta[:, 0] >= ephemeris.t_start_s) & (ta[:, 1] <= ephemeris.t_end_s)
+        ta = np.clip(ta, ephemeris.t_start_s, ephemeris.t_end_s)
+        f = line_attitude_frames(ephemeris, ta.ravel(), np.tile(g_ends, (t2.size, 1)))
+        ro = f["r_ob"].reshape(t2.size, 2, 3, 3)
+        return np.where(inside, t2 - table(_eigen_angle(ro[:, 0], ro[:, 1])), np.nan)
+    return resid
+
+
+def _line_images(ephemeris, t_c, t_img, g_lines, lat_l, lon_l, dtl):
+    """Per-line programmes of ``len(t_img) // m`` images of the same m lines.
+
+    Parameters
+    ----------
+    ephemeris : OrbitEphemeris
+    t_c : float
+        Reference instant of the GCRS rotation [s after the epoch].
+    t_img : ndarray, shape (n m,)
+        Line times of the n images, image after image [s after the epoch].
+    g_lines : ndarray, shape (m, 3)
+        Line centres in imaging order, ITRS [m].
+    lat_l, lon_l : ndarray, shape (m,)
+        Their geodetic latitude and longitude [rad].
+    dtl : float
+        Line interval [s].
+
+    Returns
+    -------
+    images : list of RealImage
+        One per image, in time order.
+    frames : dict
+        `line_attitude_frames` of all the lines (``r_ob`` etc., image after image).
+    """
+    m = g_lines.shape[0]
+    n_img = t_img.size // m
+    g_all = np.concatenate([g_lines] * n_img)
+    f = line_attitude_frames(ephemeris, t_img, g_all)
+    c_ref = ephemeris.gcrs_to_itrs(np.array([t_c]))[0]
+    th = -ephemeris.earth_rate_rad_s * (t_img - t_c)           # R3(-w (t - t_c)), then C_ref^T
+    bi = f["m_body_itrs"]                                      # (component, axis, K)
+    ct, st = np.cos(th), np.sin(th)
+    turned = np.array([ct * bi[0] + st * bi[1], -st * bi[0] + ct * bi[1], bi[2]])
+    m_gcrs = np.tensordot(c_ref.T, turned, axes=(1, 0))       # C_ref^T, per component
+    _, _, up = enu_basis(lat_l, lon_l)
+    rho = f["r_sc_itrs_m"] - g_all
+    el_all = np.arcsin(np.clip(np.sum(rho * np.concatenate([up] * n_img), -1)
+                               / np.sqrt(np.sum(rho * rho, -1)), -1.0, 1.0))
+    ang_all = _euler_yxz(f["m_ob"])
+    q_o, q_g = _quat_from_elements(f["m_ob"]), _quat_from_elements(m_gcrs)
+    images = []
+    for j in range(n_img):
+        sl = slice(j * m, (j + 1) * m)
+        ang = ang_all[sl]
+        rate = _backward_diff(ang, dtl)
+        acc = _backward_diff(rate, dtl)
+        acc[1] = acc[2]
+        images.append(RealImage(t_img[sl], ang, rate, acc, q_o[sl], q_g[sl], g_lines,
+                                f["off_nadir_rad"][sl], el_all[sl]))
+    return images, f
+
+
+def _retarget_between(im_a, im_b, t_from_s, t_to_s, t2, dtl, step_s):
+    """The retarget (59)-(77) from the last line of `im_a` to the first of `im_b` (B-12, B-13):
+    the two-segment profile per channel on a grid of `step_s` from ``t_from_s`` (``t_to_s``
+    appended), duration ``t2`` [s], end rates by one-sided differences over the line interval
+    ``dtl`` [s].
+
+    Returns
+    -------
+    SlewProfile
+    """
+    start, end = im_a.angles_rad[-1].copy(), im_b.angles_rad[0].copy()
+    w_n = (im_a.angles_rad[-1] - im_a.angles_rad[-2]) / dtl
+    w_k = (im_b.angles_rad[1] - im_b.angles_rad[0]) / dtl
+    n_steps = int(math.floor(t2 / step_s + 1e-9))
+    tv = t_from_s + step_s * np.arange(n_steps + 1)
+    if t_to_s - tv[-1] > 1e-9:
+        tv = np.append(tv, t_to_s)
+    cols = [retarget_slew_profile(tv, t_from_s, t2, start[c], end[c], w_n[c], w_k[c])
+            for c in range(3)]
+    return SlewProfile(tv, *(np.stack([cc[i] for cc in cols], -1) for i in range(3)), start, end,
+                       w_n, w_k, np.array(slew_accelerations(end - start, t2, w_n, w_k)))
+
+
+def _verdict(eig, max_off, min_el, sun_el, table, constraints, options):
+    """One-line reason a planned acquisition cannot be flown ("" when it can): the largest
+    eigen-axis retarget `eig` beyond the table, a line outside the look cone or below the
+    minimum elevation, the Sun too low (angles in rad)."""
+    reason = ""
+    slack = 1.0 + options.retarget_tolerance
+    if eig > table.max_angle_rad * slack:
+        reason = (f"eigen-axis retarget {math.degrees(eig):.2f} deg beyond the retarget table "
+                  f"({math.degrees(table.max_angle_rad):.2f} deg)")
+    elif max_off > constraints.max_off_nadir_rad:
+        reason = (f"line outside the look cone (look angle {math.degrees(max_off):.2f} deg > "
+                  f"{math.degrees(constraints.max_off_nadir_rad):.2f} deg)")
+    elif min_el < constraints.min_elevation_rad:
+        reason = (f"line seen below the minimum elevation ({math.degrees(min_el):.2f} deg < "
+                  f"{math.degrees(constraints.min_elevation_rad):.2f} deg)")
+    elif sun_el < constraints.min_sun_elevation_rad:
+        reason = (f"Sun too low at the target ({math.degrees(sun_el):.2f} deg < "
+                  f"{math.degrees(constraints.min_sun_elevation_rad):.2f} deg)")
+    return reason
+
+
 def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = None,
                           table: RetargetTable | None = None,
                           options: RealPlannerOptions | None = None,
@@ -462,13 +640,8 @@ def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = No
     constraints = AccessConstraints() if constraints is None else constraints
     if not isinstance(strip, GroundStrip):
         raise StereoInputError("strip must be a GroundStrip")
-    lat_l, lon_l = strip.line_geodetic(options.earth_model)
-    g_lines = strip.line_centres_ecef(options.earth_model, (lat_l, lon_l))
-    m = g_lines.shape[0]
-    centre = g_lines[(m - 1) // 2] if m % 2 else 0.5 * (g_lines[m // 2 - 1] + g_lines[m // 2])
-    lat_c, lon_c = strip.latitude_rad, strip.longitude_rad
-    if pass_ is None:
-        pass_ = find_passes(ephemeris, centre, lat_c, lon_c, constraints)[0]
+    g_lines, lat_l, lon_l, m, centre, pass_ = _strip_lines(strip, ephemeris, pass_, options,
+                                                           constraints)
     r_c = float(np.linalg.norm(ephemeris.state_itrs(pass_.t_closest_s)[0]))
     l_max = longest_stereo_strip_m(r_c, float(np.linalg.norm(centre)), table,
                                    constraints.max_off_nadir_rad)
@@ -478,35 +651,11 @@ def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = No
             f"orbit ({l_max / 1e3:.1f} km: looks of +-"
             f"{math.degrees(min(table.max_angle_rad / 2, constraints.max_off_nadir_rad)):.1f} deg "
             f"with no time to retarget)")
-    t_c = _abeam_time(ephemeris, centre, max(ephemeris.t_start_s, pass_.t_closest_s - 600.0),
-                      min(ephemeris.t_end_s, pass_.t_closest_s + 600.0))
-    r, v = ephemeris.state_itrs(np.array([t_c]))
-    rn = float(np.linalg.norm(r[0]))
-    v_h = v[0] - np.dot(v[0], r[0]) / rn**2 * r[0]
-    speed = float(np.linalg.norm(v_h)) * float(np.linalg.norm(centre)) / rn
-    along = float(np.dot(g_lines[-1] - g_lines[0], v_h))
-    rev = options.scan_direction == "with_track" and along < 0.0
-    if rev:
-        g_lines, lat_l, lon_l = g_lines[::-1], lat_l[::-1], lon_l[::-1]
-    s = (np.arange(1, m + 1) - (m + 1) / 2.0) * LINE_SPACING_M
-    dtl = LINE_SPACING_M / speed
-    t1 = (m - 1) * dtl
-    sun_el, sun_az = (float(x[0]) for x in sun_elevation_azimuth(ephemeris, t_c, centre, lat_c, lon_c))
-
+    t_c, speed, rev, g_lines, lat_l, lon_l, s, dtl, t1, sun_el, sun_az = _scan(
+        strip, ephemeris, pass_, options, g_lines, lat_l, lon_l, centre)
     g_ends = np.stack([g_lines[-1], g_lines[0]])
 
-    def resid(t2):
-        """T_2 - W(eigen angle) for candidate retarget times T_2 (vectorised); NaN beyond the
-        table or the ephemeris window."""
-        t2 = np.atleast_1d(t2)
-        d = t1 + t2
-        ta = np.stack([t_c - d / 2.0 + s[-1] / speed, t_c + d / 2.0 + s[0] / speed], -1)
-        inside = (ta[:, 0] >= ephemeris.t_start_s) & (ta[:, 1] <= ephemeris.t_end_s)
-        ta = np.clip(ta, ephemeris.t_start_s, ephemeris.t_end_s)
-        f = line_attitude_frames(ephemeris, ta.ravel(), np.tile(g_ends, (t2.size, 1)))
-        ro = f["r_ob"].reshape(t2.size, 2, 3, 3)
-        return np.where(inside, t2 - table(_eigen_angle(ro[:, 0], ro[:, 1])), np.nan)
-
+    resid = _retarget_residual(ephemeris, table, t_c, t1, s, speed, g_ends, -0.5, 0.5)
     # smallest root of the smooth residual (accuracy ~1e-9 s)
     t2 = _first_root(resid, 0.0, 1.5 * float(table(table.max_angle_rad)), 4)
     base = dict(strip=strip, ephemeris=ephemeris, pass_=pass_, options=options,
@@ -522,63 +671,19 @@ def plan_real_stereo_pair(strip: GroundStrip, ephemeris, pass_: Pass | None = No
     t2 = float(t2)
     d = t1 + t2
     t_img = np.concatenate([t_c - d / 2.0 + s / speed, t_c + d / 2.0 + s / speed])
-    f = line_attitude_frames(ephemeris, t_img, np.concatenate([g_lines, g_lines]))
-    c_ref = ephemeris.gcrs_to_itrs(np.array([t_c]))[0]
-    th = -ephemeris.earth_rate_rad_s * (t_img - t_c)           # R3(-w (t - t_c)), then C_ref^T
-    bi = f["m_body_itrs"]                                      # (component, axis, K)
-    ct, st = np.cos(th), np.sin(th)
-    turned = np.array([ct * bi[0] + st * bi[1], -st * bi[0] + ct * bi[1], bi[2]])
-    m_gcrs = np.tensordot(c_ref.T, turned, axes=(1, 0))       # C_ref^T, per component
-    _, _, up = enu_basis(lat_l, lon_l)
-    rho = f["r_sc_itrs_m"] - np.concatenate([g_lines, g_lines])
-    el_all = np.arcsin(np.clip(np.sum(rho * np.concatenate([up, up]), -1)
-                               / np.sqrt(np.sum(rho * rho, -1)), -1.0, 1.0))
-    ang_all = _euler_yxz(f["m_ob"])
-    q_o, q_g = _quat_from_elements(f["m_ob"]), _quat_from_elements(m_gcrs)
-    images = []
-    for j in (0, 1):
-        sl = slice(j * m, (j + 1) * m)
-        ang = ang_all[sl]
-        rate = _backward_diff(ang, dtl)
-        acc = _backward_diff(rate, dtl)
-        acc[1] = acc[2]
-        images.append(RealImage(t_img[sl], ang, rate, acc, q_o[sl], q_g[sl], g_lines,
-                                f["off_nadir_rad"][sl], el_all[sl]))
+    images, f = _line_images(ephemeris, t_c, t_img, g_lines, lat_l, lon_l, dtl)
     im0, im1 = images
     eig = float(_eigen_angle(f["r_ob"][m - 1], f["r_ob"][m]))
     timeline = RealTimeline(t_c, float(im0.t_s[0]), float(im0.t_s[-1]), float(im1.t_s[0]),
                             float(im1.t_s[-1]), t1, t2, float(im1.t_s[-1] - im0.t_s[0]), eig,
                             speed, dtl, m, bool(rev))
     # retarget (59)-(77) between the images, B-12, B-13
-    start, end = im0.angles_rad[-1].copy(), im1.angles_rad[0].copy()
-    w_n = (im0.angles_rad[-1] - im0.angles_rad[-2]) / dtl
-    w_k = (im1.angles_rad[1] - im1.angles_rad[0]) / dtl
-    n_steps = int(math.floor(t2 / options.slew_step_s + 1e-9))
-    tv = timeline.t_k1_s + options.slew_step_s * np.arange(n_steps + 1)
-    if timeline.t_n2_s - tv[-1] > 1e-9:
-        tv = np.append(tv, timeline.t_n2_s)
-    cols = [retarget_slew_profile(tv, timeline.t_k1_s, t2, start[c], end[c], w_n[c], w_k[c])
-            for c in range(3)]
-    slew = SlewProfile(tv, *(np.stack([cc[i] for cc in cols], -1) for i in range(3)), start, end,
-                       w_n, w_k, np.array(slew_accelerations(end - start, t2, w_n, w_k)))
+    slew = _retarget_between(im0, im1, timeline.t_k1_s, timeline.t_n2_s, t2, dtl, options.slew_step_s)
     max_off = float(max(im.off_nadir_rad.max() for im in images))
     min_el = float(min(im.elevation_rad.min() for im in images))
     details = {"eigen_angle_rad": eig, "slew_duration_s": t2, "max_off_nadir_rad": max_off,
                "min_elevation_rad": min_el, "sun_elevation_rad": sun_el}
-    reason = ""
-    slack = 1.0 + options.retarget_tolerance
-    if eig > table.max_angle_rad * slack:
-        reason = (f"eigen-axis retarget {math.degrees(eig):.2f} deg beyond the retarget table "
-                  f"({math.degrees(table.max_angle_rad):.2f} deg)")
-    elif max_off > constraints.max_off_nadir_rad:
-        reason = (f"line outside the look cone (look angle {math.degrees(max_off):.2f} deg > "
-                  f"{math.degrees(constraints.max_off_nadir_rad):.2f} deg)")
-    elif min_el < constraints.min_elevation_rad:
-        reason = (f"line seen below the minimum elevation ({math.degrees(min_el):.2f} deg < "
-                  f"{math.degrees(constraints.min_elevation_rad):.2f} deg)")
-    elif sun_el < constraints.min_sun_elevation_rad:
-        reason = (f"Sun too low at the target ({math.degrees(sun_el):.2f} deg < "
-                  f"{math.degrees(constraints.min_sun_elevation_rad):.2f} deg)")
+    reason = _verdict(eig, max_off, min_el, sun_el, table, constraints, options)
     return RealStereoPlan(feasibility=Feasibility(not reason, reason, details), timeline=timeline,
                           images=tuple(images), slew=slew, **base)
 
