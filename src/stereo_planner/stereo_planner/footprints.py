@@ -129,7 +129,7 @@ def footprints_geojson(plan, cross_fov_rad, along_fov_rad=0.0, indent=None) -> s
     return json.dumps({"type": "FeatureCollection", "features": feats}, indent=indent)
 
 
-def stereo_metrics(plan, focal_length_m, pixel_pitch_m) -> dict:
+def stereo_metrics(plan, focal_length_m, pixel_pitch_m, views=(0, 1)) -> dict:
     """Stereo metrics of a pair at the strip centre (module docstring); SI units and degrees.
 
     Parameters
@@ -140,6 +140,9 @@ def stereo_metrics(plan, focal_length_m, pixel_pitch_m) -> dict:
         Camera focal length [m].
     pixel_pitch_m : float
         Detector pixel pitch [m].
+    views : tuple of int, optional
+        The two images of the plan compared (0-based; a tri-stereo triplet's pairs,
+        `tri_stereo.triplet_metrics`); default the pair's (0, 1).
 
     Returns
     -------
@@ -158,13 +161,14 @@ def stereo_metrics(plan, focal_length_m, pixel_pitch_m) -> dict:
     lat, lon, _ = ecef_to_geodetic(g[None])
     _, _, up = enu_basis(lat, lon)
     from .products import pair_metrics       # the one two-view geometry (products imports no footprints)
-    pos = [eph.state_itrs(np.array([im.t_s[k]]))[0][0] for im in plan.images]
+    ims = [plan.images[v] for v in views]
+    pos = [eph.state_itrs(np.array([im.t_s[k]]))[0][0] for im in ims]
     pm = pair_metrics(pos[0], pos[1], g, up[0], f, p)
     per = [{"look_angle_deg": math.degrees(float(im.off_nadir_rad[k])),
             "incidence_angle_deg": pm[f"incidence_{j}_deg"], "slant_range_m": pm[f"slant_range_{j}_m"],
             "gsd_los_m": pm[f"gsd_{j}_m"], "gsd_ground_max_m": pm[f"gsd_ground_{j}_m"],
             "time_utc": str(eph.epoch.datetime64_utc(im.t_s[k])) + "Z"}
-           for j, im in ((1, plan.images[0]), (2, plan.images[1]))]
+           for j, im in ((1, ims[0]), (2, ims[1]))]
     h = float(np.mean(ecef_to_geodetic(np.stack(pos))[2])) - plan.strip.height_m
     base = pm["base_m"]
     return {"base_m": base, "height_m": h, "base_to_height": base / h,

@@ -176,6 +176,12 @@ def _fmt_time(label):
     return label if "." in label else label + ".000000"
 
 
+def _program(plan, step_s):
+    """The programme of a plan: `sample_program` of a pair, the plan's own sampler for a
+    tri-stereo triplet (`tri_stereo.sample_triplet_program`, which has ``n_views = 3``)."""
+    return sample_program(plan, step_s) if getattr(plan, "n_views", 2) == 2 else plan.program(step_s)
+
+
 def check_kvn_value(name, value):
     """A KVN value must be a non-empty single line without '=' (else `StereoInputError`).
 
@@ -217,7 +223,7 @@ def aem_text(plan: StereoPlan, epoch, step_s: float = 1.0, object_name: str = "S
     """
     for name, v in (("object_name", object_name), ("object_id", object_id), ("originator", originator)):
         check_kvn_value(name, v)
-    prog = sample_program(plan, step_s) if program is None else program
+    prog = _program(plan, step_s) if program is None else program
     q_ob = body_quaternion(prog.angles_rad)                 # R_OB: body -> orbital components
     q = np.concatenate([-q_ob[:, :3], q_ob[:, 3:]], axis=1)  # A2B with A = orbital, B = body
     labels = _utc_labels(epoch, prog.t_s)
@@ -237,23 +243,30 @@ def aem_text(plan: StereoPlan, epoch, step_s: float = 1.0, object_name: str = "S
     kind = (f"paper B (satsim stereo_planner), method {method}" if method is not None else
             f"{plan.strip.name!r} on the real orbit (satsim stereo_planner, "
             f"{plan.options.earth_model})")
+    what = "stereo pair" if getattr(plan, "n_views", 2) == 2 else "tri-stereo triplet"
     lines = ["CCSDS_AEM_VERS = 1.0",
-             f"COMMENT stereo pair programme of {kind}, "
+             f"COMMENT {what} programme of {kind}, "
              f"feasible {'yes' if plan.feasibility.feasible else 'no'}",
              f"CREATION_DATE = {creation_date}", f"ORIGINATOR = {originator}", "", "META_START",
              f"COMMENT REF_FRAME_A {ORBITAL_FRAME_NAME}: X along-track, Y orbit normal, Z zenith "
              "(paper B section 4)",
              "COMMENT ATTITUDE_DIR A2B: v_B = q v_A q*, q = (Q1 Q2 Q3 QC), QC scalar",
-             f"COMMENT images {_fmt_time(_utc_labels(epoch, [tl.t_n1_s])[0])} to "
-             f"{_fmt_time(_utc_labels(epoch, [tl.t_k1_s])[0])} and "
-             f"{_fmt_time(_utc_labels(epoch, [tl.t_n2_s])[0])} to "
-             f"{_fmt_time(_utc_labels(epoch, [tl.t_k2_s])[0])}"]
+             "COMMENT images " + _spans_text(epoch, tl)]
     lines += [f"{k} = {meta[k]}" for k in _META_ORDER if k in meta]
     lines += ["META_STOP", "", "DATA_START"]
     for lab, row in zip(labels, q):
         lines.append(_fmt_time(lab) + " " + " ".join(f"{v: .16f}" for v in row))
     lines += ["DATA_STOP", ""]
     return "\n".join(lines)
+
+
+def _spans_text(epoch, tl):
+    """``A to B and C to D`` (a pair) or ``A to B, C to D and E to F`` (a triplet, whose timeline
+    has ``image_spans_s``): the images' first and last line times, UTC."""
+    spans = getattr(tl, "image_spans_s", ((tl.t_n1_s, tl.t_k1_s), (tl.t_n2_s, tl.t_k2_s)))
+    parts = [f"{_fmt_time(_utc_labels(epoch, [a])[0])} to {_fmt_time(_utc_labels(epoch, [b])[0])}"
+             for a, b in spans]
+    return ", ".join(parts[:-1]) + " and " + parts[-1]
 
 
 def write_aem(path, plan: StereoPlan, epoch, step_s: float = 1.0, **kw):
@@ -454,14 +467,15 @@ def read_aem(path) -> AemMessage:
 _PROGRAM_COLUMNS = ("t_s", "utc", "phase", "pitch_deg", "roll_deg", "yaw_deg", "pitch_rate_deg_s",
                     "roll_rate_deg_s", "yaw_rate_deg_s", "pitch_accel_deg_s2", "roll_accel_deg_s2",
                     "yaw_accel_deg_s2", "q_ob_x", "q_ob_y", "q_ob_z", "q_ob_w")
-_PHASES = ("image1", "retarget", "image2")
+#: phase codes of `Program.phase`: a pair uses 0-2, a tri-stereo triplet 0-4
+_PHASES = ("image1", "retarget", "image2", "retarget", "image3")
 
 
 def program_csv_text(plan: StereoPlan, epoch=None, step_s: float = 1.0, program=None) -> str:
     """The attitude programme as CSV: one row per sample.
 
     Columns: t_s (plan time, s from t = 0), utc (epoch + t; empty without an epoch), phase
-    (image1, retarget, image2), pitch/roll/yaw [deg] (B-4 sequence, relative to the orbital
+    (image1, retarget, image2; a triplet: then retarget, image3), pitch/roll/yaw [deg] (B-4 sequence, relative to the orbital
     frame), their rates [deg/s] and accelerations [deg/s^2] (angle derivatives as the planner
     programmes them), q_ob_x..w: quaternion of R_OB (body -> orbital components, scalar last).
 
@@ -481,7 +495,7 @@ def program_csv_text(plan: StereoPlan, epoch=None, step_s: float = 1.0, program=
     str
         The CSV text, header row first.
     """
-    prog = sample_program(plan, step_s) if program is None else program
+    prog = _program(plan, step_s) if program is None else program
     q = body_quaternion(prog.angles_rad)
     utc = [_fmt_time(v) + "Z" for v in _utc_labels(epoch, prog.t_s)] if epoch is not None \
         else [""] * prog.t_s.size
