@@ -10,7 +10,8 @@ fig1_max_length.png, fig2_roll_vs_offset.png. With --targets FILE instead: the l
 the real orbit (default the realistic scenario's TLE) over --window-days, a schedule, and per
 scheduled acquisition a directory NN_<name>/ with program.aem, program.csv, footprints.geojson,
 metrics.csv/.json, map.png, plan.json; schedule.csv/.json (every target, scheduled or why not)
-and targets.json. Exit 2 when the file is malformed (nothing done) or any target is at fault
+and targets.json. --acquisition triplet plans tri-stereo triplets (forward, near-nadir, backward;
+metrics per image pair 1-2, 2-3, 1-3), prefer_triplet a triplet where feasible, else a pair. Exit 2 when the file is malformed (nothing done) or any target is at fault
 (out of range, strip too long, no pass: one stderr line each, the rest still planned).
 """
 import argparse  # noqa: E402
@@ -29,9 +30,17 @@ def _floats(text):
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
 
 
+class _OneLineErrors(argparse.ArgumentParser):
+    """Bad options (an unknown choice, a non-number) as one stderr line and exit 2, like every
+    other input error of the script (argparse's default prints the whole usage first)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def parse_args(argv):
-    ap = argparse.ArgumentParser(prog="plan_stereo", description=DESCRIPTION,
-                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ap = _OneLineErrors(prog="plan_stereo", description=DESCRIPTION,
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     o = ap.add_argument_group("orbit and task (paper's defaults)")
     o.add_argument("--altitude-km", type=float, default=650.0, help="circular orbit altitude h")
     o.add_argument("--inclination-deg", type=float, default=98.0, help="orbit inclination i")
@@ -134,6 +143,9 @@ def parse_args(argv):
     tg.add_argument("--wheel-torque-n-m", type=float, default=0.1, help="agility: torque of each of 3 orthogonal wheels")
     tg.add_argument("--wheel-momentum-n-m-s", type=float, default=1.5,
                     help="agility: momentum capacity of each wheel")
+    tg.add_argument("--acquisition", choices=("pair", "triplet", "prefer_triplet"), default="pair",
+                    help="per pass: a stereo pair, a tri-stereo triplet (forward, near-nadir, "
+                         "backward), or the triplet where feasible and else the pair (saying why)")
     tg.add_argument("--min-gap-s", type=float, default=10.0,
                     help="schedule: margin on top of the retarget time between acquisitions")
     tg.add_argument("--cross-fov-deg", type=float, default=1.65,
@@ -438,7 +450,8 @@ def run_targets(args, table):
     samples = pass_search_samples(ephemeris, 0.0, window_s)
     strips, bad = target_strips(target_list.targets, ephemeris, samples, options, constraints,
                                 args.point_strip_length_km * 1e3)
-    sched = plan_schedule(strips, ephemeris, 0.0, window_s, table, options, constraints, limits)
+    sched = plan_schedule(strips, ephemeris, 0.0, window_s, table, options, constraints, limits,
+                          mode=args.acquisition)
     t_plan = time.perf_counter() - t0
     print(f"orbit: {orbit_name} ({source.kind}), epoch {epoch.iso}, window {days:g} day(s): "
           f"{len(sched.acquisitions)} of {len(strips)} strip(s) scheduled in {t_plan:.2f} s")
@@ -454,17 +467,22 @@ def run_targets(args, table):
         written += files
         tl = acq.plan.timeline
         ep = ephemeris.epoch
+        t_end = tl.t_k3_s if acq.kind == "triplet" else tl.t_k2_s
         rows.append({"name": acq.plan.strip.name, "status": "scheduled", "kind": "", "reason": "",
                      "directory": os.path.basename(d),
                      "start_utc": str(ep.datetime64_utc(tl.t_n1_s)) + "Z",
-                     "end_utc": str(ep.datetime64_utc(tl.t_k2_s)) + "Z",
+                     "end_utc": str(ep.datetime64_utc(t_end)) + "Z",
                      "pass": "descending" if acq.plan.pass_.descending else "ascending",
                      "peak_body_rate_deg_s": math.degrees(acq.peak_body_rate_rad_s),
                      "peak_wheel_momentum_n_m_s": acq.peak_wheel_momentum_n_m_s,
                      "peak_wheel_torque_n_m": acq.peak_wheel_torque_n_m})
+        extra = ""
+        if args.acquisition != "pair":
+            rows[-1].update(acquisition=acq.kind, note=acq.note)
+            extra = f", {acq.kind}" + (f" ({acq.note})" if acq.note else "")
         print(f"  {rows[-1]['name']}: {rows[-1]['start_utc']} .. {rows[-1]['end_utc']} "
               f"({rows[-1]['pass']}), look <= {math.degrees(acq.plan.feasibility.details['max_off_nadir_rad']):.1f} deg, "
-              f"wheels {acq.peak_wheel_momentum_n_m_s:.3f} N m s / {acq.peak_wheel_torque_n_m:.4f} N m")
+              f"wheels {acq.peak_wheel_momentum_n_m_s:.3f} N m s / {acq.peak_wheel_torque_n_m:.4f} N m{extra}")
     errors = list(target_list.rejected) + [line for _, line in bad]
     for k, name, reason in sched.unscheduled:
         kind = sched.kinds[k]
@@ -479,9 +497,13 @@ def run_targets(args, table):
     rows[n_sched:] = sorted(rows[n_sched:], key=lambda r: order[r["name"]])
     for line in target_list.rejected:
         rows.append({"name": "", "status": "rejected", "kind": "bad_row", "reason": line})
-    written += write_schedule(rows, args.out, {
-        "orbit": orbit_name, "orbit_kind": source.kind, "epoch_utc": epoch.iso, "window_days": days,
-        "targets_file": target_list.path, "compute_s": t_plan})
+    header = {"orbit": orbit_name, "orbit_kind": source.kind, "epoch_utc": epoch.iso,
+              "window_days": days, "targets_file": target_list.path, "compute_s": t_plan}
+    columns = _SCHEDULE_COLUMNS
+    if args.acquisition != "pair":                    # the pair's files stay as they were
+        header["acquisition"] = args.acquisition
+        columns += ("acquisition", "note")
+    written += write_schedule(rows, args.out, header, columns)
     written.append(write_targets(target_list, rows, args.out))
     for w in written:
         print(f"wrote {w}")
@@ -512,21 +534,22 @@ def write_acquisition(acq, directory, args, focal_m, pitch_m):
     with open(p, "w", encoding="ascii") as fh:
         fh.write(gj)
     paths.append(p)
-    m = stereo_metrics(plan, focal_m, pitch_m)
-    flat = {k: v for k, v in m.items() if k != "images"}
-    for j, im in enumerate(m["images"], 1):
-        flat.update({f"image{j}_{k}": v for k, v in im.items()})
+    if acq.kind == "triplet":
+        flat, title = _triplet_flat_metrics(plan, focal_m, pitch_m)
+    else:
+        m = stereo_metrics(plan, focal_m, pitch_m)
+        flat = _flat_metrics(m)
+        tl = plan.timeline
+        title = (f"{plan.strip.name}: stereo pair {flat['image1_time_utc'][:19]} UTC, "
+                 f"B/H {m['base_to_height']:.2f}, Sun {m['sun_elevation_deg']:.1f} deg, "
+                 f"T_1 {tl.image_duration_s:.1f} s, T_2 {tl.slew_duration_s:.1f} s")
     flat.update({"peak_body_rate_deg_s": math.degrees(acq.peak_body_rate_rad_s),
                  "peak_wheel_momentum_n_m_s": acq.peak_wheel_momentum_n_m_s,
                  "peak_wheel_torque_n_m": acq.peak_wheel_torque_n_m})
     paths += list(pr.write_metrics(directory, flat))
     if not args.no_plots:
         from stereo_planner.plots import plot_footprints_map
-        tl = plan.timeline
-        paths.append(plot_footprints_map(gj, os.path.join(directory, "map.png"),
-                                         f"{plan.strip.name}: stereo pair {flat['image1_time_utc'][:19]} UTC, "
-                                         f"B/H {m['base_to_height']:.2f}, Sun {m['sun_elevation_deg']:.1f} deg, "
-                                         f"T_1 {tl.image_duration_s:.1f} s, T_2 {tl.slew_duration_s:.1f} s"))
+        paths.append(plot_footprints_map(gj, os.path.join(directory, "map.png"), title))
     p = os.path.join(directory, "plan.json")
     with open(p, "w") as fh:
         json.dump(json_safe(plan.summary()), fh, indent=1, allow_nan=False)
@@ -534,19 +557,47 @@ def write_acquisition(acq, directory, args, focal_m, pitch_m):
     return paths
 
 
+def _flat_metrics(m, prefix=""):
+    """A pair's `footprints.stereo_metrics` as one level: ``image<j>_<key>`` for its views."""
+    flat = {prefix + k: v for k, v in m.items() if k != "images"}
+    for j, im in enumerate(m["images"], 1):
+        flat.update({f"{prefix}image{j}_{k}": v for k, v in im.items()})
+    return flat
+
+
+def _triplet_flat_metrics(plan, focal_m, pitch_m):
+    """A triplet's metrics (`tri_stereo.triplet_metrics`) as one level, ``pair12_...``,
+    ``pair23_...``, ``pair13_...`` (their images 1, 2 are the pair's two views), and the map
+    title."""
+    from stereo_planner.tri_stereo import triplet_metrics
+    m = triplet_metrics(plan, focal_m, pitch_m)
+    flat = {"sun_elevation_deg": m["sun_elevation_deg"], "sun_azimuth_deg": m["sun_azimuth_deg"]}
+    for key, pm in m["pairs"].items():
+        pm = {k: v for k, v in pm.items() if not k.startswith("sun_")}
+        flat.update(_flat_metrics(pm, f"pair{key.replace('-', '')}_"))
+    tl = plan.timeline
+    title = (f"{plan.strip.name}: tri-stereo {flat['pair12_image1_time_utc'][:19]} UTC, B/H "
+             f"{m['pairs']['1-2']['base_to_height']:.2f} / {m['pairs']['2-3']['base_to_height']:.2f}"
+             f" / {m['pairs']['1-3']['base_to_height']:.2f} (1-2 / 2-3 / 1-3), Sun "
+             f"{m['sun_elevation_deg']:.1f} deg, T_1 {tl.image_duration_s:.1f} s, T_2 "
+             f"{tl.slew_durations_s[0]:.1f} / {tl.slew_durations_s[1]:.1f} s")
+    return flat, title
+
+
 _SCHEDULE_COLUMNS = ("name", "status", "kind", "reason", "directory", "start_utc", "end_utc", "pass",
                      "peak_body_rate_deg_s", "peak_wheel_momentum_n_m_s", "peak_wheel_torque_n_m")
 
 
-def write_schedule(rows, out_dir, header):
-    """schedule.csv (one row per target) and schedule.json (the same, with the run's header)."""
+def write_schedule(rows, out_dir, header, columns=_SCHEDULE_COLUMNS):
+    """schedule.csv (one row per target, the given columns) and schedule.json (the same, with the
+    run's header)."""
     import csv
     pc, pj = os.path.join(out_dir, "schedule.csv"), os.path.join(out_dir, "schedule.json")
     with open(pc, "w", newline="") as fh:
-        w = csv.DictWriter(fh, _SCHEDULE_COLUMNS, lineterminator="\n")
+        w = csv.DictWriter(fh, columns, lineterminator="\n")
         w.writeheader()
         for r in rows:
-            w.writerow({k: r.get(k, "") for k in _SCHEDULE_COLUMNS})
+            w.writerow({k: r.get(k, "") for k in columns})
     with open(pj, "w") as fh:
         json.dump(json_safe({**header, "targets": rows}), fh, indent=1, allow_nan=False)
     return [pc, pj]

@@ -20,7 +20,15 @@ starts after the last taken one ends plus the rest-to-rest retarget time W of th
 rotation between the two attitudes (inertial; beyond the table's largest angle q_max, k slews of
 angle / k), plus ``min_gap_s``. What is not scheduled is
 reported with the reason. Not modelled yet: momentum dumping between acquisitions, wheel limits
-during the transitions, tri-stereo.
+during the transitions.
+
+Tri-stereo (``mode``): "pair" (default, the above), "triplet" (a tri-stereo triplet per pass,
+`tri_stereo.plan_real_stereo_triplet`, its whole programme checked by :func:`acquisition_demand`
+like a pair's; a pass whose triplet is infeasible or beyond the limits gives no candidate, the
+reason is reported), "prefer_triplet" (the triplet where it is feasible and within the limits,
+else the pair of the same pass, the acquisition's ``note`` saying why the triplet was not taken).
+The transitions are checked between the last image of one acquisition and the first of the next
+whatever their kind.
 """
 from __future__ import annotations
 
@@ -37,9 +45,13 @@ from .attitude import body_rate
 from .errors import StereoInputError
 from .real_planner import RealPlannerOptions, StripTooLongError, plan_real_stereo_pair
 from .retarget import RetargetTable, bang_bang_retarget_table
+from .tri_stereo import plan_real_stereo_triplet
 
 __all__ = ["AgilityLimits", "Acquisition", "Schedule", "plan_schedule", "acquisition_demand",
-           "UNSCHEDULED_KINDS"]
+           "UNSCHEDULED_KINDS", "ACQUISITION_MODES"]
+
+#: What the schedule plans per pass (module docstring).
+ACQUISITION_MODES = ("pair", "triplet", "prefer_triplet")
 
 #: Why a strip was left out: no pass meets the access constraints; the strip is longer than any
 #: stereo pair of the orbit (`StripTooLongError`); no pass gives a feasible plan (the plan's
@@ -104,6 +116,8 @@ class Acquisition:
         Largest wheel component of momentum [N m s].
     peak_wheel_torque_n_m : float
         Largest wheel component of torque [N m].
+    note : str, optional
+        Under ``mode="prefer_triplet"``, why a pair was taken instead of the triplet.
     """
 
     index: int
@@ -111,6 +125,12 @@ class Acquisition:
     peak_body_rate_rad_s: float
     peak_wheel_momentum_n_m_s: float
     peak_wheel_torque_n_m: float
+    note: str = ""
+
+    @property
+    def kind(self) -> str:
+        """"pair" or "triplet"."""
+        return "triplet" if getattr(self.plan, "n_views", 2) == 3 else "pair"
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,8 +157,8 @@ def acquisition_demand(plan, limits: AgilityLimits, step_s: float = 1.0):
 
     Parameters
     ----------
-    plan : RealStereoPlan
-        A plan with a timeline.
+    plan : RealStereoPlan or RealTripletPlan
+        A plan with a timeline (its whole programme: both or all three images and retargets).
     limits : AgilityLimits
         Inertia used.
     step_s : float, optional
@@ -168,6 +188,23 @@ def acquisition_demand(plan, limits: AgilityLimits, step_s: float = 1.0):
             float(np.max(np.abs(tau))))
 
 
+def _limit_reason(rate, mom, tq, limits):
+    """The first agility limit a programme's peaks exceed, as one line ("" within the limits)."""
+    if rate > limits.max_body_rate_rad_s:
+        return (f"body rate {math.degrees(rate):.2f} deg/s > "
+                f"{math.degrees(limits.max_body_rate_rad_s):.2f} deg/s")
+    if mom > limits.max_wheel_momentum_n_m_s:
+        return f"wheel momentum {mom:.3f} N m s > {limits.max_wheel_momentum_n_m_s:g} N m s"
+    if tq > limits.max_wheel_torque_n_m:
+        return f"wheel torque {tq:.4f} N m > {limits.max_wheel_torque_n_m:g} N m"
+    return ""
+
+
+def _t_end(plan):
+    """End of an acquisition (its last image's last line) [s after the epoch]."""
+    return plan.images[-1].t_s[-1]
+
+
 def _transition_s(table, q_from, q_to):
     """Rest-to-rest retarget time of the eigen-axis rotation between two inertial attitudes:
     W(angle), or k W(angle / k) in k = ceil(angle / q_max) equal slews beyond the table."""
@@ -179,8 +216,8 @@ def _transition_s(table, q_from, q_to):
 def plan_schedule(strips, ephemeris, t_start_s=None, t_end_s=None,
                   table: RetargetTable | None = None, options: RealPlannerOptions | None = None,
                   constraints: AccessConstraints | None = None,
-                  limits: AgilityLimits | None = None) -> Schedule:
-    """Schedule stereo pairs of a list of strips (module docstring).
+                  limits: AgilityLimits | None = None, mode: str = "pair") -> Schedule:
+    """Schedule stereo pairs (or tri-stereo triplets) of a list of strips (module docstring).
 
     Parameters
     ----------
@@ -195,6 +232,8 @@ def plan_schedule(strips, ephemeris, t_start_s=None, t_end_s=None,
     options : RealPlannerOptions, optional
     constraints : AccessConstraints, optional
     limits : AgilityLimits, optional
+    mode : {"pair", "triplet", "prefer_triplet"}, optional
+        What is planned per pass (module docstring).
 
     Returns
     -------
@@ -205,6 +244,8 @@ def plan_schedule(strips, ephemeris, t_start_s=None, t_end_s=None,
     constraints = AccessConstraints() if constraints is None else constraints
     options = RealPlannerOptions() if options is None else options
     limits = AgilityLimits() if limits is None else limits
+    if mode not in ACQUISITION_MODES:
+        raise StereoInputError(f"mode must be one of {', '.join(ACQUISITION_MODES)} (got {mode!r})")
     samples = pass_search_samples(ephemeris, t_start_s, t_end_s)
     candidates, why, kind = [], {}, {}
     for k, strip in enumerate(strips):
@@ -218,37 +259,53 @@ def plan_schedule(strips, ephemeris, t_start_s=None, t_end_s=None,
             continue
         reasons, kind[k] = [], "infeasible"
         for p in passes:
+            note = ""
+            if mode != "pair":
+                try:
+                    tri = plan_real_stereo_triplet(strip, ephemeris, p, table, options, constraints)
+                except StripTooLongError as exc:
+                    reasons, kind[k] = [str(exc)], "strip_too_long"
+                    break
+                if tri.feasibility.feasible:
+                    rate, mom, tq = acquisition_demand(tri, limits)
+                    tri_reason = _limit_reason(rate, mom, tq, limits)
+                    if not tri_reason:
+                        candidates.append(Acquisition(k, tri, rate, mom, tq))
+                        continue
+                    if mode == "triplet":
+                        kind[k] = "actuator_limit"
+                else:
+                    tri_reason = tri.feasibility.reason
+                if mode == "triplet":
+                    reasons.append(f"triplet: {tri_reason}")
+                    continue
+                note = f"triplet not feasible ({tri_reason}): a pair instead"
             try:
                 plan = plan_real_stereo_pair(strip, ephemeris, p, table, options, constraints)
             except StripTooLongError as exc:
                 reasons, kind[k] = [str(exc)], "strip_too_long"
                 break
             if not plan.feasibility.feasible:
-                reasons.append(plan.feasibility.reason)
+                reasons.append(f"triplet: {tri_reason}; pair: {plan.feasibility.reason}" if note
+                               else plan.feasibility.reason)
                 continue
             rate, mom, tq = acquisition_demand(plan, limits)
-            if (rate > limits.max_body_rate_rad_s or mom > limits.max_wheel_momentum_n_m_s
-                    or tq > limits.max_wheel_torque_n_m):
+            reason = _limit_reason(rate, mom, tq, limits)
+            if reason:
                 kind[k] = "actuator_limit"
-            if rate > limits.max_body_rate_rad_s:
-                reasons.append(f"body rate {math.degrees(rate):.2f} deg/s > "
-                               f"{math.degrees(limits.max_body_rate_rad_s):.2f} deg/s")
-            elif mom > limits.max_wheel_momentum_n_m_s:
-                reasons.append(f"wheel momentum {mom:.3f} N m s > {limits.max_wheel_momentum_n_m_s:g} N m s")
-            elif tq > limits.max_wheel_torque_n_m:
-                reasons.append(f"wheel torque {tq:.4f} N m > {limits.max_wheel_torque_n_m:g} N m")
+                reasons.append(f"triplet: {tri_reason}; pair: {reason}" if note else reason)
             else:
-                candidates.append(Acquisition(k, plan, rate, mom, tq))
+                candidates.append(Acquisition(k, plan, rate, mom, tq, note))
         why[k] = "; ".join(dict.fromkeys(reasons)) or "no feasible pass"
     taken, done = [], set()
-    for c in sorted(candidates, key=lambda a: a.plan.timeline.t_k2_s):
+    for c in sorted(candidates, key=lambda a: _t_end(a.plan)):
         if c.index in done:
             continue
         if taken:
             last = taken[-1].plan
-            need = _transition_s(table, last.images[1].q_body_to_gcrs[-1],
+            need = _transition_s(table, last.images[-1].q_body_to_gcrs[-1],
                                  c.plan.images[0].q_body_to_gcrs[0]) + limits.min_gap_s
-            have = c.plan.timeline.t_n1_s - last.timeline.t_k2_s
+            have = c.plan.timeline.t_n1_s - _t_end(last)
             if have < need:
                 why[c.index] = (f"conflicts with {last.strip.name!r}: needs {need:.1f} s to "
                                 f"retarget, has {have:.1f} s")
