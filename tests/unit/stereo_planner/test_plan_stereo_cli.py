@@ -298,3 +298,55 @@ def test_malformed_target_file_one_line_exit_2(tmp_path):
     assert res.returncode == 2 and res.stderr.count("\n") == 1
     assert "header lacks column(s) lat_deg, lon_deg, height_m" in res.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_targets_tri_stereo_option(tmp_path):
+    """--acquisition triplet: three footprints, metrics per image pair (1-3 converges most), the
+    AEM = the CSV's programme with phases image1 .. image3; prefer_triplet falls back to the pair
+    of a strip too long for a triplet and says why; a bad choice is one line, exit 2."""
+    f = tmp_path / "t.csv"
+    f.write_text("name,lat_deg,lon_deg,height_m,strip_azimuth_deg,strip_length_m\n"
+                 "Toulouse,43.6045,1.444,146,,\nLong,52,-100,0,0,550000\n")
+    out = tmp_path / "o"
+    res = run("--targets", str(f), "--out", str(out), "--window-days", "3", "--no-plots",
+              "--min-sun-elevation-deg", "-90", "--acquisition", "prefer_triplet")
+    assert res.returncode == 0 and res.stderr == "", res.stderr
+    with open(out / "schedule.csv", newline="") as fh:
+        rows = {r["name"]: r for r in csv.DictReader(fh)}
+    assert rows["Toulouse"]["acquisition"] == "triplet" and rows["Toulouse"]["note"] == ""
+    assert rows["Long"]["acquisition"] == "pair"
+    assert rows["Long"]["note"].startswith("triplet not feasible (line outside the look cone")
+    assert json.loads((out / "schedule.json").read_text())["acquisition"] == "prefer_triplet"
+    d = out / rows["Toulouse"]["directory"]
+    fc = json.loads((d / "footprints.geojson").read_text())
+    polys = [ft for ft in fc["features"] if ft["geometry"]["type"] == "Polygon"]
+    assert [p["properties"]["image"] for p in polys] == [1, 2, 3]
+    assert all(point_in_ring((1.444, 43.6045), p["geometry"]["coordinates"][0]) for p in polys)
+    m = json.loads((d / "metrics.json").read_text())
+    c12, c23, c13 = (m[f"pair{k}_convergence_angle_deg"] for k in ("12", "23", "13"))
+    assert c13 > c12 and c13 > c23 and c13 == pytest.approx(c12 + c23, rel=0.02)
+    assert m["pair13_base_to_height"] == pytest.approx(m["pair13_base_m"] / m["pair13_height_m"])
+    assert m["pair12_image2_time_utc"] == m["pair23_image1_time_utc"]      # the near-nadir view
+    plan = json.loads((d / "plan.json").read_text())
+    assert plan["acquisition"] == "triplet" and plan["feasible"]
+    seg = read_aem(d / "program.aem").segments[0]
+    with open(d / "program.csv", newline="") as fh:
+        prog = list(csv.DictReader(fh))
+    assert list(dict.fromkeys(r["phase"] for r in prog)) == ["image1", "retarget", "image2", "image3"]
+    t_csv = np.array([float(r["t_s"]) for r in prog])
+    assert seg.t_s(plan["epoch_utc"]) == pytest.approx(t_csv, abs=1e-6)
+    assert t_csv[-1] == pytest.approx(plan["timeline"]["t_k3_s"], abs=1e-9)
+    ang = np.radians([[float(r[k]) for k in ("pitch_deg", "roll_deg", "yaw_deg")] for r in prog])
+    r_ob = Rotation.from_euler("YXZ", ang)
+    assert np.max((Rotation.from_quat(seg.rotation_orbital_from_body()) * r_ob.inv()).magnitude()) < 1e-9
+    # the pair's files have no tri-stereo columns
+    res = run("--targets", str(f), "--out", str(tmp_path / "p"), "--window-days", "3", "--no-plots",
+              "--min-sun-elevation-deg", "-90")
+    with open(tmp_path / "p" / "schedule.csv", newline="") as fh:
+        assert "acquisition" not in next(csv.reader(fh))
+    bad = run("--targets", str(f), "--out", str(tmp_path / "b"), "--acquisition", "quad")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+    assert bad.stderr.startswith("plan_stereo: error: argument --acquisition: invalid choice")
+    assert not (tmp_path / "b").exists()
+    helptext = " ".join(run("--help").stdout.split())
+    assert "{pair,triplet,prefer_triplet}" in helptext and "(default: pair)" in helptext
