@@ -21,6 +21,17 @@ def _timed(fn):
     return out, time.perf_counter() - t0, time.process_time() - c0
 
 
+def _repeated(fn, repeats):
+    """A warm-up call, then `repeats` timed calls: (result, wall times, CPU times) [s]."""
+    out = fn()
+    walls, cpus = [], []
+    for _ in range(max(1, repeats)):
+        _, w, c = _timed(fn)
+        walls.append(w)
+        cpus.append(c)
+    return out, walls, cpus
+
+
 def main():
     ap = argparse.ArgumentParser(prog="bench_real_stereo_pair",
                                  formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -61,19 +72,11 @@ def main():
     passes, w_pass, _ = _timed(lambda: find_passes(eph, g[len(g) // 2], strip.latitude_rad,
                                                    strip.longitude_rad, cons))
     p = min(passes, key=lambda x: abs(x.t_closest_s - t[k]))
-    plan = plan_real_stereo_pair(strip, eph, p, constraints=cons)           # warm-up
-    walls, cpus = [], []
-    for _ in range(max(1, a.repeats)):
-        _, w, c = _timed(lambda: plan_real_stereo_pair(strip, eph, p, constraints=cons))
-        walls.append(w)
-        cpus.append(c)
+    plan, walls, cpus = _repeated(lambda: plan_real_stereo_pair(strip, eph, p, constraints=cons),
+                                  a.repeats)
     rep, w_ray, _ = _timed(lambda: real_boresight_miss(plan))
-    tri = plan_real_stereo_triplet(strip3, eph, p, constraints=cons)       # warm-up
-    walls3, cpus3 = [], []
-    for _ in range(max(1, a.repeats)):
-        _, w, c = _timed(lambda: plan_real_stereo_triplet(strip3, eph, p, constraints=cons))
-        walls3.append(w)
-        cpus3.append(c)
+    tri, walls3, cpus3 = _repeated(lambda: plan_real_stereo_triplet(strip3, eph, p, constraints=cons),
+                                   a.repeats)
     rep3 = real_boresight_miss(tri) if tri.images is not None else None
     t_w, t_c = statistics.median(walls), statistics.median(cpus)
     print(f"one real pair plan ({strip.n_lines} lines x 2, {a.length_km:g} km at "

@@ -989,6 +989,19 @@ def plan_stereo_pair(task: StereoTask, options: PlannerOptions | None = None,
     return StereoPlan(task, options, table, feas, timeline, tuple(ims), slew)
 
 
+def _sample_grid(t_start_s, t_end_s, step_s):
+    """Sample times ``t_start + k step`` up to ``t_end`` [s], ``t_end`` appended when the grid
+    misses it by more than 1 ns; `StereoInputError` unless ``step_s`` is finite and > 0."""
+    step = _finite("step_s", step_s)
+    if step <= 0.0:
+        raise StereoInputError(f"step_s must be > 0 s (got {step_s!r})")
+    n = int(math.floor((t_end_s - t_start_s) / step + 1e-9))
+    t = t_start_s + step * np.arange(n + 1)
+    if t_end_s - t[-1] > 1e-9:
+        t = np.append(t, t_end_s)
+    return t
+
+
 def sample_program(plan: StereoPlan, step_s: float = 1.0) -> Program:
     """Sample the whole pass [t_n1, t_k2] of a plan at a fixed step (t_k2 appended).
 
@@ -1008,16 +1021,11 @@ def sample_program(plan: StereoPlan, step_s: float = 1.0) -> Program:
         Times [s], angles [rad], rates [rad/s], accelerations [rad/s^2] (columns pitch, roll, yaw)
         and the phase of each sample (0 image 1, 1 retarget, 2 image 2).
     """
-    step = _finite("step_s", step_s)
-    if step <= 0.0:
-        raise StereoInputError(f"step_s must be > 0 s (got {step_s!r})")
     tl = plan.timeline
     if tl is None:
+        _sample_grid(0.0, 0.0, step_s)             # a bad step is named first
         raise StereoInputError("plan has no timeline (no root of (11)); nothing to sample")
-    n = int(math.floor((tl.t_k2_s - tl.t_n1_s) / step + 1e-9))
-    t = tl.t_n1_s + step * np.arange(n + 1)
-    if tl.t_k2_s - t[-1] > 1e-9:
-        t = np.append(t, tl.t_k2_s)
+    t = _sample_grid(tl.t_n1_s, tl.t_k2_s, step_s)
     phase = np.where(t < tl.t_k1_s, 0, np.where(t <= tl.t_n2_s, 1, 2))
     ang = np.empty((t.size, 3)); rate = np.empty_like(ang); acc = np.empty_like(ang)
     sl = plan.slew

@@ -37,17 +37,17 @@ at t_c (`real_planner._verdict` on the larger eigen angle).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
 from .access import AccessConstraints, Pass
 from .ellipsoid import GroundStrip
 from .errors import StereoInputError
-from .planner import Feasibility, Program, _finite
-from .real_planner import (RealPlannerOptions, StripTooLongError, _eigen_angle, _first_root,
-                           _line_images, _retarget_between, _retarget_residual, _scan,
-                           _strip_lines, _verdict, longest_stereo_strip_m)
+from .planner import Feasibility, Program, _sample_grid
+from .real_planner import (RealPlannerOptions, RealStereoPlan, StripTooLongError, _eigen_angle,
+                           _first_root, _line_images, _retarget_between, _retarget_residual,
+                           _scan, _strip_lines, _verdict, longest_stereo_strip_m)
 from .retarget import RetargetTable, bang_bang_retarget_table, retarget_slew_profile
 
 __all__ = ["RealTripletTimeline", "RealTripletPlan", "plan_real_stereo_triplet",
@@ -155,32 +155,21 @@ class RealTripletPlan:
         return sample_triplet_program(self, step_s)
 
     def summary(self) -> dict:
-        """JSON-ready summary (as `RealStereoPlan.summary`, with the triplet's timeline).
+        """JSON-ready summary: `RealStereoPlan.summary`'s (the same fields, applied to this plan)
+        with ``acquisition = "triplet"`` and the UTC times of image 3.
 
         Returns
         -------
         dict
         """
-        s = self.strip
-        out = {"acquisition": "triplet", "feasible": self.feasibility.feasible,
-               "reason": self.feasibility.reason,
-               "strip": {"name": s.name, "latitude_deg": math.degrees(s.latitude_rad),
-                         "longitude_deg": math.degrees(s.longitude_rad),
-                         "azimuth_deg": math.degrees(s.azimuth_rad), "length_m": s.length_m,
-                         "height_m": s.height_m},
-               "epoch_utc": self.ephemeris.epoch.iso, "orbit_source": self.ephemeris.source.kind,
-               "options": asdict(self.options), "pass": asdict(self.pass_),
-               "sun_elevation_deg": math.degrees(self.sun_elevation_rad),
-               "sun_azimuth_deg": math.degrees(self.sun_azimuth_rad),
-               "details": {k: float(v) for k, v in self.feasibility.details.items()}}
-        if self.timeline is not None:
-            tl = asdict(self.timeline)
+        out = {"acquisition": "triplet", **RealStereoPlan.summary(self)}
+        tl = out.get("timeline")
+        if tl is not None:
+            ep = self.ephemeris.epoch
+            for k in ("t_n3_s", "t_k3_s"):
+                tl[k.replace("_s", "_utc")] = str(ep.datetime64_utc(tl[k])) + "Z"
             tl["slew_durations_s"] = list(tl["slew_durations_s"])
             tl["eigen_angles_rad"] = list(tl["eigen_angles_rad"])
-            ep = self.ephemeris.epoch
-            for k in ("t_n1_s", "t_k1_s", "t_n2_s", "t_k2_s", "t_n3_s", "t_k3_s", "t_closest_s"):
-                tl[k.replace("_s", "_utc")] = str(ep.datetime64_utc(tl[k])) + "Z"
-            out["timeline"] = tl
         return out
 
 
@@ -190,23 +179,8 @@ def longest_triplet_strip_m(radius_m, target_radius_m, table: RetargetTable, max
     The forward image must end looking at the last line while the near-nadir image starts on the
     first (one strip length behind) with no time to retarget, so the strip is at most the ground
     distance between the nadir and a look of ``x = min(q_max, max_off_nadir)``: half the pair's
-    bound (`real_planner.longest_stereo_strip_m`) with x in place of the pair's ``q_max / 2``.
-
-    Parameters
-    ----------
-    radius_m : float
-        Spacecraft's geocentric distance [m].
-    target_radius_m : float
-        Target's geocentric distance [m].
-    table : RetargetTable
-        Retarget capability W.
-    max_off_nadir_rad : float
-        Look cone [rad].
-
-    Returns
-    -------
-    float
-        Length [m].
+    bound (`real_planner.longest_stereo_strip_m`, same parameters and units) with x in place of
+    the pair's ``q_max / 2``. Returns the length [m].
     """
     x = min(table.max_angle_rad, max_off_nadir_rad)
     s = min(1.0, radius_m / target_radius_m * math.sin(x))
@@ -322,16 +296,11 @@ def sample_triplet_program(plan: RealTripletPlan, step_s: float = 1.0) -> Progra
         Times [s], angles [rad], rates [rad/s], accelerations [rad/s^2] (pitch, roll, yaw) and the
         phase of each sample: 0 image 1, 1 retarget, 2 image 2, 3 retarget, 4 image 3.
     """
-    step = _finite("step_s", step_s)
-    if step <= 0.0:
-        raise StereoInputError(f"step_s must be > 0 s (got {step_s!r})")
     tl = plan.timeline
     if tl is None:
+        _sample_grid(0.0, 0.0, step_s)             # a bad step is named first
         raise StereoInputError("triplet has no timeline; nothing to sample")
-    n = int(math.floor((tl.t_k3_s - tl.t_n1_s) / step + 1e-9))
-    t = tl.t_n1_s + step * np.arange(n + 1)
-    if tl.t_k3_s - t[-1] > 1e-9:
-        t = np.append(t, tl.t_k3_s)
+    t = _sample_grid(tl.t_n1_s, tl.t_k3_s, step_s)
     phase = np.select([t < tl.t_k1_s, t <= tl.t_n2_s, t < tl.t_k2_s, t <= tl.t_n3_s], [0, 1, 2, 3], 4)
     out = [np.empty((t.size, 3)) for _ in range(3)]
     for k, im in enumerate(plan.images):
