@@ -137,6 +137,7 @@ CHECKED = (
     "stereo_planner.real_planner",
     "stereo_planner.real_verification",
     "stereo_planner.schedule",
+    "stereo_planner.tri_stereo",
     "stereo_planner.targets",
 )
 # module -> why it is not checked yet (the goal, reached, is none; a module added here needs its

@@ -151,7 +151,19 @@ class RealTripletPlan:
     n_views = 3
 
     def program(self, step_s: float = 1.0) -> Program:
-        """Whole-triplet programme at a fixed step (:func:`sample_triplet_program`)."""
+        """Whole-triplet programme at a fixed step (:func:`sample_triplet_program`).
+
+        Parameters
+        ----------
+        step_s : float, optional
+            Sample step [s].
+
+        Returns
+        -------
+        Program
+            Times, angles, rates, accelerations and the phase of each sample (0 image 1,
+            1 retarget, 2 image 2, 3 retarget, 4 image 3).
+        """
         return sample_triplet_program(self, step_s)
 
     def summary(self) -> dict:
@@ -179,8 +191,23 @@ def longest_triplet_strip_m(radius_m, target_radius_m, table: RetargetTable, max
     The forward image must end looking at the last line while the near-nadir image starts on the
     first (one strip length behind) with no time to retarget, so the strip is at most the ground
     distance between the nadir and a look of ``x = min(q_max, max_off_nadir)``: half the pair's
-    bound (`real_planner.longest_stereo_strip_m`, same parameters and units) with x in place of
-    the pair's ``q_max / 2``. Returns the length [m].
+    bound (`real_planner.longest_stereo_strip_m`) with x in place of the pair's ``q_max / 2``.
+
+    Parameters
+    ----------
+    radius_m : float
+        Spacecraft's geocentric distance [m].
+    target_radius_m : float
+        Target's geocentric distance [m].
+    table : RetargetTable
+        Retarget capability W (its largest angle q_max).
+    max_off_nadir_rad : float
+        Look cone [rad].
+
+    Returns
+    -------
+    float
+        Length [m].
     """
     x = min(table.max_angle_rad, max_off_nadir_rad)
     s = min(1.0, radius_m / target_radius_m * math.sin(x))
