@@ -52,6 +52,7 @@ CHECKED = (
     "sat_campaign.sensitivity",
     "sat_campaign.statistics",
     "sat_campaign.threeaxis",
+    "sat_common.cdr",
     "sat_common.codecs",
     "sat_common.html_report",
     "sat_common.interface",
