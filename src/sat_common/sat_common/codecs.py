@@ -5,6 +5,9 @@ Encoders take the tick's stamp t_ns [ns since the epoch], the header frame and a
 (the nodes fly N = 1: a (3,) vector or a (1, 3) row) and return a message; decoders return numpy
 arrays with a leading run axis of 1, as the cores take them. Values pass through as float (an
 IEEE double each way), so a quantity that crosses a topic arrives with the bits it left with.
+The nodes publish and read the tick chain as serialised bytes (sat_common.cdr, no Python message
+objects); the `*_cdr` functions here give those bytes for the topics whose field mapping is not
+one to one (the odometries, the gyro), byte-identical to the messages the `*_msg` functions build.
 Imports the ROS message packages (the rosidl-generated classes, not rclpy), so the planner's
 message module and the in-process driver build the nodes' messages without rclpy; the cores that
 decode a message (the wheel_track controller) import this module only when a message arrives.
@@ -14,6 +17,7 @@ import math
 
 import numpy as np
 
+from . import cdr
 from .simtime import ns_from_stamp, stamp_from_ns
 
 
@@ -175,8 +179,7 @@ def odometry_arrays(msg):
 
 
 def odometry_is_valid(msg):
-    """Whether a /truth/odom message can be used: frame eci, finite values, no component above
-    1e12, a unit quaternion (within 1e-6) and a radius above 6000 km (MIN_RADIUS_M).
+    """Whether a /truth/odom message can be used (`odometry_values_valid` of its fields).
 
     Parameters
     ----------
@@ -189,14 +192,90 @@ def odometry_is_valid(msg):
         True when valid.
     """
     pp, o, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-    if msg.header.frame_id != "eci" or not finite(pp.x, pp.y, pp.z, o.x, o.y, o.z, o.w, tw.angular.x,
-                                                  tw.angular.y, tw.angular.z, tw.linear.x, tw.linear.y,
-                                                  tw.linear.z):
+    return odometry_values_valid(msg.header.frame_id, (pp.x, pp.y, pp.z), (o.x, o.y, o.z, o.w),
+                                 (tw.linear.x, tw.linear.y, tw.linear.z),
+                                 (tw.angular.x, tw.angular.y, tw.angular.z))
+
+
+def odometry_values_valid(frame_id, position_m, orientation_xyzw, linear_m_s, angular_rad_s):
+    """Whether /truth/odom values can be used: frame eci, finite values, no component above
+    1e12, a unit quaternion (within 1e-6) and a radius above 6000 km (MIN_RADIUS_M).
+
+    Parameters
+    ----------
+    frame_id : str
+        header.frame_id.
+    position_m : sequence of 3 float
+        pose.pose.position [m].
+    orientation_xyzw : sequence of 4 float
+        pose.pose.orientation.
+    linear_m_s : sequence of 3 float
+        twist.twist.linear [m/s].
+    angular_rad_s : sequence of 3 float
+        twist.twist.angular [rad/s].
+
+    Returns
+    -------
+    bool
+        True when valid.
+    """
+    if frame_id != "eci" or not finite(*position_m, *orientation_xyzw, *angular_rad_s, *linear_m_s):
         return False
-    if max(abs(pp.x), abs(pp.y), abs(pp.z), abs(tw.linear.x), abs(tw.linear.y), abs(tw.linear.z)) > 1e12:
+    px, py, pz = position_m
+    if max(abs(px), abs(py), abs(pz), *(abs(c) for c in linear_m_s)) > 1e12:
         return False
-    qn = o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w
-    return abs(qn - 1.0) < 1e-6 and pp.x * pp.x + pp.y * pp.y + pp.z * pp.z > MIN_RADIUS_M ** 2
+    qn = sum(c * c for c in orientation_xyzw)
+    return abs(qn - 1.0) < 1e-6 and px * px + py * py + pz * pz > MIN_RADIUS_M ** 2
+
+
+def truth_odometry_cdr(t_ns, r_eci_m, q_body_to_eci, omega_body_rad_s, v_body_m_s):
+    """/truth/odom of one run as CDR bytes (the fields of `truth_odometry_msg`).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    r_eci_m : array_like, shape (3,) or (1, 3)
+        Position in ECI [m].
+    q_body_to_eci : array_like, shape (4,) or (1, 4)
+        Attitude body -> ECI (x, y, z, w).
+    omega_body_rad_s : array_like, shape (3,) or (1, 3)
+        Body rate, body axes [rad/s] (twist.angular).
+    v_body_m_s : array_like, shape (3,) or (1, 3)
+        Orbital velocity in body axes [m/s] (twist.linear).
+
+    Returns
+    -------
+    bytes
+        The CDR message.
+    """
+    return cdr.odometry_msg(t_ns, "eci", "body", r_eci_m, q_body_to_eci, v_body_m_s, omega_body_rad_s)
+
+
+def truth_odometry_from_cdr(data):
+    """The values of a /truth/odom CDR message (the inverse of `truth_odometry_cdr`).
+
+    Parameters
+    ----------
+    data : bytes
+        The CDR message.
+
+    Returns
+    -------
+    t_ns : int
+        Stamp [ns].
+    frame_id : str
+        header.frame_id (eci when valid, `odometry_values_valid`).
+    r_eci, q_body_to_eci, omega_body, v_body : tuple of float
+        Position [m] (3), attitude (4), body rate [rad/s] (3), velocity in body axes [m/s] (3).
+
+    Raises
+    ------
+    sat_common.cdr.CdrError
+        Not a readable Odometry.
+    """
+    t_ns, frame, _child, r, q, lin, ang = cdr.decode_odometry(data)
+    return t_ns, frame, r, q, ang, lin
 
 
 # --- /sensors/orbit, /sensors/orbit_error (nav_msgs/Odometry, frame eci) ----------------------
@@ -226,6 +305,26 @@ def eci_odometry_msg(t_ns, r_m, v_m_s):
     lin = orb.twist.twist.linear
     lin.x, lin.y, lin.z = _xyz(v_m_s)
     return orb
+
+
+def eci_odometry_cdr(t_ns, r_m, v_m_s):
+    """`eci_odometry_msg` as CDR bytes.
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp [ns since the epoch] (the tick).
+    r_m : array_like, shape (3,) or (1, 3)
+        Position (or its error) in ECI [m].
+    v_m_s : array_like, shape (3,) or (1, 3)
+        Velocity (or its error) in ECI [m/s].
+
+    Returns
+    -------
+    bytes
+        The CDR message (child frame eci, identity orientation, zero angular rate).
+    """
+    return cdr.odometry_msg(t_ns, "eci", "eci", r_m, (0.0, 0.0, 0.0, 1.0), v_m_s, (0.0, 0.0, 0.0))
 
 
 # --- vectors: fields, torques, commands ------------------------------------------------------
@@ -382,6 +481,26 @@ def gyro_msg(t_ns, omega_rad_s, covariance_rad2_s2=None):
     av = imu.angular_velocity
     av.x, av.y, av.z = _xyz(omega_rad_s)
     return imu
+
+
+def gyro_cdr(t_ns, omega_rad_s, covariance_rad2_s2=None):
+    """`gyro_msg` as CDR bytes (frame body, orientation and acceleration marked absent).
+
+    Parameters
+    ----------
+    t_ns : int
+        Stamp: simulation time [ns].
+    omega_rad_s : array_like, shape (3,)
+        Measured body rate in body axes [rad/s].
+    covariance_rad2_s2 : array_like, shape (3, 3), optional
+        Rate covariance [(rad/s)^2].
+
+    Returns
+    -------
+    bytes
+        The CDR message.
+    """
+    return cdr.imu(t_ns, "body", omega_rad_s, covariance_rad2_s2)
 
 
 def gyro_array(msg):

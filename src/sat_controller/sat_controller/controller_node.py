@@ -7,14 +7,15 @@ input its law needs (`mode: bdot` needs the magnetometer only; the three-axis mo
 magnetometer, gyro, attitude and orbit; with wheels also the gyro and /sensors/wheels), then
 computes and publishes. `mode: wheel_track` also subscribes to /stereo/program and
 /stereo/timeline (latched, TRANSIENT_LOCAL: a late joiner gets them) and tracks the program. With wheels it publishes /actuators/wheel_torque_cmd (JointState,
-effort per wheel) every tick, zeros if the law drives no wheel (the dynamics waits for it)."""
+effort per wheel) every tick, zeros if the law drives no wheel (the dynamics waits for it).
+The tick's inputs and outputs are read and written as CDR bytes (sat_common.cdr: no Python
+message objects in the tick chain)."""
 import json
 
 import numpy as np
 
-from sat_common.codecs import (eci_odometry_array, gyro_array, joint_velocity_array,
-                               magnetic_field_array, quaternion_array)
-from sat_common.node_support import SimNode, finite, msg_class, run_node, set_stamp, stamp_ns
+from sat_common import cdr
+from sat_common.node_support import SimNode, finite, run_node
 from sat_common.parameters import ParameterError
 from sat_common.shared_parameters import SHARED
 from sat_dynamics.wheels import WheelSet
@@ -24,15 +25,28 @@ from .onboard import check_onboard_parameters
 from .parameters import CONTROLLER
 from .wheel_control import WHEEL_INPUT, controller_inputs_with_wheels
 
-Vector3Stamped = msg_class("geometry_msgs/msg/Vector3Stamped")
-JointState = msg_class("sensor_msgs/msg/JointState")
-String = msg_class("std_msgs/msg/String")
+def _orbit(data):
+    """(stamp, frame, (r [m], v [m/s]) in ECI) of a /sensors/orbit Odometry."""
+    t_ns, frame, _, r, _, v, _ = cdr.decode_odometry(data)
+    return t_ns, frame, r + v
 
 
-# each input's decoder (sat_common.codecs) and the frame its header must name
-DECODE = {"/sensors/magnetometer": (lambda msg: magnetic_field_array(msg)[0], "body"),
-          "/sensors/gyro": (gyro_array, "body"), "/sensors/attitude": (quaternion_array, "orbital"),
-          "/sensors/orbit": (eci_odometry_array, "eci"), WHEEL_INPUT: (joint_velocity_array, "body")}
+def _imu_rate(data):
+    """(stamp, frame, angular_velocity [rad/s]) of a /sensors/gyro Imu."""
+    t_ns, frame, _, w, _ = cdr.decode_imu(data)
+    return t_ns, frame, w
+
+
+def _joint_velocity(data):
+    """(stamp, frame, velocity [rad/s]) of a /sensors/wheels JointState."""
+    t_ns, frame, _, _, v, _ = cdr.decode_joint_state(data)
+    return t_ns, frame, v
+
+
+# each input's CDR decoder (t_ns, frame, values) and the frame its header must name
+DECODE = {"/sensors/magnetometer": (cdr.decode_vector3_stamped, "body"),
+          "/sensors/gyro": (_imu_rate, "body"), "/sensors/attitude": (cdr.decode_quaternion_stamped, "orbital"),
+          "/sensors/orbit": (_orbit, "eci"), WHEEL_INPUT: (_joint_velocity, "body")}
 
 
 def _cross_check(p):
@@ -66,7 +80,7 @@ class ControllerNode(SimNode):
         # the magnetometer last: the sensors node waits for its subscription before its first
         # message, so the other readers are announced (and matched) before it
         for topic in sorted(self.inputs, key=lambda t: t == "/sensors/magnetometer"):
-            self.make_subscription(topic, lambda msg, t=topic: self.on_input(t, msg))
+            self.make_subscription(topic, lambda data, t=topic: self.on_input(t, data), raw=True)
         if self.law.follows_program:   # wheel_track: the stereo program (latched)
             self.make_subscription("/stereo/program", self.on_program)
             self.make_subscription("/stereo/timeline", self.on_timeline)
@@ -106,22 +120,24 @@ class ControllerNode(SimNode):
         self.law.set_imaging(windows)
         self.get_logger().info("stereo image windows: " + ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in windows))
 
-    def on_input(self, topic, msg):
-        """Decode and hold one input of a tick (invalid frame or values, or an old tick, are counted);
-        compute once every input of the tick is held.
+    def on_input(self, topic, data):
+        """Decode and hold one input of a tick (an unreadable message, an invalid frame or values,
+        or an old tick, are counted); compute once every input of the tick is held.
 
         Parameters
         ----------
         topic : str
             The input topic (a DECODE key).
-        msg : message
-            Its message.
+        data : bytes
+            Its message, CDR.
         """
         decode, frame = DECODE[topic]
-        values = decode(msg)
-        t_ns = stamp_ns(msg)
         name = topic.rsplit("/", 1)[-1]
-        if msg.header.frame_id != frame or not finite(*values) or (
+        try:
+            t_ns, got_frame, values = decode(data)
+        except cdr.CdrError:
+            got_frame = None
+        if got_frame != frame or not finite(*values) or (
                 topic == WHEEL_INPUT and len(values) != self.wheels.n):
             self.count_fault(f"{name}:rejected_invalid")
             return
@@ -159,19 +175,13 @@ class ControllerNode(SimNode):
             meas["wheel_speed"] = got[WHEEL_INPUT]
             meas["wheel_momentum"] = self.wheels.momentum(meas["wheel_speed"], meas["gyro"])
         m = self.law.step_measurements(meas)[0]
-        cmd = Vector3Stamped()
-        set_stamp(cmd.header, t_ns, "body")
-        cmd.vector.x, cmd.vector.y, cmd.vector.z = float(m[0]), float(m[1]), float(m[2])
-        self.publish("/actuators/dipole_cmd", cmd)
+        self.publish("/actuators/dipole_cmd", cdr.vector3_stamped(t_ns, "body", m[:3]))
         if self.wheels.n:
             u = self.law.wheel_torque
-            js = JointState()
-            set_stamp(js.header, t_ns, "body")
-            js.name = self.wheels.names
-            js.effort = ([0.0] * self.wheels.n if u is None
-                         else [float(x) for x in np.asarray(u, dtype=float).reshape(-1)])
-            self.publish("/actuators/wheel_torque_cmd", js)
-        self.publish("/controller/mode", String(data=self.law.mode_names[int(self.law.mode[0])]))
+            self.publish("/actuators/wheel_torque_cmd", cdr.joint_state(
+                t_ns, "body", self.wheels.names,
+                effort=np.zeros(self.wheels.n) if u is None else np.asarray(u, dtype=float).reshape(-1)))
+        self.publish("/controller/mode", cdr.string_msg(self.law.mode_names[int(self.law.mode[0])]))
 
 
 def main(args=None):

@@ -13,6 +13,8 @@ as the in-process driver's, clips each commanded dipole axis to
 `plant.magnetorquer_max_dipole_Am2` (counted per axis in the exit stats and reported on
 /diagnostics), limits the wheel torques and integrates the tick. If the state ever becomes non-finite (an integration that diverged) the node logs
 one line, publishes nothing more and exits with EXIT_NONFINITE_STATE, so the bag closes.
+The tick chain's messages are read and written as CDR bytes (sat_common.cdr: no Python message
+objects per tick); an input it cannot read is counted as rejected_malformed.
 """
 import json
 import math
@@ -22,18 +24,18 @@ import time
 
 import numpy as np
 
-from sat_common.codecs import joint_state_msg, truth_odometry_msg, vector3_array, wrench_torque_array
+from sat_common import cdr
+from sat_common.codecs import truth_odometry_cdr
 from sat_common.interface import NODE_EXIT_NONFINITE_STATE
-from sat_common.node_support import (SimNode, finite, msg_class, run_node, set_stamp, stamp_ns)
+from sat_common.node_support import SimNode, finite, msg_class, run_node, set_stamp
 from sat_common.records import Command
 from sat_common.shared_parameters import SHARED
-from sat_common.simtime import stamp_from_ns, tick_of_ns
+from sat_common.simtime import tick_of_ns
 
 from .environment import orbit_state
 from .parameters import DYNAMICS, cross_check
 from .plant import build_plant, initial_state, n_ticks, odometry_fields
 
-Clock = msg_class("rosgraph_msgs/msg/Clock")
 DiagnosticArray = msg_class("diagnostic_msgs/msg/DiagnosticArray")
 DiagnosticStatus = msg_class("diagnostic_msgs/msg/DiagnosticStatus")
 KeyValue = msg_class("diagnostic_msgs/msg/KeyValue")
@@ -88,7 +90,7 @@ class DynamicsNode(SimNode):
             kind = INPUT_KIND.get(topic, "vector")
             type_name = INPUT_TYPE[kind]
             self._input_subs[topic] = self.make_subscription(topic, self._input_cb(topic, kind),
-                                                             type_name=type_name)
+                                                             type_name=type_name, raw=True)
         self.progress_sub = None
         if p["lockstep.recorder_max_lag_ticks"] > 0 and p["lockstep.enabled"]:
             self.progress_sub = self.make_subscription("/satsim/recorder_progress", self._on_progress)
@@ -108,29 +110,44 @@ class DynamicsNode(SimNode):
         if kind == "joint":
             return self._joint_cb(topic)
 
-        decode = wrench_torque_array if kind == "wrench" else vector3_array
+        if kind == "wrench":
+            def decode(data):
+                t_ns, frame, _force, torque = cdr.decode_wrench_stamped(data)
+                return t_ns, frame, torque
+        else:
+            decode = cdr.decode_vector3_stamped
 
-        def cb(msg):
-            tick = tick_of_ns(stamp_ns(msg), self.plant.tick_ns)
-            if msg.header.frame_id != "body":
-                self.reject(f"{topic}:rejected_frame", f"{topic}: rejected message in frame '{msg.header.frame_id}'")
+        def cb(data):
+            try:
+                t_ns, frame, v = decode(data)
+            except cdr.CdrError:
+                self.reject(f"{topic}:rejected_malformed", f"{topic}: rejected a message that is not "
+                            "little-endian CDR of its type")
+                return
+            tick = tick_of_ns(t_ns, self.plant.tick_ns)
+            if frame != "body":
+                self.reject(f"{topic}:rejected_frame", f"{topic}: rejected message in frame '{frame}'")
                 return
             if tick is None or tick < self.k:
                 self.reject(f"{topic}:rejected_stale", f"{topic}: rejected stale or off-tick stamp")
                 return
-            v = decode(msg)
             if not finite(*v):
                 self.reject(f"{topic}:rejected_nonfinite", f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
                 self.pending[topic][tick] = None   # answered, but invalid: hold the last valid
                 return
-            self.pending[topic][tick] = v
+            self.pending[topic][tick] = np.array(v)
         return cb
 
     def _joint_cb(self, topic):
         """Wheel torque command: JointState, effort[i] for wheel_i [N m]."""
-        def cb(msg):
-            tick = tick_of_ns(stamp_ns(msg), self.plant.tick_ns)
-            effort = list(msg.effort)
+        def cb(data):
+            try:
+                t_ns, _, _, _, _, effort = cdr.decode_joint_state(data)
+            except cdr.CdrError:
+                self.reject(f"{topic}:rejected_malformed", f"{topic}: rejected a message that is not "
+                            "little-endian CDR of its type")
+                return
+            tick = tick_of_ns(t_ns, self.plant.tick_ns)
             if len(effort) != self.wheels.n:
                 self.reject(f"{topic}:rejected_size", f"{topic}: rejected command with {len(effort)} efforts for {self.wheels.n} wheels")
                 return
@@ -220,13 +237,11 @@ class DynamicsNode(SimNode):
         t_s = t_ns / 1e9
         r, v = orbit_state(self.plant, t_s)
         r, q, w, vb = odometry_fields(self.q, self.w, r, v)
-        clock = Clock()
-        clock.clock.sec, clock.clock.nanosec = stamp_from_ns(t_ns)
-        self.publish("/clock", clock)
-        self.publish("/truth/odom", truth_odometry_msg(t_ns, r[0], q[0], w[0], vb[0]))
+        self.publish("/clock", cdr.clock(t_ns))
+        self.publish("/truth/odom", truth_odometry_cdr(t_ns, r[0], q[0], w[0], vb[0]))
         if self.wheels.n:
-            self.publish("/truth/wheels", joint_state_msg(
-                t_ns, self.wheels.names, position=np.zeros(self.wheels.n),
+            self.publish("/truth/wheels", cdr.joint_state(
+                t_ns, "body", self.wheels.names, position=np.zeros(self.wheels.n),
                 velocity=self.wheels.speed(self.h_wheels, self.w)[0], effort=self.wheel_torque[0]))
 
     def recorder_blocks(self):

@@ -1,8 +1,11 @@
 """Environment node: at each tick of /truth/odom, publishes the true geomagnetic field and the
 disturbance torques of paper A (1)-(6) in body axes, plus their held sum (a lockstep input of
-the dynamics) and total. Thin: the models are sat_dynamics.environment."""
-from sat_common.codecs import (magnetic_field_msg, odometry_arrays, odometry_is_valid,
-                               vector3_stamped_msg, wrench_torque_msg)
+the dynamics) and total. Thin: the models are sat_dynamics.environment. It reads and writes the
+messages as CDR bytes (sat_common.cdr: no Python message objects in the tick chain)."""
+import numpy as np
+
+from sat_common import cdr
+from sat_common.codecs import odometry_values_valid, truth_odometry_from_cdr
 from sat_common.node_support import SimNode, run_node
 from sat_common.shared_parameters import SHARED
 
@@ -16,6 +19,8 @@ TORQUE_TOPICS = {"gravity_gradient": "/environment/torque/gravity_gradient",
                  "solar_pressure": "/environment/torque/solar_pressure",
                  "held": "/environment/torque/held",
                  "total": "/environment/torque/total"}
+
+NO_FORCE = (0.0, 0.0, 0.0)     # the torque messages carry no force
 
 
 class EnvironmentNode(SimNode):
@@ -35,30 +40,33 @@ class EnvironmentNode(SimNode):
         self.last_ns = -1
         for t in ("/environment/magnetic_field", "/environment/magnetic_field_eci", *TORQUE_TOPICS.values()):
             self.make_publisher(t)
-        self.make_subscription("/truth/odom", self.on_odom)
+        self.make_subscription("/truth/odom", self.on_odom, raw=True)
 
-    def on_odom(self, msg):
+    def on_odom(self, data):
         """Evaluate the environment at a /truth/odom message and publish it.
 
         Parameters
         ----------
-        msg : nav_msgs/Odometry
-            The tick's truth (sat_common.codecs.truth_odometry_msg).
+        data : bytes
+            The tick's truth, CDR (sat_common.codecs.truth_odometry_cdr).
         """
-        if not odometry_is_valid(msg):
+        try:
+            t_ns, frame, r, q, w, vb = truth_odometry_from_cdr(data)
+        except cdr.CdrError:
+            t_ns = None
+        if t_ns is None or not odometry_values_valid(frame, r, q, vb, w):
             self.count_fault("truth_odom:rejected_invalid")
             return
-        t_ns, r, q, _w, _vb = odometry_arrays(msg)
+        r, q = np.array([r]), np.array([q])
         if t_ns <= self.last_ns:
             self.count_fault("truth_odom:rejected_out_of_order")
             return
         self.last_ns = t_ns
         env = self.model.evaluate(t_ns / 1e9, r, q)
-        self.publish("/environment/magnetic_field", magnetic_field_msg(t_ns, "body", env.field_body[0]))
-        self.publish("/environment/magnetic_field_eci",
-                     vector3_stamped_msg(t_ns, "eci", env.field_eci[0]))
+        self.publish("/environment/magnetic_field", cdr.magnetic_field(t_ns, "body", env.field_body[0]))
+        self.publish("/environment/magnetic_field_eci", cdr.vector3_stamped(t_ns, "eci", env.field_eci[0]))
         for key, topic in TORQUE_TOPICS.items():
-            self.publish(topic, wrench_torque_msg(t_ns, "body", getattr(env, key)[0]))
+            self.publish(topic, cdr.wrench_stamped(t_ns, "body", NO_FORCE, getattr(env, key)[0]))
 
 
 def main(args=None):

@@ -1,13 +1,13 @@
 """Sensors node: magnetometer, gyro, attitude determination and orbit knowledge with the Table 2
 errors of paper A, and the wheel tachometers when wheels exist (/truth/wheels -> /sensors/wheels).
 Publishes tick k once it holds /truth/odom, the true field (and the true wheel speeds) of tick k.
-Thin: the error models are sat_sensors.models."""
+Thin: the error models are sat_sensors.models. It reads and writes the messages as CDR bytes
+(sat_common.cdr: no Python message objects in the tick chain)."""
 import numpy as np
 
-from sat_common.codecs import (eci_odometry_msg, gyro_msg, joint_state_msg, magnetic_field_array,
-                               magnetic_field_msg, odometry_arrays, odometry_is_valid,
-                               quaternion_stamped_msg)
-from sat_common.node_support import SimNode, finite, run_node, stamp_ns
+from sat_common import cdr
+from sat_common.codecs import eci_odometry_cdr, gyro_cdr, odometry_values_valid, truth_odometry_from_cdr
+from sat_common.node_support import SimNode, finite, run_node
 from sat_common.shared_parameters import SHARED
 from sat_common.simtime import ns_to_seconds
 from sat_dynamics.attitude import quat_rotate
@@ -57,53 +57,64 @@ class SensorsNode(SimNode):
             self.make_publisher("/sensors/orbit_error")
         if self.wheels.n:
             self.make_publisher("/sensors/wheels")
-            self.make_subscription("/truth/wheels", self.on_wheels)
-        self.make_subscription("/truth/odom", self.on_odom)
-        self.make_subscription("/environment/magnetic_field", self.on_field)
+            self.make_subscription("/truth/wheels", self.on_wheels, raw=True)
+        self.make_subscription("/truth/odom", self.on_odom, raw=True)
+        self.make_subscription("/environment/magnetic_field", self.on_field, raw=True)
 
-    def on_wheels(self, msg):
+    def on_wheels(self, data):
         """Hold a tick's true wheel speeds (/truth/wheels); invalid ones are counted and dropped.
 
         Parameters
         ----------
-        msg : sensor_msgs/JointState
-            velocity [rad/s] per wheel, relative to the body.
+        data : bytes
+            sensor_msgs/JointState, CDR: velocity [rad/s] per wheel, relative to the body.
         """
-        v = list(msg.velocity)
-        if len(v) != self.wheels.n or not finite(*v):
+        try:
+            t_ns, _, _, _, v, _ = cdr.decode_joint_state(data)
+        except cdr.CdrError:
+            v = None
+        if v is None or len(v) != self.wheels.n or not finite(*v):
             self.count_fault("truth_wheels:rejected_invalid")
             return
-        self.wheel_speed[stamp_ns(msg)] = np.array([v], dtype=float)
-        self.try_publish(stamp_ns(msg))
+        self.wheel_speed[t_ns] = np.array([v], dtype=float)
+        self.try_publish(t_ns)
 
-    def on_odom(self, msg):
+    def on_odom(self, data):
         """Hold a tick's truth (/truth/odom); an invalid message is counted and dropped.
 
         Parameters
         ----------
-        msg : nav_msgs/Odometry
-            The tick's truth.
+        data : bytes
+            The tick's truth, CDR (sat_common.codecs.truth_odometry_cdr).
         """
-        if not odometry_is_valid(msg):
+        try:
+            t_ns, frame, r, q, w, vb = truth_odometry_from_cdr(data)
+        except cdr.CdrError:
+            t_ns = None
+        if t_ns is None or not odometry_values_valid(frame, r, q, vb, w):
             self.count_fault("truth_odom:rejected_invalid")
             return
-        self.odom[stamp_ns(msg)] = msg
-        self.try_publish(stamp_ns(msg))
+        self.odom[t_ns] = (r, q, w, vb)
+        self.try_publish(t_ns)
 
-    def on_field(self, msg):
+    def on_field(self, data):
         """Hold a tick's true field in body axes (/environment/magnetic_field).
 
         Parameters
         ----------
-        msg : sensor_msgs/MagneticField
-            Field [T], frame body (another frame or a non-finite value is counted and dropped).
+        data : bytes
+            sensor_msgs/MagneticField, CDR: field [T], frame body (another frame, a non-finite
+            value or an unreadable message is counted and dropped).
         """
-        B = magnetic_field_array(msg)
-        if msg.header.frame_id != "body" or not finite(*B[0]):
+        try:
+            t_ns, frame, B = cdr.decode_vector3_stamped(data)
+        except cdr.CdrError:
+            frame = None
+        if frame != "body" or not finite(*B):
             self.count_fault("magnetic_field:rejected_invalid")
             return
-        self.field[stamp_ns(msg)] = B
-        self.try_publish(stamp_ns(msg))
+        self.field[t_ns] = np.array([B])
+        self.try_publish(t_ns)
 
     def try_publish(self, t_ns):
         """Measure and publish tick t_ns once every input of it is held (older ticks are dropped).
@@ -123,7 +134,7 @@ class SensorsNode(SimNode):
             self.wheel_speed.pop(t_ns, None)
             return
         self.last_ns = t_ns
-        _, r, q, w, vb = odometry_arrays(self.odom.pop(t_ns))
+        r, q, w, vb = (np.array([a]) for a in self.odom.pop(t_ns))
         B = self.field.pop(t_ns)
         speed = self.wheel_speed.pop(t_ns, None)
         for d in (self.odom, self.field, self.wheel_speed):
@@ -131,15 +142,15 @@ class SensorsNode(SimNode):
                 del d[old]
         m = self.suite.measure(B, q, w, r, quat_rotate(q, vb).reshape(-1, 3), t_s=ns_to_seconds(t_ns))
         cov = self.covariances
-        self.publish("/sensors/magnetometer", magnetic_field_msg(t_ns, "body", m.magnetometer[0], cov["magnetometer"]))
-        self.publish("/sensors/gyro", gyro_msg(t_ns, m.gyro[0], cov["gyro"]))
-        self.publish("/sensors/attitude", quaternion_stamped_msg(t_ns, "orbital", m.attitude[0]))
-        self.publish("/sensors/orbit", eci_odometry_msg(t_ns, m.orbit_position[0], m.orbit_velocity[0]))
+        self.publish("/sensors/magnetometer", cdr.magnetic_field(t_ns, "body", m.magnetometer[0], cov["magnetometer"]))
+        self.publish("/sensors/gyro", gyro_cdr(t_ns, m.gyro[0], cov["gyro"]))
+        self.publish("/sensors/attitude", cdr.quaternion_stamped(t_ns, "orbital", m.attitude[0]))
+        self.publish("/sensors/orbit", eci_odometry_cdr(t_ns, m.orbit_position[0], m.orbit_velocity[0]))
         if self.publish_error:
-            self.publish("/sensors/orbit_error", eci_odometry_msg(t_ns, m.orbit_position_error[0],
+            self.publish("/sensors/orbit_error", eci_odometry_cdr(t_ns, m.orbit_position_error[0],
                                                                   m.orbit_velocity_error[0]))
         if self.wheels.n:
-            self.publish("/sensors/wheels", joint_state_msg(t_ns, self.wheels.names,
+            self.publish("/sensors/wheels", cdr.joint_state(t_ns, "body", self.wheels.names,
                                                             velocity=self.suite.tachometer(speed)[0]))
 
 

@@ -1,7 +1,8 @@
 """Issue 6 item 4: fuzz every subscription callback of every node with hypothesis-generated
 messages of the subscribed type (NaN/Inf, huge values, wrong frames, out-of-order and off-tick
-stamps; random bytes for the recorder's raw subscriptions). A callback must never raise: it
-publishes, holds the message for its tick, or counts a rejection."""
+stamps), serialised for the raw (CDR bytes) subscriptions of the tick chain; random bytes for
+every raw subscription. A callback must never raise: it publishes, holds the message for its
+tick, or counts a rejection."""
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -61,12 +62,30 @@ def test_typed_callbacks_never_raise(nodes, name, data):
     subs = subscriptions(node)
     assert subs, f"{name} subscribes to nothing?"
     for sub in subs:
-        if sub.raw:
-            continue
+        msg = fill(sub.msg_type(), data.draw)
         before = sum(node.published.values()) + sum(node.faults.values())
-        sub.callback(fill(sub.msg_type(), data.draw))
+        sub.callback(serialize_message(msg) if sub.raw else msg)
         after = sum(node.published.values()) + sum(node.faults.values())
         assert after >= before
+
+
+@pytest.mark.parametrize("name", ["environment", "sensors", "controller", "dynamics"])
+@given(blob=st.binary(max_size=120), data=st.data())
+@SETTINGS
+def test_raw_tick_callbacks_count_what_they_cannot_read(nodes, name, blob, data):
+    """Bytes that are not CDR of the topic's type (random, cut short, big-endian) are counted as
+    rejected, never raise."""
+    node = nodes[name]
+    subs = [s for s in subscriptions(node) if s.raw]
+    assert subs, f"{name} reads no topic as bytes?"
+    sub = data.draw(st.sampled_from(subs))
+    good = serialize_message(fill(sub.msg_type(), data.draw))
+    # cut to at most 30 bytes: shorter than any message of these types (rclpy's serialisation may
+    # carry trailing bytes, so a cut near its end could still hold the whole message)
+    payload = data.draw(st.sampled_from([blob, good[:data.draw(st.integers(0, 30))], b"\x00\x00" + good[2:]]))
+    before = sum(node.faults.values())
+    sub.callback(payload)
+    assert sum(node.faults.values()) == before + 1
 
 
 @given(blob=st.binary(max_size=80), text=st.text(max_size=60), data=st.data())
@@ -111,17 +130,17 @@ def test_rejections_are_counted(nodes):
     good.header.stamp.sec = 10
     good.pose.pose.position.x = 7.0e6
     good.pose.pose.orientation.w = 1.0
-    env.on_odom(good)
+    env.on_odom(serialize_message(good))
     f0 = dict(env.faults)
-    env.on_odom(good)                                   # same stamp again: out of order
+    env.on_odom(serialize_message(good))                                   # same stamp again: out of order
     bad = Odometry()
     bad.header.frame_id = "body"
     bad.header.stamp.sec = 11
-    env.on_odom(bad)                                    # wrong frame
+    env.on_odom(serialize_message(bad))                                    # wrong frame
     nan = Odometry()
     nan.header.frame_id = "eci"
     nan.header.stamp.sec = 12
     nan.pose.pose.position.x = float("nan")
-    env.on_odom(nan)
+    env.on_odom(serialize_message(nan))
     assert env.faults.get("truth_odom:rejected_out_of_order", 0) == f0.get("truth_odom:rejected_out_of_order", 0) + 1
     assert env.faults.get("truth_odom:rejected_invalid", 0) == f0.get("truth_odom:rejected_invalid", 0) + 2

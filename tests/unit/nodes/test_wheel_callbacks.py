@@ -6,6 +6,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
@@ -52,14 +53,17 @@ def test_wheel_callbacks_never_raise(nodes, name, data):
     m = joint(data.draw(st.integers(0, 100)), [data.draw(FLOATS) for _ in range(n)],
               [data.draw(FLOATS) for _ in range(n)])
     before = sum(node.published.values()) + sum(node.faults.values())
-    sub.callback(m)
+    sub.callback(serialize_message(m))
     assert sum(node.published.values()) + sum(node.faults.values()) >= before
 
 
 def test_dynamics_wheel_command_checks_are_counted(nodes):
     dyn = nodes["dynamics"]
     assert "/actuators/wheel_torque_cmd" in dyn.inputs and dyn.wheels.n == 4
-    cb = joint_subscription(dyn).callback
+    raw_cb = joint_subscription(dyn).callback
+
+    def cb(msg):
+        raw_cb(serialize_message(msg))
     f = dict(dyn.faults)
     cb(joint(200, [0.0, 0.0, 0.0]))
     cb(joint(201, [0.0, float("nan"), 0.0, 0.0]))

@@ -101,7 +101,7 @@ def test_imu_gyro_sample():
                                           angular_velocity_covariance=np.zeros(9) if c is None else c.ravel(),
                                           linear_acceleration=rb_vec((0, 0, 0)), linear_acceleration_covariance=absent)
             ref = both(codecs.gyro_msg(t, v, c), rb, "sensor_msgs/msg/Imu")
-            assert cdr.imu(t, "body", v, c) == ref
+            assert cdr.imu(t, "body", v, c) == ref == codecs.gyro_cdr(t, v, c)
             assert cdr.decode_imu(ref) == (t, "body", (0.0, 0.0, 0.0, 1.0), tuple(v.tolist()), (0.0, 0.0, 0.0))
     rb = T["sensor_msgs/msg/Imu"](header=rb_header(3, "imu"), orientation=rb_quat((0.1, 0.2, 0.3, 0.9)),
                                   orientation_covariance=np.zeros(9), angular_velocity=rb_vec((1, 2, 3)),
@@ -140,12 +140,14 @@ def test_odometry_truth_and_orbit_knowledge():
         q /= np.linalg.norm(q)
         ref = both(codecs.truth_odometry_msg(t, r, q, ang, lin), rb_odom(t, "eci", "body", r, q, lin, ang),
                    "nav_msgs/msg/Odometry")
-        assert cdr.odometry_msg(t, "eci", "body", r.reshape(1, 3), q, lin, ang) == ref
+        assert codecs.truth_odometry_cdr(t, r.reshape(1, 3), q, ang, lin) == ref
         assert cdr.decode_odometry(ref) == (t, "eci", "body", tuple(r.tolist()), tuple(q.tolist()),
                                             tuple(lin.tolist()), tuple(ang.tolist()))
+        assert codecs.truth_odometry_from_cdr(ref) == (t, "eci", tuple(r.tolist()), tuple(q.tolist()),
+                                                       tuple(ang.tolist()), tuple(lin.tolist()))
         ref = both(codecs.eci_odometry_msg(t, r, lin), rb_odom(t, "eci", "eci", r, (0, 0, 0, 1), lin, (0, 0, 0)),
                    "nav_msgs/msg/Odometry")
-        assert cdr.odometry_msg(t, "eci", "eci", r, (0.0, 0.0, 0.0, 1.0), lin, (0.0, 0.0, 0.0)) == ref
+        assert codecs.eci_odometry_cdr(t, r, lin) == ref
     for frame, child in [("", ""), ("a", "abc"), ("orbital", "abcdefgh"), ("abcd", "b")]:
         ref = bytes(STORE.serialize_cdr(rb_odom(9, frame, child, (1, 2, 3), (0, 0, 0, 1), (4, 5, 6), (7, 8, 9)),
                                         "nav_msgs/msg/Odometry"))
