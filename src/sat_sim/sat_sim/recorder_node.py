@@ -3,7 +3,9 @@ with metadata.yaml and the .mcap; rosbags' Writer fed with the raw CDR bytes), l
 message's sim-time stamp (header stamp, or /clock time for messages without a header).
 
 It reports progress on /satsim/recorder_progress (the dynamics' back-pressure, so a slow disk
-cannot make the graph lose messages) and closes the bag once every node's exit stats have
+cannot make the graph lose messages) every PROGRESS_EVERY_TICKS ticks, and within
+PROGRESS_MAX_AGE_S of wall time of the last tick it holds (not every tick: each report is a
+message the dynamics takes on its critical path), and closes the bag once every node's exit stats have
 arrived and it holds as many messages per topic as their publishers sent (or after a timeout).
 SIGINT/SIGTERM close the bag cleanly. Each topic's offered QoS (the contract's) goes into the
 bag's metadata (`sat_sim.bag_qos`), so a replay latches again what was latched.
@@ -35,6 +37,8 @@ _UNSTAMPED = {"std_msgs/msg/String"}
 _TIME = struct.Struct("<iI")
 # recorder parameter `compression` -> rosbags' mode (STORAGE: the MCAP writer's chunk compression)
 COMPRESSION = {"chunk": CompressionMode.STORAGE, "message": CompressionMode.MESSAGE}
+PROGRESS_EVERY_TICKS = 25     # report at least every 25 ticks recorded ...
+PROGRESS_MAX_AGE_S = 0.02     # ... and no later than 20 ms of wall time after a tick is complete
 
 
 def cdr_stamp_ns(data):
@@ -166,6 +170,7 @@ class RecorderNode(SimNode):
         self.stream_topics = {t for t in subscribed if TOPIC_BY_NAME[t].qos == STREAM}
         self.make_publisher("/satsim/recorder_progress")
         self.progress_tick = -1
+        self.progress_pending_since = None     # wall time since which a report is due
         self.expect = {n for n in p["expect_stats_from"] if n}
         self.stats_seen = {}
         self.all_stats_at = None
@@ -199,7 +204,7 @@ class RecorderNode(SimNode):
                 k = tick_of_ns(t_ns, self.tick_ns)
                 if k is not None:
                     self.last_tick[topic] = k
-                    if topic == "/clock" and k % 25 == 0:
+                    if topic == "/clock" and k % PROGRESS_EVERY_TICKS == 0:
                         self._report_progress()
             if topic == "/satsim/node_stats":
                 self._on_stats(data)
@@ -207,9 +212,17 @@ class RecorderNode(SimNode):
 
     def _report_progress(self):
         k = min(self.last_tick.values())
-        if k > self.progress_tick:
-            self.progress_tick = k
-            self.publish("/satsim/recorder_progress", String(data=json.dumps({"tick": k})))
+        if k <= self.progress_tick:
+            return
+        now = time.monotonic()
+        if k < self.progress_tick + PROGRESS_EVERY_TICKS and self.progress_pending_since is None:
+            self.progress_pending_since = now        # a report is due within PROGRESS_MAX_AGE_S
+            return
+        if k < self.progress_tick + PROGRESS_EVERY_TICKS and now - self.progress_pending_since < PROGRESS_MAX_AGE_S:
+            return
+        self.progress_tick = k
+        self.progress_pending_since = None
+        self.publish("/satsim/recorder_progress", String(data=json.dumps({"tick": k})))
 
     def _on_stats(self, data):
         from rclpy.serialization import deserialize_message
@@ -249,7 +262,9 @@ class RecorderNode(SimNode):
         executor : rclpy.executors.Executor
             The node's executor.
         """
-        executor.spin_once(timeout_sec=0.05)
+        due = self.progress_pending_since
+        executor.spin_once(timeout_sec=0.05 if due is None else
+                           min(0.05, max(0.0, PROGRESS_MAX_AGE_S - (time.monotonic() - due))))
         if self.last_tick and self.stream_topics:
             self._report_progress()
 
