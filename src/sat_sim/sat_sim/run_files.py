@@ -335,8 +335,12 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
     expect = [n for n in CORE_NODES if n != "controller" or not controller_cmd]
     resolved[RECORDER].update(output_dir=bag, provenance_file=prov_file, expect_stats_from=expect)
     sections = {n: dict(v) for n, v in resolved.items()}
+    # The graph's own nodes take time from the message stamps and never read their ROS clock:
+    # on sim time each would take every /clock message (a DDS delivery and a Python callback per
+    # node and tick, on the cores the tick chain runs on). A replacement controller's code may
+    # read its clock, so it runs on sim time.
     for n in sections:
-        sections[n]["use_sim_time"] = n != TICKING_NODE
+        sections[n]["use_sim_time"] = n == "controller" and bool(controller_cmd)
     from sat_dynamics.wheels import WheelSet
     has_wheels = WheelSet.from_parameters(resolved["dynamics"]).n > 0
     if not controller_cmd:   # our controller subscribes to what its mode needs

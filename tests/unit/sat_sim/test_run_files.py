@@ -76,7 +76,9 @@ def test_write_run_files_stereo(tmp_path):
     wait = json.loads(dyn["lockstep.wait_topics"])
     assert res["controller"]["mode"] == "wheel_track"
     assert wait["/stereo/program"] == [1, 2] and wait["/actuators/wheel_torque_cmd"] == [1, 2]
-    assert dyn["use_sim_time"] is False and written["sensors"]["ros__parameters"]["use_sim_time"] is True
+    # the graph's nodes read the message stamps, not their clock: none takes /clock
+    assert not any(written[n]["ros__parameters"]["use_sim_time"] for n in ("dynamics", "environment", "sensors",
+                                                                            "controller", "recorder"))
     assert written["recorder"]["ros__parameters"]["output_dir"] == f.bag
     prov = json.load(open(f.provenance_file))
     assert prov["scenario"] == "stereo" and prov["controller"] == "sat_controller/controller_node"
@@ -90,3 +92,6 @@ def test_write_run_files_replacement_controller(tmp_path):
     assert f.expect_stats == ["dynamics", "environment", "sensors"]
     wait = json.loads(f.sections["dynamics"]["lockstep.wait_topics"])
     assert wait["/sensors/gyro"] == [1, 2] and wait["/sensors/magnetometer"] == [1, 1]
+    # a replacement controller may read its clock: it alone runs on sim time
+    assert f.sections["controller"]["use_sim_time"] is True
+    assert not any(f.sections[n]["use_sim_time"] for n in ("dynamics", "environment", "sensors", "recorder"))
