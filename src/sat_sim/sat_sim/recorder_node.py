@@ -3,9 +3,9 @@ with metadata.yaml and the .mcap; rosbags' Writer fed with the raw CDR bytes), l
 message's sim-time stamp (header stamp, or /clock time for messages without a header).
 
 It reports progress on /satsim/recorder_progress (the dynamics' back-pressure, so a slow disk
-cannot make the graph lose messages) every PROGRESS_EVERY_TICKS ticks, and within
-PROGRESS_MAX_AGE_S of wall time of the last tick it holds (not every tick: each report is a
-message the dynamics takes on its critical path), and closes the bag once every node's exit stats have
+cannot make the graph lose messages) every PROGRESS_EVERY_TICKS ticks, and as soon as nothing has
+arrived for PROGRESS_IDLE_S (the dynamics waits on it): not every tick, as each report is a
+message the dynamics takes on its critical path, and closes the bag once every node's exit stats have
 arrived and it holds as many messages per topic as their publishers sent (or after a timeout).
 SIGINT/SIGTERM close the bag cleanly. Each topic's offered QoS (the contract's) goes into the
 bag's metadata (`sat_sim.bag_qos`), so a replay latches again what was latched.
@@ -37,8 +37,8 @@ _UNSTAMPED = {"std_msgs/msg/String"}
 _TIME = struct.Struct("<iI")
 # recorder parameter `compression` -> rosbags' mode (STORAGE: the MCAP writer's chunk compression)
 COMPRESSION = {"chunk": CompressionMode.STORAGE, "message": CompressionMode.MESSAGE}
-PROGRESS_EVERY_TICKS = 25     # report at least every 25 ticks recorded ...
-PROGRESS_MAX_AGE_S = 0.02     # ... and no later than 20 ms of wall time after a tick is complete
+PROGRESS_EVERY_TICKS = 25     # report every 25 ticks recorded ...
+PROGRESS_IDLE_S = 0.02        # ... and whenever nothing arrived for 20 ms of wall time
 
 
 def cdr_stamp_ns(data):
@@ -170,7 +170,7 @@ class RecorderNode(SimNode):
         self.stream_topics = {t for t in subscribed if TOPIC_BY_NAME[t].qos == STREAM}
         self.make_publisher("/satsim/recorder_progress")
         self.progress_tick = -1
-        self.progress_pending_since = None     # wall time since which a report is due
+        self.received = 0                      # messages taken (idle detection)
         self.expect = {n for n in p["expect_stats_from"] if n}
         self.stats_seen = {}
         self.all_stats_at = None
@@ -195,6 +195,7 @@ class RecorderNode(SimNode):
 
     def _writer_cb(self, topic, stamped):
         def cb(data):
+            self.received += 1
             t_ns = log_time_ns(self, topic, data, stamped)
             self._write(topic, t_ns, data)
             if topic in self.viewer_sources:
@@ -204,25 +205,15 @@ class RecorderNode(SimNode):
                 k = tick_of_ns(t_ns, self.tick_ns)
                 if k is not None:
                     self.last_tick[topic] = k
-                    if topic == "/clock" and k % PROGRESS_EVERY_TICKS == 0:
-                        self._report_progress()
             if topic == "/satsim/node_stats":
                 self._on_stats(data)
         return cb
 
-    def _report_progress(self):
+    def _report_progress(self, idle=False):
         k = min(self.last_tick.values())
-        if k <= self.progress_tick:
-            return
-        now = time.monotonic()
-        if k < self.progress_tick + PROGRESS_EVERY_TICKS and self.progress_pending_since is None:
-            self.progress_pending_since = now        # a report is due within PROGRESS_MAX_AGE_S
-            return
-        if k < self.progress_tick + PROGRESS_EVERY_TICKS and now - self.progress_pending_since < PROGRESS_MAX_AGE_S:
-            return
-        self.progress_tick = k
-        self.progress_pending_since = None
-        self.publish("/satsim/recorder_progress", String(data=json.dumps({"tick": k})))
+        if k > self.progress_tick and (idle or k >= self.progress_tick + PROGRESS_EVERY_TICKS):
+            self.progress_tick = k
+            self.publish("/satsim/recorder_progress", String(data=json.dumps({"tick": k})))
 
     def _on_stats(self, data):
         from rclpy.serialization import deserialize_message
@@ -255,18 +246,18 @@ class RecorderNode(SimNode):
         return exp
 
     def step(self, executor):
-        """Process callbacks for up to 0.05 s and report the recording progress.
+        """Process callbacks for up to PROGRESS_IDLE_S and report the recording progress (every
+        PROGRESS_EVERY_TICKS ticks, or at once when nothing arrived).
 
         Parameters
         ----------
         executor : rclpy.executors.Executor
             The node's executor.
         """
-        due = self.progress_pending_since
-        executor.spin_once(timeout_sec=0.05 if due is None else
-                           min(0.05, max(0.0, PROGRESS_MAX_AGE_S - (time.monotonic() - due))))
+        before = self.received
+        executor.spin_once(timeout_sec=PROGRESS_IDLE_S)
         if self.last_tick and self.stream_topics:
-            self._report_progress()
+            self._report_progress(idle=self.received == before)
 
     def done(self):
         """Whether every expected node's stats arrived and their messages are recorded (or the close
