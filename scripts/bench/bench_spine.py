@@ -6,7 +6,11 @@ over DDS and in-process (the compiled tick loop and the per-tick Python loop); a
 environment torques over a control tick costs compared with evaluating them at every integration
 step. Basilisk timed beside satsim in the same invocation: scripts/bench/bench_vs_basilisk.py.
 
-    scripts/bench/bench_spine.py [--repeats N] [--skip-dds]
+    scripts/bench/bench_spine.py [--repeats N] [--skip-dds] [--skip-in-process] [--skip-held]
+
+The DDS runs also print the steady state (ticks 1000 to the end, start-up and shutdown left out):
+wall time and the CPU time of all node processes per tick, read from /proc by the launcher's
+monitor; CPU time per tick is the figure that compares best on a shared machine.
 """
 import argparse  # noqa: E402
 import statistics  # noqa: E402
@@ -43,21 +47,47 @@ def bench_in_process(repeats):
               f"({steps / med:,.0f} steps/s)")
 
 
+def _proc_cpu_s(pids):
+    """CPU time [s] (user + system) of the processes, None when one is gone."""
+    total = 0
+    for pid in pids:
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            total += int(fields[11]) + int(fields[12])
+        except (OSError, IndexError, ValueError):
+            return None
+    return total / os.sysconf("SC_CLK_TCK")
+
+
 def bench_dds(repeats):
     from sat_sim.launcher import run_graph, summarize
     walls = []
     for i in range(repeats):
         res, _ = merged("reference_bdot")
+        steady = []
+
+        def monitor(pids, tick):
+            if tick is not None and tick >= 1000 and len(pids) >= 5:
+                cpu = _proc_cpu_s(pids.values())
+                if cpu is not None:
+                    steady.append((tick, time.monotonic(), cpu))
         with tempfile.TemporaryDirectory() as d:
             os.environ["ROS_DOMAIN_ID"] = str(90 + i)
             os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-            r = run_graph(res, d, "reference_bdot")
+            load = os.getloadavg()[0]
+            r = run_graph(res, d, "reference_bdot", monitor=monitor)
             s = summarize(r, "reference_bdot")
         walls.append(r["wall_s"])
         print(f"  DDS run {i + 1}: {r['wall_s']:.1f} s wall (processes start to bag closed), "
               f"{s['real_time_factor']}x real time, {17650 / r['wall_s']:,.0f} ticks/s, "
               f"{s['messages_recorded']} messages, lost {sum(s['messages_lost'].values())}, "
-              f"lockstep timeouts {s['lockstep_timeouts']}")
+              f"lockstep timeouts {s['lockstep_timeouts']}; load average {load:.2f} -> {os.getloadavg()[0]:.2f}")
+        if len(steady) >= 2 and steady[-1][0] > steady[0][0]:
+            (k0, t0, c0), (k1, t1, c1) = steady[0], steady[-1]
+            print(f"    steady state, ticks {k0}..{k1}: {1e3 * (t1 - t0) / (k1 - k0):.2f} ms wall per tick "
+                  f"({(k1 - k0) / (t1 - t0):.0f}x real time), node CPU {1e3 * (c1 - c0) / (k1 - k0):.2f} ms "
+                  "per tick (all node processes; target 800x = 1.25 ms wall per tick)")
     med = statistics.median(walls)
     print(f"DDS graph, reference_bdot 3 orbits: median {med:.1f} s wall (target <= 60 s, aim <= 30 s; "
           f"ratio to 60 s target {med / 60:.2f}), {17650 / med:.0f}x real time")
@@ -95,9 +125,11 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-dds", action="store_true")
+    ap.add_argument("--skip-in-process", action="store_true")
     ap.add_argument("--skip-held", action="store_true")
     a = ap.parse_args()
-    bench_in_process(a.repeats)
+    if not a.skip_in_process:
+        bench_in_process(a.repeats)
     if not a.skip_dds:
         bench_dds(a.repeats)
     if not a.skip_held:
