@@ -249,12 +249,30 @@ class SimNode(Node):
         """Hook called once before the exit stats are published."""
 
 
-_STOP = {"flag": False}
+_STOP = {"flag": False, "deferred": False}
 
 
 def _request_stop(signum, frame):  # noqa: ARG001
     _STOP["flag"] = True
-    raise StopRequested()
+    if not _STOP["deferred"]:
+        raise StopRequested()
+
+
+class StopDeferred:
+    """Context manager: a stop signal inside it only sets the flag (`stop_requested`), so the
+    block finishes (the recorder's write of a message into the bag is never cut in the middle);
+    `run_node` stops at its next loop turn. Not re-entrant."""
+
+    __slots__ = ()
+
+    def __enter__(self):
+        _STOP["deferred"] = True
+
+    def __exit__(self, *exc):
+        _STOP["deferred"] = False
+
+
+STOP_DEFERRED = StopDeferred()
 
 
 def stop_requested():

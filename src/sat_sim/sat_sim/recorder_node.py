@@ -23,7 +23,7 @@ from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, W
 from rosbags.typesys import Stores, get_typestore
 
 from sat_common.interface import META_TOPICS, STREAM, TOPIC_BY_NAME, default_recorded_topics
-from sat_common.node_support import SimNode, msg_class, run_node
+from sat_common.node_support import STOP_DEFERRED, SimNode, msg_class, run_node
 from sat_common.parameters import ParameterError
 from sat_common.simtime import ns_from_stamp, tick_of_ns
 from sat_common.shared_parameters import SHARED
@@ -196,11 +196,12 @@ class RecorderNode(SimNode):
     def _writer_cb(self, topic, stamped):
         def cb(data):
             self.received += 1
-            t_ns = log_time_ns(self, topic, data, stamped)
-            self._write(topic, t_ns, data)
-            if topic in self.viewer_sources:
-                for out in derived_messages(self, topic, data):
-                    self._write(*out)
+            with STOP_DEFERRED:        # a stop signal must not cut a record of the bag in two
+                t_ns = log_time_ns(self, topic, data, stamped)
+                self._write(topic, t_ns, data)
+                if topic in self.viewer_sources:
+                    for out in derived_messages(self, topic, data):
+                        self._write(*out)
             if topic in self.stream_topics:
                 k = tick_of_ns(t_ns, self.tick_ns)
                 if k is not None:
