@@ -278,6 +278,27 @@ def truth_odometry_from_cdr(data):
     return t_ns, frame, r, q, ang, lin
 
 
+def valid_truth_odometry(data):
+    """The values of a usable /truth/odom CDR message, None when it cannot be read or is invalid
+    (`odometry_values_valid`): what the environment and the sensors take.
+
+    Parameters
+    ----------
+    data : bytes
+        The CDR message.
+
+    Returns
+    -------
+    tuple or None
+        (t_ns, r_eci, q_body_to_eci, omega_body, v_body) as `truth_odometry_from_cdr` gives them.
+    """
+    try:
+        t_ns, frame, r, q, w, vb = truth_odometry_from_cdr(data)
+    except cdr.CdrError:
+        return None
+    return (t_ns, r, q, w, vb) if odometry_values_valid(frame, r, q, vb, w) else None
+
+
 # --- /sensors/orbit, /sensors/orbit_error (nav_msgs/Odometry, frame eci) ----------------------
 def eci_odometry_msg(t_ns, r_m, v_m_s):
     """Odometry in frame eci (/sensors/orbit, /sensors/orbit_error): position, velocity,

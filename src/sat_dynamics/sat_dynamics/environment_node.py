@@ -5,7 +5,7 @@ messages as CDR bytes (sat_common.cdr: no Python message objects in the tick cha
 import numpy as np
 
 from sat_common import cdr
-from sat_common.codecs import odometry_values_valid, truth_odometry_from_cdr
+from sat_common.codecs import valid_truth_odometry
 from sat_common.node_support import SimNode, run_node
 from sat_common.shared_parameters import SHARED
 
@@ -50,13 +50,11 @@ class EnvironmentNode(SimNode):
         data : bytes
             The tick's truth, CDR (sat_common.codecs.truth_odometry_cdr).
         """
-        try:
-            t_ns, frame, r, q, w, vb = truth_odometry_from_cdr(data)
-        except cdr.CdrError:
-            t_ns = None
-        if t_ns is None or not odometry_values_valid(frame, r, q, vb, w):
+        truth = valid_truth_odometry(data)
+        if truth is None:
             self.count_fault("truth_odom:rejected_invalid")
             return
+        t_ns, r, q, _w, _vb = truth
         r, q = np.array([r]), np.array([q])
         if t_ns <= self.last_ns:
             self.count_fault("truth_odom:rejected_out_of_order")

@@ -6,7 +6,7 @@ Thin: the error models are sat_sensors.models. It reads and writes the messages 
 import numpy as np
 
 from sat_common import cdr
-from sat_common.codecs import eci_odometry_cdr, gyro_cdr, odometry_values_valid, truth_odometry_from_cdr
+from sat_common.codecs import eci_odometry_cdr, gyro_cdr, valid_truth_odometry
 from sat_common.node_support import SimNode, finite, run_node
 from sat_common.shared_parameters import SHARED
 from sat_common.simtime import ns_to_seconds
@@ -87,15 +87,12 @@ class SensorsNode(SimNode):
         data : bytes
             The tick's truth, CDR (sat_common.codecs.truth_odometry_cdr).
         """
-        try:
-            t_ns, frame, r, q, w, vb = truth_odometry_from_cdr(data)
-        except cdr.CdrError:
-            t_ns = None
-        if t_ns is None or not odometry_values_valid(frame, r, q, vb, w):
+        truth = valid_truth_odometry(data)
+        if truth is None:
             self.count_fault("truth_odom:rejected_invalid")
             return
-        self.odom[t_ns] = (r, q, w, vb)
-        self.try_publish(t_ns)
+        self.odom[truth[0]] = truth[1:]
+        self.try_publish(truth[0])
 
     def on_field(self, data):
         """Hold a tick's true field in body axes (/environment/magnetic_field).

@@ -208,3 +208,17 @@ def test_decoders_refuse_what_they_cannot_read():
     with pytest.raises(cdr.CdrError):
         cdr.decode_vector3_stamped(bytes(bad))
     assert issubclass(cdr.CdrError, ValueError)
+
+
+def test_valid_truth_odometry():
+    """What the environment and the sensors accept of /truth/odom: frame eci, finite, a unit
+    quaternion, a radius above 6000 km; anything else (or unreadable bytes) is None."""
+    ok = codecs.truth_odometry_cdr(7, [7.0e6, 0.0, 0.0], [0.0, 0.0, 0.6, 0.8], [1e-3, 0.0, 0.0], [0.0, 7.5e3, 0.0])
+    assert codecs.valid_truth_odometry(ok) == (7, (7.0e6, 0.0, 0.0), (0.0, 0.0, 0.6, 0.8), (1e-3, 0.0, 0.0),
+                                               (0.0, 7.5e3, 0.0))
+    for bad in (cdr.odometry_msg(7, "body", "body", [7.0e6, 0, 0], [0, 0, 0, 1], [0, 0, 0], [0, 0, 0]),
+                codecs.truth_odometry_cdr(7, [7.0e6, 0, 0], [0, 0, 0, 1], [math.nan, 0, 0], [0, 0, 0]),
+                codecs.truth_odometry_cdr(7, [7.0e6, 0, 0], [0, 0, 0.5, 0.5], [0, 0, 0], [0, 0, 0]),
+                codecs.truth_odometry_cdr(7, [5.0e6, 0, 0], [0, 0, 0, 1], [0, 0, 0], [0, 0, 0]),
+                ok[:40], b"\x00\x00" + ok[2:]):
+        assert codecs.valid_truth_odometry(bad) is None
