@@ -3,7 +3,9 @@ with metadata.yaml and the .mcap; rosbags' Writer fed with the raw CDR bytes), l
 message's sim-time stamp (header stamp, or /clock time for messages without a header).
 
 It reports progress on /satsim/recorder_progress (the dynamics' back-pressure, so a slow disk
-cannot make the graph lose messages) and closes the bag once every node's exit stats have
+cannot make the graph lose messages) every PROGRESS_EVERY_TICKS ticks, and as soon as nothing has
+arrived for PROGRESS_IDLE_S (the dynamics waits on it): not every tick, as each report is a
+message the dynamics takes on its critical path, and closes the bag once every node's exit stats have
 arrived and it holds as many messages per topic as their publishers sent (or after a timeout).
 SIGINT/SIGTERM close the bag cleanly. Each topic's offered QoS (the contract's) goes into the
 bag's metadata (`sat_sim.bag_qos`), so a replay latches again what was latched.
@@ -21,7 +23,7 @@ from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, W
 from rosbags.typesys import Stores, get_typestore
 
 from sat_common.interface import META_TOPICS, STREAM, TOPIC_BY_NAME, default_recorded_topics
-from sat_common.node_support import SimNode, msg_class, run_node
+from sat_common.node_support import STOP_DEFERRED, SimNode, msg_class, run_node
 from sat_common.parameters import ParameterError
 from sat_common.simtime import ns_from_stamp, tick_of_ns
 from sat_common.shared_parameters import SHARED
@@ -35,6 +37,8 @@ _UNSTAMPED = {"std_msgs/msg/String"}
 _TIME = struct.Struct("<iI")
 # recorder parameter `compression` -> rosbags' mode (STORAGE: the MCAP writer's chunk compression)
 COMPRESSION = {"chunk": CompressionMode.STORAGE, "message": CompressionMode.MESSAGE}
+PROGRESS_EVERY_TICKS = 25     # report every 25 ticks recorded ...
+PROGRESS_IDLE_S = 0.02        # ... and whenever nothing arrived for 20 ms of wall time
 
 
 def cdr_stamp_ns(data):
@@ -166,6 +170,7 @@ class RecorderNode(SimNode):
         self.stream_topics = {t for t in subscribed if TOPIC_BY_NAME[t].qos == STREAM}
         self.make_publisher("/satsim/recorder_progress")
         self.progress_tick = -1
+        self.received = 0                      # messages taken (idle detection)
         self.expect = {n for n in p["expect_stats_from"] if n}
         self.stats_seen = {}
         self.all_stats_at = None
@@ -190,24 +195,24 @@ class RecorderNode(SimNode):
 
     def _writer_cb(self, topic, stamped):
         def cb(data):
-            t_ns = log_time_ns(self, topic, data, stamped)
-            self._write(topic, t_ns, data)
-            if topic in self.viewer_sources:
-                for out in derived_messages(self, topic, data):
-                    self._write(*out)
+            self.received += 1
+            with STOP_DEFERRED:        # a stop signal must not cut a record of the bag in two
+                t_ns = log_time_ns(self, topic, data, stamped)
+                self._write(topic, t_ns, data)
+                if topic in self.viewer_sources:
+                    for out in derived_messages(self, topic, data):
+                        self._write(*out)
             if topic in self.stream_topics:
                 k = tick_of_ns(t_ns, self.tick_ns)
                 if k is not None:
                     self.last_tick[topic] = k
-                    if topic == "/clock" and k % 25 == 0:
-                        self._report_progress()
             if topic == "/satsim/node_stats":
                 self._on_stats(data)
         return cb
 
-    def _report_progress(self):
+    def _report_progress(self, idle=False):
         k = min(self.last_tick.values())
-        if k > self.progress_tick:
+        if k > self.progress_tick and (idle or k >= self.progress_tick + PROGRESS_EVERY_TICKS):
             self.progress_tick = k
             self.publish("/satsim/recorder_progress", String(data=json.dumps({"tick": k})))
 
@@ -242,16 +247,18 @@ class RecorderNode(SimNode):
         return exp
 
     def step(self, executor):
-        """Process callbacks for up to 0.05 s and report the recording progress.
+        """Process callbacks for up to PROGRESS_IDLE_S and report the recording progress (every
+        PROGRESS_EVERY_TICKS ticks, or at once when nothing arrived).
 
         Parameters
         ----------
         executor : rclpy.executors.Executor
             The node's executor.
         """
-        executor.spin_once(timeout_sec=0.05)
+        before = self.received
+        executor.spin_once(timeout_sec=PROGRESS_IDLE_S)
         if self.last_tick and self.stream_topics:
-            self._report_progress()
+            self._report_progress(idle=self.received == before)
 
     def done(self):
         """Whether every expected node's stats arrived and their messages are recorded (or the close
