@@ -175,26 +175,34 @@ def merged_node_parameters(resolved):
 def planner_section(path, overrides=()):
     """Parameters of the optional stereo_planner node of a scenario (None if the scenario has no
     'stereo_planner' section), checked against the planner node's schema
-    (stereo_planner.parameters.STEREO_PLANNER: names, types, option choices).
+    (stereo_planner.parameters.STEREO_PLANNER: names, types, option choices); the shared
+    orbit, epoch and run parameters it reads (`REAL_ORBIT_PARAMETERS`) come from '/**' and the
+    un-prefixed overrides, as for every node.
 
     Parameters
     ----------
     path : str
         Scenario YAML.
     overrides : sequence of (str, object), optional
-        Overrides; the 'stereo_planner:name' ones apply.
+        Overrides; the 'stereo_planner:name' ones and the un-prefixed shared ones apply.
 
     Returns
     -------
     dict or None
         The resolved planner parameters.
     """
-    from stereo_planner.parameters import STEREO_PLANNER
+    from stereo_planner.parameters import REAL_ORBIT_PARAMETERS, STEREO_PLANNER
     sections = load_parameter_file(path)
     if "stereo_planner" not in sections:
         return None
-    items = list(sections["stereo_planner"].items()) + [
-        (n.split(":", 1)[1], v) for n, v in overrides if n.startswith("stereo_planner:")]
+    # the shared orbit/epoch/run parameters the planner reads ('/**' and un-prefixed --set),
+    # so the planner's orbit is the truth's (target_mode real)
+    items = [(n, v) for n, v in sections.get("/**", {}).items() if n in REAL_ORBIT_PARAMETERS]
+    items += list(sections["stereo_planner"].items())
+    for n, v in overrides:
+        target, _, name = n.rpartition(":")
+        if target == "stereo_planner" or (not target and name in REAL_ORBIT_PARAMETERS):
+            items.append((name, v))
     return STEREO_PLANNER.resolve(dict(items))
 
 

@@ -45,6 +45,10 @@ TIMELINE = "/stereo/timeline"
 TRUTH_WHEELS = "/truth/wheels"
 WHEEL_CMD = "/actuators/wheel_torque_cmd"
 MISS_LIMIT_M = 1000.0
+#: Footprint check of a real target's pair: every line's boresight within half the 100 m line
+#: spacing of its planned ground line (never on the neighbour's), the tolerance issue 17 sets for
+#: the plan's own images.
+REAL_FOOTPRINT_LIMIT_M = 50.0
 
 
 def is_stereo_bag(path):
@@ -300,14 +304,8 @@ def image_metrics(plan, t0, truth, raan_rad, miss_limit_m=MISS_LIMIT_M):
             images.append(rep)
             continue
         r, v, q = interpolate_truth(truth, t_lines)
-        q_bo = attitude_to_orbital(q, r, v)
-        q_plan = body_quaternion(im.angles_rad)
-        err = (Rotation.from_quat(q_plan).inv() * Rotation.from_quat(q_bo)).magnitude()
-        bz = np.array([0.0, 0.0, -1.0])
-        b_true = Rotation.from_quat(q_bo).apply(bz)
-        b_plan = Rotation.from_quat(q_plan).apply(bz)
-        bore = np.arccos(np.clip(np.sum(b_true * b_plan, 1), -1.0, 1.0))
-        b_eci = Rotation.from_quat(q).apply(bz)
+        err, bore = _pointing(attitude_to_orbital(q, r, v), body_quaternion(im.angles_rad))
+        b_eci = Rotation.from_quat(q).apply([0.0, 0.0, -1.0])
         hit = ground_points_from_state(plan.task, im.t_s, r @ to_planner.T, b_eci @ to_planner.T)
         miss = great_circle_distance_m(plan.task, hit, centres)
         fin = np.isfinite(miss)
@@ -318,6 +316,74 @@ def image_metrics(plan, t0, truth, raan_rad, miss_limit_m=MISS_LIMIT_M):
                            "worst_line": int(np.argmax(np.where(fin, miss, -1.0))) + 1},
                    lines_off_earth=int(np.sum(~fin)),
                    lines_within_limit=int(np.sum(miss <= miss_limit_m)))
+        images.append(rep)
+        series.append((t_lines, err, miss))
+    return images, series, covered
+
+
+def _pointing(q_bo, q_plan):
+    """Principal angle truth vs plan and the angle between their body -z boresights (M,) [rad]."""
+    err = (Rotation.from_quat(q_plan).inv() * Rotation.from_quat(q_bo)).magnitude()
+    bz = np.array([0.0, 0.0, -1.0])
+    b_true = Rotation.from_quat(q_bo).apply(bz)
+    b_plan = Rotation.from_quat(q_plan).apply(bz)
+    return err, np.arccos(np.clip(np.sum(b_true * b_plan, 1), -1.0, 1.0))
+
+
+def real_image_metrics(plan, truth, miss_limit_m=MISS_LIMIT_M, footprint_limit_m=REAL_FOOTPRINT_LIMIT_M):
+    """`image_metrics` of a real target's pair (`stereo_planner.real_planner.RealStereoPlan`,
+    sim time = plan time after the epoch): at each planned line time the recorded TRUTH position
+    (GCRS) and attitude (body -> GCRS) give the body -z boresight, cast onto the WGS-84 ellipsoid
+    at the strip's height with the epoch's Earth rotation (`real_verification.ray_cast_gcrs`, the
+    plan verification's ray cast); the miss is the distance to the plan's ground line centre
+    (ITRS). Pointing error: truth attitude relative to the truth orbital frame (A-2) vs the plan's
+    body -> orbital attitude of the line.
+
+    Parameters
+    ----------
+    plan : RealStereoPlan
+        The plan flown (with images).
+    truth : dict
+        t_s (K,), r_eci (K, 3) GCRS, q (K, 4) body -> GCRS, omega (K, 3), v_body (K, 3)
+        (sat_sim.bag.truth_arrays).
+    miss_limit_m : float, optional
+        Ground miss counted as within the acquisition limit [m].
+    footprint_limit_m : float, optional
+        Footprint check: largest miss of any line [m].
+
+    Returns
+    -------
+    images, series, covered
+        As `image_metrics`; each image also has ``footprint`` {limit_m, max_m, mean_m, passed}.
+    """
+    from stereo_planner.real_verification import ray_cast_gcrs
+    src = plan.ephemeris.source
+    images, series, covered = [], [], True
+    for i, im in enumerate(plan.images):
+        t_lines = im.t_s
+        rep = {"image": i + 1, "t_start": float(t_lines[0]), "t_end": float(t_lines[-1]),
+               "lines": int(t_lines.size)}
+        if t_lines[-1] > truth["t_s"][-1] or t_lines[0] < truth["t_s"][0]:
+            rep["covered"] = covered = False
+            images.append(rep)
+            continue
+        r, v, q = interpolate_truth(truth, t_lines)
+        err, bore = _pointing(attitude_to_orbital(q, r, v), im.q_body_to_orbital)
+        b_gcrs = Rotation.from_quat(q).apply([0.0, 0.0, -1.0])
+        hit = ray_cast_gcrs(src.epoch, t_lines, r, b_gcrs, plan.strip.height_m, src.dut1_s)
+        miss = np.linalg.norm(hit - im.ground_itrs_m, axis=-1)
+        miss = np.where(np.isnan(miss), np.inf, miss)
+        fin = np.isfinite(miss)
+        mf = miss[fin] if fin.any() else np.array([np.nan])
+        worst = float(np.max(miss))
+        rep.update(covered=True, pointing_error_deg=_stats_deg(err), boresight_error_deg=_stats_deg(bore),
+                   miss_m={"max": float(mf.max()), "mean": float(mf.mean()),
+                           "three_sigma": float(abs(mf.mean()) + 3 * mf.std()),
+                           "worst_line": int(np.argmax(np.where(fin, miss, -1.0))) + 1},
+                   lines_off_earth=int(np.sum(~fin)),
+                   lines_within_limit=int(np.sum(miss <= miss_limit_m)),
+                   footprint={"limit_m": footprint_limit_m, "max_m": worst,
+                              "mean_m": float(mf.mean()), "passed": bool(worst <= footprint_limit_m)})
         images.append(rep)
         series.append((t_lines, err, miss))
     return images, series, covered
@@ -365,8 +431,13 @@ def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M, out_dir=None, plots=Fals
             raise BagError(f"{path}: the recorded timeline does not match the recorded planner "
                            f"parameters ({k})")
     truth = d["truth"]
-    images, series, covered = image_metrics(plan, t0, truth, np.radians(dyn.get("orbit.raan_deg", 0.0)),
-                                            miss_limit_m)
+    real = prov["stereo_planner"].get("target_mode", "paper") == "real"
+    if real:
+        images, series, covered = real_image_metrics(plan, truth, miss_limit_m)
+        out["target"] = plan.summary()["strip"]
+    else:
+        images, series, covered = image_metrics(plan, t0, truth, np.radians(dyn.get("orbit.raan_deg", 0.0)),
+                                                miss_limit_m)
     out["images"] = images
     out["wheels"] = _wheel_report(d, dyn, ctl, truth, plan, t0)
     if plots:
@@ -384,6 +455,10 @@ def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M, out_dir=None, plots=Fals
                          f"image {worst['image']}: {worst['lines'] - worst['lines_within_limit']} lines "
                          f"miss by more than {miss_limit_m:.0f} m (max {worst['miss_m']['max']:.0f} m"
                          + (f"; {worst['lines_off_earth']} lines off the Earth)" if worst["lines_off_earth"] else ")"))
+    if real and covered:
+        fp = [im["footprint"] for im in images]
+        out["footprint"] = {"limit_m": REAL_FOOTPRINT_LIMIT_M, "max_m": [f["max_m"] for f in fp],
+                            "mean_m": [f["mean_m"] for f in fp], "passed": all(f["passed"] for f in fp)}
     hits = [x for x in (out["wheels"] or {}).get("limits", []) if x["hit"]]
     if hits:
         out["limits_hit"] = [f"{x['quantity']}: wheel {x['worst_wheel']} peak {max(x['peak']):.4g} vs "
@@ -497,6 +572,15 @@ def format_stereo_summary(s):
                          f"(margin {min(dm['torque_margin']):+.0%})")
     for x in s.get("limits_hit", []):
         lines.append(f"  limit hit: {x}")
+    fp = s.get("footprint")
+    if fp:
+        t = s.get("target", {})
+        lines.append(f"  real target {t.get('name', '')} ({t.get('latitude_deg', 0):.4f}, "
+                     f"{t.get('longitude_deg', 0):.4f} deg, azimuth {t.get('azimuth_deg', 0):.1f} deg, "
+                     f"{t.get('length_m', 0) / 1e3:.1f} km): footprint on WGS-84 max miss "
+                     + ", ".join(f"image {i + 1} {m:.1f} m (mean {a:.1f})"
+                                 for i, (m, a) in enumerate(zip(fp["max_m"], fp["mean_m"])))
+                     + f" vs {fp['limit_m']:.0f} m: {'PASSED' if fp['passed'] else 'FAILED'}")
     lines.append(f"  stereo pair {'ACQUIRED' if s.get('acquired') else 'NOT ACQUIRED'} "
                  f"(criterion: every line's miss <= {s['miss_limit_m']:.0f} m): {s.get('reason', '')}")
     return "\n".join(lines)

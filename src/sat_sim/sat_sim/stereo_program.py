@@ -18,14 +18,15 @@ def attach_stereo_program(controller, planner_params):
 
     Returns
     -------
-    stereo_planner.planner.StereoPlan
-        The plan.
+    stereo_planner.planner.StereoPlan or stereo_planner.real_planner.RealStereoPlan
+        The plan (a real target's with ``target_mode: real``).
     """
-    from stereo_planner.messages import program_to_msg, timeline_to_json
-    from stereo_planner.parameters import plan_from_parameters
+    from stereo_planner.messages import published_program_msg, timeline_to_json
+    from stereo_planner.parameters import PARAMETERS, plan_from_parameters
     plan, step, t0 = plan_from_parameters(planner_params)
     tl = json.loads(timeline_to_json(plan, t0))
     if tl["t_n1"] is not None:
         controller.set_imaging([(tl["t_n1"], tl["t_k1"]), (tl["t_n2"], tl["t_k2"])])
-    controller.set_program_msg(program_to_msg(plan, step, t0))
+    controller.set_program_msg(published_program_msg(plan, step, t0,
+                                                     planner_params.get("program_ramp_s", PARAMETERS["program_ramp_s"])))
     return plan

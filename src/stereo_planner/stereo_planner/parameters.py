@@ -13,10 +13,19 @@ from __future__ import annotations
 import math
 
 from sat_common.parameters import Param, ParameterSchema
+from sat_common.shared_parameters import SHARED
 
 from .errors import StereoInputError
 from .planner import OPTION_CHOICES, PlannerOptions, StereoTask, plan_stereo_pair
 from .retarget import RetargetTable, bang_bang_retarget_table
+
+
+#: The shared `/**` parameters the planner reads in target_mode real (the simulation's orbit,
+#: epoch and run length: plan and truth fly the same orbit).
+REAL_ORBIT_PARAMETERS = ("epoch_utc", "earth.rotation", "earth.dut1_s", "earth.mu_m3_s2",
+                         "orbit.source", "orbit.tle_line1", "orbit.tle_line2", "orbit.state_form",
+                         "orbit.state_gcrs", "orbit.state_elements", "orbit.zonal_degree",
+                         "run.duration_s", "run.orbits")
 
 
 def _option(name, description):
@@ -53,7 +62,26 @@ STEREO_PLANNER = ParameterSchema("stereo_planner", [
           "default table)", "deg"),
     Param("retarget_table_times_s", [0.0], "retarget table times (one element: the bang-bang "
           "default table)", "s"),
-])
+    # issue 17: a real target (stereo_planner.real_target); paper B's task stays the default
+    Param("target_mode", "paper", "paper: paper B's task on the sphere (the parameters above); "
+          "real: a WGS-84 strip (strip_*) on the simulation's own orbit and epoch (the shared "
+          "orbit.source, epoch_utc, ...)", choices=("paper", "real")),
+    Param("strip_latitude_deg", 45.0, "target_mode real: geodetic latitude of the strip centre", "deg"),
+    Param("strip_longitude_deg", 0.0, "target_mode real: longitude of the strip centre", "deg"),
+    Param("strip_height_m", 0.0, "target_mode real: ellipsoidal height of the strip", "m"),
+    Param("strip_azimuth_deg", 0.0, "target_mode real: direction of the strip at its centre, "
+          "clockwise from north (its length: strip_length_km)", "deg"),
+    Param("window_start_s", 0.0, "target_mode real: start of the pass search (sim time, t = 0 at "
+          "epoch_utc)", "s"),
+    Param("window_end_s", 0.0, "target_mode real: end of the pass search (0: the run's end)", "s"),
+    Param("min_elevation_deg", 10.0, "target_mode real: least elevation of the spacecraft seen "
+          "from the strip", "deg"),
+    Param("program_ramp_s", 10.0, "target_mode real: run-up before the first and run-down after "
+          "the last programme point, from rest to the programme's rate (messages.with_rate_ramps)",
+          "s"),
+    Param("min_sun_elevation_deg", 10.0, "target_mode real: least Sun elevation at the strip "
+          "centre", "deg"),
+]).merged(ParameterSchema("/**", [SHARED[n] for n in REAL_ORBIT_PARAMETERS]))
 
 #: Parameter name -> default (types follow the defaults).
 PARAMETERS = STEREO_PLANNER.defaults()
@@ -125,9 +153,43 @@ def build_inputs(p: dict):
     return task, options, table, step, num("ascending_node_time_s")
 
 
+def plan_with_inputs(p: dict, inputs):
+    """(plan, program step [s], t0 [s]) of the node's parameters and their `build_inputs`: paper
+    B's pair (`planner.plan_stereo_pair`) or, with ``target_mode: real``, the real target's
+    (`real_target.plan_real_target`, t0 = 0: plan time = sim time after ``epoch_utc``).
+
+    Parameters
+    ----------
+    p : dict
+        Every parameter of `STEREO_PLANNER`.
+    inputs : tuple
+        `build_inputs(p)`.
+
+    Returns
+    -------
+    plan : StereoPlan or RealStereoPlan
+        The plan.
+    step_s : float
+        Programme step [s].
+    t0_s : float
+        Sim time of the plan's t = 0 [s].
+
+    Raises
+    ------
+    StereoInputError
+        target_mode real: bad strip or orbit parameters, no pass in the window, a strip too long.
+    """
+    task, options, table, step, t0 = inputs
+    if p["target_mode"] == "real":
+        from .real_target import plan_real_target
+        return plan_real_target(p, table), step, 0.0
+    return plan_stereo_pair(task, options, table), step, t0
+
+
 def plan_from_parameters(params: dict):
     """(plan, program step [s], t0 [s]) of the planner node's parameters: `params` over the
-    defaults (names the planner does not know are ignored), as the node plans them.
+    defaults (names the planner does not know are ignored), as the node plans them
+    (`plan_with_inputs`).
 
     Parameters
     ----------
@@ -136,8 +198,9 @@ def plan_from_parameters(params: dict):
 
     Returns
     -------
-    plan : StereoPlan
-        The plan (`planner.plan_stereo_pair`).
+    plan : StereoPlan or RealStereoPlan
+        The plan (`planner.plan_stereo_pair`, or `real_target.plan_real_target` in target_mode
+        real).
     step_s : float
         Programme step [s].
     t0_s : float
@@ -145,5 +208,4 @@ def plan_from_parameters(params: dict):
     """
     p = dict(PARAMETERS)
     p.update({k: v for k, v in params.items() if k in PARAMETERS})
-    task, options, table, step, t0 = build_inputs(p)
-    return plan_stereo_pair(task, options, table), step, t0
+    return plan_with_inputs(p, build_inputs(p))

@@ -3,11 +3,15 @@
 Thin, on the nodes' common base (`sat_common.node_support.SimNode`: schema-declared
 parameters, the contract's QoS, counted publications, exit statistics on /satsim/node_stats,
 `run_node`'s main): holds the parameters (`stereo_planner.parameters.STEREO_PLANNER`), calls the
-core (`parameters.build_inputs`, `planner.plan_stereo_pair`) and publishes the plan's messages
+core (`parameters.build_inputs`, `parameters.plan_with_inputs`: paper B's `planner.plan_stereo_pair`
+or, with ``target_mode: real``, a WGS-84 strip on the simulation's own orbit,
+`real_target.plan_real_target`) and publishes the plan's messages
 (`stereo_planner.messages`) on the latched /stereo/program and /stereo/timeline.
 
 A parameter change is validated (rejected with the reason if invalid), then the node replans and
-republishes. Bad parameters at start: one line `planner_node: error: ...`, exit 2.
+republishes. Bad parameters at start (in target_mode real also no pass in the window or a strip
+longer than any pair): one line `planner_node: error: ...`, exit 2. An infeasible plan is logged
+(paper mode publishes its programme when it has a timeline; real mode publishes an empty one).
 """
 from rcl_interfaces.msg import SetParametersResult
 
@@ -15,9 +19,8 @@ from sat_common.node_support import SimNode, run_node
 from sat_common.parameters import ParameterError
 
 from .errors import StereoInputError
-from .messages import program_to_msg, timeline_to_msg
-from .parameters import STEREO_PLANNER, build_inputs
-from .planner import plan_stereo_pair
+from .messages import published_program_msg, timeline_to_msg
+from .parameters import STEREO_PLANNER, build_inputs, plan_with_inputs
 
 NODE_NAME = "stereo_planner"
 PROGRAM_TOPIC = "/stereo/program"
@@ -39,12 +42,12 @@ class PlannerNode(SimNode):
         self.make_publisher(PROGRAM_TOPIC)
         self.make_publisher(TIMELINE_TOPIC)
         try:
-            self._inputs = build_inputs(self.params)
+            self._plan = plan_with_inputs(self.params, build_inputs(self.params))
         except StereoInputError as exc:
             raise ParameterError(str(exc)) from None
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._changed)
-        self.replan()
+        self.replan(self._plan)
 
     def _params(self, changes=()):
         """The schema-checked parameters with `changes` (rclpy Parameters) applied."""
@@ -54,28 +57,36 @@ class PlannerNode(SimNode):
 
     def _validate(self, params):
         try:
-            build_inputs(self._params(params))
+            p = self._params(params)
+            self._plan = plan_with_inputs(p, build_inputs(p))
         except (ParameterError, StereoInputError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
 
     def _changed(self, params):  # noqa: ARG002
         self.params = self._params()
-        self._inputs = build_inputs(self.params)
-        self.replan()
+        self.replan(self._plan)
 
-    def replan(self):
-        """Plan with the current inputs (`planner.plan_stereo_pair`) and publish the programme and the
-        timeline; logs the timeline, or the reason when infeasible.
+    def replan(self, planned=None):
+        """Publish the programme and the timeline of a plan (default: plan the current
+        parameters, `parameters.plan_with_inputs`); logs the timeline, or the reason when
+        infeasible.
+
+        Parameters
+        ----------
+        planned : tuple, optional
+            (plan, programme step [s], t0 [s]) already planned for the current parameters.
         """
-        task, options, table, step, t0 = self._inputs
-        plan = plan_stereo_pair(task, options, table)
-        self.publish(PROGRAM_TOPIC, program_to_msg(plan, step, t0))
+        plan, step, t0 = planned or plan_with_inputs(self.params, build_inputs(self.params))
+        real = self.params["target_mode"] == "real"
+        self.publish(PROGRAM_TOPIC, published_program_msg(plan, step, t0, self.params["program_ramp_s"]))
         self.publish(TIMELINE_TOPIC, timeline_to_msg(plan, t0))
         tl = plan.timeline
         if plan.feasibility.feasible:
+            what = (f"real target {plan.strip.name} on {plan.ephemeris.source.kind} orbit"
+                    if real else plan.options.method)
             self.get_logger().info(
-                f"stereo plan ({options.method}): t_n1={t0 + tl.t_n1_s:.2f} s, "
+                f"stereo plan ({what}): t_n1={t0 + tl.t_n1_s:.2f} s, "
                 f"t_k2={t0 + tl.t_k2_s:.2f} s, slew {tl.slew_duration_s:.2f} s")
         else:
             self.get_logger().warning(f"stereo plan infeasible: {plan.feasibility.reason}")

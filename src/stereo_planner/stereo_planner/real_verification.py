@@ -29,7 +29,7 @@ from scipy.spatial.transform import Rotation
 
 from .ellipsoid import ray_ellipsoid_intersection
 
-__all__ = ["RealMissReport", "ray_cast_boresight", "real_boresight_miss"]
+__all__ = ["RealMissReport", "ray_cast_boresight", "ray_cast_gcrs", "real_boresight_miss"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,9 +92,43 @@ def ray_cast_boresight(source, t_s, angles_rad, height_m=0.0, epoch=None, dut1_s
     b_o = Rotation.from_euler("YXZ", np.reshape(angles_rad, (-1, 3))).apply([0.0, 0.0, -1.0])
     b_g = b_o[:, :1] * x0 + b_o[:, 1:2] * y0 + b_o[:, 2:] * z0
     ep = source.epoch if epoch is None else epoch
-    c = np.reshape(ep.gcrs_to_itrs(t, source.dut1_s if dut1_s is None else dut1_s), (-1, 3, 3))
-    r_i = np.einsum("kij,kj->ki", c, r)
-    b_i = np.einsum("kij,kj->ki", c, b_g)
+    return ray_cast_gcrs(ep, t, r, b_g, height_m, source.dut1_s if dut1_s is None else dut1_s,
+                         earth_model)
+
+
+def ray_cast_gcrs(epoch, t_s, r_gcrs_m, boresight_gcrs, height_m=0.0, dut1_s=0.0,
+                  earth_model="wgs84"):
+    """Earth-fixed ground points of rays given in the GCRS (steps 3-4 above): position and
+    direction turned into the ITRS with the epoch's full GCRS -> ITRS rotation at each time, then
+    intersected with the ellipsoid at `height_m`. Serves the plan's verification and the closed
+    loop's footprint check (`sat_sim.stereo_analysis`: the recorded truth position and attitude).
+
+    Parameters
+    ----------
+    epoch : Epoch
+        Epoch of t = 0 and of the Earth rotation.
+    t_s : array_like, shape (K,)
+        Times [s after the epoch].
+    r_gcrs_m : array_like, shape (K, 3)
+        Ray origins (the spacecraft), GCRS [m].
+    boresight_gcrs : array_like, shape (K, 3)
+        Ray directions, GCRS (unit or not).
+    height_m : float, optional
+        Ellipsoidal height of the surface hit [m].
+    dut1_s : float, optional
+        UT1 - UTC [s].
+    earth_model : {"wgs84", "sphere"}, optional
+        Surface intersected.
+
+    Returns
+    -------
+    ndarray, shape (K, 3)
+        ITRS points [m] (NaN where the ray misses the Earth).
+    """
+    t = np.atleast_1d(np.asarray(t_s, dtype=float))
+    c = np.reshape(epoch.gcrs_to_itrs(t, dut1_s), (-1, 3, 3))
+    r_i = np.einsum("kij,kj->ki", c, np.reshape(r_gcrs_m, (-1, 3)))
+    b_i = np.einsum("kij,kj->ki", c, np.reshape(boresight_gcrs, (-1, 3)))
     return ray_ellipsoid_intersection(r_i, b_i, height_m, earth_model)
 
 
