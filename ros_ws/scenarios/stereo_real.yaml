@@ -81,6 +81,7 @@ recorder:
 stereo_planner:
   ros__parameters:
     target_mode: real
+    strip_name: Pico
     strip_latitude_deg: 38.47
     strip_longitude_deg: -28.28
     strip_height_m: 0.0

@@ -66,6 +66,7 @@ STEREO_PLANNER = ParameterSchema("stereo_planner", [
     Param("target_mode", "paper", "paper: paper B's task on the sphere (the parameters above); "
           "real: a WGS-84 strip (strip_*) on the simulation's own orbit and epoch (the shared "
           "orbit.source, epoch_utc, ...)", choices=("paper", "real")),
+    Param("strip_name", "target", "target_mode real: the target's name (logs, analysis)"),
     Param("strip_latitude_deg", 45.0, "target_mode real: geodetic latitude of the strip centre", "deg"),
     Param("strip_longitude_deg", 0.0, "target_mode real: longitude of the strip centre", "deg"),
     Param("strip_height_m", 0.0, "target_mode real: ellipsoidal height of the strip", "m"),

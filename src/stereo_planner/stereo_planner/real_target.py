@@ -10,7 +10,8 @@ the zonal terms ``orbit.zonal_degree``), with the Earth rotation of ``epoch_utc`
 providers). Plan time = sim time: t = 0 at ``epoch_utc`` (t0 = 0).
 
 The pass: the first pass of the strip centre in [``window_start_s``, ``window_end_s``] (0: the
-run's end, ``run.duration_s`` or ``run.orbits`` periods) whose pair is feasible; the ephemeris is
+run's end, ``run.duration_s`` or ``run.orbits`` periods) whose pair is feasible and imaged inside
+the window (t_n1 >= start, t_k2 <= end; a pair outside it is infeasible); the ephemeris is
 sampled over the window and 1200 s beyond its ends (a pair reaches ~10 min from the closest
 approach). Errors that no pass can cure (no pass in the window, a strip longer than any pair, a
 bad TLE or strip, the Earth not rotating) are `errors.StereoInputError` (the node: one line,
@@ -23,11 +24,13 @@ Not modelled by the planner: the state-vector orbit's drag (``orbit.drag``); use
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from .access import AccessConstraints
 from .ellipsoid import GroundStrip
 from .ephemeris import OrbitEphemeris, OrbitSource
 from .errors import StereoInputError
+from .planner import Feasibility
 from .real_planner import RealPlannerOptions, plan_real_stereo_pairs
 
 __all__ = ["real_run_end_s", "real_orbit_source", "build_real_inputs", "plan_real_target"]
@@ -134,7 +137,7 @@ def build_real_inputs(p: dict):
                                "turns with the Earth)")
     strip = GroundStrip.from_degrees(_num(p, "strip_latitude_deg"), _num(p, "strip_longitude_deg"),
                                      _num(p, "strip_azimuth_deg"), _num(p, "strip_length_km") * 1e3,
-                                     _num(p, "strip_height_m"))
+                                     _num(p, "strip_height_m"), str(p["strip_name"]))
     source = real_orbit_source(p)
     a = _num(p, "window_start_s")
     b = _num(p, "window_end_s") or real_run_end_s(p, source)
@@ -174,8 +177,14 @@ def plan_real_target(p: dict, table):
         (`real_planner.StripTooLongError`).
     """
     strip, eph, (a, b), constraints, options = build_real_inputs(p)
-    plans = plan_real_stereo_pairs(strip, eph, a, b, table, options, constraints)
-    for plan in plans:
+    plans = []
+    for plan in plan_real_stereo_pairs(strip, eph, a, b, table, options, constraints):
+        tl = plan.timeline
+        if plan.feasibility.feasible and not a <= tl.t_n1_s < tl.t_k2_s <= b:
+            plan = replace(plan, feasibility=Feasibility(
+                False, f"the pair ({tl.t_n1_s:.1f} .. {tl.t_k2_s:.1f} s) is not inside the window "
+                       f"{a:g} .. {b:g} s", plan.feasibility.details))
         if plan.feasibility.feasible:
             return plan
+        plans.append(plan)
     return plans[0]
