@@ -6,7 +6,8 @@ detumbling/acquisition times, steady-state statistics and requirement R1-R3 pass
 analysis.json, analysis.md, PNG plots and analysis.html (one self-contained page of them) next
 to the bag (or to --out). A stereo bag (one with
 /stereo/program) also gets the stereo-pair analysis (pointing error and line miss per image, wheel
-margins, acquisition verdict; stereo_analysis.json), and its exit code is that verdict."""
+margins, acquisition verdict, for a real target also the footprint check; stereo_analysis.json),
+and its exit code is that verdict (both for a real target)."""
 import argparse  # noqa: E402
 import json  # noqa: E402
 
@@ -54,7 +55,8 @@ def main(argv=None):
               "analysis above was printed only (choose a writable folder with --out)", file=sys.stderr)
         return 2
     if stereo is not None:
-        return 0 if stereo.get("acquired") else 1
+        # a real target's pair must also pass its footprint check (docs/stereo_closed_loop.md)
+        return 0 if stereo.get("acquired") and stereo.get("footprint", {}).get("passed", True) else 1
     return 0 if s["passed"] else 1
 
 

@@ -25,6 +25,12 @@ provenance (/satsim/provenance: the planner's, the dynamics' and the controller'
   total momentum conserved from the start of the program's span; minimum-norm split).
 * Verdict: the pair is acquired when every line of both images misses by at most
   `miss_limit_m` (default 1 km, ten 100 m lines; a small fraction of a push-broom swath).
+* A real target (the recorded planner parameters say ``target_mode: real``, issue 17 item 5):
+  the plan is the real planner's on the recorded shared orbit (`stereo_planner.real_target`), the
+  miss per line is the recorded truth boresight cast onto the WGS-84 ellipsoid with the epoch's
+  Earth rotation (`real_image_metrics`, `stereo_planner.real_verification.ray_cast_gcrs`) against
+  the planned ground line centre, and the footprint check passes when every line of both images
+  misses by at most `REAL_FOOTPRINT_LIMIT_M` (50 m, half the line spacing); docs/stereo_closed_loop.md.
 
 API: `analyse_stereo_bag(path) -> dict`, `format_stereo_summary(dict) -> str`. `is_stereo_bag`
 tells whether a bag has a program. Errors are `BagError` with a one-line message.

@@ -64,3 +64,25 @@ def test_planner_section_uses_the_schema(tmp_path):
         with pytest.raises(ParameterError, match=word):
             planner_section(path, [(f"stereo_planner:{bad}", "magic")])
     assert json.dumps(p)   # plain values, as the parameter file and the provenance hold them
+
+
+def test_real_target_node_plans_the_scenario_orbit_or_exits_with_one_line(ros_context):
+    """target_mode real (issue 17): the node plans the stereo_real strip on the shared orbit and
+    publishes the programme (from rest: run-up) and the real timeline; a window without a pass is
+    a one-line ParameterError at start (the node's exit 2)."""
+    from sat_sim.scenario import planner_section
+    from satsim_testing import SCENARIOS
+    from stereo_planner.planner_node import PlannerNode
+    p = planner_section(os.path.join(SCENARIOS, "stereo_real.yaml"))
+    over = [Parameter(k, value=v) for k, v in p.items()]
+    node = PlannerNode(parameter_overrides=over)
+    try:
+        assert node.published == {"/stereo/program": 1, "/stereo/timeline": 1}
+        assert node._plan[0].feasibility.feasible and node._plan[2] == 0.0
+        assert node._plan[0].strip.name == "Pico"
+    finally:
+        node.destroy_node()
+    bad = over + [Parameter("window_start_s", value=1000.0), Parameter("window_end_s", value=2000.0)]
+    with pytest.raises(ParameterError, match="no pass of the target") as e:
+        PlannerNode(parameter_overrides=bad)
+    assert "\n" not in str(e.value)
