@@ -135,6 +135,7 @@ CHECKED = (
     "stereo_planner.ephemeris",
     "stereo_planner.footprints",
     "stereo_planner.real_planner",
+    "stereo_planner.real_target",
     "stereo_planner.real_verification",
     "stereo_planner.schedule",
     "stereo_planner.targets",

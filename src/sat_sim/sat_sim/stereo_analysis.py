@@ -298,6 +298,19 @@ def image_metrics(plan, t0, truth, raan_rad, miss_limit_m=MISS_LIMIT_M):
                                              strip_line_centres)
     to_planner = _rz(-raan_rad)
     centres, _ = strip_line_centres(plan.task, plan.images[0].t_s.size, plan.options.centre_mode)
+
+    def miss_of(im, t_lines, r, b_eci):
+        hit = ground_points_from_state(plan.task, im.t_s, r @ to_planner.T, b_eci @ to_planner.T)
+        return great_circle_distance_m(plan.task, hit, centres)
+    return _line_metrics(plan, t0, truth, miss_limit_m, lambda im: body_quaternion(im.angles_rad),
+                         miss_of)
+
+
+def _line_metrics(plan, t0, truth, miss_limit_m, planned_q, miss_of, footprint_limit_m=None):
+    """The per-image loop of `image_metrics` and `real_image_metrics`: truth at the line times
+    (t0 + line times), pointing error against `planned_q(image)` (body -> orbital), ground miss
+    `miss_of(image, line times, r_eci, truth boresight ECI)` [m] (non-finite: off the Earth),
+    statistics; with `footprint_limit_m` also each image's footprint check."""
     images = []
     series = []
     covered = True
@@ -310,10 +323,8 @@ def image_metrics(plan, t0, truth, raan_rad, miss_limit_m=MISS_LIMIT_M):
             images.append(rep)
             continue
         r, v, q = interpolate_truth(truth, t_lines)
-        err, bore = _pointing(attitude_to_orbital(q, r, v), body_quaternion(im.angles_rad))
-        b_eci = Rotation.from_quat(q).apply([0.0, 0.0, -1.0])
-        hit = ground_points_from_state(plan.task, im.t_s, r @ to_planner.T, b_eci @ to_planner.T)
-        miss = great_circle_distance_m(plan.task, hit, centres)
+        err, bore = _pointing(attitude_to_orbital(q, r, v), planned_q(im))
+        miss = miss_of(im, t_lines, r, Rotation.from_quat(q).apply([0.0, 0.0, -1.0]))
         fin = np.isfinite(miss)
         mf = miss[fin] if fin.any() else np.array([np.nan])
         rep.update(covered=True, pointing_error_deg=_stats_deg(err), boresight_error_deg=_stats_deg(bore),
@@ -322,6 +333,10 @@ def image_metrics(plan, t0, truth, raan_rad, miss_limit_m=MISS_LIMIT_M):
                            "worst_line": int(np.argmax(np.where(fin, miss, -1.0))) + 1},
                    lines_off_earth=int(np.sum(~fin)),
                    lines_within_limit=int(np.sum(miss <= miss_limit_m)))
+        if footprint_limit_m is not None:
+            worst = float(np.max(np.where(fin, miss, np.inf)))
+            rep["footprint"] = {"limit_m": footprint_limit_m, "max_m": worst, "mean_m": float(mf.mean()),
+                                "passed": bool(worst <= footprint_limit_m)}
         images.append(rep)
         series.append((t_lines, err, miss))
     return images, series, covered
@@ -364,35 +379,12 @@ def real_image_metrics(plan, truth, miss_limit_m=MISS_LIMIT_M, footprint_limit_m
     """
     from stereo_planner.real_verification import ray_cast_gcrs
     src = plan.ephemeris.source
-    images, series, covered = [], [], True
-    for i, im in enumerate(plan.images):
-        t_lines = im.t_s
-        rep = {"image": i + 1, "t_start": float(t_lines[0]), "t_end": float(t_lines[-1]),
-               "lines": int(t_lines.size)}
-        if t_lines[-1] > truth["t_s"][-1] or t_lines[0] < truth["t_s"][0]:
-            rep["covered"] = covered = False
-            images.append(rep)
-            continue
-        r, v, q = interpolate_truth(truth, t_lines)
-        err, bore = _pointing(attitude_to_orbital(q, r, v), im.q_body_to_orbital)
-        b_gcrs = Rotation.from_quat(q).apply([0.0, 0.0, -1.0])
+
+    def miss_of(im, t_lines, r, b_gcrs):
         hit = ray_cast_gcrs(src.epoch, t_lines, r, b_gcrs, plan.strip.height_m, src.dut1_s)
-        miss = np.linalg.norm(hit - im.ground_itrs_m, axis=-1)
-        miss = np.where(np.isnan(miss), np.inf, miss)
-        fin = np.isfinite(miss)
-        mf = miss[fin] if fin.any() else np.array([np.nan])
-        worst = float(np.max(miss))
-        rep.update(covered=True, pointing_error_deg=_stats_deg(err), boresight_error_deg=_stats_deg(bore),
-                   miss_m={"max": float(mf.max()), "mean": float(mf.mean()),
-                           "three_sigma": float(abs(mf.mean()) + 3 * mf.std()),
-                           "worst_line": int(np.argmax(np.where(fin, miss, -1.0))) + 1},
-                   lines_off_earth=int(np.sum(~fin)),
-                   lines_within_limit=int(np.sum(miss <= miss_limit_m)),
-                   footprint={"limit_m": footprint_limit_m, "max_m": worst,
-                              "mean_m": float(mf.mean()), "passed": bool(worst <= footprint_limit_m)})
-        images.append(rep)
-        series.append((t_lines, err, miss))
-    return images, series, covered
+        return np.linalg.norm(hit - im.ground_itrs_m, axis=-1)      # NaN: off the Earth
+    return _line_metrics(plan, 0.0, truth, miss_limit_m, lambda im: im.q_body_to_orbital, miss_of,
+                         footprint_limit_m)
 
 
 def analyse_stereo_bag(path, miss_limit_m=MISS_LIMIT_M, out_dir=None, plots=False):
