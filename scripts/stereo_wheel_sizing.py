@@ -50,11 +50,14 @@ def main(argv=None):
     from stereo_planner.parameters import plan_from_parameters
     plan, step, t0 = plan_from_parameters(planner)
     tl = plan.timeline
-    theta = 2.0 * tl.look_angle_rad
+    # paper B: the retarget turns by twice the look angle; a real target (target_mode real): by
+    # the eigen angle between the end of image 1 and the start of image 2
+    real = hasattr(tl, "eigen_angle_rad")
+    theta = tl.eigen_angle_rad if real else 2.0 * tl.look_angle_rad
     T = tl.slew_duration_s
     alpha = 4 * theta / T ** 2
     w_pk = alpha * T / 2
-    print(f"retarget: 2x = {math.degrees(theta):.2f} deg in T_2 = {T:.2f} s; bang-bang alpha = "
+    print(f"retarget: {'eigen angle' if real else '2x'} = {math.degrees(theta):.2f} deg in T_2 = {T:.2f} s; bang-bang alpha = "
           f"4 theta / T^2 = {alpha:.3e} rad/s^2, peak rate alpha T / 2 = {w_pk:.4f} rad/s "
           f"({math.degrees(w_pk):.2f} deg/s)")
     print(f"about pitch (J_y = {J[1, 1]:.3f} kg m^2): torque J_y alpha = {J[1, 1] * alpha:.4f} N m, "
@@ -98,7 +101,7 @@ def main(argv=None):
 def monte_carlo(n, params, planner, plan, t0):
     import numpy as np
     from sat_sim.driver import InProcessDriver
-    from sat_sim.stereo_analysis import MISS_LIMIT_M, image_metrics
+    from sat_sim.stereo_analysis import MISS_LIMIT_M, image_metrics, real_image_metrics
     from sat_sim.stereo_program import attach_stereo_program
     p = params([("plant.inertia_spread_distribution", "uniform"),
                 ("environment:aerodynamic.spread_distribution", "uniform"),
@@ -114,7 +117,10 @@ def monte_carlo(n, params, planner, plan, t0):
     for i in range(n):
         truth = {k: rec[k][i] for k in ("q", "omega", "r_eci", "v_body")}
         truth["t_s"] = rec["t_s"]
-        images, _, _ = image_metrics(plan, t0, truth, math.radians(p["orbit.raan_deg"]))
+        if hasattr(plan, "strip"):          # a real target: the footprint on the WGS-84 ellipsoid
+            images, _, _ = real_image_metrics(plan, truth)
+        else:
+            images, _, _ = image_metrics(plan, t0, truth, math.radians(p["orbit.raan_deg"]))
         miss[i] = [im["miss_m"]["max"] if im["lines_off_earth"] == 0 else np.inf for im in images]
         err[i] = [im["pointing_error_deg"]["max"] for im in images]
     ok = np.all(miss <= MISS_LIMIT_M, axis=1)
@@ -126,6 +132,11 @@ def monte_carlo(n, params, planner, plan, t0):
     print(f"  wheels: peak |h| worst {h.max():.4f} N m s (limit {p['wheels.max_momentum_Nms']}), "
           f"peak |u| worst {u.max():.4f} N m (limit {p['wheels.max_torque_Nm']})")
     print(f"  pair acquired (every line within {MISS_LIMIT_M:.0f} m) in {int(ok.sum())}/{n} runs")
+    if hasattr(plan, "strip"):
+        from sat_sim.stereo_analysis import REAL_FOOTPRINT_LIMIT_M
+        fp = np.all(miss <= REAL_FOOTPRINT_LIMIT_M, axis=1)
+        print(f"  footprint check (every line within {REAL_FOOTPRINT_LIMIT_M:.0f} m) passed in "
+              f"{int(fp.sum())}/{n} runs")
 
 
 if __name__ == "__main__":
