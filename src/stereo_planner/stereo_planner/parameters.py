@@ -77,11 +77,11 @@ STEREO_PLANNER = ParameterSchema("stereo_planner", [
     Param("window_end_s", 0.0, "target_mode real: end of the pass search (0: the run's end)", "s"),
     Param("min_elevation_deg", 10.0, "target_mode real: least elevation of the spacecraft seen "
           "from the strip", "deg"),
+    Param("min_sun_elevation_deg", 10.0, "target_mode real: least Sun elevation at the strip "
+          "centre", "deg"),
     Param("program_ramp_s", 10.0, "target_mode real: run-up before the first and run-down after "
           "the last programme point, from rest to the programme's rate (messages.with_rate_ramps)",
           "s"),
-    Param("min_sun_elevation_deg", 10.0, "target_mode real: least Sun elevation at the strip "
-          "centre", "deg"),
 ]).merged(ParameterSchema("/**", [SHARED[n] for n in REAL_ORBIT_PARAMETERS]))
 
 #: Parameter name -> default (types follow the defaults).
