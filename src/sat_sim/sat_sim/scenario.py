@@ -176,7 +176,7 @@ def planner_section(path, overrides=()):
     """Parameters of the optional stereo_planner node of a scenario (None if the scenario has no
     'stereo_planner' section), checked against the planner node's schema
     (stereo_planner.parameters.STEREO_PLANNER: names, types, option choices); the shared
-    orbit, epoch and run parameters it reads (`REAL_ORBIT_PARAMETERS`) come from '/**' and the
+    orbit, epoch, run, inertia and wheel-limit parameters it reads (`PLANNER_SHARED_PARAMETERS`) come from '/**' and the
     un-prefixed overrides, as for every node.
 
     Parameters
@@ -191,17 +191,17 @@ def planner_section(path, overrides=()):
     dict or None
         The resolved planner parameters.
     """
-    from stereo_planner.parameters import REAL_ORBIT_PARAMETERS, STEREO_PLANNER
+    from stereo_planner.parameters import PLANNER_SHARED_PARAMETERS, STEREO_PLANNER
     sections = load_parameter_file(path)
     if "stereo_planner" not in sections:
         return None
     # the shared orbit/epoch/run parameters the planner reads ('/**' and un-prefixed --set),
     # so the planner's orbit is the truth's (target_mode real)
-    items = [(n, v) for n, v in sections.get("/**", {}).items() if n in REAL_ORBIT_PARAMETERS]
+    items = [(n, v) for n, v in sections.get("/**", {}).items() if n in PLANNER_SHARED_PARAMETERS]
     items += list(sections["stereo_planner"].items())
     for n, v in overrides:
         target, _, name = n.rpartition(":")
-        if target == "stereo_planner" or (not target and name in REAL_ORBIT_PARAMETERS):
+        if target == "stereo_planner" or (not target and name in PLANNER_SHARED_PARAMETERS):
             items.append((name, v))
     return STEREO_PLANNER.resolve(dict(items))
 

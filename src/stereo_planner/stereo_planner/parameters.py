@@ -26,6 +26,10 @@ REAL_ORBIT_PARAMETERS = ("epoch_utc", "earth.rotation", "earth.dut1_s", "earth.m
                          "orbit.source", "orbit.tle_line1", "orbit.tle_line2", "orbit.state_form",
                          "orbit.state_gcrs", "orbit.state_elements", "orbit.zonal_degree",
                          "run.duration_s", "run.orbits")
+#: The shared parameters of the spacecraft's agility the real target's scheduler checks.
+REAL_AGILITY_PARAMETERS = ("plant.inertia_kg_m2", "wheels.max_torque_Nm", "wheels.max_momentum_Nms")
+#: Every shared ('/**') parameter the planner node reads.
+PLANNER_SHARED_PARAMETERS = REAL_ORBIT_PARAMETERS + REAL_AGILITY_PARAMETERS
 
 
 def _option(name, description):
@@ -82,7 +86,9 @@ STEREO_PLANNER = ParameterSchema("stereo_planner", [
     Param("program_ramp_s", 10.0, "target_mode real: run-up before the first and run-down after "
           "the last programme point, from rest to the programme's rate (messages.with_rate_ramps)",
           "s"),
-]).merged(ParameterSchema("/**", [SHARED[n] for n in REAL_ORBIT_PARAMETERS]))
+    Param("max_body_rate_deg_s", 4.0, "target_mode real: the scheduler's body-rate limit (with the "
+          "shared plant.inertia_kg_m2 and wheels.max_torque_Nm / max_momentum_Nms)", "deg/s"),
+]).merged(ParameterSchema("/**", [SHARED[n] for n in PLANNER_SHARED_PARAMETERS]))
 
 #: Parameter name -> default (types follow the defaults).
 PARAMETERS = STEREO_PLANNER.defaults()

@@ -9,9 +9,14 @@ the zonal terms ``orbit.zonal_degree``), with the Earth rotation of ``epoch_utc`
 ``earth.dut1_s`` (`ephemeris.OrbitSource`: the same functions as `sat_dynamics.real_world`'s
 providers). Plan time = sim time: t = 0 at ``epoch_utc`` (t0 = 0).
 
-The pass: the first pass of the strip centre in [``window_start_s``, ``window_end_s``] (0: the
-run's end, ``run.duration_s`` or ``run.orbits`` periods) whose pair is feasible and imaged inside
-the window (t_n1 >= start, t_k2 <= end; a pair outside it is infeasible); the ephemeris is
+The pass: the pair the scheduler would take for this one target in [``window_start_s``,
+``window_end_s``] (0: the run's end, ``run.duration_s`` or ``run.orbits`` periods), by its own
+checks (`schedule.acquisition_demand`, `schedule.agility_violation`, as `schedule.plan_schedule`
+and `plan_stereo.py --targets` run them): the earliest pass whose pair is feasible, imaged
+inside the window (t_n1 >= start, t_k2 <= end; a pair outside it is infeasible) and within the
+spacecraft's agility (`agility_limits`: the run's own inertia ``plant.inertia_kg_m2``, the
+wheel limits ``wheels.max_torque_Nm`` and ``wheels.max_momentum_Nms`` per wheel applied to each
+body axis, and ``max_body_rate_deg_s``); the ephemeris is
 sampled over the window and 1200 s beyond its ends (a pair reaches ~10 min from the closest
 approach). Errors that no pass can cure (no pass in the window, a strip longer than any pair, a
 bad TLE or strip, the Earth not rotating) are `errors.StereoInputError` (the node: one line,
@@ -32,8 +37,10 @@ from .ephemeris import OrbitEphemeris, OrbitSource
 from .errors import StereoInputError
 from .planner import Feasibility
 from .real_planner import RealPlannerOptions, plan_real_stereo_pairs
+from .schedule import AgilityLimits, acquisition_demand, agility_violation
 
-__all__ = ["real_run_end_s", "real_orbit_source", "build_real_inputs", "plan_real_target"]
+__all__ = ["real_run_end_s", "real_orbit_source", "build_real_inputs", "agility_limits",
+           "plan_real_target"]
 
 #: Margin of the ephemeris beyond the pass-search window [s]: a pair's images are within
 #: ~10 min of the closest approach.
@@ -177,6 +184,7 @@ def plan_real_target(p: dict, table):
         (`real_planner.StripTooLongError`).
     """
     strip, eph, (a, b), constraints, options = build_real_inputs(p)
+    limits = agility_limits(p)
     plans = []
     for plan in plan_real_stereo_pairs(strip, eph, a, b, table, options, constraints):
         tl = plan.timeline
@@ -184,7 +192,33 @@ def plan_real_target(p: dict, table):
             plan = replace(plan, feasibility=Feasibility(
                 False, f"the pair ({tl.t_n1_s:.1f} .. {tl.t_k2_s:.1f} s) is not inside the window "
                        f"{a:g} .. {b:g} s", plan.feasibility.details))
+        elif plan.feasibility.feasible:     # the scheduler's agility check (plan_schedule's)
+            reason = agility_violation(*acquisition_demand(plan, limits), limits)
+            if reason:
+                plan = replace(plan, feasibility=Feasibility(False, reason, plan.feasibility.details))
         if plan.feasibility.feasible:
             return plan
         plans.append(plan)
     return plans[0]
+
+
+def agility_limits(p: dict) -> AgilityLimits:
+    """The scheduler's agility limits from the run's parameters: its inertia, the wheels' torque
+    and momentum limits (per wheel, applied to each body axis: exact for orthogonal3,
+    conservative for pyramid4) and the body-rate limit.
+
+    Parameters
+    ----------
+    p : dict
+        Every parameter of `parameters.STEREO_PLANNER` (with the shared plant and wheel ones).
+
+    Returns
+    -------
+    AgilityLimits
+        The limits; `errors.StereoInputError` if they are not positive.
+    """
+    j = [float(x) for x in p["plant.inertia_kg_m2"]]
+    return AgilityLimits(max_body_rate_rad_s=math.radians(_num(p, "max_body_rate_deg_s")),
+                         max_wheel_torque_n_m=_num(p, "wheels.max_torque_Nm"),
+                         max_wheel_momentum_n_m_s=_num(p, "wheels.max_momentum_Nms"),
+                         inertia_kg_m2=(tuple(j[0:3]), tuple(j[3:6]), tuple(j[6:9])))

@@ -47,7 +47,7 @@ from .real_planner import RealPlannerOptions, StripTooLongError, plan_real_stere
 from .retarget import RetargetTable, bang_bang_retarget_table
 from .tri_stereo import plan_real_stereo_triplet
 
-__all__ = ["AgilityLimits", "Acquisition", "Schedule", "plan_schedule", "acquisition_demand",
+__all__ = ["AgilityLimits", "Acquisition", "Schedule", "plan_schedule", "acquisition_demand", "agility_violation",
            "UNSCHEDULED_KINDS", "ACQUISITION_MODES"]
 
 #: What the schedule plans per pass (module docstring).
@@ -188,8 +188,22 @@ def acquisition_demand(plan, limits: AgilityLimits, step_s: float = 1.0):
             float(np.max(np.abs(tau))))
 
 
-def _limit_reason(rate, mom, tq, limits):
-    """The first agility limit a programme's peaks exceed, as one line ("" within the limits)."""
+def agility_violation(rate, mom, tq, limits):
+    """The first agility limit a programme's peaks exceed, as one line ("" within the limits).
+
+    Parameters
+    ----------
+    rate, mom, tq : float
+        The programme's peaks (`acquisition_demand`): body rate [rad/s], wheel momentum
+        [N m s] and wheel torque [N m].
+    limits : AgilityLimits
+        The limits.
+
+    Returns
+    -------
+    str
+        The reason, or "" within every limit.
+    """
     if rate > limits.max_body_rate_rad_s:
         return (f"body rate {math.degrees(rate):.2f} deg/s > "
                 f"{math.degrees(limits.max_body_rate_rad_s):.2f} deg/s")
@@ -268,7 +282,7 @@ def plan_schedule(strips, ephemeris, t_start_s=None, t_end_s=None,
                     break
                 if tri.feasibility.feasible:
                     rate, mom, tq = acquisition_demand(tri, limits)
-                    tri_reason = _limit_reason(rate, mom, tq, limits)
+                    tri_reason = agility_violation(rate, mom, tq, limits)
                     if not tri_reason:
                         candidates.append(Acquisition(k, tri, rate, mom, tq))
                         continue
@@ -290,7 +304,7 @@ def plan_schedule(strips, ephemeris, t_start_s=None, t_end_s=None,
                                else plan.feasibility.reason)
                 continue
             rate, mom, tq = acquisition_demand(plan, limits)
-            reason = _limit_reason(rate, mom, tq, limits)
+            reason = agility_violation(rate, mom, tq, limits)
             if reason:
                 kind[k] = "actuator_limit"
                 reasons.append(f"triplet: {tri_reason}; pair: {reason}" if note else reason)

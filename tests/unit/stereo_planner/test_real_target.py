@@ -135,3 +135,30 @@ def test_paper_mode_is_unchanged_by_the_shared_parameters():
     assert a.timeline == b.timeline
     assert np.array_equal(a.images[1].angles_rad, b.images[1].angles_rad)
     assert math.isclose(a.timeline.slew_duration_s, 43.43, abs_tol=0.01)
+
+
+def test_the_flown_pair_passes_the_schedulers_agility_check_with_the_runs_own_wheels(planned):
+    """The node flies the pair the scheduler would take: its programme's demand is checked
+    against the run's inertia and wheel limits (the shared /** parameters), and a spacecraft
+    whose wheels cannot fly it gets an infeasible plan naming the limit, and nothing flown."""
+    from stereo_planner.messages import published_program_msg
+    from stereo_planner.parameters import plan_from_parameters
+    from stereo_planner.schedule import acquisition_demand
+    from stereo_planner.real_target import agility_limits
+    p, plan, _, _ = planned
+    dyn = resolve_scenario(PATH)["dynamics"]
+    for k in ("plant.inertia_kg_m2", "wheels.max_torque_Nm", "wheels.max_momentum_Nms"):
+        assert p[k] == dyn[k], k                       # the truth's own spacecraft
+    lim = agility_limits(p)
+    assert lim.max_wheel_torque_n_m == 0.1 and lim.max_wheel_momentum_n_m_s == 1.5
+    assert np.array_equal(np.asarray(lim.inertia_kg_m2).ravel(), dyn["plant.inertia_kg_m2"])
+    rate, mom, tq = acquisition_demand(plan, lim)
+    assert rate < math.radians(4.0) and mom < 1.5 and tq < 0.1
+    # wheels a tenth of the pair's torque demand: refused by the agility check, not flown
+    weak = dict(p, **{"wheels.max_torque_Nm": tq / 10.0})
+    plan2, step, t0 = plan_from_parameters(weak)
+    assert not plan2.feasibility.feasible and plan2.feasibility.reason.startswith("wheel torque")
+    assert len(published_program_msg(plan2, step, t0, 10.0).points) == 0
+    slow = dict(p, max_body_rate_deg_s=math.degrees(rate) / 2.0)
+    plan3, _, _ = plan_from_parameters(slow)
+    assert not plan3.feasibility.feasible and plan3.feasibility.reason.startswith("body rate")
