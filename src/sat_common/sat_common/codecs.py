@@ -2,12 +2,16 @@
 carries its arrays (frames, field order, units), shared by the nodes that publish and read them.
 
 Encoders take the tick's stamp t_ns [ns since the epoch], the header frame and arrays of one run
-(the nodes fly N = 1: a (3,) vector or a (1, 3) row) and return a message; decoders return numpy
-arrays with a leading run axis of 1, as the cores take them. Values pass through as float (an
-IEEE double each way), so a quantity that crosses a topic arrives with the bits it left with.
+(the nodes fly N = 1: a (3,) vector or a (1, 3) row). Values pass through as float (an IEEE
+double each way), so a quantity that crosses a topic arrives with the bits it left with.
 The nodes publish and read the tick chain as serialised bytes (sat_common.cdr, no Python message
-objects); the `*_cdr` functions here give those bytes for the topics whose field mapping is not
-one to one (the odometries, the gyro), byte-identical to the messages the `*_msg` functions build.
+objects): the `*_cdr` functions here give those bytes for the topics whose field mapping is not
+one to one (the odometries, the gyro) and `truth_odometry_from_cdr` / `valid_truth_odometry`
+read /truth/odom back; the tick chain's other fields are read with `sat_common.cdr`'s decoders.
+The `*_msg` functions build the same messages as rclpy objects (byte-identical to the bytes, the
+reference `tests/unit/sat_common/test_tick_cdr.py` checks the bytes against) for code that holds
+message objects; the stereo programme (`stereo_program_msg`, `stereo_program_arrays`) is still
+sent as a message object (once per plan, not per tick).
 Imports the ROS message packages (the rosidl-generated classes, not rclpy), so the planner's
 message module and the in-process driver build the nodes' messages without rclpy; the cores that
 decode a message (the wheel_track controller) import this module only when a message arrives.
@@ -149,52 +153,6 @@ def truth_odometry_msg(t_ns, r_eci_m, q_body_to_eci, omega_body_rad_s, v_body_m_
     tw.angular.x, tw.angular.y, tw.angular.z = _xyz(omega_body_rad_s)
     tw.linear.x, tw.linear.y, tw.linear.z = _xyz(v_body_m_s)
     return odom
-
-
-def odometry_arrays(msg):
-    """The arrays of a /truth/odom message (the inverse of `truth_odometry_msg`).
-
-    Parameters
-    ----------
-    msg : nav_msgs/Odometry
-        A /truth/odom message.
-
-    Returns
-    -------
-    t_ns : int
-        Stamp [ns].
-    r_eci : ndarray, shape (1, 3)
-        Position in ECI [m].
-    q_body_to_eci : ndarray, shape (1, 4)
-        Attitude body -> ECI (x, y, z, w).
-    omega_body : ndarray, shape (1, 3)
-        Body rate, body axes [rad/s].
-    v_body : ndarray, shape (1, 3)
-        Orbital velocity in body axes [m/s].
-    """
-    pp, o, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-    return (stamp_ns(msg), np.array([[pp.x, pp.y, pp.z]]), np.array([[o.x, o.y, o.z, o.w]]),
-            np.array([[tw.angular.x, tw.angular.y, tw.angular.z]]),
-            np.array([[tw.linear.x, tw.linear.y, tw.linear.z]]))
-
-
-def odometry_is_valid(msg):
-    """Whether a /truth/odom message can be used (`odometry_values_valid` of its fields).
-
-    Parameters
-    ----------
-    msg : nav_msgs/Odometry
-        A /truth/odom message.
-
-    Returns
-    -------
-    bool
-        True when valid.
-    """
-    pp, o, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-    return odometry_values_valid(msg.header.frame_id, (pp.x, pp.y, pp.z), (o.x, o.y, o.z, o.w),
-                                 (tw.linear.x, tw.linear.y, tw.linear.z),
-                                 (tw.angular.x, tw.angular.y, tw.angular.z))
 
 
 def odometry_values_valid(frame_id, position_m, orientation_xyzw, linear_m_s, angular_rad_s):
@@ -378,23 +336,6 @@ def magnetic_field_msg(t_ns, frame_id, field_T, covariance_T2=None):
     return msg
 
 
-def magnetic_field_array(msg):
-    """The field of a MagneticField message.
-
-    Parameters
-    ----------
-    msg : sensor_msgs/MagneticField
-        The message.
-
-    Returns
-    -------
-    ndarray, shape (1, 3)
-        Field [T] in the message's frame.
-    """
-    f = msg.magnetic_field
-    return np.array([[f.x, f.y, f.z]])
-
-
 def vector3_stamped_msg(t_ns, frame_id, vector):
     """geometry_msgs/Vector3Stamped of one vector (the ECI field [T], a dipole [A m^2]).
 
@@ -438,40 +379,6 @@ def wrench_torque_msg(t_ns, frame_id, torque_Nm):
     t = msg.wrench.torque
     t.x, t.y, t.z = _xyz(torque_Nm)
     return msg
-
-
-def vector3_array(msg):
-    """The vector of a Vector3Stamped message.
-
-    Parameters
-    ----------
-    msg : geometry_msgs/Vector3Stamped
-        The message.
-
-    Returns
-    -------
-    ndarray, shape (3,)
-        The vector, in the topic's unit.
-    """
-    v = msg.vector
-    return np.array([v.x, v.y, v.z])
-
-
-def wrench_torque_array(msg):
-    """The torque of a WrenchStamped message.
-
-    Parameters
-    ----------
-    msg : geometry_msgs/WrenchStamped
-        The message.
-
-    Returns
-    -------
-    ndarray, shape (3,)
-        Torque [N m].
-    """
-    v = msg.wrench.torque
-    return np.array([v.x, v.y, v.z])
 
 
 # --- /sensors/gyro (sensor_msgs/Imu), /sensors/attitude (QuaternionStamped) --------------------
@@ -522,57 +429,6 @@ def gyro_cdr(t_ns, omega_rad_s, covariance_rad2_s2=None):
         The CDR message.
     """
     return cdr.imu(t_ns, "body", omega_rad_s, covariance_rad2_s2)
-
-
-def gyro_array(msg):
-    """The rate of a gyro sample.
-
-    Parameters
-    ----------
-    msg : sensor_msgs/Imu
-        A /sensors/gyro message.
-
-    Returns
-    -------
-    ndarray, shape (3,)
-        Body rate, body axes [rad/s].
-    """
-    w = msg.angular_velocity
-    return np.array([w.x, w.y, w.z])
-
-
-def quaternion_array(msg):
-    """The quaternion of a QuaternionStamped message.
-
-    Parameters
-    ----------
-    msg : geometry_msgs/QuaternionStamped
-        The message (/sensors/attitude: body -> orbital).
-
-    Returns
-    -------
-    ndarray, shape (4,)
-        (x, y, z, w).
-    """
-    q = msg.quaternion
-    return np.array([q.x, q.y, q.z, q.w])
-
-
-def eci_odometry_array(msg):
-    """Position and velocity of an odometry message (the orbit knowledge) as one array.
-
-    Parameters
-    ----------
-    msg : nav_msgs/Odometry
-        A /sensors/orbit message.
-
-    Returns
-    -------
-    ndarray, shape (6,)
-        (r [m], v [m/s]) in ECI.
-    """
-    r, v = msg.pose.pose.position, msg.twist.twist.linear
-    return np.array([r.x, r.y, r.z, v.x, v.y, v.z])
 
 
 def quaternion_stamped_msg(t_ns, frame_id, q_xyzw):
@@ -630,22 +486,6 @@ def joint_state_msg(t_ns, names, velocity=None, effort=None, position=None):
     if effort is not None:
         js.effort = [float(x) for x in np.ravel(effort)]
     return js
-
-
-def joint_velocity_array(msg):
-    """The velocities of a JointState message.
-
-    Parameters
-    ----------
-    msg : sensor_msgs/JointState
-        The message.
-
-    Returns
-    -------
-    ndarray, shape (n_joints,)
-        Velocities [rad/s].
-    """
-    return np.array(msg.velocity, dtype=float)
 
 
 # --- /stereo/program (trajectory_msgs/MultiDOFJointTrajectory, frame orbital, joint body) ------
