@@ -12,8 +12,7 @@ import numpy as np
 
 # the writer, the fixed layouts and the tick-chain messages live in sat_common (the nodes use
 # them); re-exported here for the recorder's derived topics (sat_sim.viewer_stream)
-from sat_common.cdr import (ENCAPSULATION, CdrWriter, Layout, decode_odometry, decode_vector3_stamped,  # noqa: F401
-                            little_endian, vector3_stamped)
+from sat_common.cdr import ENCAPSULATION, CdrWriter, Layout, little_endian, vector3_stamped  # noqa: F401
 from sat_common.simtime import stamp_from_ns
 
 # visualization_msgs/msg/Marker type and action constants
@@ -162,41 +161,4 @@ def marker_array(t_ns, markers):
     return w.bytes()
 
 
-# --- decoders of the recorded topics the view reads ----------------------------------------------
-def odometry(data):
-    """Decode a little-endian nav_msgs/msg/Odometry (sat_common.cdr.decode_odometry).
-
-    Parameters
-    ----------
-    data : bytes
-        The CDR message.
-
-    Returns
-    -------
-    tuple
-        (stamp [ns], position (3), orientation (4), twist linear (3), twist angular (3)).
-    """
-    t_ns, _, _, pos, ori, lin, ang = decode_odometry(data)
-    return t_ns, pos, ori, lin, ang
-
-
-def vector_after_header(data):
-    """Decode a little-endian message whose header is followed by a Vector3
-    (geometry_msgs/msg/Vector3Stamped, sensor_msgs/msg/MagneticField).
-
-    Parameters
-    ----------
-    data : bytes
-        The CDR message.
-
-    Returns
-    -------
-    tuple
-        (stamp [ns], (x, y, z)).
-    """
-    t_ns, _, v = decode_vector3_stamped(data)
-    return t_ns, v
-
-
-__all__ = ["CdrWriter", "Marker", "vector3_stamped", "tf_message", "marker_array", "odometry",
-           "vector_after_header", "little_endian"]
+__all__ = ["CdrWriter", "Marker", "vector3_stamped", "tf_message", "marker_array", "little_endian"]

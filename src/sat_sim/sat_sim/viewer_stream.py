@@ -21,6 +21,7 @@ is not: the derived topics can be recomputed from it).
 """
 import numpy as np
 
+from sat_common.cdr import decode_odometry, decode_vector3_stamped
 from sat_common.requirement import REQUIREMENT
 from sat_common.simtime import seconds_to_ns
 
@@ -127,13 +128,13 @@ class ViewerStream:
         if not cdr.little_endian(data):
             return []
         if topic == TRUTH:
-            t_ns, pos, ori, lin, ang = cdr.odometry(data)
+            t_ns, _, _, pos, ori, lin, ang = decode_odometry(data)
             self.rows.append((t_ns, pos, ori, lin, ang))
             self.latest_ns = t_ns if self.latest_ns is None else max(self.latest_ns, t_ns)
             if len(self.rows) >= self.batch_ticks + LAG_TICKS:
                 return self.flush()
         elif topic in (FIELD, DIPOLE):
-            t_ns, vec = cdr.vector_after_header(data)
+            t_ns, _, vec = decode_vector3_stamped(data)   # MagneticField: the same head
             (self.field if topic == FIELD else self.dipole)[t_ns] = vec
         return []
 

@@ -4,6 +4,7 @@ writes, field for field for what it reads."""
 import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
+from sat_common.cdr import decode_odometry, decode_vector3_stamped
 from sat_sim import cdr
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
@@ -69,14 +70,14 @@ def test_decoders_read_what_rosbags_writes():
             covariance=cov),
         twist=T["geometry_msgs/msg/TwistWithCovariance"](
             twist=T["geometry_msgs/msg/Twist"](linear=vec3(4.0, 5.0, 6.0), angular=vec3(7.0, 8.0, 9.0)), covariance=cov))
-    t, pos, ori, lin, ang = cdr.odometry(bytes(STORE.serialize_cdr(odom, "nav_msgs/msg/Odometry")))
+    t, _, _, pos, ori, lin, ang = decode_odometry(bytes(STORE.serialize_cdr(odom, "nav_msgs/msg/Odometry")))
     assert t == 42_100_000_000 and pos == (1.0, 2.0, 3.0) and ori == (0.1, 0.2, 0.3, 0.9)
     assert lin == (4.0, 5.0, 6.0) and ang == (7.0, 8.0, 9.0)
     mf = T["sensor_msgs/msg/MagneticField"](header=header(1, "body"), magnetic_field=vec3(1e-5, -2e-5, 3e-5),
                                             magnetic_field_covariance=np.zeros(9))
     data = bytes(STORE.serialize_cdr(mf, "sensor_msgs/msg/MagneticField"))
-    assert cdr.vector_after_header(data) == (1, (1e-5, -2e-5, 3e-5)) and cdr.little_endian(data)
+    assert decode_vector3_stamped(data)[::2] == (1, (1e-5, -2e-5, 3e-5)) and cdr.little_endian(data)
     vs = bytes(STORE.serialize_cdr(T["geometry_msgs/msg/Vector3Stamped"](header=header(2, "body"), vector=vec3(1, 2, 3)),
                                    "geometry_msgs/msg/Vector3Stamped"))
-    assert cdr.vector_after_header(vs) == (2, (1.0, 2.0, 3.0))
+    assert decode_vector3_stamped(vs)[::2] == (2, (1.0, 2.0, 3.0))
     assert not cdr.little_endian(b"\x00\x00\x00\x00")
