@@ -249,7 +249,7 @@ class SimNode(Node):
         """Hook called once before the exit stats are published."""
 
 
-_STOP = {"flag": False, "deferred": False}
+_STOP = {"flag": False, "deferred": 0}
 
 
 def _request_stop(signum, frame):  # noqa: ARG001
@@ -261,18 +261,106 @@ def _request_stop(signum, frame):  # noqa: ARG001
 class StopDeferred:
     """Context manager: a stop signal inside it only sets the flag (`stop_requested`), so the
     block finishes (the recorder's write of a message into the bag is never cut in the middle);
-    `run_node` stops at its next loop turn. Not re-entrant."""
+    `run_node` stops at its next loop turn. Re-entrant: the outermost block ends the deferral."""
 
     __slots__ = ()
 
     def __enter__(self):
-        _STOP["deferred"] = True
+        _STOP["deferred"] += 1
 
     def __exit__(self, *exc):
-        _STOP["deferred"] = False
+        _STOP["deferred"] -= 1
 
 
 STOP_DEFERRED = StopDeferred()
+
+
+class RawSubscriptionBatch:
+    """Waits on a node's raw subscriptions and hands every message that arrived on any of them to
+    its callback, in the order the messages arrived (their reception stamps), without an executor.
+
+    For a node that only takes messages and takes many (the recorder: every topic of the graph):
+    one wait for many messages instead of the EventsExecutor's event and dispatch per message.
+    Arrival order across topics matters (the bag stamps a message without a header with the
+    last /clock taken), and a take visits the subscriptions one after the other, so it could
+    hold a later /clock but not an earlier message of a topic visited after it: each round
+    therefore takes every subscription and hands on only what arrived more than HOLD_NS before
+    the round began; the rest waits, already taken, for the next round (`flush` hands it on
+    at the end). The take and the callbacks run inside STOP_DEFERRED, so a stop signal never
+    falls between taking a message and handing it on (it would be lost). Uses rclpy's wait set
+    (the low-level binding rclpy's own executors use; rclpy is pinned).
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node (its context).
+    entries : sequence of (rclpy.subscription.Subscription, callable)
+        Raw subscriptions and their callback(bytes).
+    """
+
+    HOLD_NS = 2_000_000     # a message younger than this at the round's start waits a round
+    TAKE_MAX = 4096         # most messages taken from one subscription in a round
+
+    def __init__(self, node, entries):
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+        self._entries = [(sub, sub.handle, cb) for sub, cb in entries]
+        self._wait_set = rclpy_implementation.WaitSet(len(self._entries), 0, 0, 0, 0, 0,
+                                                      node.context.handle)
+        self._held = []          # taken, not yet handed on: (received ns, entry, bytes)
+
+    def dispatch(self, timeout_s):
+        """Wait up to `timeout_s` for a message (HOLD_NS while some are held), then take every
+        message and hand on, in arrival order, those that arrived before the round's cut.
+
+        Parameters
+        ----------
+        timeout_s : float
+            Longest wait for the first message [s].
+
+        Returns
+        -------
+        int
+            Messages handed on.
+        """
+        ws = self._wait_set
+        ws.clear_entities()
+        for _sub, handle, _cb in self._entries:
+            ws.add_subscription(handle)
+        ws.wait(int((min(timeout_s, 2 * self.HOLD_NS / 1e9) if self._held else timeout_s) * 1e9))
+        with STOP_DEFERRED:
+            # (the reception stamps are the system clock's, as time_ns)
+            cut = time.time_ns() - self.HOLD_NS
+            batch = self._held
+            for i, (sub, handle, _cb) in enumerate(self._entries):
+                for _ in range(self.TAKE_MAX):      # (a flooded topic cannot starve the rest)
+                    taken = handle.take_message(sub.msg_type, True)
+                    if taken is None:
+                        break
+                    batch.append((taken[1]["received_timestamp"], i, taken[0]))
+            if not batch:
+                return 0
+            batch.sort(key=lambda m: (m[0], m[1]))
+            n = 0
+            while n < len(batch) and batch[n][0] <= cut:
+                n += 1
+            self._held = batch[n:]
+            for _t, i, data in batch[:n]:
+                self._entries[i][2](data)
+        return n
+
+    def flush(self):
+        """Hand on every held message, in arrival order (at the end of the recording).
+
+        Returns
+        -------
+        int
+            Messages handed on.
+        """
+        with STOP_DEFERRED:
+            held, self._held = self._held, []
+            for _t, i, data in held:
+                self._entries[i][2](data)
+        return len(held)
 
 
 def stop_requested():
@@ -288,7 +376,7 @@ def stop_requested():
 
 def run_node(factory, args=None):
     """main() of a satsim node: init, build (one-line error, exit 2, on bad parameters), spin
-    until done or SIGINT/SIGTERM, publish exit stats, shut down cleanly.
+    until done or SIGINT/SIGTERM, publish exit stats, shut down cleanly (`run_nodes` of one).
 
     Parameters
     ----------
@@ -303,27 +391,104 @@ def run_node(factory, args=None):
         Exit status: 2 for bad parameters (ParameterError), else the node's ``exit_code``
         attribute (0 when it has none).
     """
+    return run_nodes([factory], args)
+
+
+QUIET_S = 0.05      # composed: the nodes are idle once a spin this long changes no count
+
+
+def _published_total(nodes):
+    return sum(sum(n.published.values()) + sum(n.faults.values()) for n in nodes)
+
+
+def drain(executor, nodes, limit_s=5.0):
+    """Let the other nodes of a composed process answer what the driver published last: spin
+    until a spin of QUIET_S changes none of their publish or fault counts (at most `limit_s`).
+
+    Parameters
+    ----------
+    executor : rclpy.executors.Executor
+        The process's executor.
+    nodes : sequence of SimNode
+        The nodes whose counts are watched.
+    limit_s : float, optional
+        Longest drain [s].
+    """
+    deadline = time.monotonic() + limit_s
+    while time.monotonic() < deadline:
+        before = _published_total(nodes)
+        end = time.monotonic() + QUIET_S
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=max(0.0, end - time.monotonic()))
+        if _published_total(nodes) == before:
+            return
+
+
+def run_nodes(factories, args=None, names=None):
+    """main() of a process holding one node or several (composed, like a ROS 2 component
+    container): init once, build the nodes in order (one-line error, exit 2, on bad parameters),
+    add them to one EventsExecutor and let the last one, the driver, step it until it is done or
+    SIGINT/SIGTERM arrives; the others run in its spins (their callbacks). At the end the others
+    answer the driver's last messages (`drain`), then every node publishes its exit stats (the
+    driver first, as the launcher stops the ticking node first) and the process shuts down.
+
+    Each node keeps its own name, parameters (its section of the parameter file), topics and
+    QoS; the messages between them go through the RMW as between processes (Fast DDS delivers
+    them within the process), so a recorder or a replacement node in another process sees the
+    same graph.
+
+    Parameters
+    ----------
+    factories : sequence of callable
+        factory() -> SimNode for each node; the last is the driver.
+    args : list of str, optional
+        Command-line arguments for rclpy.init (ROS arguments).
+    names : sequence of str, optional
+        The nodes' names, for the one-line error of a node with bad parameters.
+
+    Returns
+    -------
+    int
+        Exit status: 2 for bad parameters (ParameterError), else the driver's ``exit_code``
+        attribute (0 when it has none).
+    """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _request_stop)
     signal.signal(signal.SIGTERM, _request_stop)
-    node = None
+    nodes = []
     code = 0
     try:
         try:
-            node = factory()
+            for factory in factories:
+                nodes.append(factory())
         except ParameterError as e:
-            print(f"{sys.argv[0].rsplit('/', 1)[-1]}: error: {e}", file=sys.stderr, flush=True)
+            # composed, the line names the node (the process is not named after it)
+            where = f"node {names[len(nodes)]}: " if names else ""
+            print(f"{sys.argv[0].rsplit('/', 1)[-1]}: error: {where}{e}", file=sys.stderr, flush=True)
             return 2
-        log = node.get_logger()
-        log.info(f"started: pid {os.getpid()}, ROS_DOMAIN_ID {os.environ.get('ROS_DOMAIN_ID', '0')}")
+        node = nodes[-1]
+        for n in nodes:
+            n.get_logger().info(f"started: pid {os.getpid()}, ROS_DOMAIN_ID "
+                                f"{os.environ.get('ROS_DOMAIN_ID', '0')}"
+                                + (f", composed with {len(nodes) - 1} other nodes" if len(nodes) > 1 else ""))
         from rclpy.experimental import EventsExecutor
-        executor = EventsExecutor()
-        executor.add_node(node)
+        # a node that waits on its subscriptions itself (`takes_own_messages`, the recorder)
+        # is not given an executor: one would queue an event per message it never dispatches
+        executor = (None if len(nodes) == 1 and getattr(node, "takes_own_messages", False)
+                    else EventsExecutor())
+        if executor is not None:
+            for n in nodes:
+                executor.add_node(n)
         try:
             while rclpy.ok() and not node.done() and not stop_requested():
                 # (the flag as well as the exception: a callback that catches broadly must not
                 # swallow a stop request)
                 node.step(executor)
+            if len(nodes) > 1 and not stop_requested():
+                # the driver is done: it takes nothing more (what the others answer to its last
+                # message would reach it as stale), the others answer that message
+                executor.remove_node(node)
+                drain(executor, nodes[:-1])
         except (StopRequested, KeyboardInterrupt, ExternalShutdownException):
             pass
         except RuntimeError:
@@ -335,17 +500,23 @@ def run_node(factory, args=None):
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
         code = getattr(node, "exit_code", 0)
-        log.info(f"stopping ({'stop signal' if stop_requested() else 'run complete'}), exit status {code}")
-        node.on_exit()
-        node.publish_stats()
-        log.info("exit stats: " + json.dumps(node.stats(), sort_keys=True))
-        executor.remove_node(node)
+        for n in [node] + nodes[:-1]:
+            log = n.get_logger()
+            log.info(f"stopping ({'stop signal' if stop_requested() else 'run complete'}), exit status "
+                     f"{getattr(n, 'exit_code', 0)}")
+            n.on_exit()
+            n.publish_stats()
+            log.info("exit stats: " + json.dumps(n.stats(), sort_keys=True))
+        if executor is not None:
+            for n in nodes:
+                if n in executor.get_nodes():
+                    executor.remove_node(n)
     except StopRequested:
         code = 0
     finally:
-        if node is not None:
+        for n in nodes:
             try:
-                node.destroy_node()
+                n.destroy_node()
             except Exception:  # noqa: BLE001
                 pass
         rclpy.try_shutdown()

@@ -23,7 +23,7 @@ from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, W
 from rosbags.typesys import Stores, get_typestore
 
 from sat_common.interface import META_TOPICS, STREAM, TOPIC_BY_NAME, default_recorded_topics
-from sat_common.node_support import STOP_DEFERRED, SimNode, msg_class, run_node
+from sat_common.node_support import STOP_DEFERRED, RawSubscriptionBatch, SimNode, msg_class, run_node
 from sat_common.parameters import ParameterError
 from sat_common.simtime import ns_from_stamp, tick_of_ns
 from sat_common.shared_parameters import SHARED
@@ -128,7 +128,13 @@ class RecorderNode(SimNode):
     **node_kwargs
         Keyword arguments of rclpy.node.Node (parameter_overrides, ...).
     """
+    # it waits on its subscriptions itself (RawSubscriptionBatch), so `run_node` gives it no
+    # executor, and it serves no parameter services (nothing would answer them; its resolved
+    # parameters are on /satsim/node_parameters)
+    takes_own_messages = True
+
     def __init__(self, **node_kwargs):
+        node_kwargs.setdefault("start_parameter_services", False)
         super().__init__("recorder", SHARED.merged(RECORDER), **node_kwargs)
         p = self.params
         if not p["output_dir"]:
@@ -160,13 +166,16 @@ class RecorderNode(SimNode):
         self.clock_ns = 0
         self.viewer = ViewerStream(p, derived, camera="/stereo/program" in subscribed) if derived else None
         self.viewer_sources = {s for t in derived for s in TOPIC_BY_NAME[t].derived_from}
+        entries = []
         for topic in topics:
             ttype = TOPIC_BY_NAME[topic].type
             self.conn[topic] = self.writer.add_connection(
                 topic, ttype, typestore=store, offered_qos_profiles=offered_qos_profiles(TOPIC_BY_NAME[topic].qos))
             self.count[topic] = 0
             if topic in subscribed:
-                self.make_subscription(topic, self._writer_cb(topic, ttype not in _UNSTAMPED), raw=True)
+                cb = self._writer_cb(topic, ttype not in _UNSTAMPED)
+                entries.append((self.make_subscription(topic, cb, raw=True), cb))
+        self.batch = RawSubscriptionBatch(self, entries)
         self.stream_topics = {t for t in subscribed if TOPIC_BY_NAME[t].qos == STREAM}
         self.make_publisher("/satsim/recorder_progress")
         self.progress_tick = -1
@@ -246,19 +255,19 @@ class RecorderNode(SimNode):
                     exp[topic] = exp.get(topic, 0) + n
         return exp
 
-    def step(self, executor):
-        """Process callbacks for up to PROGRESS_IDLE_S and report the recording progress (every
-        PROGRESS_EVERY_TICKS ticks, or at once when nothing arrived).
+    def step(self, executor):  # noqa: ARG002 - it takes its messages itself
+        """Take and record every message that arrived (waiting up to PROGRESS_IDLE_S for one), in
+        arrival order, and report the recording progress (every PROGRESS_EVERY_TICKS ticks, or at
+        once when nothing arrived).
 
         Parameters
         ----------
-        executor : rclpy.executors.Executor
-            The node's executor.
+        executor : rclpy.executors.Executor or None
+            Not used: the recorder waits on its subscriptions itself (`RawSubscriptionBatch`).
         """
-        before = self.received
-        executor.spin_once(timeout_sec=PROGRESS_IDLE_S)
+        n = self.batch.dispatch(PROGRESS_IDLE_S)
         if self.last_tick and self.stream_topics:
-            self._report_progress(idle=self.received == before)
+            self._report_progress(idle=n == 0)
 
     def done(self):
         """Whether every expected node's stats arrived and their messages are recorded (or the close
@@ -279,6 +288,7 @@ class RecorderNode(SimNode):
     def close(self):
         """Flush the derived topics and close the bag (once; a failing view never loses the recording)."""
         if not self.closed:
+            self.batch.flush()         # the messages taken but held for their order
             self.closed = True
             if self.viewer is not None:
                 try:
