@@ -152,8 +152,8 @@ class ControllerNode(SimNode):
                 del self.pending[old]
 
     def compute(self, t_ns, got):
-        """Step the law with a tick's inputs and publish /actuators/dipole_cmd, (with wheels)
-        /actuators/wheel_torque_cmd and /controller/mode.
+        """Step the law with a tick's inputs and publish /controller/mode, /actuators/dipole_cmd
+        and (with wheels) /actuators/wheel_torque_cmd.
 
         Parameters
         ----------
@@ -175,13 +175,15 @@ class ControllerNode(SimNode):
             meas["wheel_speed"] = got[WHEEL_INPUT]
             meas["wheel_momentum"] = self.wheels.momentum(meas["wheel_speed"], meas["gyro"])
         m = self.law.step_measurements(meas)[0]
+        # the mode first: it has no header, so the bag stamps it with the last /clock the
+        # recorder took; sent after the commands it would race the dynamics' next /clock
+        self.publish("/controller/mode", cdr.string_msg(self.law.mode_names[int(self.law.mode[0])]))
         self.publish("/actuators/dipole_cmd", cdr.vector3_stamped(t_ns, "body", m[:3]))
         if self.wheels.n:
             u = self.law.wheel_torque
             self.publish("/actuators/wheel_torque_cmd", cdr.joint_state(
                 t_ns, "body", self.wheels.names,
                 effort=np.zeros(self.wheels.n) if u is None else np.asarray(u, dtype=float).reshape(-1)))
-        self.publish("/controller/mode", cdr.string_msg(self.law.mode_names[int(self.law.mode[0])]))
 
 
 def main(args=None):
