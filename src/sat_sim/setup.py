@@ -17,5 +17,6 @@ setup(
     description="Run tooling: scenarios and parameters, lockstep launcher, MCAP recorder, in-process driver.",
     license="Apache-2.0",
     entry_points={"console_scripts": ["recorder_node = sat_sim.recorder_node:main", "satsim_run = sat_sim.launcher:main",
-                                      "foxglove_bridge_node = sat_sim.foxglove_bridge_node:main"]},
+                                      "foxglove_bridge_node = sat_sim.foxglove_bridge_node:main",
+                                      "tick_chain = sat_sim.tick_chain:main"]},
 )

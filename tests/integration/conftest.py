@@ -99,7 +99,7 @@ def graph_processes(launcher_pid, n=5, timeout=60.0):
     """{node name: psutil.Process} of the launcher's node processes (its direct children)."""
     import psutil
     names = {"recorder_node": "recorder", "environment_node": "environment", "sensors_node": "sensors",
-             "controller_node": "controller", "dynamics_node": "dynamics"}
+             "controller_node": "controller", "dynamics_node": "dynamics", "tick_chain": "tick_chain"}
     deadline = time.monotonic() + timeout
     while True:
         found = {}

@@ -116,6 +116,7 @@ CHECKED = (
     "sat_sim.soak",
     "sat_sim.stereo_analysis",
     "sat_sim.stereo_program",
+    "sat_sim.tick_chain",
     "sat_sim.viewer",
     "sat_sim.viewer_stream",
     "stereo_planner.attitude",

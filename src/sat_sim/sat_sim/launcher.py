@@ -23,7 +23,7 @@ from sat_common.requirement import REQUIREMENT
 
 from .domain import DomainError, domain_for_run
 from .live_view import PortError, check_port
-from .run_files import RECORDER, TICKING_NODE, write_run_files
+from .run_files import LAYOUTS, RECORDER, write_run_files
 from .scenario import parse_overrides, planner_section, resolve_scenario, scenario_path
 
 def pick_domain_id():
@@ -387,7 +387,7 @@ def current_tick(progress_file):
 
 def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None, quiet=False,
               extra_nodes=(), controller_inputs=("/sensors/magnetometer",), faults=(), monitor=None,
-              domain=None, live_view=None):
+              domain=None, live_view=None, layout="processes"):
     """Start recorder, environment, sensors, controller (or `controller_cmd`) and dynamics;
     wait for the end of the run; return a dict with wall time, exit codes and the bag path.
     `faults`: [(sim tick, 'kill'|'term'|'restart', node)], injected in order once the dynamics
@@ -421,6 +421,9 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
         (domain id, reservation) already reserved.
     live_view : dict, optional
         The live view's foxglove.* parameters.
+    layout : str, optional
+        ``processes`` (one per node) or ``composed`` (the tick chain in one process,
+        `sat_sim.tick_chain`); faults need the node to be a process of its own.
 
     Returns
     -------
@@ -429,7 +432,12 @@ def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra
     """
     files = write_run_files(resolved, run_dir, scenario, controller_cmd=controller_cmd,
                             provenance_extra=provenance_extra, extra_nodes=extra_nodes,
-                            controller_inputs=controller_inputs, live_view=live_view)
+                            controller_inputs=controller_inputs, live_view=live_view, layout=layout)
+    inside = {n for nodes in (files.composed or {}).values() for n in nodes}
+    for _at, _action, node in faults:
+        if node in inside:
+            raise ValueError(f"fault on node {node!r}: it shares the {files.ticking} process "
+                             "(layout composed); inject faults with layout processes")
     env = node_environment(run_dir)
     domain_id, reservation = domain if domain is not None else pick_domain_id()
     env["ROS_DOMAIN_ID"] = str(domain_id)
@@ -492,7 +500,8 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
     progress_file = files.progress_file
     g = Graph(files.run_dir, env, keep_fds=[reservation.fileno()] if reservation is not None else ())
     starts = files.start_order
-    order = [n for n in starts if n != TICKING_NODE]
+    ticking = files.ticking
+    order = [n for n in starts if n != ticking]
     t0 = time.monotonic()
     interrupted = False
     failed = None
@@ -517,10 +526,10 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
                     interrupted = True
                     break
                 tick = current_tick(progress_file)
-                rc = g.procs[TICKING_NODE].poll()
+                rc = g.procs[ticking].poll()
                 if rc is not None:
                     if rc != 0 and tick < 0:
-                        failed, failed_tick = (TICKING_NODE, rc), tick
+                        failed, failed_tick = (ticking, rc), tick
                     break
                 if monitor is not None:
                     monitor({n: p.pid for n, p in g.procs.items() if p.poll() is None}, tick)
@@ -554,15 +563,15 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
             interrupted = True
         except BaseException:
             # anything else (a caller's timeout, a bug): never leave processes behind
-            g.stop_all([TICKING_NODE] + order[1:] + [RECORDER])
+            g.stop_all([ticking] + order[1:] + [RECORDER])
             g.clean_shared_memory(force=True)
             if reservation is not None:
                 reservation.release()
             raise
         wall = time.monotonic() - t0
         if failed or interrupted:
-            g.signal(TICKING_NODE, signal.SIGINT)
-        g.stop(TICKING_NODE, timeout=15)
+            g.signal(ticking, signal.SIGINT)
+        g.stop(ticking, timeout=15)
         for n in order[1:]:
             g.stop(n)
         rec = g.procs.get(RECORDER)
@@ -761,6 +770,11 @@ def main(argv=None):
     ap.add_argument("--compression", choices=("none", "chunk", "message"),
                     help="zstd-compress the bag per MCAP chunk or per message (default: the "
                          "scenario's recorder.compression, none)")
+    ap.add_argument("--layout", choices=LAYOUTS, default="processes",
+                    help="processes: every node in a process of its own (default); composed: the "
+                         "tick chain's nodes (environment, sensors, controller, dynamics) in one "
+                         "process, like a ROS 2 component container, which is faster; the recorder, "
+                         "a planner and a replacement controller keep their own processes")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
     a = ap.parse_args(argv)
     try:
@@ -802,7 +816,7 @@ def main(argv=None):
     result = run_graph(resolved, run_dir, name, controller_cmd=ctrl, domain=domain,
                        controller_inputs=tuple(t for t in a.controller_inputs.split(",") if t),
                        extra_nodes=[("stereo_planner", planner)] if planner else (), live_view=live_view,
-                       monitor=lambda pids, tick: line.update(tick))
+                       monitor=lambda pids, tick: line.update(tick), layout=a.layout)
     line.close()
     try:
         return report(result, name, run_dir, planner, a.json)

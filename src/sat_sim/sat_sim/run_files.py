@@ -20,7 +20,10 @@ The graph from the contract:
 - with a live view (`run_sim.sh --foxglove`), the bridge node (`sat_sim.foxglove_bridge_node`),
   started right after the recorder; it subscribes to the recorded DDS topics (`live_view.live_topics`),
   so both start-up waits count it once more on each of them: it never stands in for one of the
-  graph's own subscribers.
+  graph's own subscribers;
+- the processes: one per node (`layout` ``processes``), or (``composed``) the tick chain's own
+  nodes in one process, ``tick_chain`` (`sat_sim.tick_chain`), which then is the ticking
+  process; the recorder, the bridge, the planner and a replacement controller keep their own.
 """
 import datetime
 import importlib.metadata
@@ -56,6 +59,9 @@ PUBLISHERS = tuple(dict.fromkeys(t.publisher for t in TOPICS if t.publisher != "
 TICKING_NODE = TOPIC_BY_NAME["/clock"].publisher
 CORE_NODES = tuple(n for n in PUBLISHERS if any(t.lockstep and t.publisher == n for t in TOPICS))
 OPTIONAL_NODES = tuple(n for n in PUBLISHERS if n not in CORE_NODES and n != RECORDER)
+# how the nodes map to processes (`write_run_files`' layout); the composed chain's process
+LAYOUTS = ("processes", "composed")
+COMPOSED_PROCESS = "tick_chain"
 # executables (the packages' console scripts) that are not "<node>_node"
 NODE_EXECUTABLES = {"stereo_planner": "planner_node"}
 
@@ -275,13 +281,20 @@ class RunFiles:
     sections : dict
         {node: parameters} written.
     start_order : list of str
-        Nodes in start order.
+        Processes in start order (a process is named after its node, or ``tick_chain`` for
+        the composed chain).
     commands : dict
-        {node: argv}.
+        {process: argv}.
     expect_stats : list of str
         Nodes whose exit stats the recorder waits for.
     recorder_close_timeout_s : float
         The recorder's close timeout [s].
+    ticking : str, optional
+        The process that ticks (holds the dynamics): started last, watched for the end.
+    layout : str, optional
+        ``processes`` (one per node) or ``composed`` (the chain in one process).
+    composed : dict, optional
+        {process: [nodes]} of the processes holding several nodes.
     """
 
     run_dir: str
@@ -294,10 +307,14 @@ class RunFiles:
     commands: dict
     expect_stats: list
     recorder_close_timeout_s: float
+    ticking: str = TICKING_NODE
+    layout: str = "processes"
+    composed: dict = None
 
 
 def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None,
-                    extra_nodes=(), controller_inputs=("/sensors/magnetometer",), live_view=None):
+                    extra_nodes=(), controller_inputs=("/sensors/magnetometer",), live_view=None,
+                    layout="processes"):
     """Build the run's graph and write params.yaml and provenance.json in `run_dir` (see the
     module docstring). `resolved`: the scenario's node sections (its recorder section gets the
     bag path, provenance file and the nodes to expect stats from); `controller_cmd`: a
@@ -323,12 +340,17 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
     live_view : dict, optional
         The bridge's foxglove.* parameters (port, host) to add the live view's bridge; None for
         none.
+    layout : str, optional
+        ``processes``: one process per node; ``composed``: the tick chain's own nodes in one
+        process, ``tick_chain`` (`sat_sim.tick_chain`; a replacement controller keeps its own).
 
     Returns
     -------
     RunFiles
         What was built.
     """
+    if layout not in LAYOUTS:
+        raise ValueError(f"unknown layout {layout!r} (known: {', '.join(LAYOUTS)})")
     bag = os.path.join(run_dir, "bag")
     params_file = os.path.join(run_dir, "params.yaml")
     prov_file = os.path.join(run_dir, "provenance.json")
@@ -376,6 +398,7 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
         "git_commit": git_commit(os.environ.get("SATSIM_ROOT", os.getcwd())),
         "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(),
         "controller": controller_cmd or "sat_controller/controller_node",
+        "layout": layout,
     }
     if live_view is not None:
         provenance["live_view"] = sections[BRIDGE_NODE]["foxglove.port"]
@@ -387,6 +410,15 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
     commands = {n: [bin_path(node_executable(n))] + ros_args for n in order}
     if controller_cmd:
         commands["controller"] = list(controller_cmd) + ros_args
+    ticking, composed = TICKING_NODE, {}
+    if layout == "composed":
+        chain = [n for n in CORE_NODES if n in expect]       # the graph's own chain nodes
+        ticking = COMPOSED_PROCESS
+        composed = {ticking: chain}
+        order = [n for n in order if n not in chain] + [ticking]
+        commands = {n: c for n, c in commands.items() if n not in chain}
+        commands[ticking] = [bin_path(ticking)] + chain + ros_args
     return RunFiles(run_dir=run_dir, bag=bag, params_file=params_file, provenance_file=prov_file,
                     progress_file=progress_file, sections=sections, start_order=order, commands=commands,
-                    expect_stats=expect, recorder_close_timeout_s=resolved[RECORDER]["close_timeout_s"])
+                    expect_stats=expect, recorder_close_timeout_s=resolved[RECORDER]["close_timeout_s"],
+                    ticking=ticking, layout=layout, composed=composed)

@@ -95,3 +95,40 @@ def test_write_run_files_replacement_controller(tmp_path):
     # a replacement controller may read its clock: it alone runs on sim time
     assert f.sections["controller"]["use_sim_time"] is True
     assert not any(f.sections[n]["use_sim_time"] for n in ("dynamics", "environment", "sensors", "recorder"))
+
+
+def test_write_run_files_composed_layout(tmp_path):
+    """`layout composed`: the chain's own nodes in one process, tick_chain, which ticks and starts
+    last; the planner and the recorder keep their processes; the same parameter file."""
+    path = os.path.join(SCENARIOS, "stereo.yaml")
+    res = resolve_scenario(path, [("scenario", "stereo")])
+    planner = planner_section(path, [("scenario", "stereo")])
+    f = rf.write_run_files(res, str(tmp_path), "stereo", extra_nodes=[("stereo_planner", planner)],
+                           layout="composed")
+    assert f.start_order == ["recorder", "stereo_planner", "tick_chain"] and f.ticking == "tick_chain"
+    assert f.composed == {"tick_chain": ["dynamics", "environment", "sensors", "controller"]}
+    assert os.path.basename(f.commands["tick_chain"][0]) == "tick_chain"
+    assert f.commands["tick_chain"][1:] == ["dynamics", "environment", "sensors", "controller",
+                                            "--ros-args", "--params-file", f.params_file]
+    assert set(f.commands) == {"recorder", "stereo_planner", "tick_chain"}
+    assert f.expect_stats == ["dynamics", "environment", "sensors", "controller"]
+    assert json.load(open(f.provenance_file))["layout"] == "composed"
+    # a replacement controller keeps its own process beside the chain
+    res = resolve_scenario(os.path.join(SCENARIOS, "default.yaml"), [("scenario", "default")])
+    (tmp_path / "b").mkdir()
+    f = rf.write_run_files(res, str(tmp_path / "b"), "default", controller_cmd=["my_controller"],
+                           layout="composed")
+    assert f.start_order == ["recorder", "controller", "tick_chain"]
+    assert f.commands["tick_chain"][1:4] == ["dynamics", "environment", "sensors"]
+    assert f.commands["controller"][0] == "my_controller"
+
+
+def test_unknown_layout_and_faults_inside_the_composed_process(tmp_path):
+    import pytest
+    from sat_sim.launcher import run_graph
+    res = resolve_scenario(os.path.join(SCENARIOS, "default.yaml"), [("scenario", "default")])
+    with pytest.raises(ValueError, match="unknown layout 'one'"):
+        rf.write_run_files(res, str(tmp_path), "default", layout="one")
+    (tmp_path / "f").mkdir()
+    with pytest.raises(ValueError, match="fault on node 'controller': it shares the tick_chain process"):
+        run_graph(res, str(tmp_path / "f"), "default", layout="composed", faults=[(5, "kill", "controller")])
