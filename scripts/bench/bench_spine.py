@@ -7,6 +7,7 @@ environment torques over a control tick costs compared with evaluating them at e
 step. Basilisk timed beside satsim in the same invocation: scripts/bench/bench_vs_basilisk.py.
 
     scripts/bench/bench_spine.py [--repeats N] [--skip-dds] [--skip-in-process] [--skip-held]
+                                 [--layout processes|composed|both]
 
 The DDS runs also print the steady state (ticks 1000 to the end, start-up and shutdown left out):
 wall time and the CPU time of all node processes per tick, read from /proc by the launcher's
@@ -48,49 +49,61 @@ def bench_in_process(repeats):
 
 
 def _proc_cpu_s(pids):
-    """CPU time [s] (user + system) of the processes, None when one is gone."""
-    total = 0
-    for pid in pids:
+    """CPU time [s] (user + system) of each process {name: pid}, None when one is gone."""
+    out = {}
+    for name, pid in pids.items():
         try:
             with open(f"/proc/{pid}/stat") as f:
                 fields = f.read().rsplit(")", 1)[1].split()
-            total += int(fields[11]) + int(fields[12])
+            out[name] = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
         except (OSError, IndexError, ValueError):
             return None
-    return total / os.sysconf("SC_CLK_TCK")
+    return out
 
 
-def bench_dds(repeats):
+PROCESSES = {"processes": 5, "composed": 2}     # graph processes of each layout, reference_bdot
+
+
+def bench_dds(repeats, layouts=("processes",)):
+    """reference_bdot (3 orbits, 17,650 ticks) over DDS, bag recorded, in each layout,
+    interleaved; wall time, real-time factor, and in the steady state (from tick 1000) the wall
+    and the CPU per tick of each graph process. Returns {layout: [wall s]}."""
     from sat_sim.launcher import run_graph, summarize
-    walls = []
+    walls = {lay: [] for lay in layouts}
     for i in range(repeats):
-        res, _ = merged("reference_bdot")
-        steady = []
+        for layout in layouts:
+            res, _ = merged("reference_bdot")
+            steady = []
 
-        def monitor(pids, tick):
-            if tick is not None and tick >= 1000 and len(pids) >= 5:
-                cpu = _proc_cpu_s(pids.values())
-                if cpu is not None:
-                    steady.append((tick, time.monotonic(), cpu))
-        with tempfile.TemporaryDirectory() as d:
-            os.environ["ROS_DOMAIN_ID"] = str(90 + i)
-            os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-            load = os.getloadavg()[0]
-            r = run_graph(res, d, "reference_bdot", monitor=monitor)
-            s = summarize(r, "reference_bdot")
-        walls.append(r["wall_s"])
-        print(f"  DDS run {i + 1}: {r['wall_s']:.1f} s wall (processes start to bag closed), "
-              f"{s['real_time_factor']}x real time, {17650 / r['wall_s']:,.0f} ticks/s, "
-              f"{s['messages_recorded']} messages, lost {sum(s['messages_lost'].values())}, "
-              f"lockstep timeouts {s['lockstep_timeouts']}; load average {load:.2f} -> {os.getloadavg()[0]:.2f}")
-        if len(steady) >= 2 and steady[-1][0] > steady[0][0]:
-            (k0, t0, c0), (k1, t1, c1) = steady[0], steady[-1]
-            print(f"    steady state, ticks {k0}..{k1}: {1e3 * (t1 - t0) / (k1 - k0):.2f} ms wall per tick "
-                  f"({(k1 - k0) / (t1 - t0):.0f}x real time), node CPU {1e3 * (c1 - c0) / (k1 - k0):.2f} ms "
-                  "per tick (all node processes; target 800x = 1.25 ms wall per tick)")
-    med = statistics.median(walls)
-    print(f"DDS graph, reference_bdot 3 orbits: median {med:.1f} s wall (target <= 60 s, aim <= 30 s; "
-          f"ratio to 60 s target {med / 60:.2f}), {17650 / med:.0f}x real time")
+            def monitor(pids, tick):
+                if tick is not None and tick >= 1000 and len(pids) >= PROCESSES[layout]:
+                    cpu = _proc_cpu_s(pids)
+                    if cpu is not None:
+                        steady.append((tick, time.monotonic(), cpu))
+            with tempfile.TemporaryDirectory() as d:
+                os.environ["ROS_DOMAIN_ID"] = str(90 + i)
+                os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+                load = os.getloadavg()[0]
+                r = run_graph(res, d, "reference_bdot", monitor=monitor, layout=layout)
+                s = summarize(r, "reference_bdot")
+            walls[layout].append(r["wall_s"])
+            print(f"  DDS run {i + 1}, layout {layout}: {r['wall_s']:.1f} s wall (processes start to bag "
+                  f"closed), {s['real_time_factor']}x real time, {17650 / r['wall_s']:,.0f} ticks/s, "
+                  f"{s['messages_recorded']} messages, lost {sum(s['messages_lost'].values())}, "
+                  f"lockstep timeouts {s['lockstep_timeouts']}, detumbled at {s['detumble_time_s']} s; "
+                  f"load average {load:.2f} -> {os.getloadavg()[0]:.2f}", flush=True)
+            if len(steady) >= 2 and steady[-1][0] > steady[0][0]:
+                (k0, t0, c0), (k1, t1, c1) = steady[0], steady[-1]
+                per = {n: 1e3 * (c1[n] - c0[n]) / (k1 - k0) for n in c0 if n in c1}
+                print(f"    steady state, ticks {k0}..{k1}: {1e3 * (t1 - t0) / (k1 - k0):.2f} ms wall per "
+                      f"tick ({(k1 - k0) / (t1 - t0):.0f}x real time), CPU per tick {sum(per.values()):.2f} ms: "
+                      + ", ".join(f"{n} {v:.2f}" for n, v in per.items())
+                      + " (target 800x = 1.25 ms wall per tick)", flush=True)
+    for layout in layouts:
+        med = statistics.median(walls[layout])
+        print(f"DDS graph, layout {layout}, reference_bdot 3 orbits: median {med:.1f} s wall, "
+              f"{17650 / med:.0f}x real time (target 800x)")
+    return walls
 
 
 def bench_held_torques():
@@ -127,11 +140,13 @@ def main():
     ap.add_argument("--skip-dds", action="store_true")
     ap.add_argument("--skip-in-process", action="store_true")
     ap.add_argument("--skip-held", action="store_true")
+    ap.add_argument("--layout", choices=("processes", "composed", "both"), default="both",
+                    help="DDS graph layout(s) to time (both: interleaved)")
     a = ap.parse_args()
     if not a.skip_in_process:
         bench_in_process(a.repeats)
     if not a.skip_dds:
-        bench_dds(a.repeats)
+        bench_dds(a.repeats, ("processes", "composed") if a.layout == "both" else (a.layout,))
     if not a.skip_held:
         bench_held_torques()
 

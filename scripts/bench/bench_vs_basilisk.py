@@ -6,6 +6,7 @@ import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the proj
 
     scripts/bench/bench_vs_basilisk.py --with-basilisk [--pairs 5] [--dds-runs 3]
         [--mc-runs-per-core 4] [--campaign-n 1000] [--skip-dds] [--skip-mc]
+        [--dds-layout processes|composed|both]
 
 1. Single run, in-process: Basilisk and satsim alternately (B A B A ..., --pairs pairs after one
    untimed warm-up of each), each a fresh process. "whole process" = interpreter start to exit
@@ -13,7 +14,9 @@ import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the proj
    simulation call (Basilisk ExecuteSimulation, satsim InProcessDriver.run). Target: satsim
    >= 2x faster on both.
 2. DDS: the satsim node graph (sat_sim.launcher.run_graph, bag recorded), real-time factor =
-   simulated 17,650 s / wall. Target >= 800x real time.
+   simulated 17,650 s / wall, in both layouts (--dds-layout): a process per node, and the tick
+   chain composed into one process (`run_sim --layout composed`), interleaved. Target >= 800x
+   real time.
 3. Monte Carlo: Basilisk's own Monte Carlo (utilities.MonteCarlo.Controller, a process per core,
    --mc-runs-per-core runs per core) and satsim's Dask campaign (sat_campaign, scripts/bench/
    bench_campaign.py, --campaign-n runs on the same number of workers), alternately; run-steps
@@ -130,24 +133,31 @@ def single_run(bsk_py, pairs):
               f"{max(per_pair):.2f}x); target >= {TARGET_SINGLE:g}x: {verdict(ratio, TARGET_SINGLE)}")
 
 
-def dds(runs):
+def dds(runs, layouts):
     from sat_sim.launcher import run_graph, summarize
     from sat_sim.scenario import resolve_scenario
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    walls = []
-    print(f"\n[2] reference_bdot over DDS (node graph + recorder), {runs} runs")
+    walls = {lay: [] for lay in layouts}
+    print(f"\n[2] reference_bdot over DDS (node graph + recorder), {runs} runs per layout, "
+          f"interleaved: {', '.join(layouts)}")
     for i in range(runs):
-        res = resolve_scenario(os.path.join(ROOT, "ros_ws", "scenarios", "reference_bdot.yaml"), [])
-        with tempfile.TemporaryDirectory() as d:
-            r = run_graph(res, d, "reference_bdot")
-            s = summarize(r, "reference_bdot")
-        walls.append(r["wall_s"])
-        print(f"  run {i + 1}: {r['wall_s']:.1f} s wall (processes start to bag closed), "
-              f"{SIM_S / r['wall_s']:.0f}x real time, {s['messages_recorded']} messages, lost "
-              f"{sum(s['messages_lost'].values())}, lockstep timeouts {s['lockstep_timeouts']}")
-    rtf = SIM_S / statistics.median(walls)
-    print(f"  DDS {spread(walls)} -> {rtf:.0f}x real time; target >= {TARGET_DDS_RTF:g}x: "
-          f"{verdict(rtf, TARGET_DDS_RTF)}")
+        for layout in layouts:
+            res = resolve_scenario(os.path.join(ROOT, "ros_ws", "scenarios", "reference_bdot.yaml"), [])
+            with tempfile.TemporaryDirectory() as d:
+                r = run_graph(res, d, "reference_bdot", layout=layout)
+                s = summarize(r, "reference_bdot")
+            walls[layout].append(r["wall_s"])
+            print(f"  run {i + 1}, layout {layout}: {r['wall_s']:.1f} s wall (processes start to bag "
+                  f"closed), {SIM_S / r['wall_s']:.0f}x real time, {s['messages_recorded']} messages, "
+                  f"lost {sum(s['messages_lost'].values())}, lockstep timeouts {s['lockstep_timeouts']}",
+                  flush=True)
+    for layout in layouts:
+        rtf = SIM_S / statistics.median(walls[layout])
+        print(f"  DDS, layout {layout}: {spread(walls[layout])} -> {rtf:.0f}x real time; target >= "
+              f"{TARGET_DDS_RTF:g}x: {verdict(rtf, TARGET_DDS_RTF)}")
+    if len(layouts) == 2:
+        a, b = (statistics.median(walls[lay]) for lay in layouts)
+        print(f"  ratio {layouts[0]}/{layouts[1]} wall: {a / b:.2f}x")
 
 
 def monte_carlo(bsk_py, runs_per_core, n, workers, pairs):
@@ -184,6 +194,9 @@ def main():
     ap.add_argument("--pairs", type=int, default=5)
     ap.add_argument("--dds-runs", type=int, default=3)
     ap.add_argument("--skip-dds", action="store_true")
+    ap.add_argument("--dds-layout", choices=("processes", "composed", "both"), default="both",
+                    help="DDS graph layout(s): a process per node, the tick chain in one process, "
+                         "or both interleaved (default)")
     ap.add_argument("--skip-mc", action="store_true")
     ap.add_argument("--mc-pairs", type=int, default=2)
     ap.add_argument("--mc-runs-per-core", type=int, default=4)
@@ -199,7 +212,7 @@ def main():
         print("  (Basilisk not timed: pass --with-basilisk)")
     single_run(bsk_py, a.pairs)
     if not a.skip_dds:
-        dds(a.dds_runs)
+        dds(a.dds_runs, ("processes", "composed") if a.dds_layout == "both" else (a.dds_layout,))
     if not a.skip_mc:
         monte_carlo(bsk_py, a.mc_runs_per_core, a.campaign_n, a.workers, a.mc_pairs)
     print(f"\nload average at end {' '.join(load())} (a shared machine inflates every figure; "
