@@ -343,10 +343,19 @@ class RawSubscriptionBatch:
             n = 0
             while n < len(batch) and batch[n][0] <= cut:
                 n += 1
-            self._held = batch[n:]
-            for _t, i, data in batch[:n]:
-                self._entries[i][2](data)
+            ready, self._held = batch[:n], batch[n:]
+            self._hand_on(ready)
         return n
+
+    def _hand_on(self, ready):
+        # a callback that raises (the bag's write failing) loses none of the messages taken
+        # with it: they wait, first in line, for the next round or `flush`
+        for j, (_t, i, data) in enumerate(ready):
+            try:
+                self._entries[i][2](data)
+            except BaseException:
+                self._held = ready[j + 1:] + self._held
+                raise
 
     def flush(self):
         """Hand on every held message, in arrival order (at the end of the recording).
@@ -358,8 +367,7 @@ class RawSubscriptionBatch:
         """
         with STOP_DEFERRED:
             held, self._held = self._held, []
-            for _t, i, data in held:
-                self._entries[i][2](data)
+            self._hand_on(held)
         return len(held)
 
 
