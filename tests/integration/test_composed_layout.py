@@ -98,3 +98,25 @@ def test_a_replacement_controller_runs_beside_the_composed_chain(dds_env):
     assert s["lockstep_timeouts"] == 0 and not s["messages_lost"]
     t, dip = B.vector_arrays(result["bag"], "/actuators/dipole_cmd")
     assert len(t) == 301 and np.all(np.isfinite(dip)) and np.any(dip != 0.0)
+
+
+def test_a_diverging_composed_run_is_a_run_failure_not_a_start_up_failure(dds_env):
+    """The dynamics stops the run on a non-finite state (exit 4) before its first progress
+    report; composed, the process that exits 4 is tick_chain: still the run's own stop (a
+    summary, the bag's full close), not a node that failed at start-up."""
+    import json
+    import subprocess
+    sets = ["time.integration_step_s=60.0", "time.control_period_s=60.0",
+            "initial.omega_deg_s=[500.0,500.0,500.0]", "run.duration_s=1200.0"]
+    args = [os.path.join(ROOT, "scripts", "run_sim.sh"), "--scenario", "reference_bdot", "--out",
+            str(dds_env / "runs"), "--layout", "composed"] + [x for s in sets for x in ("--set", s)]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 1, (r.stdout, r.stderr)
+    err = [ln for ln in r.stderr.splitlines() if ln.strip() and not ln.startswith("satsim: ")]
+    assert len(err) == 1 and err[0].startswith("run_sim: error: node tick_chain exited with status 4: "
+                                                "dynamics_node: error: state non-finite at t = 120 s"), err
+    (run_dir,) = [os.path.join(dds_env / "runs", x) for x in os.listdir(dds_env / "runs")]
+    assert B.truth_arrays(os.path.join(run_dir, "bag"))["t_s"].tolist() == [0.0, 60.0]
+    with open(os.path.join(run_dir, "summary.json"), encoding="utf-8") as f:
+        s = json.load(f)
+    assert s["exit_codes"]["tick_chain"] == 4 and s["missing_stats"] == [], s

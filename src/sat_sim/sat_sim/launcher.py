@@ -23,7 +23,7 @@ from sat_common.requirement import REQUIREMENT
 
 from .domain import DomainError, domain_for_run
 from .live_view import PortError, check_port
-from .run_files import LAYOUTS, RECORDER, write_run_files
+from .run_files import COMPOSED_PROCESS, LAYOUTS, RECORDER, TICKING_NODE, write_run_files
 from .scenario import parse_overrides, planner_section, resolve_scenario, scenario_path
 
 def pick_domain_id():
@@ -315,19 +315,21 @@ class StopSignals:
 
 def stopped_on_purpose(failed):
     """A node that stopped the run itself after its first ticks (dynamics on a non-finite state)
-    did start: its failure is a run failure, even before the first progress report.
+    did start: its failure is a run failure, even before the first progress report. Composed
+    (`--layout composed`), the dynamics' status is the tick_chain process's.
 
     Parameters
     ----------
     failed : tuple or None
-        (node, exit code) of the node that failed, or None.
+        (process, exit code) of the process that failed, or None.
 
     Returns
     -------
     bool
         True for the dynamics' own stop on a non-finite state.
     """
-    return failed is not None and (failed[0], failed[1]) == ("dynamics", NODE_EXIT_NONFINITE_STATE)
+    return (failed is not None and failed[0] in (TICKING_NODE, COMPOSED_PROCESS)
+            and failed[1] == NODE_EXIT_NONFINITE_STATE)
 
 
 def describe_exit(code):
