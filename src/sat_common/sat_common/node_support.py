@@ -277,16 +277,20 @@ STOP_DEFERRED = StopDeferred()
 
 class RawSubscriptionBatch:
     """Waits on a node's raw subscriptions and hands every message that arrived on any of them to
-    its callback, in the order the messages arrived (their reception stamps), without an executor.
+    its callback, in the order the messages were published (their source stamps), without an
+    executor.
 
     For a node that only takes messages and takes many (the recorder: every topic of the graph):
     one wait for many messages instead of the EventsExecutor's event and dispatch per message.
-    Arrival order across topics matters (the bag stamps a message without a header with the
-    last /clock taken), and a take visits the subscriptions one after the other, so it could
+    The order across topics matters (the bag stamps a message without a header with the
+    last /clock handed on), and a take visits the subscriptions one after the other, so it could
     hold a later /clock but not an earlier message of a topic visited after it: each round
     therefore takes every subscription and hands on only what arrived more than HOLD_NS before
     the round began; the rest waits, already taken, for the next round (`flush` hands it on
-    at the end). The take and the callbacks run inside STOP_DEFERRED, so a stop signal never
+    at the end). The order is the source stamps', not the reception stamps': a reader starved
+    of CPU stamps a burst on reception writer by writer (every /clock of it, then every
+    /controller/mode), so reception order is not publication order; the graph's writers are
+    on one host, one clock. The take and the callbacks run inside STOP_DEFERRED, so a stop signal never
     falls between taking a message and handing it on (it would be lost). Uses rclpy's wait set
     (the low-level binding rclpy's own executors use; rclpy is pinned).
 
@@ -306,11 +310,12 @@ class RawSubscriptionBatch:
         self._entries = [(sub, sub.handle, cb) for sub, cb in entries]
         self._wait_set = rclpy_implementation.WaitSet(len(self._entries), 0, 0, 0, 0, 0,
                                                       node.context.handle)
-        self._held = []          # taken, not yet handed on: (received ns, entry, bytes)
+        self._held = []          # taken, not yet handed on: (source ns, received ns, entry, bytes)
 
     def dispatch(self, timeout_s):
         """Wait up to `timeout_s` for a message (HOLD_NS while some are held), then take every
-        message and hand on, in arrival order, those that arrived before the round's cut.
+        message and hand on, in publication order, those up to the first that arrived after
+        the round's cut.
 
         Parameters
         ----------
@@ -328,7 +333,7 @@ class RawSubscriptionBatch:
             ws.add_subscription(handle)
         ws.wait(int((min(timeout_s, 2 * self.HOLD_NS / 1e9) if self._held else timeout_s) * 1e9))
         with STOP_DEFERRED:
-            # (the reception stamps are the system clock's, as time_ns)
+            # (the source and reception stamps are the system clock's, as time_ns)
             cut = time.time_ns() - self.HOLD_NS
             batch = self._held
             for i, (sub, handle, _cb) in enumerate(self._entries):
@@ -336,12 +341,14 @@ class RawSubscriptionBatch:
                     taken = handle.take_message(sub.msg_type, True)
                     if taken is None:
                         break
-                    batch.append((taken[1]["received_timestamp"], i, taken[0]))
+                    info = taken[1]
+                    batch.append((info["source_timestamp"] or info["received_timestamp"],
+                                  info["received_timestamp"], i, taken[0]))
             if not batch:
                 return 0
-            batch.sort(key=lambda m: (m[0], m[1]))
+            batch.sort(key=lambda m: (m[0], m[2]))
             n = 0
-            while n < len(batch) and batch[n][0] <= cut:
+            while n < len(batch) and batch[n][1] <= cut:
                 n += 1
             ready, self._held = batch[:n], batch[n:]
             self._hand_on(ready)
@@ -350,7 +357,7 @@ class RawSubscriptionBatch:
     def _hand_on(self, ready):
         # a callback that raises (the bag's write failing) loses none of the messages taken
         # with it: they wait, first in line, for the next round or `flush`
-        for j, (_t, i, data) in enumerate(ready):
+        for j, (_src, _rcv, i, data) in enumerate(ready):
             try:
                 self._entries[i][2](data)
             except BaseException:

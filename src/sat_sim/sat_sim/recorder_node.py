@@ -257,7 +257,7 @@ class RecorderNode(SimNode):
 
     def step(self, executor):  # noqa: ARG002 - it takes its messages itself
         """Take and record every message that arrived (waiting up to PROGRESS_IDLE_S for one), in
-        arrival order, and report the recording progress (every PROGRESS_EVERY_TICKS ticks, or at
+        publication order, and report the recording progress (every PROGRESS_EVERY_TICKS ticks, or at
         once when nothing arrived).
 
         Parameters

@@ -78,3 +78,47 @@ def test_a_raising_callback_loses_none_of_the_other_messages(pair):
     batch.flush()
     take_all(batch, handed, 5)
     assert handed == ["0", "1", "2", "3", "4"]
+
+
+class _FakeHandle:
+    """A subscription's handle that gives back (data, info) as rclpy's take_message does."""
+
+    def __init__(self, taken):
+        self.taken = list(taken)
+
+    def take_message(self, _msg_type, _raw):
+        return self.taken.pop(0) if self.taken else None
+
+
+class _FakeWaitSet:
+    def clear_entities(self):
+        pass
+
+    def add_subscription(self, _handle):
+        pass
+
+    def wait(self, _timeout_ns):
+        pass
+
+
+def test_a_starved_readers_bursts_are_handed_on_in_publication_order(pair):
+    """A recorder starved of CPU gets its messages stamped on reception writer by writer (every
+    /clock of the burst, then every /controller/mode): the bag stamps a mode with the last /clock
+    handed on, so the batch must hand them on in the order they were published (tick k's mode
+    before tick k + 1's clock), which their source stamps give (one host, one clock)."""
+    node, _pubs, (sa, sb) = pair
+    handed = []
+    batch = RawSubscriptionBatch(node, [(sa, None), (sb, None)])
+    now = time.time_ns()
+    ms = 1_000_000
+
+    def info(src, rcv):
+        return {"source_timestamp": now - src * ms, "received_timestamp": now - rcv * ms}
+
+    clock = _FakeHandle([(b"clock 1", info(10, 6)), (b"clock 2", info(8, 6))])
+    mode = _FakeHandle([(b"mode 1", info(9, 5)), (b"mode 2", info(7, 5))])
+    sub = type("Sub", (), {"msg_type": String})
+    batch._wait_set = _FakeWaitSet()
+    batch._entries = [(sub, clock, handed.append), (sub, mode, handed.append)]
+    assert batch.dispatch(0.0) == 4
+    assert handed == [b"clock 1", b"mode 1", b"clock 2", b"mode 2"]
