@@ -311,6 +311,7 @@ class RawSubscriptionBatch:
         self._wait_set = rclpy_implementation.WaitSet(len(self._entries), 0, 0, 0, 0, 0,
                                                       node.context.handle)
         self._held = []          # taken, not yet handed on: (source ns, received ns, entry, bytes)
+        self.source_ns = None    # the source stamp [ns] of the message being handed on
 
     def dispatch(self, timeout_s):
         """Wait up to `timeout_s` for a message (HOLD_NS while some are held), then take every
@@ -357,7 +358,8 @@ class RawSubscriptionBatch:
     def _hand_on(self, ready):
         # a callback that raises (the bag's write failing) loses none of the messages taken
         # with it: they wait, first in line, for the next round or `flush`
-        for j, (_src, _rcv, i, data) in enumerate(ready):
+        for j, (src, _rcv, i, data) in enumerate(ready):
+            self.source_ns = src        # the message's source stamp, for the callback
             try:
                 self._entries[i][2](data)
             except BaseException:

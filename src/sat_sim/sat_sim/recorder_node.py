@@ -15,6 +15,7 @@ relative to the orbital frame and its margins, the viewer's markers), computed f
 records by `sat_sim.viewer_stream`, never published on DDS: the graph's own topics, and so the
 bit-identity of DDS and in-process runs, are untouched.
 """
+import bisect
 import json
 import struct
 import time
@@ -61,10 +62,15 @@ def cdr_stamp_ns(data):
     return ns_from_stamp(sec, nsec) if sec >= 0 and nsec < 1_000_000_000 else None
 
 
-def log_time_ns(node, topic, data, stamped):
+CLOCK_SOURCES_KEPT = 4096     # /clock source stamps kept for the unstamped messages' log times
+
+
+def log_time_ns(node, topic, data, stamped, source_ns=None):
     """Log time [ns] of a raw message as the bag holds it: its header stamp, or for a message
-    without one (`stamped` false, or no valid stamp) the sim time of the last /clock
-    (`node.clock_ns`, which each /clock message advances).
+    without one (`stamped` false, or no valid stamp) the sim time of the last /clock published
+    before it, by the source stamps (`node.clock_sources`, kept when `source_ns` is given: a
+    reader's delivery of one writer can lag behind another's, so what was taken last is not
+    what was published last), else of the last /clock taken (`node.clock_ns`).
 
     Parameters
     ----------
@@ -76,6 +82,8 @@ def log_time_ns(node, topic, data, stamped):
         The serialized (CDR) message.
     stamped : bool
         Whether the message type has a header stamp (or, for /clock, a time) first.
+    source_ns : int, optional
+        The message's source stamp [ns] (the system clock's at its publication).
 
     Returns
     -------
@@ -83,10 +91,19 @@ def log_time_ns(node, topic, data, stamped):
         Log time [ns] of sim time.
     """
     t_ns = cdr_stamp_ns(data) if stamped else None
+    sources = getattr(node, "clock_sources", None) if source_ns else None
     if t_ns is None:
+        if sources:
+            i = bisect.bisect_right(sources, source_ns, key=lambda c: c[0])
+            if i > 0:
+                return sources[i - 1][1]
         return node.clock_ns
     if topic == "/clock":
         node.clock_ns = t_ns
+        if sources is not None:
+            sources.append((source_ns, t_ns))
+            if len(sources) > 2 * CLOCK_SOURCES_KEPT:
+                del sources[:-CLOCK_SOURCES_KEPT]
     return t_ns
 
 
@@ -164,6 +181,7 @@ class RecorderNode(SimNode):
         self.count = {}
         self.last_tick = {}
         self.clock_ns = 0
+        self.clock_sources = []              # (source ns, sim ns) of the /clock taken
         self.viewer = ViewerStream(p, derived, camera="/stereo/program" in subscribed) if derived else None
         self.viewer_sources = {s for t in derived for s in TOPIC_BY_NAME[t].derived_from}
         entries = []
@@ -206,7 +224,7 @@ class RecorderNode(SimNode):
         def cb(data):
             self.received += 1
             with STOP_DEFERRED:        # a stop signal must not cut a record of the bag in two
-                t_ns = log_time_ns(self, topic, data, stamped)
+                t_ns = log_time_ns(self, topic, data, stamped, self.batch.source_ns)
                 self._write(topic, t_ns, data)
                 if topic in self.viewer_sources:
                     for out in derived_messages(self, topic, data):
