@@ -197,7 +197,6 @@ class RecorderNode(SimNode):
         self.stream_topics = {t for t in subscribed if TOPIC_BY_NAME[t].qos == STREAM}
         self.make_publisher("/satsim/recorder_progress")
         self.progress_tick = -1
-        self.received = 0                      # messages taken (idle detection)
         self.expect = {n for n in p["expect_stats_from"] if n}
         self.stats_seen = {}
         self.all_stats_at = None
@@ -222,7 +221,6 @@ class RecorderNode(SimNode):
 
     def _writer_cb(self, topic, stamped):
         def cb(data):
-            self.received += 1
             with STOP_DEFERRED:        # a stop signal must not cut a record of the bag in two
                 t_ns = log_time_ns(self, topic, data, stamped, self.batch.source_ns)
                 self._write(topic, t_ns, data)
