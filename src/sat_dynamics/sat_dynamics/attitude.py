@@ -176,8 +176,19 @@ def quat_from_matrix(C):
     return out
 
 
+@njit(**JIT)
+def _rotvec_batch(v, out):
+    for i in range(v.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = K.rotvec_quaternion(v[i, 0], v[i, 1], v[i, 2])
+
+
 def quat_from_rotvec(v):
     """Quaternions of rotation vectors (axis times angle).
+
+    The numba kernel (the sensor models call it every tick at N = 1, where numpy's per-call cost
+    was most of it); its arithmetic is numpy's (the norm summed in order, libm's sin and cos),
+    so results are bit-identical to the vectorised numpy form this replaced
+    (tests/unit/sat_dynamics/test_attitude_kernels.py).
 
     Parameters
     ----------
@@ -189,17 +200,31 @@ def quat_from_rotvec(v):
     ndarray, shape (N, 4)
         Unit quaternions (x, y, z, w); a series expansion is used below 1e-8 rad.
     """
-    v = np.atleast_2d(np.asarray(v, dtype=np.float64))
-    ang = np.sqrt(np.sum(v * v, axis=-1))
-    small = ang < 1e-8
-    k = np.where(small, 0.5 - ang * ang / 48.0, np.sin(0.5 * ang) / np.where(small, 1.0, ang))
-    return np.concatenate([v * k[:, None], np.cos(0.5 * ang)[:, None]], axis=1)
+    v2, _ = _as2d(v, 3)
+    out = np.empty((len(v2), 4))
+    _rotvec_batch(v2, out)
+    return out
+
+
+@njit(error_model="numpy", **JIT)
+def _orbital_frame_batch(r, v, out):
+    for i in range(r.shape[0]):
+        rx, ry, rz = r[i, 0], r[i, 1], r[i, 2]
+        rn = math.sqrt((rx * rx + ry * ry) + rz * rz)
+        zx, zy, zz = rx / rn, ry / rn, rz / rn
+        yx, yy, yz = K.cross(rx, ry, rz, v[i, 0], v[i, 1], v[i, 2])
+        yn = math.sqrt((yx * yx + yy * yy) + yz * yz)
+        yx, yy, yz = yx / yn, yy / yn, yz / yn
+        out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = K.cross(yx, yy, yz, zx, zy, zz)
+        out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = yx, yy, yz
+        out[i, 2, 0], out[i, 2, 1], out[i, 2, 2] = zx, zy, zz
 
 
 def orbital_frame(r_eci, v_eci):
     """Orbital frame (OSK) of paper A at the given orbit states [A, sec. 3, A-2].
 
-    Z0 along r (zenith), Y0 along r x v (orbit normal), X0 = Y0 x Z0 (along-track).
+    Z0 along r (zenith), Y0 along r x v (orbit normal), X0 = Y0 x Z0 (along-track). The numba
+    kernel, bit-identical to the numpy form it replaced (as `quat_from_rotvec`).
 
     Parameters
     ----------
@@ -213,12 +238,12 @@ def orbital_frame(r_eci, v_eci):
     ndarray, shape (N, 3, 3)
         Rows X0, Y0, Z0 in ECI components: the matrix maps ECI components to orbital components.
     """
-    r = np.atleast_2d(np.asarray(r_eci, dtype=float))
-    z = r / np.sqrt(np.sum(r * r, axis=-1))[:, None]
-    y = cross(r, v_eci)
-    y /= np.sqrt(np.sum(y * y, axis=-1))[:, None]
-    x = cross(y, z)
-    return np.stack([x, y, z], axis=-2)
+    r = _as2d(r_eci, 3)[0]
+    v = _as2d(v_eci, 3)[0]
+    n = max(len(r), len(v))
+    out = np.empty((n, 3, 3))
+    _orbital_frame_batch(_rows(r, n), _rows(v, n), out)
+    return out
 
 
 def attitude_to_orbital(q_body_to_eci, r_eci, v_eci):

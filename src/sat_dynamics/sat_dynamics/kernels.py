@@ -31,6 +31,25 @@ def cross(ax, ay, az, bx, by, bz):
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
+@njit(error_model="numpy", **JIT)
+def rotvec_quaternion(x, y, z):
+    """Quaternion of a rotation vector (axis times angle) given as scalars.
+
+    Parameters
+    ----------
+    x, y, z : float
+        Rotation vector [rad].
+
+    Returns
+    -------
+    tuple of float
+        (x, y, z, w), unit; below 1e-8 rad the sine over the angle is its series 1/2 - a^2/48.
+    """
+    ang = math.sqrt((x * x + y * y) + z * z)
+    k = 0.5 - ang * ang / 48.0 if ang < 1e-8 else math.sin(0.5 * ang) / ang
+    return x * k, y * k, z * k, math.cos(0.5 * ang)
+
+
 @njit(**JIT)
 def rotate_body_to_eci(qx, qy, qz, qw, vx, vy, vz):
     """Rotate a body vector into ECI: v_eci = R(q) v_body.

@@ -24,8 +24,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from sat_common.random_streams import bounded_draw, stream_rng
 from sat_common.records import Measurements
-from sat_dynamics.attitude import (attitude_to_orbital, cross, quat_from_rotvec, quat_multiply,
-                                   quat_rotate)
+from numba import njit
+from sat_dynamics import kernels as K
+from sat_dynamics.attitude import _as2d, _rows, attitude_to_orbital, quat_from_rotvec, quat_multiply
+from sat_dynamics.kernels import JIT
 
 DEG = np.pi / 180.0
 
@@ -310,15 +312,38 @@ def orbit_knowledge(r_eci, v_eci, dr_m, di_rad):
     v_est : ndarray, shape (N, 3)
         Estimated velocity in ECI [m/s].
     """
-    r = np.atleast_2d(r_eci)
-    v = np.atleast_2d(v_eci)
-    node = cross([[0.0, 0.0, 1.0]], cross(r, v))
-    nn = np.sqrt(np.sum(node * node, axis=-1))[:, None]
-    node = np.where(nn > 0, node / np.where(nn > 0, nn, 1.0), np.array([1.0, 0.0, 0.0]))
-    rot = quat_from_rotvec(node * np.asarray(di_rad).reshape(-1, 1))
-    rn = np.sqrt(np.sum(r * r, axis=-1))[:, None]
-    scale = (rn + np.asarray(dr_m).reshape(-1, 1)) / rn
-    return quat_rotate(rot, r * scale).reshape(-1, 3), quat_rotate(rot, v / np.sqrt(scale)).reshape(-1, 3)
+    r, v = _as2d(r_eci, 3)[0], _as2d(v_eci, 3)[0]
+    n = max(len(r), len(v))
+    r, v = _rows(r, n), _rows(v, n)
+    dr, di = (_rows(_as2d(x, 1)[0], n).reshape(n) for x in (dr_m, di_rad))
+    r_est, v_est = np.empty((n, 3)), np.empty((n, 3))
+    _orbit_knowledge_rows(r, v, dr, di, r_est, v_est)
+    return r_est, v_est
+
+
+@njit(error_model="numpy", **JIT)   # a zero radius gives nan, as numpy's arithmetic did
+def _orbit_knowledge_rows(r, v, dr, di, r_est, v_est):
+    """`orbit_knowledge` row by row (numba: the sensors node calls it every tick at N = 1). The
+    arithmetic, in order, of the numpy form it replaced (norms summed in order, the node line
+    falling back to +X when r x v is along Z): bit-identical to it
+    (tests/unit/sat_sensors/test_orbit_knowledge_kernel.py)."""
+    for i in range(r.shape[0]):
+        rx, ry, rz, vx, vy, vz = r[i, 0], r[i, 1], r[i, 2], v[i, 0], v[i, 1], v[i, 2]
+        hx, hy, hz = K.cross(rx, ry, rz, vx, vy, vz)
+        nx, ny, nz = K.cross(0.0, 0.0, 1.0, hx, hy, hz)
+        nn = math.sqrt((nx * nx + ny * ny) + nz * nz)
+        if nn > 0.0:
+            nx, ny, nz = nx / nn, ny / nn, nz / nn
+        else:
+            nx, ny, nz = 1.0, 0.0, 0.0
+        qx, qy, qz, qw = K.rotvec_quaternion(nx * di[i], ny * di[i], nz * di[i])
+        rn = math.sqrt((rx * rx + ry * ry) + rz * rz)
+        scale = (rn + dr[i]) / rn
+        r_est[i, 0], r_est[i, 1], r_est[i, 2] = K.rotate_body_to_eci(qx, qy, qz, qw, rx * scale,
+                                                                     ry * scale, rz * scale)
+        root = math.sqrt(scale)
+        v_est[i, 0], v_est[i, 1], v_est[i, 2] = K.rotate_body_to_eci(qx, qy, qz, qw, vx / root,
+                                                                     vy / root, vz / root)
 
 
 def knowledge_tle(p):
