@@ -7,7 +7,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.spatial.transform import Rotation
 
 from . import kernels as K
 from .kernels import JIT
@@ -304,6 +303,9 @@ def pitch_roll_yaw(q_body_to_orbital):
     ndarray, shape (N, 3)
         (pitch, roll, yaw) [rad].
     """
+    # imported here: scipy.spatial is about 0.3 s of every node's start-up, and the tick chain
+    # never calls this (the recorder and the analysis do)
+    from scipy.spatial.transform import Rotation
     return Rotation.from_quat(q_body_to_orbital).as_euler("YXZ")
 
 

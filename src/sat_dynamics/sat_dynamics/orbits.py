@@ -13,7 +13,6 @@ import math
 
 import erfa
 import numpy as np
-from scipy.integrate import solve_ivp
 from sgp4.api import SGP4_ERRORS, WGS72, Satrec
 from sgp4.exporter import export_tle
 
@@ -631,6 +630,9 @@ def propagate_numerical(r0_m, v0_m_s, t_s, mu, zonal_degree=2, earth_radius_m=EG
     if t[-1] == 0.0:
         return np.tile(y0[:3], (len(t), 1)), np.tile(y0[3:], (len(t), 1))
     atol = np.array([atol_m] * 3 + [atol_m * 1e-3] * 3)
+    # imported here: scipy.integrate is about 0.4 s of every node's start-up (each node imports
+    # this module), and only the numerical propagation needs it
+    from scipy.integrate import solve_ivp
     sol = solve_ivp(rhs, (0.0, t[-1]), y0, method="DOP853", t_eval=t, rtol=rtol, atol=atol)
     if not sol.success:
         raise RuntimeError(f"orbit propagation failed: {sol.message}")
