@@ -23,6 +23,7 @@ the names below, they override the defaults (not the command-line options).
 import argparse
 import math
 import sys
+import time
 
 import rclpy
 from geometry_msgs.msg import Vector3Stamped
@@ -87,7 +88,17 @@ def main(argv=None):
     need_gyro = law in ("rate", "blend")
     pub = node.create_publisher(Vector3Stamped, "/actuators/dipole_cmd", QOS)
     pending = {}          # stamp ns -> {"B": (...), "w": (...)}
-    state = {"B_prev": None, "last": -1}
+    state = {"B_prev": None, "last": -1, "armed": False}
+
+    def wait_matched():
+        # A reliable, volatile writer delivers only to the readers it has matched. Before the
+        # first command, wait (at most 5 s) until every subscriber the graph shows (the dynamics,
+        # the recorder) is matched, or the first commands can be missing from the bag.
+        deadline = time.monotonic() + 5.0
+        while (pub.get_subscription_count() < node.count_subscribers("/actuators/dipole_cmd")
+               and time.monotonic() < deadline):
+            time.sleep(0.002)
+        state["armed"] = True
 
     def try_answer(key):
         got = pending.get(key, {})
@@ -107,6 +118,8 @@ def main(argv=None):
         cmd.header.stamp = got["stamp"]
         cmd.header.frame_id = "body"
         cmd.vector.x, cmd.vector.y, cmd.vector.z = (float(c) for c in m)
+        if not state["armed"]:
+            wait_matched()
         pub.publish(cmd)
 
     def on_mag(msg):

@@ -23,6 +23,7 @@ import sys
 import time
 
 import numpy as np
+from rclpy.task import Future
 
 from sat_common import cdr
 from sat_common.codecs import truth_odometry_cdr
@@ -97,6 +98,7 @@ class DynamicsNode(SimNode):
         self.degraded = {}        # topic -> tick at which it was declared lost
         self.backpressure_resume = 0   # back-pressure suspended until this tick
         self.gaps = []            # {topic, from_tick, to_tick}
+        self._wake = None
         self.started = False
         self.stopped = False      # the state became non-finite: the run ends early
         self.t_start = None
@@ -134,8 +136,10 @@ class DynamicsNode(SimNode):
             if not finite(*v):
                 self.reject(f"{topic}:rejected_nonfinite", f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
                 self.pending[topic][tick] = None   # answered, but invalid: hold the last valid
+                self._poke()
                 return
             self.pending[topic][tick] = np.array(v)
+            self._poke()
         return cb
 
     def _joint_cb(self, topic):
@@ -157,11 +161,21 @@ class DynamicsNode(SimNode):
             if not finite(*effort):
                 self.reject(f"{topic}:rejected_nonfinite", f"{topic}: rejected non-finite value for tick {tick}; holding last valid")
                 self.pending[topic][tick] = None
+                self._poke()
                 return
             self.pending[topic][tick] = np.array(effort, dtype=float)
+            self._poke()
         return cb
 
+    def _poke(self):
+        """End the lockstep wait's spin once every input of tick k is held (the wait checks again)."""
+        w = self._wake
+        if w is not None and not w.done() and all(self.k in self.pending[t] for t in self.inputs):
+            w.set_result(None)
+
     def _on_progress(self, msg):
+        if self._wake is not None and not self._wake.done():
+            self._wake.set_result(None)     # the back-pressure may have ended
         try:
             self.recorder_tick = int(json.loads(msg.data)["tick"])
         except (ValueError, KeyError, TypeError):
@@ -205,8 +219,8 @@ class DynamicsNode(SimNode):
 
     # --- ticking ------------------------------------------------------------------------------
     def wait_for_graph(self, executor):
-        """Before tick 0: wait until the lockstep.wait_topics endpoints and a publisher of every input
-        exist (RuntimeError after lockstep.startup_timeout_s), then 0.5 s for the matching to settle.
+        """Before tick 0: wait until the lockstep.wait_topics endpoints and a matched publisher of
+        every input exist (RuntimeError after lockstep.startup_timeout_s).
 
         Parameters
         ----------
@@ -226,10 +240,9 @@ class DynamicsNode(SimNode):
                 raise RuntimeError(f"graph not connected after {self.params['lockstep.startup_timeout_s']} s: "
                                    f"waiting for {', '.join(missing)}")
             executor.spin_once(timeout_sec=0.05)
-        # matched endpoints settle slightly after graph discovery
-        settle = time.monotonic() + 0.5
-        while time.monotonic() < settle:
-            executor.spin_once(timeout_sec=0.05)
+        # No settling sleep after discovery: each node's first message on a topic waits until
+        # the graph's subscriptions of it are matched at the DDS level (SimNode.publish,
+        # startup.expected_subscribers), and the inputs checked above are matched readers.
 
     def publish_tick(self):
         """Publish tick k's /clock, /truth/odom and (with wheels) /truth/wheels."""
@@ -301,7 +314,12 @@ class DynamicsNode(SimNode):
                     return
                 t0 = time.monotonic()   # only the recorder blocked: the inputs' wait goes on
                 continue
-            executor.spin_once(timeout_sec=min(left, 0.1))
+            # one spin until the tick is complete (`_poke`) or the wait's slice ends: the executor
+            # dispatches the tick's messages without a return to Python between them (4-7 % of
+            # the composed chain's CPU against a spin_once per message, side by side)
+            self._wake = Future()
+            executor.spin_until_future_complete(self._wake, timeout_sec=min(left, 0.1))
+            self._wake = None
 
     def take_inputs(self):
         """Tick k's inputs: each topic's message of tick k, else its last valid value (zero for a
