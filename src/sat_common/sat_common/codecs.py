@@ -87,7 +87,7 @@ def finite(*values):
     bool
         All values finite.
     """
-    return all(math.isfinite(v) for v in values)
+    return all(map(math.isfinite, values))     # map: no generator frame (called every message)
 
 Odometry = msg_class("nav_msgs/msg/Odometry")
 MagneticField = msg_class("sensor_msgs/msg/MagneticField")
