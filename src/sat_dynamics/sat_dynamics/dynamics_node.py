@@ -99,6 +99,7 @@ class DynamicsNode(SimNode):
         self.backpressure_resume = 0   # back-pressure suspended until this tick
         self.gaps = []            # {topic, from_tick, to_tick}
         self._wake = None
+        self.last_published = -1  # the last tick whose /clock and truth went out
         self.started = False
         self.stopped = False      # the state became non-finite: the run ends early
         self.t_start = None
@@ -246,6 +247,7 @@ class DynamicsNode(SimNode):
 
     def publish_tick(self):
         """Publish tick k's /clock, /truth/odom and (with wheels) /truth/wheels."""
+        self.last_published = self.k
         t_ns = self.k * self.plant.tick_ns
         t_s = t_ns / 1e9
         r, v = orbit_state(self.plant, t_s)
@@ -411,6 +413,17 @@ class DynamicsNode(SimNode):
         if self._progress_fd is not None and self.k % 50 == 0:
             os.pwrite(self._progress_fd, f"{self.k:>12d}\n".encode(), 0)
 
+    def on_exit(self):
+        """Write how the run ended to the tick file, under the last tick published: ``complete``,
+        ``nonfinite`` or ``stopped`` (a stop signal sent to this process), and the run's last
+        tick. The process exits 0 both when the run is complete and when a signal stopped it,
+        so the launcher reads this line to tell them apart (`sat_sim.launcher.run_end`)."""
+        if self._progress_fd is None:
+            return
+        end = ("nonfinite" if self.stopped else
+               "complete" if self.started and self.k > self.n_ticks else "stopped")
+        os.pwrite(self._progress_fd, f"{self.last_published:>12d}\n{end} {self.n_ticks}\n".encode(), 0)
+
     def done(self):
         """Whether the run is over (past the last tick, or stopped on a non-finite state).
 
@@ -432,7 +445,7 @@ class DynamicsNode(SimNode):
         """
         s = super().stats()
         gaps = self.gaps + [{"topic": t, "from_tick": k0, "to_tick": None} for t, k0 in self.degraded.items()]
-        s.update(ticks=min(self.k + self.stopped, self.n_ticks + 1), lockstep_timeouts=self.timeouts, input_gaps=gaps,
+        s.update(ticks=self.last_published + 1, lockstep_timeouts=self.timeouts, input_gaps=gaps,
                  dipole_saturations=self.dipole_saturations.tolist(),
                  wall_s=(time.monotonic() - self.t_start) if self.t_start else 0.0)
         return s

@@ -382,9 +382,32 @@ def current_tick(progress_file):
     """
     try:
         with open(progress_file, encoding="ascii") as f:
-            return int(f.read().strip() or -1)
+            return int(f.readline().strip() or -1)
     except (OSError, ValueError):
         return -1
+
+
+def run_end(progress_file):
+    """How the dynamics said the run ended, on the tick file's second line (written at its exit,
+    `DynamicsNode.on_exit`): (``complete`` | ``nonfinite`` | ``stopped``, the run's last tick),
+    or None when it wrote none (killed, or still running).
+
+    Parameters
+    ----------
+    progress_file : str
+        The dynamics' tick file.
+
+    Returns
+    -------
+    tuple of (str, int) or None
+        The end and the run's last tick.
+    """
+    try:
+        with open(progress_file, encoding="ascii") as f:
+            end, last = f.read().splitlines()[1].split()
+        return end, int(last)
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None, quiet=False,
@@ -509,6 +532,7 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
     failed = None
     failed_tick = -1
     startup_failure = None
+    early_end = None
     dead = {}
     injected = []
     stop = StopSignals()
@@ -532,6 +556,14 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
                 if rc is not None:
                     if rc != 0 and tick < 0:
                         failed, failed_tick = (ticking, rc), tick
+                    elif rc == 0 and tick >= 0 and stop.signum is None:
+                        # exit 0 is also what a stop signal sent to the ticking process itself
+                        # gives (not to run_sim): the dynamics' last line says which it was
+                        end = run_end(progress_file)
+                        if end is None or end[0] != "complete":
+                            early_end = {"node": ticking, "at_tick": current_tick(progress_file),
+                                         "last_tick": end[1] if end else None,
+                                         "end": end[0] if end else "unknown"}
                     break
                 if monitor is not None:
                     monitor({n: p.pid for n, p in g.procs.items() if p.poll() is None}, tick)
@@ -603,7 +635,7 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
             "interrupted": interrupted, "signal": stop.signum, "domain_id": int(env["ROS_DOMAIN_ID"]),
             "startup_failure": startup_failure, "dead_nodes": list(dead.values()),
             "logs": {n: g.log_path(n) for n in g.procs},
-            "injected_faults": injected}
+            "injected_faults": injected, "early_end": early_end}
 
 
 def detumble_summary(t_s, omega_rad_s, threshold_deg_s=REQUIREMENT["detumble_rate_deg_s"]):
@@ -953,8 +985,10 @@ def report(result, name, run_dir, planner, as_json):
 
 
 def node_failures(result):
-    """Every node that died or exited non-zero, except those the fault API took down on purpose:
-    [{node, exit_code, at_tick (None: at the end), degraded (the run went on without it), error}].
+    """Every node that died or exited non-zero, and a ticking process that ended the run early
+    with status 0 (a stop signal sent to it, `run_end`), except those the fault API took down on
+    purpose: [{node, exit_code, at_tick (None: at the end), degraded (the run went on without
+    it), error}], an early end also with `end` and `last_tick`.
 
     Parameters
     ----------
@@ -977,6 +1011,14 @@ def node_failures(result):
         out.append({"node": n, "exit_code": code, "at_tick": dead.get(n, {}).get("at_tick"),
                     "degraded": n in dead, "error": result.get("errors", {}).get(n, ""),
                     "log": result.get("logs", {}).get(n)})
+    early = result.get("early_end")
+    if early and not result.get("interrupted") and early["node"] not in down and not any(f["node"] == early["node"] for f in out):
+        why = {"stopped": "a stop signal was sent to it, not to run_sim"}.get(
+            early["end"], "it did not say why")
+        out.append({"node": early["node"], "exit_code": result["exit_codes"].get(early["node"]),
+                    "at_tick": early["at_tick"], "degraded": False, "error": why,
+                    "end": early["end"], "last_tick": early["last_tick"],
+                    "log": result.get("logs", {}).get(early["node"])})
     return out
 
 
@@ -993,6 +1035,10 @@ def failure_text(f):
     str
         The line.
     """
+    if f.get("end"):
+        of = f" of {f['last_tick']}" if f.get("last_tick") is not None else ""
+        text = f"node {f['node']} ended the run early, at tick {f['at_tick']}{of}: {f['error']}"
+        return text + (f" (log: {f['log']})" if f.get("log") else "")
     text = f"node {f['node']} {describe_exit(f['exit_code'])}"
     if f["degraded"]:
         text += f" near tick {f['at_tick']}; the run went on degraded without it"
