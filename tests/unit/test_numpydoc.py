@@ -97,6 +97,7 @@ CHECKED = (
     "sat_sensors.sensors_node",
     "sat_sim.analysis",
     "sat_sim.bag",
+    "sat_sim.bag_append",
     "sat_sim.bag_qos",
     "sat_sim.cdr",
     "sat_sim.compiled_driver",

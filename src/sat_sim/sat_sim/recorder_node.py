@@ -29,6 +29,7 @@ from sat_common.parameters import ParameterError
 from sat_common.simtime import ns_from_stamp, tick_of_ns
 from sat_common.shared_parameters import SHARED
 
+from .bag_append import BagAppender
 from .bag_qos import offered_qos_profiles
 from .schemas import RECORDER
 from .viewer_stream import ViewerStream
@@ -176,6 +177,7 @@ class RecorderNode(SimNode):
             self.writer.open()
         except Exception as e:  # noqa: BLE001
             raise ParameterError(f"parameter 'output_dir': cannot create bag: {e}") from None
+        self.appender = BagAppender(self.writer)     # writer.write's bytes, cheaper per message
         store = get_typestore(Stores.ROS2_JAZZY)
         self.conn = {}
         self.count = {}
@@ -210,7 +212,7 @@ class RecorderNode(SimNode):
         self.closed = False
 
     def _write(self, topic, t_ns, data):
-        self.writer.write(self.conn[topic], t_ns, data)
+        self.appender.write(self.conn[topic], t_ns, data)
         self.count[topic] += 1
         storage = self.writer.storage
         if storage.chunk.bio.tell() >= self.chunk_bytes:
