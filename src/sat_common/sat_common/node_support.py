@@ -205,7 +205,7 @@ class SimNode(Node):
         """
         return {"node": self.get_name(), "published": dict(self.published), "faults": dict(self.faults)}
 
-    def publish_stats(self, timeout_s=5.0):
+    def publish_stats(self, timeout_s=5.0, wait=True):
         """Publish the exit stats (`stats`) on /satsim/node_stats and wait, best effort, until
         every publisher's messages are acknowledged, so the recorder gets them before the
         node exits; an observer publishes nothing.
@@ -214,11 +214,28 @@ class SimNode(Node):
         ----------
         timeout_s : float, optional
             Longest wait per publisher for the acknowledgements [s].
+        wait : bool, optional
+            Wait for the acknowledgements (`wait_acknowledged`); a process of several nodes
+            publishes every node's stats first and then waits once for all of them.
         """
         if self.observer:
             return
         String = msg_class("std_msgs/msg/String")
         self._stats_pub.publish(String(data=json.dumps(self.stats(), sort_keys=True)))
+        if wait:
+            self.wait_acknowledged(timeout_s)
+
+    def wait_acknowledged(self, timeout_s=5.0):
+        """Wait, best effort, until every publisher's messages are acknowledged by the readers
+        matched to it.
+
+        Parameters
+        ----------
+        timeout_s : float, optional
+            Longest wait per publisher [s].
+        """
+        if self.observer:
+            return
         for pub in list(self._pubs.values()) + [self._stats_pub]:
             try:
                 pub.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout_s))
@@ -522,8 +539,11 @@ def run_nodes(factories, args=None, names=None):
             log.info(f"stopping ({'stop signal' if stop_requested() else 'run complete'}), exit status "
                      f"{getattr(n, 'exit_code', 0)}")
             n.on_exit()
-            n.publish_stats()
+            n.publish_stats(wait=False)
             log.info("exit stats: " + json.dumps(n.stats(), sort_keys=True))
+        for n in [node] + nodes[:-1]:
+            # one wait for every node's acknowledgements (composed: not one after the other)
+            n.wait_acknowledged()
         if executor is not None:
             for n in nodes:
                 if n in executor.get_nodes():
