@@ -108,6 +108,73 @@ def log_time_ns(node, topic, data, stamped, source_ns=None):
     return t_ns
 
 
+class UntilNextClock:
+    """Messages without a header (/controller/mode) held until a /clock published after them has
+    been taken, so that the /clock published just before them (their log time, `log_time_ns`)
+    is sure to have been taken too: one writer's messages reach a reader in order, so once a
+    later /clock is in, every earlier one is. Without the hold, a /clock delivered after the
+    mode that follows it (seen with two composed runs side by side on 2 cores) logged the mode
+    one tick early.
+    """
+
+    def __init__(self):
+        self.held = []              # (topic, source ns, bytes), in hand-on order
+        self.newest_clock_ns = None  # source stamp of the newest /clock taken
+
+    def hold(self, topic, source_ns, data):
+        """Hold a message without a header unless a /clock published after it is already in.
+
+        Parameters
+        ----------
+        topic : str
+            Its topic.
+        source_ns : int or None
+            Its source stamp [ns] (None: cannot be ordered, not held).
+        data : bytes
+            The CDR message.
+
+        Returns
+        -------
+        bool
+            True when held (the caller records it later, from `clock_taken` or `release`).
+        """
+        if source_ns is None or (self.newest_clock_ns is not None and source_ns < self.newest_clock_ns):
+            return False
+        self.held.append((topic, source_ns, data))
+        return True
+
+    def clock_taken(self, source_ns):
+        """A /clock was taken: the held messages published before it, now ready to record.
+
+        Parameters
+        ----------
+        source_ns : int
+            The /clock's source stamp [ns].
+
+        Returns
+        -------
+        list of (str, int, bytes)
+            (topic, source ns, bytes) released, in hand-on order.
+        """
+        if self.newest_clock_ns is None or source_ns > self.newest_clock_ns:
+            self.newest_clock_ns = source_ns
+        ready = [m for m in self.held if m[1] < source_ns]
+        if ready:
+            self.held = [m for m in self.held if m[1] >= source_ns]
+        return ready
+
+    def release(self):
+        """Every held message (no later /clock will come: the end of the recording).
+
+        Returns
+        -------
+        list of (str, int, bytes)
+            (topic, source ns, bytes), in hand-on order.
+        """
+        ready, self.held = self.held, []
+        return ready
+
+
 def derived_messages(node, topic, data):
     """[(topic, t_ns, bytes)] that `node.viewer` (a ViewerStream) derives from one raw source
     message. A malformed one yields none and is counted (`viewer_undecodable`): the source is
@@ -186,6 +253,8 @@ class RecorderNode(SimNode):
         self.clock_sources = []              # (source ns, sim ns) of the /clock taken
         self.viewer = ViewerStream(p, derived, camera="/stereo/program" in subscribed) if derived else None
         self.viewer_sources = {s for t in derived for s in TOPIC_BY_NAME[t].derived_from}
+        self.stream_topics = {t for t in subscribed if TOPIC_BY_NAME[t].qos == STREAM}
+        self.unclocked = UntilNextClock()
         entries = []
         for topic in topics:
             ttype = TOPIC_BY_NAME[topic].type
@@ -196,7 +265,6 @@ class RecorderNode(SimNode):
                 cb = self._writer_cb(topic, ttype not in _UNSTAMPED)
                 entries.append((self.make_subscription(topic, cb, raw=True), cb))
         self.batch = RawSubscriptionBatch(self, entries)
-        self.stream_topics = {t for t in subscribed if TOPIC_BY_NAME[t].qos == STREAM}
         self.make_publisher("/satsim/recorder_progress")
         self.progress_tick = -1
         self.expect = {n for n in p["expect_stats_from"] if n}
@@ -222,20 +290,35 @@ class RecorderNode(SimNode):
             storage.bio.flush()
 
     def _writer_cb(self, topic, stamped):
+        hold = not stamped and topic in self.stream_topics and "/clock" in self.stream_topics
+
         def cb(data):
-            with STOP_DEFERRED:        # a stop signal must not cut a record of the bag in two
-                t_ns = log_time_ns(self, topic, data, stamped, self.batch.source_ns)
-                self._write(topic, t_ns, data)
-                if topic in self.viewer_sources:
-                    for out in derived_messages(self, topic, data):
-                        self._write(*out)
-            if topic in self.stream_topics:
-                k = tick_of_ns(t_ns, self.tick_ns)
-                if k is not None:
-                    self.last_tick[topic] = k
+            src = self.batch.source_ns
+            if hold and self.unclocked.hold(topic, src, data):
+                return
+            self._record(topic, data, stamped, src)
+            if topic == "/clock" and src is not None:
+                for t, s, d in self.unclocked.clock_taken(src):
+                    self._record(t, d, False, s)
             if topic == "/satsim/node_stats":
                 self._on_stats(data)
         return cb
+
+    def _record(self, topic, data, stamped, source_ns):
+        with STOP_DEFERRED:        # a stop signal must not cut a record of the bag in two
+            t_ns = log_time_ns(self, topic, data, stamped, source_ns)
+            self._write(topic, t_ns, data)
+            if topic in self.viewer_sources:
+                for out in derived_messages(self, topic, data):
+                    self._write(*out)
+        if topic in self.stream_topics:
+            k = tick_of_ns(t_ns, self.tick_ns)
+            if k is not None:
+                self.last_tick[topic] = k
+
+    def _release_unclocked(self):
+        for t, s, d in self.unclocked.release():
+            self._record(t, d, False, s)
 
     def _report_progress(self, idle=False):
         k = min(self.last_tick.values())
@@ -299,6 +382,8 @@ class RecorderNode(SimNode):
         if self.all_stats_at is None:
             return False
         exp = self.expected_counts()
+        if self.unclocked.held and self.count.get("/clock", 0) >= exp.get("/clock", 0):
+            self._release_unclocked()      # every /clock is in: nothing will release them
         complete = all(self.count.get(t, 0) >= n for t, n in exp.items()
                        if t in self.count and t not in META_TOPICS)
         return complete or time.monotonic() - self.all_stats_at > self.params["close_timeout_s"]
@@ -307,6 +392,7 @@ class RecorderNode(SimNode):
         """Flush the derived topics and close the bag (once; a failing view never loses the recording)."""
         if not self.closed:
             self.batch.flush()         # the messages taken but held for their order
+            self._release_unclocked()
             self.closed = True
             if self.viewer is not None:
                 try:
