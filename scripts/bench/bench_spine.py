@@ -48,14 +48,22 @@ def bench_in_process(repeats):
               f"({steps / med:,.0f} steps/s)")
 
 
+def _stat_cpu_s(path):
+    with open(path) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _proc_cpu_s(pids):
-    """CPU time [s] (user + system) of each process {name: pid}, None when one is gone."""
+    """CPU time [s] (user + system) of each process {name: pid}, and of its main thread (the
+    Python interpreter's: the nodes' callbacks and rclpy) as "name:main"; the rest of a
+    process's CPU is its other threads' (Fast DDS's receive, event and discovery threads).
+    None when a process is gone."""
     out = {}
     for name, pid in pids.items():
         try:
-            with open(f"/proc/{pid}/stat") as f:
-                fields = f.read().rsplit(")", 1)[1].split()
-            out[name] = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+            out[name] = _stat_cpu_s(f"/proc/{pid}/stat")
+            out[f"{name}:main"] = _stat_cpu_s(f"/proc/{pid}/task/{pid}/stat")
         except (OSError, IndexError, ValueError):
             return None
     return out
@@ -84,20 +92,27 @@ def bench_dds(repeats, layouts=("processes",)):
                 os.environ["ROS_DOMAIN_ID"] = str(90 + i)
                 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
                 load = os.getloadavg()[0]
+                t0 = time.perf_counter()
                 r = run_graph(res, d, "reference_bdot", monitor=monitor, layout=layout)
+                total = time.perf_counter() - t0
                 s = summarize(r, "reference_bdot")
-            walls[layout].append(r["wall_s"])
-            print(f"  DDS run {i + 1}, layout {layout}: {r['wall_s']:.1f} s wall (processes start to bag "
-                  f"closed), {s['real_time_factor']}x real time, {17650 / r['wall_s']:,.0f} ticks/s, "
+            walls[layout].append(total)
+            print(f"  DDS run {i + 1}, layout {layout}: {total:.1f} s wall to the bag closed and every "
+                  f"process gone ({17650 / total:.0f}x real time; run_sim's figure, processes start to "
+                  f"the dynamics' exit: {r['wall_s']:.1f} s, {s['real_time_factor']}x), "
+                  f"{17650 / total:,.0f} ticks/s, "
                   f"{s['messages_recorded']} messages, lost {sum(s['messages_lost'].values())}, "
                   f"lockstep timeouts {s['lockstep_timeouts']}, detumbled at {s['detumble_time_s']} s; "
                   f"load average {load:.2f} -> {os.getloadavg()[0]:.2f}", flush=True)
             if len(steady) >= 2 and steady[-1][0] > steady[0][0]:
                 (k0, t0, c0), (k1, t1, c1) = steady[0], steady[-1]
                 per = {n: 1e3 * (c1[n] - c0[n]) / (k1 - k0) for n in c0 if n in c1}
+                procs = [n for n in per if ":" not in n]
                 print(f"    steady state, ticks {k0}..{k1}: {1e3 * (t1 - t0) / (k1 - k0):.2f} ms wall per "
-                      f"tick ({(k1 - k0) / (t1 - t0):.0f}x real time), CPU per tick {sum(per.values()):.2f} ms: "
-                      + ", ".join(f"{n} {v:.2f}" for n, v in per.items())
+                      f"tick ({(k1 - k0) / (t1 - t0):.0f}x real time), CPU per tick "
+                      f"{sum(per[n] for n in procs):.2f} ms: "
+                      + ", ".join(f"{n} {per[n]:.2f} (main thread {per[n + ':main']:.2f}, other threads "
+                                  f"{per[n] - per[n + ':main']:.2f})" for n in procs)
                       + " (target 800x = 1.25 ms wall per tick)", flush=True)
     for layout in layouts:
         med = statistics.median(walls[layout])

@@ -14,7 +14,8 @@ import _bootstrap; _bootstrap.ensure_venv()  # noqa: E402  (re-execs in the proj
    simulation call (Basilisk ExecuteSimulation, satsim InProcessDriver.run). Target: satsim
    >= 2x faster on both.
 2. DDS: the satsim node graph (sat_sim.launcher.run_graph, bag recorded), real-time factor =
-   simulated 17,650 s / wall, in both layouts (--dds-layout): a process per node, and the tick
+   simulated 17,650 s / wall (the whole run_graph call: run files, start-up, discovery, the
+   ticks, the stats, the bag's close, every process gone), in both layouts (--dds-layout): a process per node, and the tick
    chain composed into one process (`run_sim --layout composed`), interleaved. Target >= 800x
    real time.
 3. Monte Carlo: Basilisk's own Monte Carlo (utilities.MonteCarlo.Controller, a process per core,
@@ -144,11 +145,15 @@ def dds(runs, layouts):
         for layout in layouts:
             res = resolve_scenario(os.path.join(ROOT, "ros_ws", "scenarios", "reference_bdot.yaml"), [])
             with tempfile.TemporaryDirectory() as d:
+                t0 = time.perf_counter()
                 r = run_graph(res, d, "reference_bdot", layout=layout)
+                total = time.perf_counter() - t0
                 s = summarize(r, "reference_bdot")
-            walls[layout].append(r["wall_s"])
-            print(f"  run {i + 1}, layout {layout}: {r['wall_s']:.1f} s wall (processes start to bag "
-                  f"closed), {SIM_S / r['wall_s']:.0f}x real time, {s['messages_recorded']} messages, "
+            walls[layout].append(total)
+            print(f"  run {i + 1}, layout {layout}: {total:.1f} s wall from the run files' writing to the "
+                  f"bag closed and every process gone ({SIM_S / total:.0f}x real time; the run's own wall, "
+                  f"processes start to the dynamics' exit as run_sim reports it: {r['wall_s']:.1f} s, "
+                  f"{SIM_S / r['wall_s']:.0f}x), {s['messages_recorded']} messages, "
                   f"lost {sum(s['messages_lost'].values())}, lockstep timeouts {s['lockstep_timeouts']}",
                   flush=True)
     for layout in layouts:
