@@ -21,6 +21,7 @@ options are parsed from what remains. When the params file holds `controller` pa
 the names below, they override the defaults (not the command-line options).
 """
 import argparse
+import json
 import math
 import sys
 import time
@@ -90,12 +91,20 @@ def main(argv=None):
     pending = {}          # stamp ns -> {"B": (...), "w": (...)}
     state = {"B_prev": None, "last": -1, "armed": False}
 
+    # how many subscriptions the graph has on our command topic (the dynamics, the recorder):
+    # the launcher writes it into the params file (JSON {topic: n}); absent, what the graph shows
+    expected = node.declare_parameter("startup.expected_subscribers", "").value
+    try:
+        need = int(json.loads(expected).get("/actuators/dipole_cmd", 0)) if expected else 0
+    except (ValueError, TypeError, AttributeError):
+        need = 0
+
     def wait_matched():
         # A reliable, volatile writer delivers only to the readers it has matched. Before the
-        # first command, wait (at most 5 s) until every subscriber the graph shows (the dynamics,
-        # the recorder) is matched, or the first commands can be missing from the bag.
+        # first command, wait (at most 5 s) until that many subscriptions are matched, or the
+        # first commands can be missing from the bag.
         deadline = time.monotonic() + 5.0
-        while (pub.get_subscription_count() < node.count_subscribers("/actuators/dipole_cmd")
+        while (pub.get_subscription_count() < max(need, node.count_subscribers("/actuators/dipole_cmd"))
                and time.monotonic() < deadline):
             time.sleep(0.002)
         state["armed"] = True

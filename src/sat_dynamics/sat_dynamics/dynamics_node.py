@@ -80,6 +80,7 @@ class DynamicsNode(SimNode):
         self._input_subs = {}
         self.last_valid = {t: np.zeros(self.wheels.n if t == WHEEL_CMD else 3) for t in self.inputs}
         self.recorder_tick = -1
+        self.recorder_matched = {}    # {topic: publishers the recorder has matched}, before tick 0
         self.timeouts = 0
         self.dipole_saturations = np.zeros(3, dtype=int)   # ticks each axis was clipped
         self.make_publisher("/clock")
@@ -178,8 +179,11 @@ class DynamicsNode(SimNode):
         if self._wake is not None and not self._wake.done():
             self._wake.set_result(None)     # the back-pressure may have ended
         try:
-            self.recorder_tick = int(json.loads(msg.data)["tick"])
-        except (ValueError, KeyError, TypeError):
+            report = json.loads(msg.data)
+            self.recorder_tick = int(report["tick"])
+            if "matched" in report:
+                self.recorder_matched = {str(t): int(n) for t, n in report["matched"].items()}
+        except (ValueError, KeyError, TypeError, AttributeError):
             self.count_fault("recorder_progress:malformed")
 
     def reject(self, key, text):
@@ -221,7 +225,8 @@ class DynamicsNode(SimNode):
     # --- ticking ------------------------------------------------------------------------------
     def wait_for_graph(self, executor):
         """Before tick 0: wait until the lockstep.wait_topics endpoints and a matched publisher of
-        every input exist (RuntimeError after lockstep.startup_timeout_s).
+        every input exist, and the recorder reports the publishers of lockstep.recorder_matched
+        matched (RuntimeError after lockstep.startup_timeout_s).
 
         Parameters
         ----------
@@ -230,11 +235,17 @@ class DynamicsNode(SimNode):
         """
         spec = self.params["lockstep.wait_topics"]
         needs = json.loads(spec) if spec else {}
+        spec = self.params["lockstep.recorder_matched"]
+        # (the recorder's report comes on /satsim/recorder_progress: without back-pressure the
+        # dynamics does not subscribe to it, and does not wait for it)
+        recorder_needs = json.loads(spec) if spec and self.progress_sub is not None else {}
         deadline = time.monotonic() + self.params["lockstep.startup_timeout_s"]
         while True:
             missing = [t for t, (npub, nsub) in needs.items()
                        if self.count_publishers(t) < npub or self.count_subscribers(t) < nsub]
             missing += [t for t, sub in self._input_subs.items() if sub.get_publisher_count() < 1]
+            missing += [f"{t} (recorder: {self.recorder_matched.get(t, 0)} of {n} publishers matched)"
+                        for t, n in recorder_needs.items() if self.recorder_matched.get(t, 0) < n]
             if not missing:
                 break
             if time.monotonic() > deadline:
@@ -243,7 +254,9 @@ class DynamicsNode(SimNode):
             executor.spin_once(timeout_sec=0.05)
         # No settling sleep after discovery: each node's first message on a topic waits until
         # the graph's subscriptions of it are matched at the DDS level (SimNode.publish,
-        # startup.expected_subscribers), and the inputs checked above are matched readers.
+        # startup.expected_subscribers), the inputs checked above are matched readers, and the
+        # recorder has said that its readers matched every publisher of the chain (a
+        # replacement controller's among them, whose own writer the graph cannot ask).
 
     def publish_tick(self):
         """Publish tick k's /clock, /truth/odom and (with wheels) /truth/wheels."""

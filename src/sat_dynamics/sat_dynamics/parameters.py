@@ -97,6 +97,8 @@ DYNAMICS = ParameterSchema("dynamics", [
     Param("lockstep.startup_timeout_s", 60.0, "wall-clock wait for the graph to connect", "s", positive),
     Param("lockstep.wait_topics", "", "JSON {topic: [min_publishers, min_subscribers]} to wait for "
           "before the first tick (set by the launcher)"),
+    Param("lockstep.recorder_matched", "", "JSON {topic: min_publishers}: before the first tick, wait "
+          "until the recorder reports this many publishers matched on each (set by the launcher)"),
     Param("lockstep.input_topics", ["/actuators/dipole_cmd", "/environment/torque/held"],
           "topics whose message for tick k must arrive before integrating past tick k "
           "(/actuators/wheel_torque_cmd is added when wheels exist)"),

@@ -188,7 +188,7 @@ class Graph:
             sig = 0
             time.sleep(0.02)
 
-    def stop(self, name, timeout=10.0):
+    def stop(self, name, timeout=10.0, interrupt=True):
         """Stop node `name`: SIGINT, SIGKILL after `timeout`, then its process group reaped.
 
         Parameters
@@ -197,6 +197,8 @@ class Graph:
             Node name.
         timeout : float, optional
             Wait for the node to exit after SIGINT [s].
+        interrupt : bool, optional
+            Send the SIGINT (False: it was sent already, `stop_together`).
 
         Returns
         -------
@@ -207,7 +209,8 @@ class Graph:
         if p is None:
             return None
         if p.poll() is None:
-            self.signal(name, signal.SIGINT)
+            if interrupt:
+                self.signal(name, signal.SIGINT)
             try:
                 p.wait(timeout)
             except subprocess.TimeoutExpired:
@@ -216,6 +219,26 @@ class Graph:
                 p.wait()
         self.reap_group(name)
         return p.returncode
+
+    def stop_together(self, names, timeout=10.0):
+        """Stop the nodes `names` at once: SIGINT to each, then each waited for (SIGKILL after
+        `timeout`) and its process group reaped. Nodes that do not depend on one another stop
+        in the time of the slowest, not of them all (each takes a few tenths of a second to
+        publish its stats and tear rclpy down).
+
+        Parameters
+        ----------
+        names : sequence of str
+            Node names.
+        timeout : float, optional
+            Wait for each node to exit after SIGINT [s].
+        """
+        for n in names:
+            p = self.procs.get(n)
+            if p is not None and p.poll() is None:
+                self.signal(n, signal.SIGINT)
+        for n in names:
+            self.stop(n, timeout=timeout, interrupt=False)
 
     def inject(self, action, name):
         """Fault injection: 'kill' (SIGKILL), 'term' (SIGTERM) or 'restart' a node.
@@ -606,8 +629,7 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
         if failed or interrupted:
             g.signal(ticking, signal.SIGINT)
         g.stop(ticking, timeout=15)
-        for n in order[1:]:
-            g.stop(n)
+        g.stop_together(order[1:])
         rec = g.procs.get(RECORDER)
         if rec is not None:
             # the recorder closes the bag once it has every node's exit stats (or after its

@@ -255,6 +255,8 @@ class RecorderNode(SimNode):
         self.viewer_sources = {s for t in derived for s in TOPIC_BY_NAME[t].derived_from}
         self.stream_topics = {t for t in subscribed if TOPIC_BY_NAME[t].qos == STREAM}
         self.unclocked = UntilNextClock()
+        self.subs = {}
+        self.matched_reported = None   # the publishers matched per stream topic, last reported
         entries = []
         for topic in topics:
             ttype = TOPIC_BY_NAME[topic].type
@@ -264,6 +266,7 @@ class RecorderNode(SimNode):
             if topic in subscribed:
                 cb = self._writer_cb(topic, ttype not in _UNSTAMPED)
                 entries.append((self.make_subscription(topic, cb, raw=True), cb))
+                self.subs[topic] = entries[-1][0]
         self.batch = RawSubscriptionBatch(self, entries)
         self.make_publisher("/satsim/recorder_progress")
         self.progress_tick = -1
@@ -369,6 +372,23 @@ class RecorderNode(SimNode):
         n = self.batch.dispatch(PROGRESS_IDLE_S)
         if self.last_tick and self.stream_topics:
             self._report_progress(idle=n == 0)
+        elif not self.last_tick:
+            self._report_matched()
+
+    def _report_matched(self):
+        """Before the first tick: report how many publishers each stream topic's reader has
+        matched, on /satsim/recorder_progress, each time that changes. The dynamics waits for
+        them before tick 0 (lockstep.recorder_matched), so that no publisher's first messages
+        (a replacement controller's) go out before the recorder can take them. Sent only once
+        the dynamics' subscription is matched, which a volatile message needs."""
+        matched = {t: self.subs[t].get_publisher_count() for t in sorted(self.stream_topics)}
+        if matched == self.matched_reported:
+            return
+        pub = self._pubs["/satsim/recorder_progress"]
+        if pub.get_subscription_count() < max(1, self._expected_subs.get("/satsim/recorder_progress", 0)):
+            return
+        self.matched_reported = matched
+        self.publish("/satsim/recorder_progress", String(data=json.dumps({"tick": -1, "matched": matched})))
 
     def done(self):
         """Whether every expected node's stats arrived and their messages are recorded (or the close

@@ -16,6 +16,8 @@ The graph from the contract:
   wheel-tracking controller and a planner, also the latched stereo program;
 - each publisher's first-message wait (`startup.expected_subscribers`): the tick-chain
   subscribers of each topic plus the recorder where it records it;
+- the recorder's matching before tick 0 (`lockstep.recorder_matched`, `recorder_matched`): the
+  publishers of every recorded stream topic of that wait, which the recorder reports matched;
 - the recorder's topics: the scenario's list, or every topic with `Topic.recorded`;
 - with a live view (`run_sim.sh --foxglove`), the bridge node (`sat_sim.foxglove_bridge_node`),
   started right after the recorder; it subscribes to the recorded DDS topics (`live_view.live_topics`),
@@ -33,7 +35,7 @@ import subprocess
 import sys
 from dataclasses import dataclass
 
-from sat_common.interface import TOPIC_BY_NAME, TOPICS, default_recorded_topics
+from sat_common.interface import STREAM, TOPIC_BY_NAME, TOPICS, default_recorded_topics
 from sat_common.parameters import dump_parameter_file
 
 INTERPRETATIONS = {
@@ -165,6 +167,27 @@ def startup_waits(graph, recorded, wait_for_program=False):
         wait[program.name] = [1, len(program.subscribers) + rec(program.name)]
     expected = {t: len(graph.get(t, (None, []))[1]) + rec(t) for t in TOPIC_BY_NAME}
     return wait, expected
+
+
+def recorder_matched(wait_topics, recorded):
+    """lockstep.recorder_matched of the dynamics: {topic: publishers} the recorder's readers
+    must have matched before tick 0, every recorded stream topic of the start-up wait (a latched
+    topic reaches a late reader anyway).
+
+    Parameters
+    ----------
+    wait_topics : dict
+        lockstep.wait_topics {topic: [min publishers, min subscribers]} (`startup_waits`).
+    recorded : set of str
+        The recorded topics.
+
+    Returns
+    -------
+    dict
+        {topic: min publishers}.
+    """
+    return {t: npub for t, (npub, _) in wait_topics.items()
+            if t in recorded and TOPIC_BY_NAME[t].qos == STREAM}
 
 
 def git_commit(root):
@@ -378,6 +401,8 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
     if live_view is not None:
         wait, expected = bridge_waits(wait, expected, recorded)
     sections[TICKING_NODE]["lockstep.wait_topics"] = json.dumps(wait, sort_keys=True)
+    sections[TICKING_NODE]["lockstep.recorder_matched"] = json.dumps(
+        recorder_matched(wait, recorded), sort_keys=True)
     progress_file = os.path.join(run_dir, "logs", "dynamics.tick")
     sections[TICKING_NODE]["progress_file"] = progress_file
     for n in sections:

@@ -60,6 +60,8 @@ def test_startup_waits_count_the_recorder_where_it_records():
     wait, expected = rf.startup_waits(g, {"/truth/odom"}, wait_for_program=True)
     assert wait["/truth/odom"] == [1, 3] and wait["/sensors/magnetometer"] == [1, 1]
     assert wait["/stereo/program"] == [1, 1] and expected["/controller/mode"] == 0
+    # the recorder's matching: its recorded stream topics only (not the latched program)
+    assert rf.recorder_matched(wait, {"/truth/odom", "/stereo/program"}) == {"/truth/odom": 1}
 
 
 def test_write_run_files_stereo(tmp_path):
@@ -92,6 +94,13 @@ def test_write_run_files_replacement_controller(tmp_path):
     assert f.expect_stats == ["dynamics", "environment", "sensors"]
     wait = json.loads(f.sections["dynamics"]["lockstep.wait_topics"])
     assert wait["/sensors/gyro"] == [1, 2] and wait["/sensors/magnetometer"] == [1, 1]
+    # before tick 0 the recorder must have matched every chain publisher it records, the
+    # replacement controller's command among them; a latched topic needs no such wait
+    matched = json.loads(f.sections["dynamics"]["lockstep.recorder_matched"])
+    assert matched == {t: 1 for t in BY_HAND}, matched
+    # the replacement controller's section tells it how many subscriptions to wait for
+    expected = json.loads(f.sections["controller"]["startup.expected_subscribers"])
+    assert expected["/actuators/dipole_cmd"] == 2 and expected["/sensors/gyro"] == 2
     # a replacement controller may read its clock: it alone runs on sim time
     assert f.sections["controller"]["use_sim_time"] is True
     assert not any(f.sections[n]["use_sim_time"] for n in ("dynamics", "environment", "sensors", "recorder"))
