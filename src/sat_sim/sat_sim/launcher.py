@@ -411,26 +411,28 @@ def current_tick(progress_file):
 
 
 def run_end(progress_file):
-    """How the dynamics said the run ended, on the tick file's second line (written at its exit,
-    `DynamicsNode.on_exit`): (``complete`` | ``nonfinite`` | ``stopped``, the run's last tick),
-    or None when it wrote none (killed, or still running).
+    """How the dynamics said the run ended, and its last tick: the tick file's second line,
+    written at the dynamics' exit (`DynamicsNode.on_exit`) under the last tick published.
 
     Parameters
     ----------
     progress_file : str
-        The dynamics' tick file.
+        The dynamics' tick file (its first line is what `current_tick` reads).
 
     Returns
     -------
-    tuple of (str, int) or None
-        The end and the run's last tick.
+    end : str or None
+        ``complete``, ``nonfinite`` or ``stopped``; None when the dynamics wrote no end
+        (killed, or still running), or the line is unreadable.
+    last_tick : int or None
+        The run's last tick (n_ticks), None with no end.
     """
     try:
         with open(progress_file, encoding="ascii") as f:
             end, last = f.read().splitlines()[1].split()
         return end, int(last)
     except (OSError, ValueError, IndexError):
-        return None
+        return None, None
 
 
 def run_graph(resolved, run_dir, scenario, controller_cmd=None, provenance_extra=None, quiet=False,
@@ -582,11 +584,10 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
                     elif rc == 0 and tick >= 0 and stop.signum is None:
                         # exit 0 is also what a stop signal sent to the ticking process itself
                         # gives (not to run_sim): the dynamics' last line says which it was
-                        end = run_end(progress_file)
-                        if end is None or end[0] != "complete":
+                        end, last = run_end(progress_file)
+                        if end != "complete":
                             early_end = {"node": ticking, "at_tick": current_tick(progress_file),
-                                         "last_tick": end[1] if end else None,
-                                         "end": end[0] if end else "unknown"}
+                                         "last_tick": last, "end": end or "unknown"}
                     break
                 if monitor is not None:
                     monitor({n: p.pid for n, p in g.procs.items() if p.poll() is None}, tick)

@@ -13,13 +13,13 @@ def _tick_file(tmp_path, text):
 
 def test_the_tick_file_while_running_and_at_each_end(tmp_path):
     running = _tick_file(tmp_path, f"{150:>12d}\n")
-    assert current_tick(running) == 150 and run_end(running) is None
+    assert current_tick(running) == 150 and run_end(running) == (None, None)
     for end in ("complete", "stopped", "nonfinite"):
         f = _tick_file(tmp_path, f"{321:>12d}\n{end} 400\n")
         assert current_tick(f) == 321 and run_end(f) == (end, 400)
-    assert current_tick(str(tmp_path / "absent")) == -1 and run_end(str(tmp_path / "absent")) is None
+    assert current_tick(str(tmp_path / "absent")) == -1 and run_end(str(tmp_path / "absent")) == (None, None)
     garbled = _tick_file(tmp_path, f"{12:>12d}\nstopped four hundred\n")
-    assert current_tick(garbled) == 12 and run_end(garbled) is None
+    assert current_tick(garbled) == 12 and run_end(garbled) == (None, None)
 
 
 def _result(early, **kw):
