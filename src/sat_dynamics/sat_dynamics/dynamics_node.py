@@ -259,8 +259,10 @@ class DynamicsNode(SimNode):
         # replacement controller's among them, whose own writer the graph cannot ask).
 
     def publish_tick(self):
-        """Publish tick k's /clock, /truth/odom and (with wheels) /truth/wheels."""
-        self.last_published = self.k
+        """Publish tick k's /clock, /truth/odom and (with wheels) /truth/wheels; tick k counts as
+        published (`last_published`, the tick file's end line, the exit stats' ticks) once they
+        are out: a stop signal raised in here (at tick 0 the first /clock waits for its
+        subscriptions to match) must not report a tick the bag cannot hold."""
         t_ns = self.k * self.plant.tick_ns
         t_s = t_ns / 1e9
         r, v = orbit_state(self.plant, t_s)
@@ -271,6 +273,7 @@ class DynamicsNode(SimNode):
             self.publish("/truth/wheels", cdr.joint_state(
                 t_ns, "body", self.wheels.names, position=np.zeros(self.wheels.n),
                 velocity=self.wheels.speed(self.h_wheels, self.w)[0], effort=self.wheel_torque[0]))
+        self.last_published = self.k
 
     def recorder_blocks(self):
         """Back-pressure: the recorder is alive and too far behind.

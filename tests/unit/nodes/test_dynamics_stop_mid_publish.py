@@ -1,0 +1,65 @@
+"""A stop signal sent straight to the dynamics can land inside `publish_tick` (StopRequested is
+raised by the signal handler at any Python line): before tick k's /clock and truth went out (at
+tick 0 the first /clock even waits there for its subscriptions to match). Tick k must then not
+count as published: the tick file's end line (what the launcher reports as "at tick K") and the
+exit stats' `ticks` must say what the bag can hold, ticks 0 .. k-1, not one more."""
+import os
+
+import pytest
+from rclpy.parameter import Parameter
+
+from sat_common.node_support import StopRequested
+
+
+@pytest.fixture
+def dynamics(ros_context, tmp_path):
+    from sat_dynamics.dynamics_node import DynamicsNode
+    tick_file = tmp_path / "dynamics.tick"
+    node = DynamicsNode(parameter_overrides=[Parameter("progress_file", value=str(tick_file)),
+                                             Parameter("run.duration_s", value=60.0)])
+    yield node, tick_file
+    node.destroy_node()
+
+
+def _stop_on(node, topic):
+    """Let `node.publish` raise StopRequested (as the signal handler does) when it reaches
+    `topic`, before the message goes out; returns the topics that went out."""
+    sent = []
+    real = node.publish
+
+    def publish(t, msg):
+        if t == topic:
+            raise StopRequested()
+        real(t, msg)
+        sent.append(t)
+    node.publish = publish
+    return sent
+
+
+@pytest.mark.parametrize("k", [0, 7])
+@pytest.mark.parametrize("stopped_before", ["/clock", "/truth/odom"])
+def test_a_stop_inside_publish_tick_does_not_count_the_tick_as_published(dynamics, k, stopped_before):
+    node, tick_file = dynamics
+    node.started = True
+    node.k = k
+    node.last_published = k - 1          # ticks 0 .. k-1 went out before
+    _stop_on(node, stopped_before)
+    with pytest.raises(StopRequested):
+        node.publish_tick()
+    node.on_exit()
+    first, end = tick_file.read_text(encoding="ascii").splitlines()[:2]
+    # tick k's truth never went out: the last tick published is k - 1 (the bag's truth holds k)
+    assert int(first) == k - 1, (first, end)
+    assert end == "stopped 60"
+    assert node.stats()["ticks"] == k
+
+
+def test_a_tick_published_whole_counts(dynamics):
+    node, tick_file = dynamics
+    node.started = True
+    node.k = 3
+    node.last_published = 2
+    sent = _stop_on(node, "/nothing")
+    node.publish_tick()
+    assert sent == ["/clock", "/truth/odom"]
+    assert node.last_published == 3 and node.stats()["ticks"] == 4
