@@ -581,9 +581,10 @@ def supervise(files, env, reservation, quiet=False, faults=(), monitor=None):
                 if rc is not None:
                     if rc != 0 and tick < 0:
                         failed, failed_tick = (ticking, rc), tick
-                    elif rc == 0 and tick >= 0 and stop.signum is None:
+                    elif rc == 0 and stop.signum is None:
                         # exit 0 is also what a stop signal sent to the ticking process itself
-                        # gives (not to run_sim): the dynamics' last line says which it was
+                        # gives (not to run_sim): the dynamics' last line says which it was,
+                        # also for a stop before its first tick (while it waits for the graph)
                         end, last = run_end(progress_file)
                         if end != "complete":
                             early_end = {"node": ticking, "at_tick": current_tick(progress_file),
@@ -1060,7 +1061,8 @@ def failure_text(f):
     """
     if f.get("end"):
         of = f" of {f['last_tick']}" if f.get("last_tick") is not None else ""
-        text = f"node {f['node']} ended the run early, at tick {f['at_tick']}{of}: {f['error']}"
+        at = f"at tick {f['at_tick']}" if f["at_tick"] is not None and f["at_tick"] >= 0 else "before tick 0"
+        text = f"node {f['node']} ended the run early, {at}{of}: {f['error']}"
         return text + (f" (log: {f['log']})" if f.get("log") else "")
     text = f"node {f['node']} {describe_exit(f['exit_code'])}"
     if f["degraded"]:

@@ -49,3 +49,12 @@ def test_an_end_the_dynamics_did_not_write_is_unknown_not_complete():
     early = {"node": "tick_chain", "at_tick": 50, "last_tick": None, "end": "unknown"}
     (f,) = node_failures(_result(early, exit_codes={"recorder": 0, "tick_chain": 0}, logs={}))
     assert failure_text(f) == "node tick_chain ended the run early, at tick 50: it did not say why"
+
+
+def test_an_early_end_before_the_first_tick_says_so():
+    """Stopped while it waited for the graph, the dynamics published no tick (its tick file's
+    first line is -1): the line says "before tick 0", not "at tick -1"."""
+    early = {"node": "dynamics", "at_tick": -1, "last_tick": 60, "end": "stopped"}
+    (f,) = node_failures(_result(early))
+    assert failure_text(f) == ("node dynamics ended the run early, before tick 0 of 60: a stop signal "
+                               "was sent to it, not to run_sim (log: logs/dynamics.log)")
