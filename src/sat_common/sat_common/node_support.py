@@ -205,25 +205,15 @@ class SimNode(Node):
         """
         return {"node": self.get_name(), "published": dict(self.published), "faults": dict(self.faults)}
 
-    def publish_stats(self, timeout_s=5.0, wait=True):
-        """Publish the exit stats (`stats`) on /satsim/node_stats and wait, best effort, until
-        every publisher's messages are acknowledged, so the recorder gets them before the
-        node exits; an observer publishes nothing.
-
-        Parameters
-        ----------
-        timeout_s : float, optional
-            Longest wait per publisher for the acknowledgements [s].
-        wait : bool, optional
-            Wait for the acknowledgements (`wait_acknowledged`); a process of several nodes
-            publishes every node's stats first and then waits once for all of them.
+    def publish_stats(self):
+        """Publish the exit stats (`stats`) on /satsim/node_stats; an observer publishes nothing.
+        `run_nodes` then waits for every node's acknowledgements at once (`wait_acknowledged`),
+        so the recorder gets them before the process exits.
         """
         if self.observer:
             return
         String = msg_class("std_msgs/msg/String")
         self._stats_pub.publish(String(data=json.dumps(self.stats(), sort_keys=True)))
-        if wait:
-            self.wait_acknowledged(timeout_s)
 
     def wait_acknowledged(self, timeout_s=5.0):
         """Wait, best effort, until every publisher's messages are acknowledged by the readers
@@ -539,7 +529,7 @@ def run_nodes(factories, args=None, names=None):
             log.info(f"stopping ({'stop signal' if stop_requested() else 'run complete'}), exit status "
                      f"{getattr(n, 'exit_code', 0)}")
             n.on_exit()
-            n.publish_stats(wait=False)
+            n.publish_stats()
             log.info("exit stats: " + json.dumps(n.stats(), sort_keys=True))
         for n in [node] + nodes[:-1]:
             # one wait for every node's acknowledgements (composed: not one after the other)
