@@ -52,6 +52,12 @@ def test_recorder_loses_nothing_and_bag_is_valid(reference_run):
         for topic, n in stats[node]["published"].items():
             assert counts[topic] == n, topic
     assert counts["/truth/odom"] == 17651 and counts["/actuators/dipole_cmd"] == 17651
+    # gravity gradient only: the three models that are off publish nothing
+    for topic in ("/environment/torque/gravity_gradient", "/environment/torque/held", "/environment/torque/total"):
+        assert counts[topic] == 17651, topic
+    for topic in ("/environment/torque/body_magnetism", "/environment/torque/aerodynamic",
+                  "/environment/torque/solar_pressure"):
+        assert counts.get(topic, 0) == 0, topic
     meta = yaml.safe_load(open(os.path.join(result["bag"], "metadata.yaml")))
     info = meta["rosbag2_bagfile_information"]
     assert info["version"] == 9 and info["storage_identifier"] == "mcap"

@@ -22,6 +22,30 @@ TORQUE_TOPICS = {"gravity_gradient": "/environment/torque/gravity_gradient",
 
 NO_FORCE = (0.0, 0.0, 0.0)     # the torque messages carry no force
 
+# the disturbance models a scenario can switch off (EnvironmentModel's flag of each): a model that
+# is off publishes nothing on its topic; the topic keeps its publisher, so the graph is the same
+SWITCHABLE = {"body_magnetism": "body_magnetism", "aerodynamic": "aero", "solar_pressure": "solar"}
+
+
+def published_torques(model):
+    """The torque topics the environment publishes at every tick: all of TORQUE_TOPICS but those
+    of the disturbance models that are off (their torque is zero by definition, and a zero
+    WrenchStamped per tick would only cost the graph and the bag; the analysis reads a factor
+    with no messages as absent, and /satsim/node_parameters says which models ran).
+
+    Parameters
+    ----------
+    model : sat_dynamics.environment.EnvironmentModel
+        The node's environment model.
+
+    Returns
+    -------
+    list of (str, str)
+        (Environment record field, topic), in TORQUE_TOPICS order.
+    """
+    return [(key, topic) for key, topic in TORQUE_TOPICS.items()
+            if key not in SWITCHABLE or getattr(model, SWITCHABLE[key])]
+
 
 class EnvironmentNode(SimNode):
     """ROS 2 node ``environment``: the true field and the disturbance torques of every tick.
@@ -29,7 +53,8 @@ class EnvironmentNode(SimNode):
     Thin over sat_dynamics.environment.EnvironmentModel (the in-process driver's model, N = 1):
     on each valid, in-order /truth/odom it publishes /environment/magnetic_field (body),
     /environment/magnetic_field_eci and the torques by source /environment/torque/* [N m]
-    (paper A eqs. (2), (4)-(6)); an invalid or out-of-order message is counted and dropped.
+    (paper A eqs. (2), (4)-(6)); a disturbance model that is off publishes nothing
+    (`published_torques`); an invalid or out-of-order message is counted and dropped.
     Parameters: the shared schema and sat_dynamics.parameters.ENVIRONMENT.
     """
     def __init__(self):
@@ -38,6 +63,7 @@ class EnvironmentNode(SimNode):
         self.plant = build_plant(p, [p["seed"]])
         self.model = EnvironmentModel.from_parameters(p, self.plant, [p["seed"]])
         self.last_ns = -1
+        self.torque_topics = published_torques(self.model)
         for t in ("/environment/magnetic_field", "/environment/magnetic_field_eci", *TORQUE_TOPICS.values()):
             self.make_publisher(t)
         self.make_subscription("/truth/odom", self.on_odom, raw=True)
@@ -63,7 +89,7 @@ class EnvironmentNode(SimNode):
         env = self.model.evaluate(t_ns / 1e9, r, q)
         self.publish("/environment/magnetic_field", cdr.magnetic_field(t_ns, "body", env.field_body[0]))
         self.publish("/environment/magnetic_field_eci", cdr.vector3_stamped(t_ns, "eci", env.field_eci[0]))
-        for key, topic in TORQUE_TOPICS.items():
+        for key, topic in self.torque_topics:
             self.publish(topic, cdr.wrench_stamped(t_ns, "body", NO_FORCE, getattr(env, key)[0]))
 
 
