@@ -20,10 +20,10 @@ from sat_common.parameters import ParameterError
 from sat_common.shared_parameters import SHARED
 from sat_dynamics.wheels import WheelSet
 
-from .factory import controller_inputs, make_controller
+from .factory import controller_inputs, controller_inputs_with_wheels, make_controller
+from .magnetic_laws import WHEEL_INPUT
 from .onboard import check_onboard_parameters
 from .parameters import CONTROLLER
-from .wheel_control import WHEEL_INPUT, controller_inputs_with_wheels
 
 def _orbit(data):
     """(stamp, frame, (r [m], v [m/s]) in ECI) of a /sensors/orbit Odometry."""

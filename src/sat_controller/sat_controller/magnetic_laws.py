@@ -20,6 +20,8 @@ DETUMBLE, ACQUIRE, HOLD, PAPER, BDOT = 0, 1, 2, 3, 4
 MODE_NAMES = {DETUMBLE: "detumble", ACQUIRE: "acquire", HOLD: "hold", PAPER: "paper", BDOT: "bdot"}
 ALL_INPUTS = ("/sensors/magnetometer", "/sensors/gyro", "/sensors/attitude", "/sensors/orbit")
 """Sensor topics of the three-axis laws (B-dot needs the magnetometer only)."""
+WHEEL_INPUT = "/sensors/wheels"
+"""The tachometers' topic, read by every law when the spacecraft has wheels."""
 
 
 def mode_inputs(mode):

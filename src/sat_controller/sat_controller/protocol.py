@@ -27,7 +27,7 @@ class Controller(Protocol):
         Name of every mode code the law can be in, what /controller/mode carries.
     required_inputs : tuple of str
         Sensor topics the law needs at every tick (before the wheel topics that
-        sat_controller.wheel_control.controller_inputs_with_wheels adds when the spacecraft has
+        sat_controller.factory.controller_inputs_with_wheels adds when the spacecraft has
         wheels).
     wheel_torque : ndarray, shape (N, n_w), or None
         Motor torque command [N m] of the last step, one column per wheel; None when the law

@@ -52,7 +52,7 @@ from sat_dynamics.attitude import cross, quat_multiply, quat_rotate_inverse
 from sat_dynamics.wheels import WheelSet
 
 from .bdot import saturate_dipole
-from .magnetic_laws import gravity_gradient_estimate, orbit_rate_and_u
+from .magnetic_laws import WHEEL_INPUT, gravity_gradient_estimate, orbit_rate_and_u
 from .protocol import ControllerBase
 
 WHEEL_HOLD, WHEEL_LEAD_IN, WHEEL_PROGRAM, WHEEL_LEAD_OUT = 10, 11, 12, 13
@@ -63,32 +63,9 @@ PROGRAM_RATE_LIMIT_RAD_S = 10.0
 PROGRAM_ACCELERATION_LIMIT_RAD_S2 = 10.0
 WHEEL_MODE_NAMES = {WHEEL_HOLD: "wheel_hold", WHEEL_LEAD_IN: "wheel_lead_in",
                     WHEEL_PROGRAM: "wheel_program", WHEEL_LEAD_OUT: "wheel_lead_out"}
-WHEEL_INPUT = "/sensors/wheels"
 WHEEL_MODES = ("momentum_bias", "wheel_track")
 WHEEL_TRACK_INPUTS = ("/sensors/magnetometer", "/sensors/gyro", "/sensors/attitude",
                       "/sensors/orbit", WHEEL_INPUT)
-
-
-def controller_inputs_with_wheels(p, base_inputs):
-    """Sensor topics of a controller: its law's (`base_inputs`) plus, when the spacecraft has
-    wheels, the tachometers and the gyro (the wheel momentum needs the body rate).
-
-    Parameters
-    ----------
-    p : dict
-        Resolved controller parameters (wheels.*).
-    base_inputs : sequence of str
-        The law's topics (sat_controller.factory.controller_inputs).
-
-    Returns
-    -------
-    tuple of str
-        Topic names.
-    """
-    inputs = tuple(base_inputs)
-    if WheelSet.from_parameters(p).n:
-        inputs += tuple(t for t in ("/sensors/gyro", WHEEL_INPUT) if t not in inputs)
-    return inputs
 
 
 def check_wheel_track(p):

@@ -389,8 +389,7 @@ def write_run_files(resolved, run_dir, scenario, controller_cmd=None, provenance
     from sat_dynamics.wheels import WheelSet
     has_wheels = WheelSet.from_parameters(resolved["dynamics"]).n > 0
     if not controller_cmd:   # our controller subscribes to what its mode needs
-        from sat_controller.factory import controller_inputs as mode_inputs
-        from sat_controller.wheel_control import controller_inputs_with_wheels
+        from sat_controller.factory import controller_inputs as mode_inputs, controller_inputs_with_wheels
         controller_inputs = controller_inputs_with_wheels(
             resolved["controller"], mode_inputs(resolved["controller"]))
     graph = lockstep_graph(has_wheels, controller_inputs)

@@ -1,6 +1,9 @@
 """The Controller protocol (sat_controller.protocol): every law the factory can build implements
 it, with the protocol's method signatures, and answers one tick in the protocol's shapes."""
 import inspect
+import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -87,3 +90,20 @@ def test_the_protocol_rejects_an_incomplete_law():
 
     assert not isinstance(StepOnly(), Controller)
     assert not isinstance(object(), Controller)
+
+
+def test_the_factory_imports_only_the_law_it_builds():
+    # a B-dot process (the reference case) loads neither the three-axis law with its LQR design
+    # (scipy.linalg) nor the wheel laws (scipy.spatial): start-up time of every node process.
+    # The parameters are resolved here: the child process only builds the law.
+    code = ("import json, sys\n"
+            "from sat_controller.factory import make_controller\n"
+            "law = make_controller(json.load(sys.stdin), 1)\n"
+            "print(type(law).__name__, *sorted(m for m in sys.modules if m.startswith('sat_controller.')))\n")
+    params = json.dumps(scenario_params("reference_bdot"))
+    out = subprocess.run([sys.executable, "-c", code], input=params, capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out[0] == "BdotController"
+    for module in ("attitude_controller", "lqr_design", "wheel_control", "momentum_bias"):
+        assert f"sat_controller.{module}" not in out[1:], module
+    assert "sat_controller.bdot" in out[1:]
