@@ -82,6 +82,7 @@ CHECKED = (
     "sat_dynamics.environment",
     "sat_dynamics.environment_node",
     "sat_dynamics.facets",
+    "sat_dynamics.geometry",
     "sat_dynamics.geomagnetic",
     "sat_dynamics.kernels",
     "sat_dynamics.orbits",

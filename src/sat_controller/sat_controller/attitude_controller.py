@@ -35,7 +35,7 @@ import numpy as np
 from sat_dynamics.attitude import cross, quat_rotate_inverse
 from sat_dynamics.constants import EARTH_ROTATION_RAD_S
 from sat_dynamics.environment import sun_direction_eci
-from sat_dynamics.facets import Facets
+from sat_dynamics.geometry import Facets
 from sat_dynamics.plant import duration_s, semi_major_axis_m
 from sat_dynamics.trajectory import epoch_offset_s
 

@@ -138,7 +138,7 @@ CONTROLLER = CONTROLLER.merged(WHEEL_CONTROLLER)
 
 # the spacecraft's plates, for the on-board aerodynamic model (hold.model_preview_torques: facets): the same
 # parameters as the environment's, which must agree with them (sat_sim.scenario)
-from sat_dynamics.facets import PARAMETER_KEYS as _FACET_KEYS  # noqa: E402
+from sat_dynamics.geometry import PARAMETER_KEYS as _FACET_KEYS  # noqa: E402
 from sat_dynamics.parameters import ENVIRONMENT as _ENVIRONMENT  # noqa: E402
 CONTROLLER = CONTROLLER.merged(ParameterSchema("controller", [q for q in _ENVIRONMENT.params
                                                                if q.name in _FACET_KEYS]))

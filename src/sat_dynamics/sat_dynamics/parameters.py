@@ -14,7 +14,7 @@ from sat_common.shared_parameters import DISTRIBUTIONS, MAX_DURATION_S
 from sat_common.simtime import seconds_to_ns
 
 from .constants import KGF_N
-from .facets import default_papers_geometry
+from .geometry import default_papers_geometry
 
 _FACETS = default_papers_geometry().to_parameters()
 

@@ -26,6 +26,7 @@ import numpy as np
 
 from .atmosphere import SpaceWeather, density_kg_m3, geodetic_from_ecef
 from .geomagnetic import field_earth_fixed_T, model_validity
+from .geometry import Facets
 from .orbits import (Tle, cannonball_drag, check_tle_epoch, elements_to_state, propagate_numerical,
                      state_to_elements, tle_state_gcrs)
 from .sun import illuminated_fraction, sun_position_gcrs_m_interpolated
@@ -420,7 +421,6 @@ def _check(p):
         if p["orbit.drag"] and p["atmosphere.model"] != "nrlmsis":
             return "parameter 'orbit.drag': the drag of a state-vector orbit needs atmosphere.model: nrlmsis"
     if "geometry.facet_areas_m2" in p:
-        from .facets import Facets
         Facets.from_parameters(p)
     if ep is None or p.get("trajectory.mode") != "table":
         return None

@@ -5,7 +5,7 @@ import os
 
 from sat_common.parameters import ParameterError, load_parameter_file, parse_set_option
 
-from sat_dynamics.facets import PARAMETER_KEYS as FACET_KEYS
+from sat_dynamics.geometry import PARAMETER_KEYS as FACET_KEYS
 from sat_dynamics.timescales import Epoch
 
 from .schemas import NODE_SCHEMAS, cross_check

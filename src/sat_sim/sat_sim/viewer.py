@@ -26,7 +26,7 @@ from sat_common.requirement import REQUIREMENT
 from sat_dynamics.attitude import attitude_to_orbital, orbital_frame, quat_from_matrix, quat_rotate
 from sat_dynamics.constants import EARTH_ROTATION_RAD_S, R_EARTH_M
 from sat_dynamics.environment import sun_direction_eci, sunlit
-from sat_dynamics.facets import default_papers_geometry
+from sat_dynamics.geometry import default_papers_geometry
 
 from .analysis import attitude_errors
 
