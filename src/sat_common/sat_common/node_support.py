@@ -6,6 +6,7 @@ contract's QoS, counts what it publishes and rejects, publishes its resolved par
 and, at exit, its counts on /satsim/node_stats. `run_node` is the common main(): no traceback on
 bad parameters or signals, clean shutdown on SIGINT/SIGTERM with the stats delivered.
 """
+from collections import deque
 import json
 import os
 import signal
@@ -17,6 +18,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 
 # the message helpers live with the codecs (no rclpy there); re-exported for the nodes
@@ -84,6 +86,7 @@ class SimNode(Node):
         self.faults = {}
         self._pubs = {}
         self._armed = set()
+        self._local = _LOCAL["delivery"]     # a composed process's LocalDelivery, else None
         spec = self.params.get("startup.expected_subscribers", "")
         try:
             self._expected_subs = {str(k): int(v) for k, v in json.loads(spec).items()} if spec else {}
@@ -140,13 +143,16 @@ class SimNode(Node):
             self._wait_matched(topic, pub)
         pub.publish(msg)
         self.published[topic] += 1
+        local = self._local
+        if local is not None and topic in local.callbacks:
+            local.offer(topic, msg if isinstance(msg, bytes) else serialize_message(msg))
 
     def _wait_matched(self, topic, pub):
         """Before the first message on a topic, wait (bounded) until the subscriptions the graph
         expects are matched at the DDS level: a reliable volatile writer only delivers to readers
         it has matched, so this closes the start-up race without a fixed sleep."""
         self._armed.add(topic)
-        need = self._expected_subs.get(topic, 0)
+        need = self._expected_subs.get(topic, 0) - self.local_subscribers(topic)
         deadline = time.monotonic() + self.params.get("startup.match_timeout_s", 20.0)
         while pub.get_subscription_count() < need:
             if time.monotonic() > deadline:
@@ -174,13 +180,33 @@ class SimNode(Node):
 
         Returns
         -------
-        rclpy.subscription.Subscription
-            The subscription.
+        rclpy.subscription.Subscription or LocalSubscription
+            The subscription (a LocalSubscription when another node of a composed process
+            publishes the topic, `LocalDelivery`).
         """
+        local = self._local
+        if raw and local is not None and local.serves(topic, self.get_name()):
+            return local.subscribe(self, topic, callback)
         t = TOPIC_BY_NAME.get(topic)
         type_name = type_name or t.type
         return self.create_subscription(msg_class(type_name), topic, callback,
                                         qos_profile(qos or (t.qos if t else Qos())), raw=raw)
+
+    def local_subscribers(self, topic):
+        """Subscriptions of the node's composed process that take `topic` from within the process
+        (`LocalDelivery`): they have no DDS reader, so the graph counts them nowhere.
+
+        Parameters
+        ----------
+        topic : str
+            Topic name.
+
+        Returns
+        -------
+        int
+            Their number (0 outside a composed process).
+        """
+        return 0 if self._local is None else self._local.subscribers(topic)
 
     def count_fault(self, kind, n=1):
         """Count a rejected input or a fault, reported in the exit stats.
@@ -257,6 +283,245 @@ class SimNode(Node):
 
 
 _STOP = {"flag": False, "deferred": 0}
+_LOCAL = {"delivery": None}     # the LocalDelivery of the process's nodes while run_nodes builds them
+
+
+class LocalSubscription:
+    """A subscription served within a composed process (`LocalDelivery.subscribe`).
+
+    Parameters
+    ----------
+    topic : str
+        Topic name.
+    """
+
+    def __init__(self, topic):
+        self.topic_name = topic
+
+    def get_publisher_count(self):
+        """Publishers of the topic the subscription hears: its one publisher, in the process.
+
+        Returns
+        -------
+        int
+            1.
+        """
+        return 1
+
+
+class LocalDelivery:
+    """Delivery within a composed process, as rclcpp's intra-process communication does in a
+    component container: a raw subscription of one of the process's nodes to a topic whose
+    contract publisher (sat_common.interface.TOPICS) is another of them has no DDS reader; the
+    publisher hands it the message's CDR bytes itself, queued in publication order and handed on
+    when the executor next spins (`ComposedExecutor`). Every message still goes out over DDS to
+    the subscribers outside the process (the recorder, a replacement node, a viewer), so the bag
+    and the graph seen from outside are the same. Saved per message: Fast DDS's delivery to an
+    in-process reader, the executor's event, take and dispatch. A publisher outside the process
+    on such a topic is not heard by it: in the composed layout the chain's nodes are their
+    topics' only publishers (faults aimed at them are refused).
+
+    Parameters
+    ----------
+    names : collection of str
+        The names of the process's nodes.
+    """
+
+    def __init__(self, names):
+        self.names = frozenset(names)
+        self.callbacks = {}       # topic -> [(node, callback(bytes))]
+        self.queue = deque()      # (topic, bytes) published, not yet handed on
+        self.wake = None          # called when a message is queued (`ComposedExecutor`)
+
+    def serves(self, topic, node_name):
+        """Whether a subscription of node `node_name` to `topic` is served within the process.
+
+        Parameters
+        ----------
+        topic : str
+            Topic name.
+        node_name : str
+            The subscribing node.
+
+        Returns
+        -------
+        bool
+            True when the topic's contract publisher is another node of the process.
+        """
+        t = TOPIC_BY_NAME.get(topic)
+        return t is not None and t.publisher in self.names and t.publisher != node_name
+
+    def subscribe(self, node, topic, callback):
+        """Add a subscription of `node` served within the process.
+
+        Parameters
+        ----------
+        node : SimNode
+            The subscribing node.
+        topic : str
+            Topic name.
+        callback : callable
+            callback(bytes) for every message (the CDR the publisher sent).
+
+        Returns
+        -------
+        LocalSubscription
+            The subscription.
+        """
+        self.callbacks.setdefault(topic, []).append((node, callback))
+        return LocalSubscription(topic)
+
+    def subscribers(self, topic):
+        """Subscriptions to `topic` served within the process.
+
+        Parameters
+        ----------
+        topic : str
+            Topic name.
+
+        Returns
+        -------
+        int
+            Their number.
+        """
+        return len(self.callbacks.get(topic, ()))
+
+    def offer(self, topic, data):
+        """Queue a message published on `topic` for the process's subscriptions to it.
+
+        Parameters
+        ----------
+        topic : str
+            Topic name.
+        data : bytes
+            The message's CDR.
+        """
+        if topic in self.callbacks:
+            self.queue.append((topic, data))
+            if self.wake is not None:
+                self.wake()
+
+    def remove_node(self, node):
+        """Stop handing messages to `node` (the driver at the end of the run takes nothing more).
+
+        Parameters
+        ----------
+        node : SimNode
+            The node.
+        """
+        for topic in list(self.callbacks):
+            kept = [(n, cb) for n, cb in self.callbacks[topic] if n is not node]
+            if kept:
+                self.callbacks[topic] = kept
+            else:
+                del self.callbacks[topic]
+
+    def dispatch(self):
+        """Hand every queued message on, in publication order, with what the callbacks publish
+        meanwhile (a tick of the chain runs to its end here).
+
+        Returns
+        -------
+        int
+            Messages handed on.
+        """
+        n = 0
+        queue = self.queue
+        while queue:
+            topic, data = queue.popleft()
+            for _node, cb in self.callbacks.get(topic, ()):
+                cb(data)
+            n += 1
+        return n
+
+
+class ComposedExecutor:
+    """The executor of a composed process: an EventsExecutor for what comes over DDS, and the
+    process's `LocalDelivery`, handed on first at every spin. A message queued during a spin
+    (published by a callback of a DDS message) ends a `spin_until_future_complete` by
+    completing its future, as a callback that completes the tick does; the callers' loops check
+    their condition again (DynamicsNode.wait_lockstep).
+
+    Parameters
+    ----------
+    local : LocalDelivery
+        The process's delivery.
+    """
+
+    def __init__(self, local):
+        from rclpy.experimental import EventsExecutor
+        self.events = EventsExecutor()
+        self.local = local
+        self._future = None
+        local.wake = self._wake
+
+    def _wake(self):
+        f = self._future
+        if f is not None and not f.done():
+            f.set_result(None)
+
+    def add_node(self, node):
+        """Add a node (its DDS entities).
+
+        Parameters
+        ----------
+        node : rclpy.node.Node
+            The node.
+        """
+        self.events.add_node(node)
+
+    def remove_node(self, node):
+        """Remove a node: neither DDS nor the process hands it anything more.
+
+        Parameters
+        ----------
+        node : rclpy.node.Node
+            The node.
+        """
+        self.events.remove_node(node)
+        self.local.remove_node(node)
+
+    def get_nodes(self):
+        """The nodes added.
+
+        Returns
+        -------
+        list of rclpy.node.Node
+            The nodes.
+        """
+        return self.events.get_nodes()
+
+    def spin_once(self, timeout_sec=None):
+        """Hand on the queued in-process messages; if there were none, one EventsExecutor spin.
+
+        Parameters
+        ----------
+        timeout_sec : float, optional
+            Longest wait of the EventsExecutor [s].
+        """
+        if self.local.dispatch():
+            return
+        self.events.spin_once(timeout_sec=timeout_sec)
+
+    def spin_until_future_complete(self, future, timeout_sec=None):
+        """Hand on the queued in-process messages, then spin the EventsExecutor until `future`
+        is done, a message is queued in the process, or `timeout_sec` passes.
+
+        Parameters
+        ----------
+        future : rclpy.task.Future
+            The future.
+        timeout_sec : float, optional
+            Longest wait [s].
+        """
+        self.local.dispatch()
+        if future.done():
+            return
+        self._future = future
+        try:
+            self.events.spin_until_future_complete(future, timeout_sec=timeout_sec)
+        finally:
+            self._future = None
 
 
 def _request_stop(signum, frame):  # noqa: ARG001
@@ -481,8 +746,10 @@ def run_nodes(factories, args=None, names=None):
     signal.signal(signal.SIGTERM, _request_stop)
     nodes = []
     code = 0
+    local = LocalDelivery(names) if len(factories) > 1 and names else None
     try:
         try:
+            _LOCAL["delivery"] = local
             for factory in factories:
                 nodes.append(factory())
         except ParameterError as e:
@@ -498,8 +765,12 @@ def run_nodes(factories, args=None, names=None):
         from rclpy.experimental import EventsExecutor
         # a node that waits on its subscriptions itself (`takes_own_messages`, the recorder)
         # is not given an executor: one would queue an event per message it never dispatches
-        executor = (None if len(nodes) == 1 and getattr(node, "takes_own_messages", False)
-                    else EventsExecutor())
+        if local is not None:
+            executor = ComposedExecutor(local)
+        elif len(nodes) == 1 and getattr(node, "takes_own_messages", False):
+            executor = None
+        else:
+            executor = EventsExecutor()
         if executor is not None:
             for n in nodes:
                 executor.add_node(n)
@@ -541,6 +812,7 @@ def run_nodes(factories, args=None, names=None):
     except StopRequested:
         code = 0
     finally:
+        _LOCAL["delivery"] = None
         for n in nodes:
             try:
                 n.destroy_node()

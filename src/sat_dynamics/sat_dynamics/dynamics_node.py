@@ -241,8 +241,9 @@ class DynamicsNode(SimNode):
         recorder_needs = json.loads(spec) if spec and self.progress_sub is not None else {}
         deadline = time.monotonic() + self.params["lockstep.startup_timeout_s"]
         while True:
-            missing = [t for t, (npub, nsub) in needs.items()
-                       if self.count_publishers(t) < npub or self.count_subscribers(t) < nsub]
+            # (composed, the process's own subscribers of a chain topic have no DDS reader)
+            missing = [t for t, (npub, nsub) in needs.items() if self.count_publishers(t) < npub
+                       or self.count_subscribers(t) + self.local_subscribers(t) < nsub]
             missing += [t for t, sub in self._input_subs.items() if sub.get_publisher_count() < 1]
             missing += [f"{t} (recorder: {self.recorder_matched.get(t, 0)} of {n} publishers matched)"
                         for t, n in recorder_needs.items() if self.recorder_matched.get(t, 0) < n]
