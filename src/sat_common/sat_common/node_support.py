@@ -155,6 +155,8 @@ class SimNode(Node):
         need = self._expected_subs.get(topic, 0) - self.local_subscribers(topic)
         deadline = time.monotonic() + self.params.get("startup.match_timeout_s", 20.0)
         while pub.get_subscription_count() < need:
+            if stop_requested():
+                raise StopRequested()      # (inside a STOP_DEFERRED block the signal only set the flag)
             if time.monotonic() > deadline:
                 self.count_fault(f"{topic}:startup_unmatched")
                 self.get_logger().warning(f"{topic}: only {pub.get_subscription_count()} of {need} "

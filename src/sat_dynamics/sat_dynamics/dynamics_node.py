@@ -28,7 +28,8 @@ from rclpy.task import Future
 from sat_common import cdr
 from sat_common.codecs import truth_odometry_cdr
 from sat_common.interface import NODE_EXIT_NONFINITE_STATE
-from sat_common.node_support import SimNode, finite, msg_class, run_node, set_stamp
+from sat_common.node_support import (STOP_DEFERRED, SimNode, StopRequested, finite, msg_class, run_node,
+                                     set_stamp, stop_requested)
 from sat_common.records import Command
 from sat_common.shared_parameters import SHARED
 from sat_common.simtime import tick_of_ns
@@ -262,19 +263,24 @@ class DynamicsNode(SimNode):
     def publish_tick(self):
         """Publish tick k's /clock, /truth/odom and (with wheels) /truth/wheels; tick k counts as
         published (`last_published`, the tick file's end line, the exit stats' ticks) once they
-        are out: a stop signal raised in here (at tick 0 the first /clock waits for its
-        subscriptions to match) must not report a tick the bag cannot hold."""
+        are out. A stop signal neither reports a tick the bag cannot hold nor leaves out one it
+        holds: the publishes and the count are one block for it (STOP_DEFERRED; the stop takes
+        effect right after), except the first message's wait for its subscriptions to match
+        (at tick 0), which a stop ends before anything of the tick is out."""
         t_ns = self.k * self.plant.tick_ns
         t_s = t_ns / 1e9
         r, v = orbit_state(self.plant, t_s)
         r, q, w, vb = odometry_fields(self.q, self.w, r, v)
-        self.publish("/clock", cdr.clock(t_ns))
-        self.publish("/truth/odom", truth_odometry_cdr(t_ns, r[0], q[0], w[0], vb[0]))
-        if self.wheels.n:
-            self.publish("/truth/wheels", cdr.joint_state(
-                t_ns, "body", self.wheels.names, position=np.zeros(self.wheels.n),
-                velocity=self.wheels.speed(self.h_wheels, self.w)[0], effort=self.wheel_torque[0]))
-        self.last_published = self.k
+        with STOP_DEFERRED:
+            self.publish("/clock", cdr.clock(t_ns))
+            self.publish("/truth/odom", truth_odometry_cdr(t_ns, r[0], q[0], w[0], vb[0]))
+            if self.wheels.n:
+                self.publish("/truth/wheels", cdr.joint_state(
+                    t_ns, "body", self.wheels.names, position=np.zeros(self.wheels.n),
+                    velocity=self.wheels.speed(self.h_wheels, self.w)[0], effort=self.wheel_torque[0]))
+            self.last_published = self.k
+        if stop_requested():
+            raise StopRequested()
 
     def recorder_blocks(self):
         """Back-pressure: the recorder is alive and too far behind.

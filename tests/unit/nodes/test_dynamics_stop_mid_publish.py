@@ -63,3 +63,32 @@ def test_a_tick_published_whole_counts(dynamics):
     node.publish_tick()
     assert sent == ["/clock", "/truth/odom"]
     assert node.last_published == 3 and node.stats()["ticks"] == 4
+
+
+def test_a_stop_signal_once_the_truth_is_out_counts_the_tick_and_then_stops(dynamics):
+    # the signal lands right after /truth/odom went out, before the count: the handler only
+    # sets the flag there (STOP_DEFERRED), the tick counts (the bag holds it), then the stop
+    import signal
+
+    from sat_common import node_support
+    node, tick_file = dynamics
+    node.started = True
+    node.k = 5
+    node.last_published = 4
+    real = node.publish
+
+    def publish(t, msg):
+        real(t, msg)
+        if t == "/truth/odom":
+            node_support._request_stop(signal.SIGTERM, None)
+    node.publish = publish
+    try:
+        with pytest.raises(StopRequested):
+            node.publish_tick()
+        assert node_support.stop_requested()
+    finally:
+        node_support._STOP["flag"] = False
+    node.on_exit()
+    first, end = tick_file.read_text(encoding="ascii").splitlines()[:2]
+    assert int(first) == 5 and end == "stopped 60"
+    assert node.stats()["ticks"] == 6
