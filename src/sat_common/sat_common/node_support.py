@@ -724,9 +724,9 @@ def run_nodes(factories, args=None, names=None):
     driver first, as the launcher stops the ticking node first) and the process shuts down.
 
     Each node keeps its own name, parameters (its section of the parameter file), topics and
-    QoS; the messages between them go through the RMW as between processes (Fast DDS delivers
-    them within the process), so a recorder or a replacement node in another process sees the
-    same graph.
+    QoS. Composed (several nodes and their `names`), a message from one of them to another is
+    handed over within the process (`LocalDelivery`, `ComposedExecutor`) and still goes out over
+    DDS, so a recorder or a replacement node in another process sees the same graph.
 
     Parameters
     ----------

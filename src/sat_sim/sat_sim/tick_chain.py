@@ -9,9 +9,11 @@ serves them all and the dynamics, the last node named, steps it (`node_support.r
 Why: over DDS, a tick is four nodes in sequence (dynamics -> environment -> sensors ->
 controller -> dynamics), and between processes each hop costs a shared-memory delivery, a
 wake-up of the next process and its executor's dispatch, on two cores shared with the
-recorder. In one process Fast DDS delivers within the process and no process waits on another's
-wake-up; the recorder (and a replacement controller, or any other subscriber) still receives
-every message over DDS in its own process, so the bag and the DDS graph are the same
+recorder. In one process a chain node's message to another chain node is handed over within the
+process (node_support.LocalDelivery, as rclcpp's intra-process communication does in a component
+container: no DDS reader, no executor event) and no process waits on another's wake-up; the
+recorder (and a replacement controller, or any other subscriber) still receives every message
+over DDS in its own process, so the bag and the DDS graph are the same
 (tests/integration/test_composed_layout.py checks both layouts and the in-process driver bit for
 bit). What the process layout has and this one has not: a node of the chain cannot be killed or
 restarted alone (the fault tests use the process layout), and the chain's nodes share one core.
