@@ -123,6 +123,8 @@ class SimNode(Node):
         pub = self.create_publisher(msg_class(t.type), topic, qos_profile(t.qos))
         self._pubs[topic] = pub
         self.published[topic] = 0
+        if self._local is not None:
+            self._local.publishers.add(topic)
         return pub
 
     def publish(self, topic, msg):
@@ -146,6 +148,20 @@ class SimNode(Node):
         local = self._local
         if local is not None and topic in local.callbacks:
             local.offer(topic, msg if isinstance(msg, bytes) else serialize_message(msg))
+
+    def wait_matched(self, topics):
+        """Before the first message on each of `topics`, the wait `publish` does (a no-op for a
+        topic already published on): to do every wait of a group of messages before the first
+        of them goes out.
+
+        Parameters
+        ----------
+        topics : iterable of str
+            Topics made by `make_publisher`.
+        """
+        for topic in topics:
+            if topic not in self._armed:
+                self._wait_matched(topic, self._pubs[topic])
 
     def _wait_matched(self, topic, pub):
         """Before the first message on a topic, wait (bounded) until the subscriptions the graph
@@ -293,22 +309,27 @@ class LocalSubscription:
 
     Parameters
     ----------
+    delivery : LocalDelivery
+        The process's delivery.
     topic : str
         Topic name.
     """
 
-    def __init__(self, topic):
+    def __init__(self, delivery, topic):
+        self.delivery = delivery
         self.topic_name = topic
 
     def get_publisher_count(self):
-        """Publishers of the topic the subscription hears: its one publisher, in the process.
+        """Publishers of the topic the subscription hears: 1 once a node of the process made
+        the topic's publisher (`SimNode.make_publisher`), else 0 (a node that does not publish
+        what the graph expects of it: the start-up wait says so).
 
         Returns
         -------
         int
-            1.
+            0 or 1.
         """
-        return 1
+        return int(self.topic_name in self.delivery.publishers)
 
 
 class LocalDelivery:
@@ -332,6 +353,7 @@ class LocalDelivery:
     def __init__(self, names):
         self.names = frozenset(names)
         self.callbacks = {}       # topic -> [(node, callback(bytes))]
+        self.publishers = set()   # topics a node of the process publishes
         self.queue = deque()      # (topic, bytes) published, not yet handed on
         self.wake = None          # called when a message is queued (`ComposedExecutor`)
 
@@ -371,7 +393,7 @@ class LocalDelivery:
             The subscription.
         """
         self.callbacks.setdefault(topic, []).append((node, callback))
-        return LocalSubscription(topic)
+        return LocalSubscription(self, topic)
 
     def subscribers(self, topic):
         """Subscriptions to `topic` served within the process.
@@ -439,7 +461,11 @@ class LocalDelivery:
 
 class ComposedExecutor:
     """The executor of a composed process: an EventsExecutor for what comes over DDS, and the
-    process's `LocalDelivery`, handed on first at every spin. A message queued during a spin
+    process's `LocalDelivery`, handed on first at every spin; every spin also gives DDS at least
+    one pass (a non-blocking one when in-process messages were handed on), so what comes from
+    outside the process (the stereo program, the recorder's progress, a replacement
+    controller's commands) is taken while the chain's own messages keep every tick busy. A
+    message queued during a spin
     (published by a callback of a DDS message) ends a `spin_until_future_complete` by
     completing its future, as a callback that completes the tick does; the callers' loops check
     their condition again (DynamicsNode.wait_lockstep).
@@ -501,13 +527,13 @@ class ComposedExecutor:
         timeout_sec : float, optional
             Longest wait of the EventsExecutor [s].
         """
-        if self.local.dispatch():
-            return
-        self.events.spin_once(timeout_sec=timeout_sec)
+        handed_on = self.local.dispatch()
+        self.events.spin_once(timeout_sec=0.0 if handed_on else timeout_sec)
 
     def spin_until_future_complete(self, future, timeout_sec=None):
         """Hand on the queued in-process messages, then spin the EventsExecutor until `future`
-        is done, a message is queued in the process, or `timeout_sec` passes.
+        is done, a message is queued in the process, or `timeout_sec` passes (once without
+        waiting when the in-process messages completed the future).
 
         Parameters
         ----------
@@ -518,6 +544,7 @@ class ComposedExecutor:
         """
         self.local.dispatch()
         if future.done():
+            self.events.spin_once(timeout_sec=0.0)
             return
         self._future = future
         try:

@@ -265,12 +265,14 @@ class DynamicsNode(SimNode):
         published (`last_published`, the tick file's end line, the exit stats' ticks) once they
         are out. A stop signal neither reports a tick the bag cannot hold nor leaves out one it
         holds: the publishes and the count are one block for it (STOP_DEFERRED; the stop takes
-        effect right after), except the first message's wait for its subscriptions to match
-        (at tick 0), which a stop ends before anything of the tick is out."""
+        effect right after); the first messages' waits for their subscriptions to match (tick 0)
+        all come before it, and a stop ends them before anything of the tick is out."""
         t_ns = self.k * self.plant.tick_ns
         t_s = t_ns / 1e9
         r, v = orbit_state(self.plant, t_s)
         r, q, w, vb = odometry_fields(self.q, self.w, r, v)
+        topics = ("/clock", "/truth/odom") + (("/truth/wheels",) if self.wheels.n else ())
+        self.wait_matched(topics)        # (tick 0: every first-message wait before any goes out)
         with STOP_DEFERRED:
             self.publish("/clock", cdr.clock(t_ns))
             self.publish("/truth/odom", truth_odometry_cdr(t_ns, r[0], q[0], w[0], vb[0]))

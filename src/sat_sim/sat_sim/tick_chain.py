@@ -13,7 +13,8 @@ recorder. In one process a chain node's message to another chain node is handed 
 process (node_support.LocalDelivery, as rclcpp's intra-process communication does in a component
 container: no DDS reader, no executor event) and no process waits on another's wake-up; the
 recorder (and a replacement controller, or any other subscriber) still receives every message
-over DDS in its own process, so the bag and the DDS graph are the same
+over DDS in its own process, so the bag is the same (seen from outside, the chain's subscriptions
+to its own topics are no DDS readers, and a publisher outside on such a topic is not heard)
 (tests/integration/test_composed_layout.py checks both layouts and the in-process driver bit for
 bit). What the process layout has and this one has not: a node of the chain cannot be killed or
 restarted alone (the fault tests use the process layout), and the chain's nodes share one core.

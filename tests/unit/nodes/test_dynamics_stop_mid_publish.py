@@ -92,3 +92,33 @@ def test_a_stop_signal_once_the_truth_is_out_counts_the_tick_and_then_stops(dyna
     first, end = tick_file.read_text(encoding="ascii").splitlines()[:2]
     assert int(first) == 5 and end == "stopped 60"
     assert node.stats()["ticks"] == 6
+
+
+def test_with_wheels_every_first_message_wait_comes_before_the_tick_goes_out(ros_context, tmp_path):
+    # tick 0 with wheels: /truth/wheels' wait for its subscriptions used to come after /clock
+    # and /truth/odom were out, so a stop there left a truth in the bag the tick file did not
+    # count; now every wait comes first and a stop in any of them sends nothing
+    from sat_dynamics.dynamics_node import DynamicsNode
+    tick_file = tmp_path / "dynamics.tick"
+    node = DynamicsNode(parameter_overrides=[Parameter("progress_file", value=str(tick_file)),
+                                             Parameter("run.duration_s", value=60.0),
+                                             Parameter("wheels.configuration", value="pitch_bias")])
+    try:
+        assert node.wheels.n == 1
+        node.started = True
+        sent = _stop_on(node, "/nothing")
+        waited = []
+        real_wait = node._wait_matched
+
+        def wait(topic, pub):
+            waited.append(topic)
+            if topic == "/truth/wheels":
+                raise StopRequested()
+            real_wait(topic, pub)
+        node._wait_matched = wait
+        with pytest.raises(StopRequested):
+            node.publish_tick()
+        assert waited == ["/clock", "/truth/odom", "/truth/wheels"] and sent == []
+        assert node.last_published == -1
+    finally:
+        node.destroy_node()

@@ -7,7 +7,7 @@ import time
 
 import pytest
 from rclpy.node import Node
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message
 
 from sat_common import cdr
 from sat_common.node_support import (_LOCAL, ComposedExecutor, LocalDelivery, LocalSubscription,
@@ -90,8 +90,9 @@ def test_nodes_of_one_process_exchange_the_bytes_without_a_dds_reader(ros_contex
                                 qos_profile(TOPIC_BY_NAME[FIELD].qos), raw=True)
     got = []
     sub = sensors.make_subscription(FIELD, got.append, raw=True)
-    assert isinstance(sub, LocalSubscription) and sub.get_publisher_count() == 1
+    assert isinstance(sub, LocalSubscription) and sub.get_publisher_count() == 0   # none yet
     pub = env.make_publisher(FIELD)
+    assert sub.get_publisher_count() == 1
     assert env.local_subscribers(FIELD) == 1
     executor = ComposedExecutor(local)
     for n in (env, sensors, outside):
@@ -115,8 +116,54 @@ def test_nodes_of_one_process_exchange_the_bytes_without_a_dds_reader(ros_contex
         msg.magnetic_field.x = 4e-5
         env.publish(FIELD, msg)
         executor.spin_once(timeout_sec=0.0)
-        assert got[1:] == [serialize_message(msg)]
+        assert len(got) == 2        # (CDR padding bytes are not defined: compare the values)
+        back = deserialize_message(got[1], type(msg))
+        assert back.magnetic_field.x == 4e-5 and back.header.frame_id == ""
     finally:
         for n in (env, sensors, outside):
             executor.remove_node(n)
             n.destroy_node()
+
+
+def test_messages_from_outside_are_taken_while_the_chain_keeps_every_spin_busy(ros_context):
+    # the composed chain's own messages complete every lockstep wait at once; a message that
+    # comes over DDS (the stereo program, the recorder's progress) must still be taken
+    from rclpy.task import Future
+    local = LocalDelivery(["environment", "sensors"])
+    _LOCAL["delivery"] = local
+    try:
+        env, sensors = _Node("environment"), _Node("sensors")
+    finally:
+        _LOCAL["delivery"] = None
+    progress = "/satsim/recorder_progress"           # published by the recorder: over DDS
+    outside = Node("local_delivery_outside_pub")
+    out_pub = outside.create_publisher(msg_class(TOPIC_BY_NAME[progress].type), progress,
+                                       qos_profile(TOPIC_BY_NAME[progress].qos))
+    from_outside = []
+    sensors.make_subscription(progress, from_outside.append)
+    wake = []
+    sensors.make_subscription(FIELD, lambda d: wake[-1].set_result(None), raw=True)
+    env.make_publisher(FIELD)
+    executor = ComposedExecutor(local)
+    for n in (env, sensors):
+        executor.add_node(n)
+    try:
+        deadline = time.monotonic() + 20.0
+        while out_pub.get_subscription_count() < 1:
+            assert time.monotonic() < deadline, "not matched"
+            time.sleep(0.01)
+        out_pub.publish(msg_class("std_msgs/msg/String")(data="{}"))
+        for _ in range(2000):                        # ticks whose waits the chain completes
+            wake.append(Future())
+            env.publish(FIELD, cdr.magnetic_field(0, "body", (0.0, 0.0, 1e-5)))
+            executor.spin_until_future_complete(wake[-1], timeout_sec=1.0)
+            assert wake[-1].done()
+            if from_outside:
+                break
+            time.sleep(0.001)
+        assert from_outside, "a DDS message was never taken"
+    finally:
+        for n in (env, sensors):
+            executor.remove_node(n)
+            n.destroy_node()
+        outside.destroy_node()
