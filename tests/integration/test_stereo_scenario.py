@@ -3,6 +3,7 @@ timeline reach the recorder and the bag."""
 import os
 
 import numpy as np
+import pytest
 
 from satsim_testing import SCENARIOS
 from integration.conftest import run_dds
@@ -43,8 +44,11 @@ def test_stereo_program_is_recorded(dds_env):
         assert ground.header.frame_id == "camera" and abs(ground.pose.position.z - altitude) < 1e-3 * altitude
 
 
-def test_stereo_pair_flown_on_wheels_over_dds(dds_env):
-    """Issue 7: the wheel_track controller flies the Fig. 3-5 program over DDS; shortened by
+@pytest.mark.parametrize("layout", ["processes", "composed"])
+def test_stereo_pair_flown_on_wheels_over_dds(dds_env, layout):
+    """Issue 7: the wheel_track controller flies the Fig. 3-5 program over DDS (composed too:
+    the chain's own messages must not keep the program, which comes from the planner's
+    process, from being taken); shortened by
     starting the run 900 s into the pass (the orbit's start phase and the plan's t = 0 moved
     together, so the plan and the sim describe the same pass). The bag has the program, the
     wheel topics, the stereo analysis acquires the pair, and the in-process driver given the same
@@ -58,7 +62,8 @@ def test_stereo_pair_flown_on_wheels_over_dds(dds_env):
     over = [("stereo_planner:ascending_node_time_s", -shift)]
     planner = planner_section(path, over)
     overrides = [("run.duration_s", 1500.0 - shift), ("orbit.argument_of_latitude_deg", u0)]
-    _, result = run_dds(dds_env / "run", "stereo", overrides, extra_nodes=[("stereo_planner", planner)])
+    _, result = run_dds(dds_env / "run", "stereo", overrides, extra_nodes=[("stereo_planner", planner)],
+                        layout=layout)
     assert all(c == 0 for c in result["exit_codes"].values()), result["errors"]
     counts = B.topic_counts(result["bag"])
     assert counts["/stereo/program"] == 1 and counts["/stereo/timeline"] == 1
