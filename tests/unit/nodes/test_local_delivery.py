@@ -77,13 +77,18 @@ class _Node(SimNode):
         super().__init__(name, SHARED)
 
 
-def test_nodes_of_one_process_exchange_the_bytes_without_a_dds_reader(ros_context):
+def composed_pair():
+    """An environment and a sensors node built as run_nodes builds a composed process's nodes."""
     local = LocalDelivery(["environment", "sensors"])
     _LOCAL["delivery"] = local
     try:
-        env, sensors = _Node("environment"), _Node("sensors")
+        return local, _Node("environment"), _Node("sensors")
     finally:
         _LOCAL["delivery"] = None
+
+
+def test_nodes_of_one_process_exchange_the_bytes_without_a_dds_reader(ros_context):
+    local, env, sensors = composed_pair()
     outside = Node("local_delivery_outside")       # another process's view: a plain DDS reader
     heard = []
     outside.create_subscription(msg_class(TOPIC_BY_NAME[FIELD].type), FIELD, heard.append,
@@ -129,12 +134,7 @@ def test_messages_from_outside_are_taken_while_the_chain_keeps_every_spin_busy(r
     # the composed chain's own messages complete every lockstep wait at once; a message that
     # comes over DDS (the stereo program, the recorder's progress) must still be taken
     from rclpy.task import Future
-    local = LocalDelivery(["environment", "sensors"])
-    _LOCAL["delivery"] = local
-    try:
-        env, sensors = _Node("environment"), _Node("sensors")
-    finally:
-        _LOCAL["delivery"] = None
+    local, env, sensors = composed_pair()
     progress = "/satsim/recorder_progress"           # published by the recorder: over DDS
     outside = Node("local_delivery_outside_pub")
     out_pub = outside.create_publisher(msg_class(TOPIC_BY_NAME[progress].type), progress,
