@@ -31,8 +31,8 @@ def main():
     a = ap.parse_args()
     from sat_dynamics.atmosphere import (SpaceWeather, density_kg_m3, ecef_from_geodetic,
                                          geodetic_from_ecef)
-    from sat_dynamics.facets import (aerodynamic_force_torque, default_papers_geometry,
-                                     solar_force_torque)
+    from sat_dynamics.facets import aerodynamic_force_torque, solar_force_torque
+    from sat_dynamics.geometry import default_papers_geometry
     rng = np.random.default_rng(0)
     sw = SpaceWeather.preset("moderate")
     print("best of", a.repeats, "calls")

@@ -289,7 +289,7 @@ def aero_unit_torque(facets, q_body_to_orbital, r_eci, v_eci, earth_rate_rad_s):
 
     Parameters
     ----------
-    facets : sat_dynamics.facets.Facets
+    facets : sat_dynamics.geometry.Facets
         The geometry the spacecraft carries.
     q_body_to_orbital : array_like (N, 4) or None
         Attitude relative to the orbital frame (A-2); None: the hold (body axes = orbital axes).
@@ -315,7 +315,7 @@ def solar_unit_torque(facets, q_body_to_orbital, sun_orbital):
 
     Parameters
     ----------
-    facets : sat_dynamics.facets.Facets
+    facets : sat_dynamics.geometry.Facets
     q_body_to_orbital : array_like (N, 4) or None
         Attitude relative to the orbital frame; None: the hold.
     sun_orbital : array_like (N, 3)
@@ -342,7 +342,7 @@ def facet_regressors(facets, phi_orbital, q_body_to_orbital, r_eci, v_eci, earth
 
     Parameters
     ----------
-    facets : sat_dynamics.facets.Facets
+    facets : sat_dynamics.geometry.Facets
         The geometry the spacecraft carries.
     phi_orbital : array_like (..., 5)
         `regressors` with the Sun in orbital axes (its entries 2..4 are lit s, zero in shadow).

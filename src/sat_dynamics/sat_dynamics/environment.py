@@ -16,7 +16,8 @@ from sat_common.records import Environment
 from . import kernels as K
 from .atmosphere import flow_velocity_eci
 from .constants import AU_M
-from .facets import Facets, aerodynamic_force_torque, solar_force_torque, solar_pressure_N_m2
+from .facets import aerodynamic_force_torque, solar_force_torque, solar_pressure_N_m2
+from .geometry import Facets
 from .attitude import cross, quat_rotate_inverse
 from .kernels import JIT
 
@@ -413,7 +414,7 @@ class EnvironmentModel:
     cp_direction : ndarray, shape (3,), optional
         Unit direction of the solar centre of pressure from the centre of mass, body axes
         (physical model).
-    facets : sat_dynamics.facets.Facets, optional
+    facets : sat_dynamics.geometry.Facets, optional
         The flat plates of the "facets" models (geometry.facet_*).
     """
 
@@ -437,7 +438,7 @@ class EnvironmentModel:
     epoch_utc: str = "2026-03-20T12:00:00Z"
     atmosphere: tuple = (2.0e-13, 672.0e3, 60.0e3, 0.3)   # rho_ref, h_ref, H, diurnal amplitude
     cp_direction: np.ndarray = None
-    facets: object = None        # sat_dynamics.facets.Facets (geometry.facet_*)
+    facets: object = None        # sat_dynamics.geometry.Facets (geometry.facet_*)
 
     def _density(self, t_s, r):
         """Density at the runs' positions [kg/m^3] (N,): the exponential atmosphere with the

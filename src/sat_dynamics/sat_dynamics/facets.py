@@ -29,7 +29,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .geometry import NORMAL_TOLERANCE, PARAMETER_KEYS, Facets, default_papers_geometry  # noqa: F401  (the loads' API)
 from .kernels import JIT
 
 SOLAR_PRESSURE_1AU_N_M2 = 4.56e-6    # solar flux 1361 W/m^2 / c, at 1 AU
@@ -154,7 +153,7 @@ def aerodynamic_force_torque(facets, v_rel_body_m_s, density_kg_m3):
 
     Parameters
     ----------
-    facets : Facets
+    facets : sat_dynamics.geometry.Facets
     v_rel_body_m_s : array_like (N, 3)
         Spacecraft velocity relative to the atmosphere in body axes [m/s] (e.g. environment
         ``flow_body``); the air flows past the spacecraft along -v_rel.
@@ -196,7 +195,7 @@ def solar_force_torque(facets, sun_body, pressure_N_m2):
 
     Parameters
     ----------
-    facets : Facets
+    facets : sat_dynamics.geometry.Facets
     sun_body : array_like (N, 3)
         Direction from the spacecraft to the Sun in body axes (normalised here).
     pressure_N_m2 : float or array_like (N,)

@@ -157,7 +157,7 @@ ENVIRONMENT = ParameterSchema("environment", [
     Param("geometry.area_m2", 0.580, "characteristic area A_k [A, sec. 4.4]", "m^2", positive),
     Param("geometry.length_m", 0.767, "characteristic length l_k [A, sec. 4.4]", "m", positive),
     # faceted geometry (aerodynamic.model / solar.model facets; sat_dynamics/facets.py), default:
-    # facets.default_papers_geometry() (docs/environment_models.md)
+    # geometry.default_papers_geometry() (docs/environment_models.md)
     Param("geometry.facet_areas_m2", _FACETS["geometry.facet_areas_m2"], "plate areas", "m^2"),
     Param("geometry.facet_normals", _FACETS["geometry.facet_normals"], "outward unit normals, "
           "3 per plate, body axes", "-"),

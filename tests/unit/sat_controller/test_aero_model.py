@@ -12,7 +12,7 @@ from sat_common.parameters import ParameterError
 from sat_controller.disturbance_model import (AERO_UNIT_SCALE, SOLAR_UNIT_SCALE, FacetModelFit,
                                               aero_unit_torque, facet_regressors, regressors,
                                               solar_unit_torque)
-from sat_dynamics.facets import Facets
+from sat_dynamics.geometry import Facets
 from sat_sim.scenario import resolve_scenario
 
 V = 7500.0

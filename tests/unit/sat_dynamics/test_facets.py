@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sat_dynamics.facets import (AU_M, Facets, PARAMETER_KEYS, aerodynamic_force_torque,
-                                 default_papers_geometry, solar_force_torque, solar_pressure_N_m2)
+from sat_dynamics.facets import AU_M, aerodynamic_force_torque, solar_force_torque, solar_pressure_N_m2
+from sat_dynamics.geometry import PARAMETER_KEYS, Facets, default_papers_geometry
 
 RHO, SPEED, P = 2.0e-13, 7518.0, 4.56e-6
 Q = 0.5 * RHO * SPEED ** 2

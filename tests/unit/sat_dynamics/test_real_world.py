@@ -13,9 +13,9 @@ from sat_dynamics import trajectory as TR
 from sat_dynamics.atmosphere import SpaceWeather, density_kg_m3, geodetic_from_ecef
 from sat_dynamics.constants import EARTH_ROTATION_RAD_S
 from sat_dynamics.environment import EnvironmentModel
-from sat_dynamics.facets import (aerodynamic_force_torque, default_papers_geometry,
-                                 solar_force_torque, solar_pressure_N_m2)
+from sat_dynamics.facets import aerodynamic_force_torque, solar_force_torque, solar_pressure_N_m2
 from sat_dynamics.geomagnetic import field_earth_fixed_T
+from sat_dynamics.geometry import default_papers_geometry
 from sat_dynamics.orbits import (Tle, elements_to_state, propagate_numerical, state_to_elements,
                                  tle_state_gcrs)
 from sat_dynamics.plant import build_plant, duration_s

@@ -9,7 +9,7 @@ import subprocess
 import pytest
 
 from satsim_testing import ROOT
-from sat_dynamics.facets import default_papers_geometry
+from sat_dynamics.geometry import default_papers_geometry
 
 GEOMETRY = default_papers_geometry().to_parameters()
 TLE1 = "1 99999U          26079.50000000  .00000000  00000-0  10000-4 0    02"
